@@ -1,0 +1,170 @@
+"""Batches: sets of run folders made from one base scene, run several at once, resumable.
+
+A batch spec (YAML)::
+
+    name: dem-aspect-sweep
+    base: dem_cases/scenes/default.yaml    # relative to the spec file
+    overrides: {run: {end_time: 3.0}}      # merged into the base for every run
+    sweep:                                  # one key at a time; each value is one run
+      aspect_ratio: [0.5, 1, 2]             # special key: sets column.height = a L0 and sizes the domain
+      fidelity.timestep_factor: [0.1, 0.4]  # any dotted scene key
+    reference: {fidelity.timestep_factor: 0.05}   # optional extra run, named "reference"
+
+Every run is an independent ``python -m slumplab run`` process writing its own folder; a folder
+with ``DONE`` is skipped, so a killed batch continues where it stopped, and a half-written run
+(no ``DONE``) never counts as finished.
+"""
+from __future__ import annotations
+
+import copy
+import math
+import subprocess
+import sys
+import time
+from concurrent.futures import ThreadPoolExecutor, as_completed
+from pathlib import Path
+
+import yaml
+
+from .rundir import atomic_write_text, is_finished
+from .scene import SceneError, load_scene, scene_from_dict
+
+__all__ = ["expand_batch", "run_batch", "report", "sized_for_aspect"]
+
+
+def _set(d: dict, dotted: str, value) -> None:
+    keys = dotted.split(".")
+    for k in keys[:-1]:
+        d = d.setdefault(k, {})
+    d[keys[-1]] = value
+
+
+def _deep_merge(base: dict, over: dict) -> dict:
+    out = copy.deepcopy(base)
+    for k, v in over.items():
+        if isinstance(v, dict) and isinstance(out.get(k), dict):
+            out[k] = _deep_merge(out[k], v)
+        else:
+            out[k] = copy.deepcopy(v)
+    return out
+
+
+def sized_for_aspect(data: dict, a: float) -> dict:
+    """Set H0 = a L0 and size the domain and end time for the expected runout.
+
+    The domain is 1.3 times the larger of the two planar runout laws (Lube et al. 2005;
+    Lajeunesse et al. 2005) plus L0, its height H0 plus 2 cm; the run ends at rest, at the latest
+    after 12 free-fall times sqrt(H0/g) plus the time to cross the runout at sqrt(g H0).
+    """
+    d = copy.deepcopy(data)
+    L0 = d["column"]["length"]
+    H0 = a * L0
+    d["column"]["height"] = H0
+    runout = max(1.8 * a, 1.2 * a, 2.3 * a ** (2 / 3), 1.9 * a ** (2 / 3)) if a > 0 else 1.0
+    d["domain"]["length"] = round(L0 * (1 + 1.3 * runout) + 0.01, 4)
+    d["domain"]["height"] = round(H0 + 0.02, 4)
+    t = 12 * math.sqrt(H0 / 9.81) + L0 * runout / math.sqrt(9.81 * H0)
+    d["run"]["end_time"] = round(max(t, 0.5), 2)
+    return d
+
+
+def _label(key: str, value) -> str:
+    short = key.split(".")[-1]
+    return f"{short}_{value:g}" if isinstance(value, (int, float)) else f"{short}_{value}"
+
+
+def expand_batch(spec_path: Path) -> tuple[dict, dict]:
+    """Read a batch spec and return (spec, {run name: validated scene dict}).
+
+    Raises :class:`SceneError` naming the run and key if any run's scene is invalid, before any
+    run starts.
+    """
+    spec = yaml.safe_load(Path(spec_path).read_text())
+    for key in ("name", "base", "sweep"):
+        if key not in spec:
+            raise SceneError(f"batch.{key}", None, "required key of a batch spec")
+    base = load_scene(Path(spec_path).parent / spec["base"]).data
+    base = _deep_merge(base, spec.get("overrides", {}))
+    runs: dict[str, dict] = {}
+    variants = [(k, v) for k, vals in spec["sweep"].items() for v in vals]
+    if spec.get("reference"):
+        variants.append(("reference", spec["reference"]))
+    for key, value in variants:
+        data = copy.deepcopy(base)
+        if key == "reference":
+            name = "reference"
+            for k, v in value.items():
+                data = sized_for_aspect(data, v) if k == "aspect_ratio" else data
+                if k != "aspect_ratio":
+                    _set(data, k, v)
+        elif key == "aspect_ratio":
+            name = _label("a", value)
+            data = sized_for_aspect(data, float(value))
+        else:
+            name = _label(key, value)
+            _set(data, key, value)
+        data["name"] = f"{spec['name']}-{name}"
+        try:
+            runs[name] = scene_from_dict(data).data
+        except SceneError as exc:
+            raise SceneError(f"{name}: {exc.key}", exc.value, exc.valid) from None
+    return spec, runs
+
+
+def run_batch(spec_path: Path, out: Path | None, jobs: int = 1, nprocs: int = 1) -> int:
+    """Run every unfinished run of the batch, ``jobs`` at a time; return 0 when all finished."""
+    spec, runs = expand_batch(spec_path)
+    out = out or Path("runs") / spec["name"]
+    (out / "scenes").mkdir(parents=True, exist_ok=True)
+    (out / "logs").mkdir(exist_ok=True)
+    todo = []
+    for name, data in runs.items():
+        scene_file = out / "scenes" / f"{name}.yaml"
+        text = yaml.safe_dump(data, sort_keys=False)
+        if not scene_file.is_file() or scene_file.read_text() != text:
+            atomic_write_text(scene_file, text)
+        if is_finished(out / name):
+            print(f"batch: {name}: finished, skipped")
+        else:
+            todo.append(name)
+    n_all, n_done0 = len(runs), len(runs) - len(todo)
+    print(f"batch {spec['name']}: {n_all} runs, {n_done0} finished, {len(todo)} to run, "
+          f"{jobs} at once, {nprocs} MPI rank(s) each -> {out}")
+    t0 = time.perf_counter()
+    failed = []
+
+    def one(name: str) -> tuple[str, int, float]:
+        ts = time.perf_counter()
+        with open(out / "logs" / f"{name}.log", "a") as fh:
+            rc = subprocess.call([sys.executable, "-m", "slumplab", "run", str(out / "scenes" / f"{name}.yaml"),
+                                  "--out", str(out / name), "--np", str(nprocs)],
+                                 stdout=fh, stderr=subprocess.STDOUT)
+        return name, rc, time.perf_counter() - ts
+
+    done_times = []
+    with ThreadPoolExecutor(max_workers=max(jobs, 1)) as pool:
+        futs = [pool.submit(one, n) for n in todo]
+        for f in as_completed(futs):
+            name, rc, dt = f.result()
+            done_times.append(dt)
+            left = len(todo) - len(done_times)
+            eta = sum(done_times) / len(done_times) * left / max(jobs, 1)
+            state = "finished" if rc == 0 else f"FAILED (status {rc}, see {out}/logs/{name}.log)"
+            if rc != 0:
+                failed.append(name)
+            print(f"batch: [{n_done0 + len(done_times)}/{n_all}] {name} {state} in {dt:.0f} s; "
+                  f"about {eta:.0f} s left", flush=True)
+    print(f"batch {spec['name']}: {time.perf_counter() - t0:.0f} s, {len(failed)} failed")
+    return 1 if failed else 0
+
+
+def report(spec_path: Path, out: Path | None) -> None:
+    """Tabulate the finished runs of a batch (``table.csv``) and plot them against the laws."""
+    from analysis.laws import plot_aspect_sweep, summarise_batch
+    spec, runs = expand_batch(spec_path)
+    out = out or Path("runs") / spec["name"]
+    table = summarise_batch(out, list(runs))
+    table.to_csv(out / "table.csv", index=False)
+    print(table.to_string(index=False))
+    if "aspect_ratio" in spec["sweep"]:
+        plot_aspect_sweep(table, out / "runout_vs_aspect.png")

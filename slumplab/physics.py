@@ -1,0 +1,234 @@
+"""The one place that decides which physics a scene needs.
+
+From the scene's grains and fluid we form the dimensionless numbers that say how much the fluid
+matters for a collapsing column, choose the engine (dry DEM, CFD-DEM, continuum) and the effects,
+and give a reason for each effect, included or left out.  Engines receive the :class:`Plan`; they do
+not re-decide physics.
+
+Numbers (g = 9.81 m/s^2, d grain diameter, H0 column height, phi0 ~ 0.58 packing):
+
+* Stokes number  St = sqrt(rho_s (rho_s - rho_f) g d^3) / (18 sqrt(2) eta)  and density ratio
+  r = sqrt(rho_s / rho_f): the regime map of Courrech du Pont, Gondret, Perrin & Rabaud (2003,
+  PRL 90 044301) puts avalanches in the *free-fall* regime (fluid negligible) for St > 1 and r > 1,
+  in the *inertial* regime for St > 1 and r < 1 and in the *viscous* regime for St < 1 (r St < 1).
+  We require a safety factor of 10 before declaring the fluid negligible (St > 10, r > 10).
+* Pore-pressure ratio  (T_drain / T_fall) (dphi / phi): the excess pore pressure gradient made
+  when the pile changes its volume fraction by dphi within the fall time, relative to the buoyant
+  weight of the grains.  T_drain = eta H0 / (k (rho_s - rho_f) g) is the time the pore fluid needs
+  to drain through a Carman-Kozeny permeability k = d^2 eps^3 / (180 (1-eps)^2), T_fall =
+  sqrt(H0/g) the free-fall time (Iverson 1997; Rondon et al. 2011), dphi = 0.05 the loose-dense
+  difference of Rondon et al. 2011.
+* Drag-to-weight ratio of one grain in flight at sqrt(g H0) through still fluid (Schiller-Naumann).
+
+A force is left out when it stays below 3 % of the grain weight (``_NEGLIGIBLE``), well inside
+the +-15 % scatter of the published runout laws the dry runs are checked against; the flight-phase
+drag concerns only the few grains that leave the pile, so it is allowed 10 % (``_FLIGHT``).
+* Buoyancy ratio rho_f / rho_s; added-mass ratio rho_f / (2 rho_s); grain Reynolds number at the
+  settling velocity.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from .scene import Scene
+
+__all__ = ["Plan", "plan_physics", "dimensionless_numbers", "G"]
+
+G = 9.81
+_NEGLIGIBLE = 0.03         # a force below 3 % of the grain weight is left out
+_FLIGHT = 0.1              # drag on grains in flight, relative to their weight
+_PHI_REF = 0.58            # packing used for the permeability estimate
+_DPHI = 0.05               # volume-fraction change of a dilating/compacting pile (Rondon et al. 2011)
+
+
+@dataclass(frozen=True)
+class Plan:
+    """What to simulate and why.
+
+    Attributes
+    ----------
+    engine : str
+        ``dem``, ``cfddem`` or ``continuum``.
+    effects : list of str
+        Effects included, in the order the engine applies them.
+    excluded : list of str
+        Effects considered and left out.
+    reasons : dict
+        Effect -> one-sentence reason (for included and excluded effects alike), plus ``engine``.
+    numbers : dict
+        The dimensionless numbers the decision rests on.
+    """
+
+    engine: str
+    effects: list = field(default_factory=list)
+    excluded: list = field(default_factory=list)
+    reasons: dict = field(default_factory=dict)
+    numbers: dict = field(default_factory=dict)
+
+    def includes(self, effect: str) -> bool:
+        return effect in self.effects
+
+    def to_dict(self) -> dict:
+        return {"engine": self.engine, "physics": list(self.effects), "excluded": list(self.excluded),
+                "physics_reasons": dict(self.reasons), "numbers": dict(self.numbers)}
+
+
+def _schiller_naumann_drag(d: float, u: float, rho_f: float, eta: float) -> float:
+    """Drag force [N] on a sphere at speed u (Schiller & Naumann 1933, Re < 800; Newton beyond)."""
+    re = rho_f * u * d / eta
+    cd = 24.0 / re * (1.0 + 0.15 * re**0.687) if re < 800 else 0.44
+    return 0.5 * cd * rho_f * u * u * math.pi * d * d / 4.0
+
+
+def _terminal_velocity(d: float, rho_s: float, rho_f: float, eta: float) -> float:
+    """Settling velocity [m/s] of one sphere from drag = buoyant weight (bisection on u)."""
+    w = math.pi / 6 * d**3 * (rho_s - rho_f) * G
+    lo, hi = 0.0, 1e3
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if _schiller_naumann_drag(d, mid, rho_f, eta) < w else (lo, mid)
+    return 0.5 * (lo + hi)
+
+
+def dimensionless_numbers(scene: Scene) -> dict:
+    """The numbers that decide the physics of ``scene`` (see module docstring).
+
+    Returns
+    -------
+    dict
+        Empty apart from ``fluid: none`` for a vacuum scene; otherwise keys ``stokes``,
+        ``density_ratio_r``, ``buoyancy_ratio``, ``added_mass_ratio``, ``drain_to_fall_time``,
+        ``pore_pressure_ratio``,
+        ``drag_to_weight``, ``reynolds_settling``, ``regime``.
+    """
+    fl = scene.fluid
+    if fl is None:
+        return {"fluid": "none"}
+    d, rho_s = scene.diameter, scene.data["grains"]["density"]
+    rho_f, eta = fl["density"], fl["viscosity"]
+    h0 = scene.data["column"]["height"]
+    drho = rho_s - rho_f
+    st = math.sqrt(rho_s * drho * G * d**3) / (18.0 * math.sqrt(2.0) * eta)
+    r = math.sqrt(rho_s / rho_f)
+    eps = 1.0 - _PHI_REF
+    k = d * d * eps**3 / (180.0 * (1.0 - eps) ** 2)
+    t_drain = eta * h0 / (k * drho * G)
+    t_fall = math.sqrt(h0 / G)
+    u = math.sqrt(G * h0)
+    weight = math.pi / 6 * d**3 * drho * G
+    vt = _terminal_velocity(d, rho_s, rho_f, eta)
+    if st > 1 and r > 1:
+        regime = "free-fall"
+    elif st > 1:
+        regime = "inertial"
+    else:
+        regime = "viscous"
+    return {
+        "fluid": fl["name"], "stokes": st, "density_ratio_r": r, "buoyancy_ratio": rho_f / rho_s,
+        "added_mass_ratio": rho_f / (2 * rho_s), "drain_to_fall_time": t_drain / t_fall,
+        "pore_pressure_ratio": t_drain / t_fall * _DPHI / _PHI_REF,
+        "drag_to_weight": _schiller_naumann_drag(d, u, rho_f, eta) / weight,
+        "terminal_velocity": vt, "reynolds_settling": rho_f * vt * d / eta, "regime": regime,
+    }
+
+
+def plan_physics(scene: Scene) -> Plan:
+    """Decide engine and effects for ``scene``, with a reason for every decision.
+
+    Parameters
+    ----------
+    scene : Scene
+        A validated scene.
+
+    Returns
+    -------
+    Plan
+    """
+    sd = scene.data
+    n = dimensionless_numbers(scene)
+    inc: dict[str, str] = {}
+    exc: dict[str, str] = {}
+
+    inc["gravity"] = "always: the collapse is driven by gravity"
+    inc["hertz_mindlin_contacts"] = "always: Hertz-Mindlin normal and tangential contact forces"
+    inc["base_friction"] = f"Coulomb friction {sd['base']['friction']:g} between grains and base"
+
+    def decide(effect: str, wanted: bool, why_in: str, why_out: str) -> None:
+        forced = sd["physics"].get(effect)
+        if forced is None:
+            (inc if wanted else exc)[effect] = why_in if wanted else why_out
+        elif forced:
+            inc[effect] = "forced in by scene physics." + effect + ("" if wanted else
+                                                                    f" (would be out: {why_out})")
+        else:
+            exc[effect] = "forced out by scene physics." + effect + ("" if not wanted else
+                                                                     f" (would be in: {why_in})")
+
+    mr = sd["grains"]["rolling_friction"]
+    decide("rolling_resistance", mr > 0, f"grains.rolling_friction = {mr:g} (CDT model)",
+           "only when asked: grains.rolling_friction is 0")
+    walled = sd["domain"]["sidewalls"] == "frictional"
+    decide("sidewall_friction", walled,
+           f"walled slab, wall friction {sd['domain']['sidewall_friction']:g}",
+           "periodic slab: no side walls")
+    if sd["base"]["rough"]:
+        inc["rough_base"] = "base.rough: a frozen layer of grains glued to the base"
+    else:
+        exc["rough_base"] = "base.rough is false: flat frictional base"
+
+    fluid_terms = ("fluid_drag", "buoyancy", "pressure_gradient", "pore_pressure", "added_mass", "lift")
+    if n.get("fluid") == "none":
+        for e in fluid_terms:
+            exc[e] = "no fluid (vacuum)"
+        fluid_needed = False
+    else:
+        st, r, pp = n["stokes"], n["density_ratio_r"], n["pore_pressure_ratio"]
+        dw, br = n["drag_to_weight"], n["buoyancy_ratio"]
+        tag = f"St = {st:.3g}, r = {r:.3g} ({n['regime']} regime, Courrech du Pont et al. 2003)"
+        free_fall = st > 10 and r > 10
+        pore = pp > _NEGLIGIBLE
+        drag_needed = not free_fall or dw > _FLIGHT or pore
+        decide("fluid_drag", drag_needed,
+               f"{tag}; flight drag/weight {dw:.3g}; pore-pressure ratio {pp:.3g}",
+               f"{tag}; flight drag/weight {dw:.3g} <= {_FLIGHT}; pore-pressure ratio "
+               f"{pp:.3g} <= {_NEGLIGIBLE}")
+        decide("pore_pressure", pore,
+               f"pore-pressure ratio {pp:.3g} > {_NEGLIGIBLE}: dilation or compaction of the pile "
+               "makes pore pressure that lasts as long as the collapse",
+               f"pore-pressure ratio {pp:.3g} <= {_NEGLIGIBLE}: pore pressure drains faster than "
+               "it matters")
+        decide("buoyancy", br > _NEGLIGIBLE,
+               f"rho_f/rho_s = {br:.3g} > {_NEGLIGIBLE}; applied once, through the fluid "
+               "pressure-gradient force", f"rho_f/rho_s = {br:.3g} <= {_NEGLIGIBLE}")
+        decide("pressure_gradient", br > _NEGLIGIBLE or pore,
+               "carries buoyancy and the pore-pressure force on the grains",
+               "no buoyancy and no pore pressure to carry")
+        am_needed = n["added_mass_ratio"] > 0.1 and st > 1
+        decide("added_mass", am_needed,
+               f"rho_f/(2 rho_s) = {n['added_mass_ratio']:.3g} > 0.1 with inertial grains (St > 1)",
+               f"rho_f/(2 rho_s) = {n['added_mass_ratio']:.3g}; St = {st:.3g}: "
+               + ("grain inertia is negligible" if st <= 1 else "fluid too light"))
+        decide("lift", n["reynolds_settling"] > 100 and not free_fall,
+               f"settling Reynolds number {n['reynolds_settling']:.3g} > 100",
+               f"settling Reynolds number {n['reynolds_settling']:.3g}: lift is small next to drag "
+               "in a dense pile")
+        fluid_needed = any(e in inc for e in fluid_terms)
+
+    requested = sd["engine"]
+    if requested == "auto":
+        engine = "cfddem" if fluid_needed else "dem"
+        why = ("fluid effects needed: " + ", ".join(e for e in fluid_terms if e in inc)) if fluid_needed \
+            else ("no fluid effect is needed: dry DEM" if n.get("fluid") == "none" else
+                  f"the {n['fluid']} is negligible ({n['regime']} regime, all fluid terms left out): "
+                  "dry DEM")
+    else:
+        engine = requested
+        why = f"requested by scene engine: {requested}"
+        if requested == "dem" and fluid_needed:
+            for e in fluid_terms:
+                if e in inc:
+                    exc[e] = f"dropped: engine dem has no fluid ({inc.pop(e)})"
+            why += " (fluid effects that the regime calls for are dropped; see excluded)"
+    reasons = {"engine": why, **inc, **exc}
+    return Plan(engine=engine, effects=list(inc), excluded=list(exc), reasons=reasons, numbers=n)

@@ -1,0 +1,316 @@
+"""The scene: the one file a user writes, validated before any solver starts.
+
+A scene is YAML in SI units.  :func:`load_scene` reads it, fills defaults, checks every key against
+its valid range and returns a frozen :class:`Scene`.  Any violation raises :class:`SceneError`, whose
+message names the key, the offending value and the valid range, so the command line can print it
+on one line and exit with status 2.
+"""
+from __future__ import annotations
+
+import copy
+import math
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping
+
+import yaml
+
+__all__ = ["Scene", "SceneError", "load_scene", "scene_from_dict", "FLUIDS", "EFFECTS", "DEFAULTS"]
+
+
+class SceneError(ValueError):
+    """A scene key holds a value outside its valid range (the message names key, value and range)."""
+
+    def __init__(self, key: str, value: Any, valid: str):
+        self.key, self.value, self.valid = key, value, valid
+        super().__init__(f"scene key '{key}' = {value!r} is invalid: {valid}")
+
+
+#: Named fluids at 20 °C: density [kg/m^3], dynamic viscosity [Pa s].
+FLUIDS: dict[str, dict[str, float]] = {
+    "air": {"density": 1.204, "viscosity": 1.81e-5},
+    "water": {"density": 998.2, "viscosity": 1.002e-3},
+}
+
+#: Effects a scene may force in (true) or out (false) under ``physics:``.
+EFFECTS = (
+    "rolling_resistance", "sidewall_friction", "rough_base",
+    "fluid_drag", "buoyancy", "pressure_gradient", "pore_pressure", "added_mass", "lift",
+)
+
+#: Defaults, merged under the user's scene.  ``None`` marks a key that must be given.
+DEFAULTS: dict[str, Any] = {
+    "name": None,
+    "engine": "auto",
+    "seed": 15485863,
+    "column": {"length": None, "height": None},
+    "domain": {"length": None, "height": None, "thickness": None, "sidewalls": "periodic",
+               "sidewall_friction": None},
+    "base": {"friction": 0.5, "rough": False},
+    "grains": {"diameter": None, "size_spread": 0.1, "density": 2500.0, "young_modulus": 5.0e6,
+               "poisson_ratio": 0.3, "restitution": 0.5, "friction": 0.5, "rolling_friction": 0.0},
+    "packing": {},
+    "fluid": "air",
+    "run": {"end_time": 1.0, "output_interval": 0.01, "stop_at_rest": True},
+    "fidelity": {"timestep_factor": 0.2, "stiffness_factor": 1.0, "grains_across_length": None,
+                 "packing_tolerance": 0.01},
+    "physics": {},
+}
+
+
+
+class _Loader(yaml.SafeLoader):
+    """SafeLoader that also reads ``5.0e6`` and ``1e-5`` as floats (YAML 1.1 wants ``5.0e+6``)."""
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
+                  |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
+                  |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
+                  |[-+]?\.(?:inf|Inf|INF)
+                  |\.(?:nan|NaN|NAN))$""", re.X),
+    list("-+0123456789."))
+_NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$")
+
+
+@dataclass(frozen=True)
+class Scene:
+    """A validated scene (all values SI).  Build it with :func:`load_scene` or :func:`scene_from_dict`.
+
+    Attributes
+    ----------
+    data : dict
+        The full scene with defaults filled in, as it would be written back to YAML.
+    """
+
+    data: dict = field(repr=False)
+
+    # -- convenient derived quantities (one definition each) --------------------------------
+    @property
+    def name(self) -> str:
+        return self.data["name"]
+
+    @property
+    def diameter(self) -> float:
+        """Mean grain diameter d [m], after the ``fidelity.grains_across_length`` override."""
+        n = self.data["fidelity"]["grains_across_length"]
+        return self.data["column"]["length"] / n if n else self.data["grains"]["diameter"]
+
+    @property
+    def young_modulus(self) -> float:
+        """Young's modulus used by the contacts [Pa]: the grains' value times ``stiffness_factor``."""
+        return self.data["grains"]["young_modulus"] * self.data["fidelity"]["stiffness_factor"]
+
+    @property
+    def aspect_ratio(self) -> float:
+        """a = H0 / L0 [-]."""
+        return self.data["column"]["height"] / self.data["column"]["length"]
+
+    @property
+    def fluid(self) -> dict[str, float] | None:
+        """Fluid properties ``{'name', 'density', 'viscosity'}`` or None for vacuum."""
+        f = self.data["fluid"]
+        if f == "none":
+            return None
+        if isinstance(f, str):
+            return {"name": f, **FLUIDS[f]}
+        return {"name": f.get("name", "custom"), "density": f["density"], "viscosity": f["viscosity"]}
+
+    def to_yaml(self) -> str:
+        return yaml.safe_dump(self.data, sort_keys=False)
+
+
+# ---------------------------------------------------------------------------------------------
+def _merge(defaults: Mapping, user: Mapping, prefix: str) -> dict:
+    """Merge ``user`` over ``defaults`` one level deep; unknown keys are errors."""
+    out = copy.deepcopy(dict(defaults))
+    for k, v in user.items():
+        key = f"{prefix}{k}"
+        if k not in defaults:
+            raise SceneError(key, v, f"unknown key; valid keys here: {', '.join(sorted(defaults))}")
+        if isinstance(defaults[k], dict) and k not in ("packing", "physics"):
+            if not isinstance(v, Mapping):
+                raise SceneError(key, v, "must be a mapping")
+            out[k] = _merge(defaults[k], v, key + ".")
+        else:
+            out[k] = v
+    return out
+
+
+def _num(d: Mapping, path: str, lo: float, hi: float, lo_open: bool = True, hi_open: bool = False,
+         integer: bool = False) -> float:
+    """Check the number at dotted ``path`` lies in the interval; return it."""
+    node: Any = d
+    for part in path.split("."):
+        node = node[part]
+    v = node
+    lb, rb = ("(" if lo_open else "["), (")" if hi_open else "]")
+    rng = f"a number in {lb}{lo:g}, {hi:g}{rb}" + (" (an integer)" if integer else "")
+    if v is None:
+        raise SceneError(path, v, f"required: {rng}")
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or (integer and not isinstance(v, int)):
+        raise SceneError(path, v, rng)
+    if not math.isfinite(v):
+        raise SceneError(path, v, rng)
+    if (v < lo or (lo_open and v == lo)) or (v > hi or (hi_open and v == hi)):
+        raise SceneError(path, v, rng)
+    return float(v)
+
+
+def _choice(value: Any, key: str, options: tuple) -> Any:
+    if value not in options:
+        raise SceneError(key, value, "one of " + ", ".join(map(str, options)))
+    return value
+
+
+def scene_from_dict(raw: Mapping) -> Scene:
+    """Validate a scene given as a mapping; see :func:`load_scene`."""
+    if not isinstance(raw, Mapping):
+        raise SceneError("<scene>", type(raw).__name__, "the scene must be a YAML mapping of keys")
+    d = _merge(DEFAULTS, raw, "")
+
+    if not isinstance(d["name"], str) or not _NAME_RE.match(d["name"]):
+        raise SceneError("name", d["name"], "1-64 characters of letters, digits, '_', '.', '-'")
+    _choice(d["engine"], "engine", ("auto", "dem", "cfddem", "continuum"))
+    _num(d, "seed", 10000, 2**31 - 1, lo_open=True, integer=True)
+
+    # geometry
+    L0 = _num(d, "column.length", 0.0, 10.0)
+    H0 = _num(d, "column.height", 0.0, 10.0)
+    Lx = _num(d, "domain.length", 0.0, 100.0)
+    Lz = _num(d, "domain.height", 0.0, 100.0)
+    W = _num(d, "domain.thickness", 0.0, 10.0)
+    if Lx <= L0:
+        raise SceneError("domain.length", Lx, f"must exceed column.length = {L0:g} m")
+    if Lz < H0:
+        raise SceneError("domain.height", Lz, f"must be at least column.height = {H0:g} m")
+    _choice(d["domain"]["sidewalls"], "domain.sidewalls", ("periodic", "frictional"))
+    if d["domain"]["sidewall_friction"] is None:
+        d["domain"]["sidewall_friction"] = d["base"]["friction"]
+    _num(d, "domain.sidewall_friction", 0.0, 2.0, lo_open=False)
+    _num(d, "base.friction", 0.0, 2.0, lo_open=False)
+    if not isinstance(d["base"]["rough"], bool):
+        raise SceneError("base.rough", d["base"]["rough"], "true or false")
+
+    # grains
+    g = "grains."
+    if d["fidelity"]["grains_across_length"] is None:
+        dg = _num(d, g + "diameter", 1e-6, 0.1)
+    else:
+        dg = None
+    _num(d, g + "size_spread", 0.0, 0.5, lo_open=False, hi_open=True)
+    _num(d, g + "density", 100.0, 25000.0, lo_open=False)
+    _num(d, g + "young_modulus", 1e4, 1e12, lo_open=False)
+    _num(d, g + "poisson_ratio", 0.0, 0.5, hi_open=True)
+    _num(d, g + "restitution", 0.05, 1.0)
+    _num(d, g + "friction", 0.0, 2.0, lo_open=False)
+    _num(d, g + "rolling_friction", 0.0, 1.0, lo_open=False)
+
+    # packing: exactly one of volume_fraction / state
+    p = d["packing"]
+    if not isinstance(p, Mapping) or len(p) != 1 or next(iter(p)) not in ("volume_fraction", "state"):
+        raise SceneError("packing", p, "a mapping with exactly one of volume_fraction: <0.50-0.64> "
+                                       "or state: loose|dense")
+    if "volume_fraction" in p:
+        _num(d, "packing.volume_fraction", 0.50, 0.64, lo_open=False)
+    else:
+        _choice(p["state"], "packing.state", ("loose", "dense"))
+
+    # fluid
+    f = d["fluid"]
+    if isinstance(f, str):
+        _choice(f, "fluid", ("none", *FLUIDS))
+    elif isinstance(f, Mapping):
+        extra = set(f) - {"density", "viscosity", "name"}
+        if extra:
+            raise SceneError("fluid." + sorted(extra)[0], f[sorted(extra)[0]],
+                             "unknown key; valid keys: density, viscosity, name")
+        _num(d, "fluid.density", 0.0, 20000.0)
+        _num(d, "fluid.viscosity", 0.0, 1e3)
+        if f["density"] >= d["grains"]["density"]:
+            raise SceneError("fluid.density", f["density"],
+                             f"must be below grains.density = {d['grains']['density']:g} kg/m^3 "
+                             "(the pile would float)")
+    else:
+        raise SceneError("fluid", f, "none, air, water or {density: <kg/m^3>, viscosity: <Pa s>}")
+
+    # run
+    te = _num(d, "run.end_time", 0.0, 1e4)
+    _num(d, "run.output_interval", 0.0, te)
+    if not isinstance(d["run"]["stop_at_rest"], bool):
+        raise SceneError("run.stop_at_rest", d["run"]["stop_at_rest"], "true or false")
+
+    # fidelity
+    _num(d, "fidelity.timestep_factor", 0.0, 0.5)
+    _num(d, "fidelity.stiffness_factor", 1e-4, 100.0)
+    _num(d, "fidelity.packing_tolerance", 0.001, 0.05, lo_open=False)
+    if d["fidelity"]["grains_across_length"] is not None:
+        n = _num(d, "fidelity.grains_across_length", 5, 1000, lo_open=False, integer=True)
+        dg = L0 / n
+
+    # scale checks that need d
+    assert dg is not None
+    if L0 < 5 * dg:
+        raise SceneError("column.length", L0, f"must hold at least 5 grain diameters (d = {dg:g} m)")
+    if H0 < 5 * dg:
+        raise SceneError("column.height", H0, f"must hold at least 5 grain diameters (d = {dg:g} m)")
+    if W < 3 * dg:
+        raise SceneError("domain.thickness", W,
+                         f"must be at least 3 grain diameters (d = {dg:g} m) for a quasi-2D slab")
+    if W > 0.5 * L0 + 1e-15 and W > 10 * dg:
+        raise SceneError("domain.thickness", W,
+                         f"a quasi-2D slab must be at most max(L0/2, 10 d) = {max(0.5 * L0, 10 * dg):g} m")
+
+    # physics overrides
+    ph = d["physics"]
+    if not isinstance(ph, Mapping):
+        raise SceneError("physics", ph, "a mapping of effect: true|false")
+    for k, v in ph.items():
+        if k not in EFFECTS:
+            raise SceneError("physics." + str(k), v, "unknown effect; valid: " + ", ".join(EFFECTS))
+        if not isinstance(v, bool):
+            raise SceneError("physics." + k, v, "true (force in) or false (force out)")
+    if ph.get("rolling_resistance") and d["grains"]["rolling_friction"] == 0.0:
+        raise SceneError("physics.rolling_resistance", True,
+                         "needs grains.rolling_friction in (0, 1]; it is 0")
+    if ph.get("rough_base") is not None and ph["rough_base"] != d["base"]["rough"]:
+        raise SceneError("physics.rough_base", ph["rough_base"], "set base.rough instead")
+    if ph.get("sidewall_friction") and d["domain"]["sidewalls"] == "periodic":
+        raise SceneError("physics.sidewall_friction", True, "needs domain.sidewalls: frictional")
+    if d["fluid"] == "none":
+        for k in ("fluid_drag", "buoyancy", "pressure_gradient", "pore_pressure", "added_mass", "lift"):
+            if ph.get(k):
+                raise SceneError("physics." + k, True, "needs a fluid (fluid is none)")
+    return Scene(d)
+
+
+def load_scene(path: str | Path) -> Scene:
+    """Read and validate a scene file.
+
+    Parameters
+    ----------
+    path : str or Path
+        A YAML file in SI units (see README, "The scene").
+
+    Returns
+    -------
+    Scene
+        The validated scene with defaults filled in.
+
+    Raises
+    ------
+    SceneError
+        If a key is unknown, missing, or outside its valid range (the message names it).
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise SceneError("<file>", str(path), "an existing YAML scene file")
+    try:
+        raw = yaml.load(path.read_text(), Loader=_Loader)  # noqa: S506 (safe loader)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}" if mark else ""
+        raise SceneError("<file>", str(path), f"valid YAML (parse error{where})") from None
+    return scene_from_dict(raw)
