@@ -39,10 +39,13 @@ def _set(d: dict, dotted: str, value) -> None:
     d[keys[-1]] = value
 
 
+_REPLACE = ("packing", "fluid", "physics")   # mappings whose keys exclude each other: replaced whole
+
+
 def _deep_merge(base: dict, over: dict) -> dict:
     out = copy.deepcopy(base)
     for k, v in over.items():
-        if isinstance(v, dict) and isinstance(out.get(k), dict):
+        if isinstance(v, dict) and isinstance(out.get(k), dict) and k not in _REPLACE:
             out[k] = _deep_merge(out[k], v)
         else:
             out[k] = copy.deepcopy(v)

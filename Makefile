@@ -1,0 +1,52 @@
+# slumplab: granular column collapse in air and water.  `make` alone lists the targets.
+.PHONY: help setup run test dem-batch accuracy-dem benchmark-dem clean-runs
+.DEFAULT_GOAL := help
+
+# ---- GLOBALS ----
+PROJECT_DIR := $(shell dirname $(realpath $(lastword $(MAKEFILE_LIST))))
+PY      := $(PROJECT_DIR)/.venv/bin/python
+SCENE   ?= dem_cases/scenes/default.yaml
+OUT     ?= runs/default
+NP      ?= 2
+JOBS    ?= 2
+FORCE   ?= 0
+FORCE_FLAG := $(if $(filter 1,$(FORCE)),--force,)
+SETUP_STAMP := $(PROJECT_DIR)/build/.setup-done
+
+# ---- COMMANDS ----
+## Install everything (Debian packages, OpenFOAM headers + wmake, .venv); seconds when done already
+setup: $(SETUP_STAMP)
+$(SETUP_STAMP): tools/setup.sh tools/setup_openfoam.sh requirements.txt
+	bash tools/setup.sh
+	@mkdir -p $(@D) && touch $@
+
+## Run one scene (default: the a = 2 column, NP MPI ranks) into OUT; SCENE=path OUT=dir FORCE=1
+run: setup
+	$(PY) -m slumplab run $(SCENE) --out $(OUT) --np $(NP) $(FORCE_FLAG)
+
+## Run the test suite (tiny particle counts; builds what it needs)
+test: setup
+	$(PY) -m pytest -q tests
+
+## Aspect-ratio sweep a = 0.5 ... 8 of the dry collapse, JOBS runs at once, resumable; then the table
+dem-batch: setup
+	$(PY) -m slumplab batch dem_cases/batches/aspect_sweep.yaml --jobs $(JOBS) --np $(shell expr $(NP) / $(JOBS) \| 1)
+	$(PY) -m slumplab report dem_cases/batches/aspect_sweep.yaml
+
+## Accuracy vs cost of the DEM fidelity knobs (time step, stiffness, grains across L0); table + plot
+accuracy-dem: setup
+	$(PY) -m slumplab batch dem_cases/batches/accuracy_dem.yaml --jobs $(JOBS) --np 1
+	$(PY) -m slumplab report dem_cases/batches/accuracy_dem.yaml
+
+## LIGGGHTS throughput at 1 and 2 MPI ranks for the default scene (docs/benchmarks.md)
+benchmark-dem: setup
+	$(PY) -m slumplab.benchmark --scene $(SCENE)
+
+## Remove all run output (runs/)
+clean-runs:
+	rm -rf runs
+
+# ---- HELP ----
+help:
+	@echo "slumplab make targets:"
+	@awk '/^## /{d=substr($$0,4); next} /^[a-zA-Z_-]+:/{if(d!=""){split($$1,t,":"); printf "  %-14s %s\n", t[1], d}; d=""}' $(MAKEFILE_LIST)

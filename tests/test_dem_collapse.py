@@ -1,0 +1,101 @@
+"""A real LIGGGHTS collapse of a few hundred grains, serial and on 2 MPI ranks.
+
+Physical facts checked: no grain is lost and mass is conserved exactly; the pile comes to rest
+(kinetic energy falls by orders of magnitude from its peak); the deposit stays inside the domain;
+the column actually collapses (front beyond the gate) and its top cannot rise above H0 (it only
+loses potential energy); every effect in the summary has a reason.
+"""
+from __future__ import annotations
+
+import copy
+import json
+from pathlib import Path
+
+import pytest
+import yaml
+
+from slumplab.cli import main
+from slumplab.run import run_scene
+from slumplab.scene import scene_from_dict
+
+DATA = Path(__file__).parent / "data"
+
+
+def tiny(**changes) -> dict:
+    d = yaml.safe_load((DATA / "tiny_collapse.yaml").read_text())
+    for dotted, v in changes.items():
+        node = d
+        keys = dotted.split("__")
+        for k in keys[:-1]:
+            node = node[k]
+        node[keys[-1]] = v
+    return d
+
+
+def check_collapse(summary: dict, run: Path, scene: dict) -> None:
+    L0, H0 = scene["column"]["length"], scene["column"]["height"]
+    Lx = scene["domain"]["length"]
+    assert summary["completed"] is True and (run / "DONE").is_file()
+    assert summary["grains_lost"] == 0
+    assert summary["mass_relative_change"] < 1e-12
+    assert 200 <= summary["n_particles"] <= 500
+    # at rest: final kinetic energy three orders of magnitude below the peak
+    assert summary["kinetic_energy_final_J"] < 1e-3 * summary["kinetic_energy_peak_J"]
+    assert summary["at_rest"]
+    ts = __import__("pandas").read_csv(run / "timeseries.csv")
+    d = scene["grains"]["diameter"]
+    assert ts["x_min"].min() > -0.1 * d and ts["x_max"].max() < Lx + 0.1 * d
+    assert ts["z_min"].min() > -0.6 * d          # flowing grains may sink into the rough base's pockets
+    assert summary["runout_m"] > L0 + 2 * d      # it collapsed
+    assert summary["final_height_m"] < H0 + 2 * d
+    assert 0.5 < summary["initial_volume_fraction"] < 0.66
+    for effect in summary["physics"] + summary["physics_excluded"]:
+        assert summary["physics_reasons"][effect]
+    for png in ("profiles.png", "front_height.png", "kinetic_energy.png"):
+        assert (run / png).stat().st_size > 1000
+    assert list((run / "post" / "vtk").glob("*.vtk"))
+    assert list((run / "post").glob("contacts_*.dump"))
+
+
+@pytest.fixture(scope="module")
+def serial_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("serial") / "run"
+    scene = scene_from_dict(tiny())
+    return run_scene(scene, out, nprocs=1, log=lambda s: None), out, scene.data
+
+
+def test_serial_collapse_conserves_and_comes_to_rest(serial_run):
+    summary, out, scene = serial_run
+    check_collapse(summary, out, scene)
+    assert summary["engine"] == "dem" and "fluid_drag" in summary["physics_excluded"]
+
+
+def test_two_ranks_at_the_timestep_limit(tmp_path):
+    """2 MPI ranks (grains cross the processor boundary) with the time step at its allowed maximum."""
+    data = tiny(fidelity__timestep_factor=0.5)
+    scene = scene_from_dict(data)
+    out = tmp_path / "run"
+    summary = run_scene(scene, out, nprocs=2, log=lambda s: None)
+    check_collapse(summary, out, scene.data)
+    assert summary["mpi_ranks"] == 2
+
+
+def test_finished_run_is_not_overwritten(serial_run, capsys):
+    summary, out, _ = serial_run
+    before = (out / "DONE").read_text()
+    rc = main(["run", str(DATA / "tiny_collapse.yaml"), "--out", str(out)])
+    assert rc == 2
+    assert "finished run" in capsys.readouterr().err
+    assert (out / "DONE").read_text() == before
+
+
+def test_unreachable_packing_stops_with_clear_error(tmp_path, capsys):
+    """A packing looser than frictional, rolling-resistant settling can make is refused by name."""
+    d = tiny(packing={"volume_fraction": 0.5})
+    f = tmp_path / "loose.yaml"
+    f.write_text(yaml.safe_dump(d))
+    rc = main(["run", str(f), "--out", str(tmp_path / "run")])
+    err = capsys.readouterr().err
+    assert rc == 2
+    assert "packing.volume_fraction" in err and "cannot be reached" in err
+    assert not (tmp_path / "run" / "DONE").exists()
