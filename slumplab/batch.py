@@ -79,6 +79,9 @@ def _label(key: str, value) -> str:
 def expand_batch(spec_path: Path) -> tuple[dict, dict]:
     """Read a batch spec and return (spec, {run name: validated scene dict}).
 
+    A variant identical to an earlier one (e.g. each knob's default value in an accuracy sweep) is
+    not run twice: ``spec["aliases"]`` maps its name to the earlier run's name.
+
     Raises :class:`SceneError` naming the run and key if any run's scene is invalid, before any
     run starts.
     """
@@ -89,6 +92,8 @@ def expand_batch(spec_path: Path) -> tuple[dict, dict]:
     base = load_scene(Path(spec_path).parent / spec["base"]).data
     base = _deep_merge(base, spec.get("overrides", {}))
     runs: dict[str, dict] = {}
+    seen: dict[str, str] = {}
+    spec["aliases"] = {}
     variants = [(k, v) for k, vals in spec["sweep"].items() for v in vals]
     if spec.get("reference"):
         variants.append(("reference", spec["reference"]))
@@ -106,11 +111,18 @@ def expand_batch(spec_path: Path) -> tuple[dict, dict]:
         else:
             name = _label(key, value)
             _set(data, key, value)
-        data["name"] = f"{spec['name']}-{name}"
+        data["name"] = spec["name"]
         try:
-            runs[name] = scene_from_dict(data).data
+            checked = scene_from_dict(data).data
         except SceneError as exc:
             raise SceneError(f"{name}: {exc.key}", exc.value, exc.valid) from None
+        fingerprint = yaml.safe_dump(checked, sort_keys=True)
+        if fingerprint in seen:
+            spec["aliases"][name] = seen[fingerprint]
+            continue
+        seen[fingerprint] = name
+        checked["name"] = f"{spec['name']}-{name}"
+        runs[name] = checked
     return spec, runs
 
 
@@ -171,3 +183,9 @@ def report(spec_path: Path, out: Path | None) -> None:
     print(table.to_string(index=False))
     if "aspect_ratio" in spec["sweep"]:
         plot_aspect_sweep(table, out / "runout_vs_aspect.png")
+    if spec.get("reference_values"):
+        from analysis.accuracy import accuracy_table, plot_accuracy
+        acc = accuracy_table(out, spec)
+        acc.to_csv(out / "accuracy.csv", index=False)
+        print(acc.to_string(index=False))
+        plot_accuracy(acc, out / "accuracy.png")
