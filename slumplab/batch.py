@@ -27,7 +27,7 @@ from pathlib import Path
 import yaml
 
 from .rundir import atomic_write_text, is_finished
-from .scene import SceneError, load_scene, scene_from_dict
+from .scene import SceneError, load_scene, parse_yaml, scene_from_dict
 
 __all__ = ["expand_batch", "run_batch", "report", "sized_for_aspect"]
 
@@ -85,7 +85,7 @@ def expand_batch(spec_path: Path) -> tuple[dict, dict]:
     Raises :class:`SceneError` naming the run and key if any run's scene is invalid, before any
     run starts.
     """
-    spec = yaml.safe_load(Path(spec_path).read_text())
+    spec = parse_yaml(Path(spec_path).read_text())
     for key in ("name", "base", "sweep"):
         if key not in spec:
             raise SceneError(f"batch.{key}", None, "required key of a batch spec")

@@ -16,7 +16,7 @@ from typing import Any, Mapping
 
 import yaml
 
-__all__ = ["Scene", "SceneError", "load_scene", "scene_from_dict", "FLUIDS", "EFFECTS", "DEFAULTS"]
+__all__ = ["Scene", "SceneError", "load_scene", "parse_yaml", "scene_from_dict", "FLUIDS", "EFFECTS", "DEFAULTS"]
 
 
 class SceneError(ValueError):
@@ -243,7 +243,7 @@ def scene_from_dict(raw: Mapping) -> Scene:
         raise SceneError("run.stop_at_rest", d["run"]["stop_at_rest"], "true or false")
 
     # fidelity
-    _num(d, "fidelity.timestep_factor", 0.0, 0.5)
+    _num(d, "fidelity.timestep_factor", 0.0, 0.4)
     _num(d, "fidelity.stiffness_factor", 1e-4, 100.0)
     _num(d, "fidelity.packing_tolerance", 0.001, 0.05, lo_open=False)
     if d["fidelity"]["grains_across_length"] is not None:
@@ -286,6 +286,11 @@ def scene_from_dict(raw: Mapping) -> Scene:
     return Scene(d)
 
 
+def parse_yaml(text: str) -> Any:
+    """Parse YAML safely, reading ``5.0e6``-style numbers as floats (what users write)."""
+    return yaml.load(text, Loader=_Loader)  # noqa: S506 (_Loader is a SafeLoader)
+
+
 def load_scene(path: str | Path) -> Scene:
     """Read and validate a scene file.
 
@@ -308,7 +313,7 @@ def load_scene(path: str | Path) -> Scene:
     if not path.is_file():
         raise SceneError("<file>", str(path), "an existing YAML scene file")
     try:
-        raw = yaml.load(path.read_text(), Loader=_Loader)  # noqa: S506 (safe loader)
+        raw = parse_yaml(path.read_text())
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}" if mark else ""

@@ -7,7 +7,6 @@ loses potential energy); every effect in the summary has a reason.
 """
 from __future__ import annotations
 
-import copy
 import json
 from pathlib import Path
 
@@ -16,13 +15,13 @@ import yaml
 
 from slumplab.cli import main
 from slumplab.run import run_scene
-from slumplab.scene import scene_from_dict
+from slumplab.scene import parse_yaml, scene_from_dict
 
 DATA = Path(__file__).parent / "data"
 
 
 def tiny(**changes) -> dict:
-    d = yaml.safe_load((DATA / "tiny_collapse.yaml").read_text())
+    d = parse_yaml((DATA / "tiny_collapse.yaml").read_text())
     for dotted, v in changes.items():
         node = d
         keys = dotted.split("__")
@@ -72,7 +71,7 @@ def test_serial_collapse_conserves_and_comes_to_rest(serial_run):
 
 def test_two_ranks_at_the_timestep_limit(tmp_path):
     """2 MPI ranks (grains cross the processor boundary) with the time step at its allowed maximum."""
-    data = tiny(fidelity__timestep_factor=0.5)
+    data = tiny(fidelity__timestep_factor=0.4)
     scene = scene_from_dict(data)
     out = tmp_path / "run"
     summary = run_scene(scene, out, nprocs=2, log=lambda s: None)
