@@ -1,9 +1,10 @@
 """Volume fraction of a sphere packing inside a box, by sampling the box on a fine grid.
 
-The solid fraction of a box is the fraction of its volume covered by spheres.  We sample it on a
-regular grid of spacing ``h`` (a midpoint rule for the indicator function), so the error is set by
-``h`` relative to the grain size and not by how grains straddle the box faces, unlike counting
-centres.
+The solid fraction of a box is the fraction of its volume covered by spheres.  We sample it at one
+point placed at random in each cell of a grid of spacing ``h`` (stratified sampling, fixed seed):
+unbiased for any arrangement, including lattices commensurate with the grid, where a plain midpoint
+grid makes every sphere's error the same sign.  The error is set by ``h`` relative to the grain size
+and not by how grains straddle the box faces, unlike counting centres.
 """
 from __future__ import annotations
 
@@ -55,10 +56,12 @@ def volume_fraction_in_box(positions: np.ndarray, radii: np.ndarray, lo, hi, spa
     n = np.maximum(np.round((hi - lo) / spacing).astype(int), 1)
     axes = [lo[i] + (np.arange(n[i]) + 0.5) * (hi[i] - lo[i]) / n[i] for i in range(3)]
     pts = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
+    cell = (hi - lo) / n
+    pts += (np.random.default_rng(12345).random(pts.shape) - 0.5) * cell
     if pos.shape[0] == 0:
         return 0.0
     tree = cKDTree(pos)
-    k = min(8, pos.shape[0])
+    k = min(24, pos.shape[0])     # enough neighbours for size ratios up to 3 (size_spread < 0.5)
     dist, idx = tree.query(pts, k=k, distance_upper_bound=rmax)
     if k == 1:
         dist, idx = dist[:, None], idx[:, None]

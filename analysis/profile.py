@@ -77,8 +77,10 @@ def front_position(x: np.ndarray, r: np.ndarray, thickness: float, d: float,
     max_gap : int
         Largest run of empty bins the pile may bridge.
     """
-    edges, depth = solid_depth(x, r, d, thickness)
-    full = depth >= min_depth * d
+    edges, idx = _bins(x, d, None)
+    vol = np.zeros(edges.size - 1)
+    np.add.at(vol, idx, 4.0 / 3.0 * np.pi * r**3)
+    full = vol / (d * thickness) >= min_depth * d
     last, gap = -1, 0
     for i, f in enumerate(full):
         if f:
@@ -89,7 +91,7 @@ def front_position(x: np.ndarray, r: np.ndarray, thickness: float, d: float,
                 break
     if last < 0:
         return 0.0
-    in_bin = (x >= edges[last]) & (x < edges[last + 1])
+    in_bin = idx == last
     return float(np.max(x[in_bin] + r[in_bin]))
 
 

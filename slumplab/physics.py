@@ -75,9 +75,10 @@ class Plan:
 
 
 def _schiller_naumann_drag(d: float, u: float, rho_f: float, eta: float) -> float:
-    """Drag force [N] on a sphere at speed u (Schiller & Naumann 1933, Re < 800; Newton beyond)."""
+    """Drag force [N] on a sphere at speed u (Schiller & Naumann 1933 up to Re = 1000, where it
+    meets Newton's C_D = 0.44 to 0.5 %; Newton beyond)."""
     re = rho_f * u * d / eta
-    cd = 24.0 / re * (1.0 + 0.15 * re**0.687) if re < 800 else 0.44
+    cd = 24.0 / re * (1.0 + 0.15 * re**0.687) if re < 1000 else 0.44
     return 0.5 * cd * rho_f * u * u * math.pi * d * d / 4.0
 
 

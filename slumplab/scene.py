@@ -171,7 +171,7 @@ def scene_from_dict(raw: Mapping) -> Scene:
         raise SceneError("<scene>", type(raw).__name__, "the scene must be a YAML mapping of keys")
     d = _merge(DEFAULTS, raw, "")
 
-    if not isinstance(d["name"], str) or not _NAME_RE.match(d["name"]):
+    if not isinstance(d["name"], str) or not _NAME_RE.fullmatch(d["name"]):
         raise SceneError("name", d["name"], "1-64 characters of letters, digits, '_', '.', '-'")
     _choice(d["engine"], "engine", ("auto", "dem", "cfddem", "continuum"))
     _num(d, "seed", 10000, 2**31 - 1, lo_open=True, integer=True)
@@ -187,6 +187,7 @@ def scene_from_dict(raw: Mapping) -> Scene:
     if Lz < H0:
         raise SceneError("domain.height", Lz, f"must be at least column.height = {H0:g} m")
     _choice(d["domain"]["sidewalls"], "domain.sidewalls", ("periodic", "frictional"))
+    _num(d, "base.friction", 0.0, 2.0, lo_open=False)
     if d["domain"]["sidewall_friction"] is None:
         d["domain"]["sidewall_friction"] = d["base"]["friction"]
     _num(d, "domain.sidewall_friction", 0.0, 2.0, lo_open=False)
@@ -227,6 +228,10 @@ def scene_from_dict(raw: Mapping) -> Scene:
         if extra:
             raise SceneError("fluid." + sorted(extra)[0], f[sorted(extra)[0]],
                              "unknown key; valid keys: density, viscosity, name")
+        for k in ("density", "viscosity"):
+            if k not in f:
+                raise SceneError("fluid." + k, None, "required in a fluid mapping "
+                                 "({density: <kg/m^3>, viscosity: <Pa s>})")
         _num(d, "fluid.density", 0.0, 20000.0)
         _num(d, "fluid.viscosity", 0.0, 1e3)
         if f["density"] >= d["grains"]["density"]:

@@ -77,9 +77,10 @@ def test_exponent_without_sign_is_a_float(tmp_path):
 
 
 def test_grains_across_length_sets_the_diameter(raw_scene):
-    raw_scene["fidelity"]["grains_across_length"] = 10
+    raw_scene["fidelity"]["grains_across_length"] = 16
+    raw_scene["grains"]["diameter"] = 0.05     # ignored: d = L0 / n
     sc = scene_from_dict(raw_scene)
-    assert sc.diameter == pytest.approx(0.04 / 10, rel=1e-15)
+    assert sc.diameter == pytest.approx(0.04 / 16, rel=1e-15)
 
 
 # ------------------------------------------------------------------------------ invalid scenes
@@ -132,8 +133,7 @@ INVALID = [
      "at least column.height"),
     ("sidewalls-word", _set("domain.sidewalls", "glass"), "domain.sidewalls",
      "one of periodic, frictional"),
-    pytest.param("base-friction-negative", _set("base.friction", -0.1), "base.friction", "[0, 2]",
-                 marks=pytest.mark.xfail(strict=True, reason=_BUG_BASE_FRICTION)),
+    pytest.param("base-friction-negative", _set("base.friction", -0.1), "base.friction", "[0, 2]"),
     ("base-friction-negative-walls-given",
      _both(_set("base.friction", -0.1), _set("domain.sidewall_friction", 0.3)),
      "base.friction", "[0, 2]"),
@@ -159,10 +159,13 @@ INVALID = [
      "fluid.temperature", "unknown key"),
     ("output-interval-after-end", _set("run.output_interval", 2.0), "run.output_interval",
      "(0, 1.5]"),
+    # README: timestep_factor in (0, 0.4] (0.5 does not settle)
     ("timestep-factor-above-half", _set("fidelity.timestep_factor", 0.6),
-     "fidelity.timestep_factor", "(0, 0.5]"),
+     "fidelity.timestep_factor", "(0, 0.4]"),
+    ("timestep-factor-above-0.4", _set("fidelity.timestep_factor", 0.45),
+     "fidelity.timestep_factor", "(0, 0.4]"),
     ("timestep-factor-zero", _set("fidelity.timestep_factor", 0.0), "fidelity.timestep_factor",
-     "(0, 0.5]"),
+     "(0, 0.4]"),
     ("grains-across-length-4", _set("fidelity.grains_across_length", 4),
      "fidelity.grains_across_length", "[5, 1000] (an integer)"),
     ("grains-across-length-fractional", _set("fidelity.grains_across_length", 20.5),
@@ -178,8 +181,7 @@ INVALID = [
     ("slab-thinner-than-3d", _set("domain.thickness", 0.005), "domain.thickness",
      "at least 3 grain diameters"),
     ("name-with-space", _set("name", "dry a2"), "name", "letters, digits"),
-    pytest.param("name-trailing-newline", _set("name", "dry-a2\n"), "name", "letters, digits",
-                 marks=pytest.mark.xfail(strict=True, reason=_BUG_NAME_NEWLINE)),
+    pytest.param("name-trailing-newline", _set("name", "dry-a2\n"), "name", "letters, digits"),
     # True == 1 in Python; a boolean must still not pass for a number (1 s would be a valid time)
     ("bool-for-end-time", _set("run.end_time", True), "run.end_time", "(0, 10000]"),
     ("bool-for-stiffness-factor", _set("fidelity.stiffness_factor", True),
@@ -231,9 +233,6 @@ def test_nan_from_yaml_is_refused(tmp_path):
     assert math.isnan(info.value.value)
 
 
-@pytest.mark.xfail(strict=True, raises=KeyError,
-                   reason="scene.py:230-231: _num indexes fluid['density'] / fluid['viscosity'] "
-                          "directly, so a fluid mapping without them raises KeyError, not SceneError")
 @pytest.mark.parametrize("missing", ["density", "viscosity"])
 def test_fluid_mapping_missing_property(raw_scene, missing):
     fluid = {"density": 1010.0, "viscosity": 0.012}
@@ -320,9 +319,6 @@ def test_cli_run_bad_scene_writes_nothing(tmp_path, capsys, raw_scene):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.yaml"]
 
 
-@pytest.mark.xfail(strict=True, raises=KeyError,
-                   reason="scene.py:230: fluid mapping without density escapes as KeyError, so the "
-                          "CLI prints a traceback instead of one error line with status 2")
 def test_cli_fluid_without_density(tmp_path, capsys, raw_scene):
     raw_scene["fluid"] = {"viscosity": 0.012}
     bad = _write(tmp_path / "bad.yaml", raw_scene)
