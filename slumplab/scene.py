@@ -248,7 +248,7 @@ def scene_from_dict(raw: Mapping) -> Scene:
         raise SceneError("run.stop_at_rest", d["run"]["stop_at_rest"], "true or false")
 
     # fidelity
-    _num(d, "fidelity.timestep_factor", 0.0, 0.4)
+    _num(d, "fidelity.timestep_factor", 0.0, 0.3)
     _num(d, "fidelity.stiffness_factor", 1e-4, 100.0)
     _num(d, "fidelity.packing_tolerance", 0.001, 0.05, lo_open=False)
     if d["fidelity"]["grains_across_length"] is not None:

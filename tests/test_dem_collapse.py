@@ -71,7 +71,7 @@ def test_serial_collapse_conserves_and_comes_to_rest(serial_run):
 
 def test_two_ranks_at_the_timestep_limit(tmp_path):
     """2 MPI ranks (grains cross the processor boundary) with the time step at its allowed maximum."""
-    data = tiny(fidelity__timestep_factor=0.4)
+    data = tiny(fidelity__timestep_factor=0.3)
     scene = scene_from_dict(data)
     out = tmp_path / "run"
     summary = run_scene(scene, out, nprocs=2, log=lambda s: None)

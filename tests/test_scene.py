@@ -159,13 +159,13 @@ INVALID = [
      "fluid.temperature", "unknown key"),
     ("output-interval-after-end", _set("run.output_interval", 2.0), "run.output_interval",
      "(0, 1.5]"),
-    # README: timestep_factor in (0, 0.4] (0.5 does not settle)
+    # README: timestep_factor in (0, 0.3] (0.4 and 0.5 do not let a 3,000-grain column settle)
     ("timestep-factor-above-half", _set("fidelity.timestep_factor", 0.6),
-     "fidelity.timestep_factor", "(0, 0.4]"),
-    ("timestep-factor-above-0.4", _set("fidelity.timestep_factor", 0.45),
-     "fidelity.timestep_factor", "(0, 0.4]"),
+     "fidelity.timestep_factor", "(0, 0.3]"),
+    ("timestep-factor-above-0.3", _set("fidelity.timestep_factor", 0.35),
+     "fidelity.timestep_factor", "(0, 0.3]"),
     ("timestep-factor-zero", _set("fidelity.timestep_factor", 0.0), "fidelity.timestep_factor",
-     "(0, 0.4]"),
+     "(0, 0.3]"),
     ("grains-across-length-4", _set("fidelity.grains_across_length", 4),
      "fidelity.grains_across_length", "[5, 1000] (an integer)"),
     ("grains-across-length-fractional", _set("fidelity.grains_across_length", 20.5),

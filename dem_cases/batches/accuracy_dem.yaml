@@ -7,10 +7,10 @@ overrides:
   packing: {state: loose}
   run: {output_interval: 0.02}
 sweep:
-  fidelity.timestep_factor: [0.4, 0.2, 0.1, 0.05]
+  fidelity.timestep_factor: [0.3, 0.2, 0.1]
   fidelity.stiffness_factor: [0.1, 0.3, 1.0, 4.0]
   fidelity.grains_across_length: [15, 20, 28]
 reference_values:
-  fidelity.timestep_factor: 0.05
+  fidelity.timestep_factor: 0.1
   fidelity.stiffness_factor: 4.0
   fidelity.grains_across_length: 28
