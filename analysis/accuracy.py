@@ -1,4 +1,9 @@
-"""Accuracy against cost: each fidelity knob's error against its finest value, and its wall time."""
+"""Accuracy against cost: each fidelity knob's error against its finest value, and its wall time.
+
+A sweep over ``seed`` (the random insertion) is not a fidelity knob: it measures how much the
+runout of one realisation scatters, the floor below which no knob's error means anything.  Its
+rows carry the relative standard deviation over the seeds in the error columns.
+"""
 from __future__ import annotations
 
 import json
@@ -17,19 +22,22 @@ def _value(label: str) -> float:
 def accuracy_table(folder: str | Path, spec: dict) -> pd.DataFrame:
     """One row per (knob, value): runout and final height, their relative error against the
     knob's reference value (``spec['reference_values']``), wall time and its ratio to the reference.
+
+    ``spec`` is a batch spec as returned by ``slumplab.batch.expand_batch`` (with ``runs_of``:
+    sweep key -> [(value, run folder)]).
     """
     folder = Path(folder)
-    aliases = spec.get("aliases", {})
     rows = []
-    for knob, values in spec["sweep"].items():
-        short = knob.split(".")[-1]
+    for knob, runs in spec["runs_of"].items():
+        if knob == "reference":
+            continue
         recs = {}
-        for v in values:
-            name = f"{short}_{v:g}"
-            run = folder / aliases.get(name, name)
-            if not (run / "DONE").is_file():
-                continue
-            recs[v] = json.loads((run / "summary.json").read_text())
+        for v, name in runs:
+            if (folder / name / "DONE").is_file():
+                recs[v] = json.loads((folder / name / "summary.json").read_text())
+        if knob == "seed":
+            rows.extend(_seed_scatter(list(recs.values())))
+            continue
         ref_v = spec["reference_values"][knob]
         if ref_v not in recs:
             continue
@@ -45,10 +53,25 @@ def accuracy_table(folder: str | Path, spec: dict) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def _seed_scatter(recs: list[dict]) -> list[dict]:
+    if len(recs) < 2:
+        return []
+    L = np.array([r["runout_m"] for r in recs])
+    H = np.array([r["final_height_m"] for r in recs])
+    return [{"knob": "seed", "value": len(recs), "reference": False, "n_particles": recs[0]["n_particles"],
+             "timestep_s": recs[0]["timestep_s"],
+             "runout_normalized": float(np.mean([r["runout_normalized"] for r in recs])),
+             "final_height_normalized": float(np.mean([r["final_height_normalized"] for r in recs])),
+             "runout_error": float(L.std(ddof=1) / L.mean()), "height_error": float(H.std(ddof=1) / H.mean()),
+             "wall_time_s": float(np.mean([r["wall_time_s"] for r in recs])), "cost_ratio": float("nan")}]
+
+
 def plot_accuracy(table: pd.DataFrame, out: str | Path) -> Path:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    noise = table[table["knob"] == "seed"]
+    table = table[table["knob"] != "seed"]
     knobs = list(dict.fromkeys(table["knob"]))
     fig, axes = plt.subplots(1, len(knobs), figsize=(4.2 * len(knobs), 3.6), squeeze=False)
     for ax, knob in zip(axes[0], knobs):
@@ -62,6 +85,11 @@ def plot_accuracy(table: pd.DataFrame, out: str | Path) -> Path:
         ref = table[(table["knob"] == knob) & table["reference"]]
         if len(ref):
             ax.axvline(float(ref["wall_time_s"].iloc[0]), color="0.6", lw=0.8, label="reference cost")
+        if len(noise):
+            ax.axhline(float(noise["runout_error"].iloc[0]), color="C0", ls=":", lw=1,
+                       label="seed scatter of L_inf (1 sd)")
+            ax.axhline(float(noise["height_error"].iloc[0]), color="C1", ls=":", lw=1,
+                       label="seed scatter of H_inf (1 sd)")
         ax.set_title(knob, fontsize=9); ax.set_xlabel("wall time [s]"); ax.set_ylabel("relative error")
         ax.grid(alpha=0.3, which="both"); ax.legend(fontsize=7)
     fig.tight_layout()

@@ -73,7 +73,9 @@ def sized_for_aspect(data: dict, a: float) -> dict:
 
 def _label(key: str, value) -> str:
     short = key.split(".")[-1]
-    return f"{short}_{value:g}" if isinstance(value, (int, float)) else f"{short}_{value}"
+    if isinstance(value, float):
+        return f"{short}_{value:g}"
+    return f"{short}_{value}"
 
 
 def expand_batch(spec_path: Path) -> tuple[dict, dict]:
@@ -94,6 +96,7 @@ def expand_batch(spec_path: Path) -> tuple[dict, dict]:
     runs: dict[str, dict] = {}
     seen: dict[str, str] = {}
     spec["aliases"] = {}
+    spec["runs_of"] = {}          # sweep key -> [(value, run folder name)]
     variants = [(k, v) for k, vals in spec["sweep"].items() for v in vals]
     if spec.get("reference"):
         variants.append(("reference", spec["reference"]))
@@ -117,6 +120,7 @@ def expand_batch(spec_path: Path) -> tuple[dict, dict]:
         except SceneError as exc:
             raise SceneError(f"{name}: {exc.key}", exc.value, exc.valid) from None
         fingerprint = yaml.safe_dump(checked, sort_keys=True)
+        spec["runs_of"].setdefault(key, []).append((value, seen.get(fingerprint, name)))
         if fingerprint in seen:
             spec["aliases"][name] = seen[fingerprint]
             continue

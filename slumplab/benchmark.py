@@ -27,7 +27,7 @@ _LOOP = re.compile(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps w
 
 def _loop_stats(screen: Path) -> tuple[float, int, int]:
     """Total loop time, steps and atoms of the runs after the gate hold (all but the first loop)."""
-    loops = [(float(m[1]), int(m[3]), int(m[4])) for m in _LOOP.findall(screen.read_text())]
+    loops = [(float(m[0]), int(m[2]), int(m[3])) for m in _LOOP.findall(screen.read_text())]
     loops = loops[1:]
     return sum(l[0] for l in loops), sum(l[1] for l in loops), loops[-1][2]
 
@@ -44,6 +44,8 @@ def main(argv: list[str] | None = None) -> int:
     setup = dem.dem_setup(scene)
     out = Path(a.out)
     prep_run = out / "column"
+    if prep_run.exists():
+        shutil.rmtree(prep_run)          # the prepared box must come from the current template
     prep_run.mkdir(parents=True, exist_ok=True)
     dem.prepare_column(prep_run, scene, plan, setup, nprocs=2)
     results = {1: [], 2: []}
@@ -58,13 +60,15 @@ def main(argv: list[str] | None = None) -> int:
             atomic_write_text(f / "materials_run.liggghts", dem._run_materials(scene, plan, setup))
             atomic_write_text(f / "params.liggghts", dem._params(
                 scene, plan, setup, {"hold_steps": setup.nout, "end_steps": a.steps, "stop_at_rest": 0,
-                                     "nout": a.steps, "chunk": 1000}))
+                                     "nout": a.steps, "chunk": 1000, "nprocs": np_}))
             shutil.copyfile(dem.TEMPLATES / "in.collapse", f / "in.collapse")
             wall = dem._run(f, "in.collapse", np_, "log.collapse")
             loop, steps, atoms = _loop_stats(f / "log.collapse.screen")
-            results[np_].append({"loop_time_s": loop, "steps": steps, "atoms": atoms, "process_wall_s": wall,
-                                 "grain_steps_per_s_per_core": atoms * steps / loop / np_})
-            print(f"benchmark: np={np_} rep={rep}: {atoms} grains x {steps} steps in {loop:.2f} s "
+            flowing = setup.n_grains   # atoms also counts the frozen grains of a rough base
+            results[np_].append({"loop_time_s": loop, "steps": steps, "atoms": atoms,
+                                 "flowing_grains": flowing, "process_wall_s": wall,
+                                 "grain_steps_per_s_per_core": flowing * steps / loop / np_})
+            print(f"benchmark: np={np_} rep={rep}: {flowing} grains ({atoms} atoms) x {steps} steps in {loop:.2f} s "
                   f"-> {results[np_][-1]['grain_steps_per_s_per_core']:.3g} grain-steps/s/core")
     best = {n: max(r["grain_steps_per_s_per_core"] for r in results[n]) for n in results}
     full = run_scene(scene, out / "full", nprocs=2, force=True, log=lambda s: None)

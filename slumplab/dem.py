@@ -166,6 +166,17 @@ def _grains(scene: Scene, setup: DemSetup) -> str:
     return "\n".join(lines) + "\n"
 
 
+def processor_grid(nprocs: int) -> str:
+    """MPI grid "px 1 pz" for ``nprocs`` ranks: z first (up to 4 layers), then x.
+
+    This LIGGGHTS build has no load balancing, so the grid is fixed for a run.  Cutting the x axis
+    alone leaves every grain of the column on the first rank until it has spread; cutting z,
+    with a box top that shrink-wraps the grains, splits the column and, later, the deposit.
+    """
+    pz = max(f for f in range(1, min(nprocs, 4) + 1) if nprocs % f == 0)
+    return f"{nprocs // pz} 1 {pz}"
+
+
 def _params(scene: Scene, plan: Plan, setup: DemSetup, extra: dict) -> str:
     s = scene.data
     rolling_run = "rolling_friction cdt" if plan.includes("rolling_resistance") else '""'
@@ -179,6 +190,7 @@ def _params(scene: Scene, plan: Plan, setup: DemSetup, extra: dict) -> str:
         "zins_hi": setup.z_insert_top, "chunk": setup.nout, "nout": setup.nout,
         "ke_rest": setup.ke_rest, "end_steps": setup.end_steps, "min_steps": setup.min_steps,
         "stop_at_rest": int(s["run"]["stop_at_rest"]), "rolling_run": rolling_run,
+        "pgrid": processor_grid(extra.pop("nprocs", 1)),
         **extra,
     }
     lines = ["# parameters written by slumplab for this run (index variables win over template defaults)"]
@@ -282,7 +294,7 @@ def _prepare_once(folder: Path, scene: Scene, plan: Plan, setup: DemSetup, q: fl
                       _materials(scene, setup, mu_prep, mu_prep, mu_prep, rolling_prep))
     atomic_write_text(folder / "materials_run.liggghts", _run_materials(scene, plan, setup))
     settle_time = 10 * math.sqrt(2 * setup.z_insert_top / G) + 0.5
-    extra = {"max_steps": int(settle_time / setup.dt),
+    extra = {"max_steps": int(settle_time / setup.dt), "nprocs": nprocs,
              "relax_steps": setup.nout,
              "rolling_prep": "rolling_friction cdt" if rolling_prep > 0 else '""'}
     atomic_write_text(folder / "params.liggghts", _params(scene, plan, setup, extra))
@@ -391,7 +403,8 @@ def run_collapse(run: Path, scene: Scene, plan: Plan, setup: DemSetup, nprocs: i
                  log: Callable[[str], None] = print) -> float:
     """Run ``in.collapse`` in ``run``; print progress with an estimate of the time left."""
     atomic_write_text(run / "materials_run.liggghts", _run_materials(scene, plan, setup))
-    atomic_write_text(run / "params.liggghts", _params(scene, plan, setup, {"hold_steps": setup.nout}))
+    atomic_write_text(run / "params.liggghts", _params(scene, plan, setup, {"hold_steps": setup.nout,
+                                                                        "nprocs": nprocs}))
     _copy_templates(run)
     post = run / "post"
     if post.exists():

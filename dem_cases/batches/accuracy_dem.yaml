@@ -10,6 +10,7 @@ sweep:
   fidelity.timestep_factor: [0.3, 0.2, 0.1]
   fidelity.stiffness_factor: [0.1, 0.3, 1.0, 4.0]
   fidelity.grains_across_length: [15, 20, 28]
+  seed: [15485863, 32452843, 49979687, 67867967, 86028121]   # realisation scatter (not a knob)
 reference_values:
   fidelity.timestep_factor: 0.1
   fidelity.stiffness_factor: 4.0
