@@ -20,6 +20,7 @@ import copy
 import math
 import subprocess
 import sys
+import threading
 import time
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from pathlib import Path
@@ -160,9 +161,28 @@ def run_batch(spec_path: Path, out: Path | None, jobs: int = 1, nprocs: int = 1)
                                  stdout=fh, stderr=subprocess.STDOUT)
         return name, rc, time.perf_counter() - ts
 
-    done_times = []
+    done_times: list[float] = []
+    running: set[str] = set()
+    stop = threading.Event()
+
+    def heartbeat() -> None:
+        # every 30 s: the last progress line of each running run (its time left included)
+        while not stop.wait(30):
+            for name in sorted(running):
+                lines = (out / "logs" / f"{name}.log").read_text().splitlines()
+                if lines:
+                    print(f"batch: {name}: {lines[-1].strip()}", flush=True)
+
+    def tracked(name: str) -> tuple[str, int, float]:
+        running.add(name)
+        try:
+            return one(name)
+        finally:
+            running.discard(name)
+
+    threading.Thread(target=heartbeat, daemon=True).start()
     with ThreadPoolExecutor(max_workers=max(jobs, 1)) as pool:
-        futs = [pool.submit(one, n) for n in todo]
+        futs = [pool.submit(tracked, n) for n in todo]
         for f in as_completed(futs):
             name, rc, dt = f.result()
             done_times.append(dt)
@@ -173,6 +193,7 @@ def run_batch(spec_path: Path, out: Path | None, jobs: int = 1, nprocs: int = 1)
                 failed.append(name)
             print(f"batch: [{n_done0 + len(done_times)}/{n_all}] {name} {state} in {dt:.0f} s; "
                   f"about {eta:.0f} s left", flush=True)
+    stop.set()
     print(f"batch {spec['name']}: {time.perf_counter() - t0:.0f} s, {len(failed)} failed")
     return 1 if failed else 0
 

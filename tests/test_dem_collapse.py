@@ -98,3 +98,16 @@ def test_unreachable_packing_stops_with_clear_error(tmp_path, capsys):
     assert rc == 2
     assert "packing.volume_fraction" in err and "cannot be reached" in err
     assert not (tmp_path / "run" / "DONE").exists()
+
+
+def test_tall_column_stays_stable(tmp_path):
+    """A column of aspect ratio 6, five grains wide: the free-falling top hits the spreading base
+    at about sqrt(2 g H0); the run must stay finite, lose nothing, end at rest and end lower."""
+    data = tiny(column={"length": 0.01, "height": 0.06}, domain__length=0.12,
+                domain__height=0.07, run__end_time=1.2)
+    scene = scene_from_dict(data)
+    out = tmp_path / "tall"
+    summary = run_scene(scene, out, nprocs=1, log=lambda s: None)
+    assert summary["aspect_ratio"] == 6
+    check_collapse(summary, out, scene.data)
+    assert summary["final_height_m"] < 0.5 * scene.data["column"]["height"]
