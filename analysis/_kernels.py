@@ -13,9 +13,17 @@ the field point.
 Kernels
 -------
 ``gauss``
-    ``phi2 = exp(-R^2 / 2 w^2) / (2 pi w^2 (1 - exp(-c^2 / 2)))`` for ``R <= c w`` and 0 beyond:
-    a Gaussian of standard deviation ``w`` per axis, cut off at ``c w`` (``c = 3`` by default) and
-    renormalised so that it integrates to exactly 1 over the cut-off disc.
+    ``phi2 = A [exp(-R^2 / 2 w^2) - exp(-c^2 / 2)]`` for ``R <= c w`` and 0 beyond, with
+    ``1 / A = 2 pi w^2 (1 - exp(-c^2 / 2)) - pi c^2 w^2 exp(-c^2 / 2)``: a Gaussian of width
+    ``w`` cut off at ``c w`` (``c = 3`` by default) and renormalised so that it integrates to
+    exactly 1 over the cut-off disc.  It is *shifted* down by its value at the cut-off so that it is
+    continuous there.  This matters for gradients: the plain truncated Gaussian jumps by
+    ``exp(-c^2/2) ~ 1.1 %`` of its peak at ``R = c w``, its analytic gradient misses the delta
+    function of that step, and a velocity gradient built from it is biased low by
+    ``c^2 exp(-c^2/2) / (2 (1 - exp(-c^2/2))) ~ 5 %`` for ``c = 3`` (plus lattice noise of several
+    per cent).  Cut-off and shift make the kernel narrower than the full Gaussian:
+    ``<R^2> / w^2 = [4 - E (2 C + 4) - E C^2 / 2] / [2 (1 - E) - E C]`` with ``C = c^2`` and
+    ``E = exp(-C/2)``, i.e. 1.760 instead of 2 for ``c = 3`` (standard deviation 6 % smaller).
 ``lucy``
     Lucy's polynomial, 2D form: ``phi2 = 5 / (pi h^2) (1 + 3 q) (1 - q)^3`` for ``q = R / h <= 1``.
     It is C2 at the edge of its support.  Its second moment is ``<R^2> = 5 h^2 / 28``; the default
@@ -58,7 +66,7 @@ def support_radius(name: str, width: float, cutoff: float | None = None) -> floa
 
 def gauss(dx, dz, width: float, thickness: float = 1.0, cutoff: float | None = None,
           grad: bool = False):
-    """Cut-off, renormalised 2D Gaussian divided by the thickness [1/m^3].
+    """Cut-off, shifted (continuous) and renormalised 2D Gaussian divided by the thickness [1/m^3].
 
     Returns ``psi`` or, with ``grad=True``, ``(psi, dpsi/dx, dpsi/dz)``.
     """
@@ -66,11 +74,15 @@ def gauss(dx, dz, width: float, thickness: float = 1.0, cutoff: float | None = N
     dx = np.asarray(dx, dtype=float)
     dz = np.asarray(dz, dtype=float)
     r2 = (dx * dx + dz * dz) / (width * width)
-    norm = 1.0 / (2.0 * math.pi * width * width * -math.expm1(-0.5 * c * c) * thickness)
-    psi = np.where(r2 <= c * c, norm * np.exp(-0.5 * r2), 0.0)
+    edge = math.exp(-0.5 * c * c)
+    area = math.pi * width * width * (-2.0 * math.expm1(-0.5 * c * c) - c * c * edge)
+    norm = 1.0 / (area * thickness)
+    inside = r2 <= c * c
+    g = np.where(inside, np.exp(-0.5 * r2), 0.0)
+    psi = np.where(inside, norm * (g - edge), 0.0)
     if not grad:
         return psi
-    f = -psi / (width * width)
+    f = -norm * g / (width * width)
     return psi, f * dx, f * dz
 
 

@@ -141,9 +141,11 @@ class CoarseGrainer:
 
     def _chunks(self, n: int, radius: float):
         """Slices of at most ~_MAX_PAIRS expected grid-point pairs each."""
-        ax = max((np.ptp(self.grid_x) / max(self.grid_x.size - 1, 1)), 1e-300)
-        az = max((np.ptp(self.grid_z) / max(self.grid_z.size - 1, 1)), 1e-300)
-        per = np.pi * radius * radius / (ax * az) + 1.0
+        def across(g):   # grid points within a diameter 2 radius along one axis (bound)
+            if g.size < 2 or np.ptp(g) == 0:
+                return float(g.size)
+            return min(float(g.size), 2.0 * radius / (np.ptp(g) / (g.size - 1)) + 1.0)
+        per = across(self.grid_x) * across(self.grid_z)
         step = int(max(1, min(n, _MAX_PAIRS / per)))
         for a in range(0, n, step):
             yield slice(a, min(n, a + step))

@@ -1,0 +1,256 @@
+"""``python -m analysis cg``: coarse-grained fields of LIGGGHTS dumps written to a table.
+
+Usage::
+
+    python -m analysis cg SOURCE [--contacts DUMP] [--kernel gauss|lucy] [--width W]
+                                 [--grid NX,NZ] [--times T ...] [--out FILE]
+                                 [--thickness W_m] [--diameter D_m] [--density RHO_S] [--dt DT]
+
+``SOURCE`` is either
+
+* a run folder: frames are ``post/grains_<step>.dump`` with the contacts of the same step from
+  ``post/contacts_<step>.dump``; d and dt come from ``setup.json`` (``d_mean``, ``dt``), rho_s and
+  W from ``scene.yaml`` (``grains.density``, ``domain.thickness``); or
+* a single grains dump (any number of frames); then ``--thickness``, ``--diameter`` and
+  ``--density`` are required, ``--contacts`` optionally names the contact dump (frames matched by
+  step) and ``--dt`` converts steps to times (without it ``t`` is NaN).
+
+Flags always override the values found in the run folder.  ``--width`` is in grain diameters
+(default 1).  The grid is cell-centred on ``NX x NZ`` cells spanning the box in x and, in z, from
+the bottom of the box to the top of the grains of the first frame plus one kernel support (capped
+at the box top); the default spacing is w/2.  All grains (flowing and frozen base grains) are
+coarse-grained.  ``--times`` selects, for each time, the frame nearest to it.
+
+The output has one row per grid point and frame, with columns ``t step x z rho phi vx vy vz
+gamma_dot vorticity p tau p_inplane tau_inplane mu I p_kinetic p_contact sxx syy szz sxz sxy syz``
+(stress compression-positive, SI units; see ``analysis.cg``).  It is CSV unless ``FILE`` ends in
+``.parquet`` (needs pyarrow).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .cg import CoarseGrainer
+from .contacts import iter_contact_frames, read_contact_frame
+from .io import dump_files, iter_frames
+
+__all__ = ["main", "build_parser", "frame_table"]
+
+COLUMNS = ["t", "step", "x", "z", "rho", "phi", "vx", "vy", "vz", "gamma_dot", "vorticity", "p",
+           "tau", "p_inplane", "tau_inplane", "mu", "I", "p_kinetic", "p_contact",
+           "sxx", "syy", "szz", "sxz", "sxy", "syz"]
+
+
+class CLIError(Exception):
+    """A user error: printed without a traceback."""
+
+
+def build_parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="python -m analysis cg",
+                                 description="Coarse-grained fields (rho, phi, V, strain rate, "
+                                             "stress, mu, I) of LIGGGHTS dumps on an x-z grid.")
+    ap.add_argument("source", help="run folder (with post/) or a single grains dump file")
+    ap.add_argument("--contacts", help="contact dump (for a single dump SOURCE)")
+    ap.add_argument("--kernel", choices=("gauss", "lucy"), default="gauss")
+    ap.add_argument("--width", type=float, default=1.0, help="kernel width in grain diameters")
+    ap.add_argument("--cutoff", type=float, default=None,
+                    help="kernel support in widths (default 3 for gauss, sqrt(56/5) for lucy)")
+    ap.add_argument("--grid", help="NX,NZ grid cells (default: spacing w/2)")
+    ap.add_argument("--times", type=float, nargs="+", help="times [s]; nearest frame each")
+    ap.add_argument("--out", default="cg.csv", help="output .csv or .parquet (default cg.csv)")
+    ap.add_argument("--thickness", type=float, help="slab thickness W [m]")
+    ap.add_argument("--diameter", type=float, help="grain diameter d [m]")
+    ap.add_argument("--density", type=float, help="solid density rho_s [kg/m^3]")
+    ap.add_argument("--dt", type=float, help="time step [s]")
+    ap.add_argument("--phi-min", type=float, default=0.1, help="mask mu and I below this phi")
+    return ap
+
+
+def _run_params(folder: Path) -> dict:
+    """d, dt, rho_s and W from setup.json / scene.yaml in a run folder (whatever is present)."""
+    out: dict = {}
+    setup = folder / "setup.json"
+    if setup.is_file():
+        js = json.loads(setup.read_text())
+        if "d_mean" in js:
+            out["diameter"] = float(js["d_mean"])
+        if "dt" in js:
+            out["dt"] = float(js["dt"])
+    scene = folder / "scene.yaml"
+    if scene.is_file():
+        import yaml   # a dependency of slumplab already; only needed for run folders
+        sc = yaml.safe_load(scene.read_text()) or {}
+        dens = (sc.get("grains") or {}).get("density")
+        thick = (sc.get("domain") or {}).get("thickness")
+        if dens is not None:
+            out["density"] = float(dens)
+        if thick is not None:
+            out["thickness"] = float(thick)
+    return out
+
+
+def _sources(args) -> tuple[list, dict]:
+    """[(step, grains Frame loader, contacts loader or None)], parameters."""
+    src = Path(args.source)
+    if src.is_dir():
+        post = src / "post"
+        if not post.is_dir():
+            raise CLIError(f"{src}: not a run folder (no post/ directory)")
+        params = _run_params(src)
+        cfiles = {int(p.stem[len("contacts_"):]): p for p in dump_files(post, "contacts_")}
+        items = []
+        for p in dump_files(post, "grains_"):
+            step = int(p.stem[len("grains_"):])
+            cpath = cfiles.get(step)
+            items.append((step, (lambda p=p: next(iter_frames(p))),
+                          (lambda c=cpath: read_contact_frame(c)) if cpath else None))
+        if not items:
+            raise CLIError(f"{post}: no grains_*.dump files")
+        if args.contacts:
+            print("cg: --contacts ignored for a run folder (post/contacts_*.dump are used)",
+                  file=sys.stderr)
+    elif src.is_file():
+        params = {}
+        frames = list(iter_frames(src))
+        if not frames:
+            raise CLIError(f"{src}: no frame in file")
+        cmap = {}
+        if args.contacts:
+            cmap = {cf.step: cf for cf in iter_contact_frames(args.contacts)}
+        items = [(fr.step, (lambda fr=fr: fr),
+                  (lambda cf=cmap[fr.step]: cf) if fr.step in cmap else None) for fr in frames]
+    else:
+        raise CLIError(f"{src}: no such file or directory")
+    for key in ("thickness", "diameter", "density", "dt"):
+        if getattr(args, key) is not None:
+            params[key] = getattr(args, key)
+    missing = [k for k in ("thickness", "diameter", "density") if k not in params]
+    if missing:
+        flags = ", ".join("--" + k for k in missing)
+        raise CLIError(f"{src}: {', '.join(missing)} unknown; give {flags}"
+                       + ("" if src.is_dir() else " (required for a single dump file)"))
+    return items, params
+
+
+def _select(items: list, times, dt) -> list:
+    if not times:
+        return items
+    if dt is None:
+        raise CLIError("--times needs the time step: give --dt (or a run folder with setup.json)")
+    steps = np.array([it[0] for it in items], dtype=float)
+    chosen = sorted({int(np.argmin(np.abs(steps * dt - t))) for t in times})
+    return [items[i] for i in chosen]
+
+
+def _grid(box: np.ndarray, data: pd.DataFrame, support: float, spacing: float, grid: str | None):
+    xlo, xhi = float(box[0, 0]), float(box[0, 1])
+    zlo = float(box[2, 0])
+    ztop = float((data["z"] + data["radius"]).max()) + support if len(data) else float(box[2, 1])
+    zhi = min(float(box[2, 1]), ztop)
+    if grid:
+        try:
+            nx, nz = (int(s) for s in grid.split(","))
+        except ValueError:
+            raise CLIError(f"--grid {grid!r}: expected NX,NZ (two integers)") from None
+        if nx < 1 or nz < 1:
+            raise CLIError(f"--grid {grid!r}: NX and NZ must be positive")
+    else:
+        nx = max(1, math.ceil((xhi - xlo) / spacing))
+        nz = max(1, math.ceil((zhi - zlo) / spacing))
+    gx = xlo + (np.arange(nx) + 0.5) * (xhi - xlo) / nx
+    gz = zlo + (np.arange(nz) + 0.5) * (zhi - zlo) / nz
+    return gx, gz
+
+
+def frame_table(cg: CoarseGrainer, t: float, step: int) -> pd.DataFrame:
+    """One row per grid point of a computed ``CoarseGrainer`` (columns ``COLUMNS``)."""
+    gx, gz = np.meshgrid(cg.grid_x, cg.grid_z, indexing="ij")
+    s = 0.5 * (cg.stress + np.swapaxes(cg.stress, -1, -2))
+    v = cg.velocity
+    cols = {
+        "t": np.full(gx.size, t), "step": np.full(gx.size, step, dtype=np.int64),
+        "x": gx.ravel(), "z": gz.ravel(), "rho": cg.density.ravel(),
+        "phi": cg.volume_fraction.ravel(), "vx": v[..., 0].ravel(), "vy": v[..., 1].ravel(),
+        "vz": v[..., 2].ravel(), "gamma_dot": cg.shear_rate.ravel(),
+        "vorticity": cg.vorticity.ravel(), "p": cg.pressure.ravel(),
+        "tau": cg.shear_stress.ravel(), "p_inplane": cg.pressure_inplane.ravel(),
+        "tau_inplane": cg.shear_stress_inplane.ravel(), "mu": cg.mu.ravel(),
+        "I": cg.inertial_number.ravel(),
+        "p_kinetic": (np.trace(cg.kinetic_stress, axis1=-2, axis2=-1) / 3.0).ravel(),
+        "p_contact": (np.trace(cg.contact_stress, axis1=-2, axis2=-1) / 3.0).ravel(),
+        "sxx": s[..., 0, 0].ravel(), "syy": s[..., 1, 1].ravel(), "szz": s[..., 2, 2].ravel(),
+        "sxz": s[..., 0, 2].ravel(), "sxy": s[..., 0, 1].ravel(), "syz": s[..., 1, 2].ravel(),
+    }
+    return pd.DataFrame(cols, columns=COLUMNS)
+
+
+def run(args) -> Path:
+    out = Path(args.out)
+    parquet = out.suffix.lower() == ".parquet"
+    if parquet:
+        try:
+            import pyarrow  # noqa: F401
+        except ImportError:
+            raise CLIError(f"--out {out}: writing Parquet needs pyarrow, which is not installed; "
+                           "use a .csv file name") from None
+    elif out.suffix.lower() != ".csv":
+        raise CLIError(f"--out {out}: the extension must be .csv or .parquet")
+    if not args.width > 0:
+        raise CLIError(f"--width must be positive (got {args.width})")
+    items, params = _sources(args)
+    items = _select(items, args.times, params.get("dt"))
+    d, thick, rho_s, dt = params["diameter"], params["thickness"], params["density"], \
+        params.get("dt")
+    width = args.width * d
+    cg = None
+    tables = []
+    out.parent.mkdir(parents=True, exist_ok=True)
+    if out.exists() and not parquet:
+        out.unlink()
+    for n, (step, load, load_c) in enumerate(items):
+        fr = load()
+        df = fr.data
+        need = ["x", "y", "z", "vx", "vy", "vz", "mass", "radius"]
+        lack = [c for c in need if c not in df.columns]
+        if lack:
+            raise CLIError(f"{args.source}: step {step}: grains dump lacks columns {lack}")
+        if cg is None:
+            probe = CoarseGrainer([0.0], [0.0], width, kernel=args.kernel, thickness=thick,
+                                  cutoff=args.cutoff)
+            gx, gz = _grid(fr.box, df, probe.support, 0.5 * width, args.grid)
+            cg = CoarseGrainer(gx, gz, width, kernel=args.kernel, thickness=thick,
+                               cutoff=args.cutoff, phi_min=args.phi_min, diameter=d)
+        contacts = load_c() if load_c is not None else None
+        if contacts is None and Path(args.source).is_dir():
+            print(f"cg: step {step}: no contact dump, contact stress set to zero", file=sys.stderr)
+        cg.compute(df[["x", "y", "z"]].to_numpy(float), df[["vx", "vy", "vz"]].to_numpy(float),
+                   df["mass"].to_numpy(float), df["radius"].to_numpy(float),
+                   contacts=contacts, density=rho_s)
+        t = step * dt if dt is not None else float("nan")
+        tab = frame_table(cg, t, step)
+        if parquet:
+            tables.append(tab)
+        else:
+            tab.to_csv(out, mode="a", header=(n == 0), index=False, float_format="%.9g")
+        print(f"cg: step {step} ({n + 1}/{len(items)})", file=sys.stderr)
+    if parquet:
+        pd.concat(tables, ignore_index=True).to_parquet(out, index=False)
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        out = run(args)
+    except CLIError as e:
+        print(f"cg: error: {e}", file=sys.stderr)
+        return 2
+    print(f"cg: wrote {out}", file=sys.stderr)
+    return 0
