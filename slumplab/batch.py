@@ -169,7 +169,10 @@ def run_batch(spec_path: Path, out: Path | None, jobs: int = 1, nprocs: int = 1)
         # every 30 s: the last progress line of each running run (its time left included)
         while not stop.wait(30):
             for name in sorted(running):
-                lines = (out / "logs" / f"{name}.log").read_text().splitlines()
+                try:
+                    lines = (out / "logs" / f"{name}.log").read_text().splitlines()
+                except OSError:          # not created yet
+                    continue
                 if lines:
                     print(f"batch: {name}: {lines[-1].strip()}", flush=True)
 
