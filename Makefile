@@ -1,5 +1,5 @@
 # slumplab: granular column collapse in air and water.  `make` alone lists the targets.
-.PHONY: help setup run test dem-batch accuracy-dem benchmark-dem clean-runs
+.PHONY: help setup run test dem-batch accuracy-dem benchmark-dem calibrate calibrate-small clean-runs
 .DEFAULT_GOAL := help
 
 # ---- GLOBALS ----
@@ -41,6 +41,16 @@ accuracy-dem: setup
 ## LIGGGHTS throughput at 1 and 2 MPI ranks for the default scene (docs/benchmarks.md)
 benchmark-dem: setup
 	$(PY) -m slumplab.benchmark --scene $(SCENE)
+
+## mu(I), phi(I) from steady flows down a rough incline at 4 angles (JOBS at once, 1 rank each), then the fit
+calibrate: setup
+	$(PY) -m slumplab batch dem_cases/batches/incline_calibration.yaml --jobs $(JOBS) --np 1
+	$(PY) -m analysis fit runs/incline-calibration/angle_deg_* --out runs/incline-calibration/closure.yaml
+
+## A quick, small version of calibrate (12 d deep, 10 d x 3 d cells; a smoke test of the chain)
+calibrate-small: setup
+	$(PY) -m slumplab batch dem_cases/batches/incline_calibration_small.yaml --jobs $(JOBS) --np 1
+	$(PY) -m analysis fit runs/incline-calibration-small/angle_deg_* --out runs/incline-calibration-small/closure.yaml
 
 ## Remove all run output (runs/)
 clean-runs:

@@ -4,12 +4,15 @@ Commands
 --------
 cg
     Coarse-grained fields of LIGGGHTS dumps (see ``analysis.cli_cg``).
+fit
+    mu(I) and phi(I) closures from steady incline runs (see ``analysis.cli_fit``).
 """
 from __future__ import annotations
 
 import sys
 
-_COMMANDS = {"cg": "coarse-grained fields (rho, phi, V, strain rate, stress, mu, I) on an x-z grid"}
+_COMMANDS = {"cg": "coarse-grained fields (rho, phi, V, strain rate, stress, mu, I) on an x-z grid",
+             "fit": "fit mu(I) and phi(I) to steady incline runs (closure YAML and plots)"}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -23,6 +26,9 @@ def main(argv: list[str] | None = None) -> int:
     if cmd == "cg":
         from .cli_cg import main as cg_main
         return cg_main(rest)
+    if cmd == "fit":
+        from .cli_fit import main as fit_main
+        return fit_main(rest)
     print(f"python -m analysis: unknown command {cmd!r} (known: {', '.join(_COMMANDS)})",
           file=sys.stderr)
     return 2

@@ -47,7 +47,7 @@ def main(argv: list[str] | None = None) -> int:
     if prep_run.exists():
         shutil.rmtree(prep_run)          # the prepared box must come from the current template
     prep_run.mkdir(parents=True, exist_ok=True)
-    dem.prepare_column(prep_run, scene, plan, setup, nprocs=2)
+    prep = dem.prepare_column(prep_run, scene, plan, setup, nprocs=2)
     results = {1: [], 2: []}
     for rep in range(a.repeat):
         for np_ in (1, 2):
@@ -64,7 +64,7 @@ def main(argv: list[str] | None = None) -> int:
             shutil.copyfile(dem.TEMPLATES / "in.collapse", f / "in.collapse")
             wall = dem._run(f, "in.collapse", np_, "log.collapse")
             loop, steps, atoms = _loop_stats(f / "log.collapse.screen")
-            flowing = setup.n_grains   # atoms also counts the frozen grains of a rough base
+            flowing = prep["n_grains"]   # atoms also counts the frozen grains of a rough base
             results[np_].append({"loop_time_s": loop, "steps": steps, "atoms": atoms,
                                  "flowing_grains": flowing, "process_wall_s": wall,
                                  "grain_steps_per_s_per_core": flowing * steps / loop / np_})

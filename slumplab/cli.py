@@ -17,6 +17,11 @@ EXIT_USER = 2
 
 def _cmd_validate(a) -> int:
     sc = load_scene(a.scene)
+    if sc.geometry == "incline":
+        inc = sc.data["incline"]
+        print(f"slumplab: scene '{sc.name}' is valid (incline at {inc['angle_deg']:g} deg, depth "
+              f"{inc['depth'] / sc.diameter:.3g} d, d = {sc.diameter:g} m)")
+        return 0
     print(f"slumplab: scene '{sc.name}' is valid (a = {sc.aspect_ratio:.3g}, d = {sc.diameter:g} m)")
     return 0
 

@@ -108,7 +108,7 @@ def dimensionless_numbers(scene: Scene) -> dict:
         return {"fluid": "none"}
     d, rho_s = scene.diameter, scene.data["grains"]["density"]
     rho_f, eta = fl["density"], fl["viscosity"]
-    h0 = scene.data["column"]["height"]
+    h0 = scene.height_scale           # H0 of a column, the flowing depth of an incline
     drho = rho_s - rho_f
     st = math.sqrt(rho_s * drho * G * d**3) / (18.0 * math.sqrt(2.0) * eta)
     r = math.sqrt(rho_s / rho_f)
@@ -151,7 +151,9 @@ def plan_physics(scene: Scene) -> Plan:
     inc: dict[str, str] = {}
     exc: dict[str, str] = {}
 
-    inc["gravity"] = "always: the collapse is driven by gravity"
+    inc["gravity"] = ("always: the collapse is driven by gravity" if scene.geometry == "collapse" else
+                      f"always: gravity tilted by {sd.get('incline', {}).get('angle_deg')} deg drives the "
+                      "steady flow down the incline")
     inc["hertz_mindlin_contacts"] = "always: Hertz-Mindlin normal and tangential contact forces"
     inc["base_friction"] = f"Coulomb friction {sd['base']['friction']:g} between grains and base"
 
@@ -169,11 +171,15 @@ def plan_physics(scene: Scene) -> Plan:
     mr = sd["grains"]["rolling_friction"]
     decide("rolling_resistance", mr > 0, f"grains.rolling_friction = {mr:g} (CDT model)",
            "only when asked: grains.rolling_friction is 0")
-    walled = sd["domain"]["sidewalls"] == "frictional"
+    walled = sd.get("domain", {}).get("sidewalls") == "frictional"
     decide("sidewall_friction", walled,
-           f"walled slab, wall friction {sd['domain']['sidewall_friction']:g}",
-           "periodic slab: no side walls")
-    if sd["base"]["rough"]:
+           f"walled slab, wall friction {sd['domain']['sidewall_friction']:g}" if walled else "",
+           "periodic slab: no side walls" if scene.geometry == "collapse" else
+           "incline: a cell periodic in x and y, no side walls")
+    if scene.geometry == "incline":
+        inc["rough_base"] = ("incline: a random layer of frozen grains (no lattice, so no slip plane "
+                             "and no crystallisation of the flowing layer)")
+    elif sd["base"]["rough"]:
         inc["rough_base"] = "base.rough: a frozen layer of grains glued to the base"
     else:
         exc["rough_base"] = "base.rough is false: flat frictional base"

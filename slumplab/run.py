@@ -17,7 +17,7 @@ from .physics import Plan, plan_physics
 from .rundir import DONE, atomic_write_json, atomic_write_text, open_run_folder
 from .scene import Scene
 
-__all__ = ["run_scene", "EngineUnavailable"]
+__all__ = ["run_scene", "run_incline_scene", "EngineUnavailable"]
 
 
 class EngineUnavailable(RuntimeError):
@@ -39,6 +39,8 @@ def run_scene(scene: Scene, out: str | Path, nprocs: int = 1, force: bool = Fals
     engine is known to be available.  An unfinished folder of the same scene is resumed; a
     finished one is refused unless ``force``.
     """
+    if scene.geometry == "incline":
+        return run_incline_scene(scene, out, nprocs=nprocs, force=force, log=log)
     t_start = time.perf_counter()
     plan = plan_physics(scene)
     _check_engine(plan)
@@ -120,3 +122,114 @@ def run_scene(scene: Scene, out: str | Path, nprocs: int = 1, force: bool = Fals
 
 def read_summary(run: str | Path) -> dict:
     return json.loads((Path(run) / "summary.json").read_text())
+
+
+def run_incline_scene(scene: Scene, out: str | Path, nprocs: int = 1, force: bool = False,
+                      log: Callable[[str], None] = print) -> dict:
+    """Run a ``geometry: incline`` scene: steady flow down a rough incline, then its depth profiles.
+
+    Writes into the run folder: the LIGGGHTS inputs (``in.incline``, ``params.liggghts``,
+    ``base.liggghts``, ...), ``log.incline``, ``flow.txt`` (mean velocity and kinetic energy after
+    the tilt), ``post/`` (grains and contacts of the steady window), ``incline_profiles.csv`` (the
+    time-averaged depth profiles), ``incline_blocks.csv`` (the same per time block, for the
+    bootstrap of ``python -m analysis fit``), the plots, ``summary.json`` and, last, ``DONE``.
+    """
+    from analysis.incline import incline_profiles, plot_incline, read_flow
+    from analysis.io import iter_frames, dump_files
+
+    t_start = time.perf_counter()
+    plan = plan_physics(scene)
+    _check_engine(plan)
+    setup = dem.incline_setup(scene)
+    run = open_run_folder(out, scene.to_yaml(), force=force)
+    atomic_write_text(run / "scene.yaml", scene.to_yaml())
+    atomic_write_json(run / "plan.json", plan.to_dict())
+    atomic_write_json(run / "setup.json", dem.setup_dict(setup))
+    s = scene.data
+    inc = s["incline"]
+    d = setup.d_mean
+    log(f"slumplab: {scene.name}: incline at {inc['angle_deg']:g} deg, engine {plan.engine} "
+        f"({plan.reasons['engine']})")
+    log(f"  {setup.n_grains} flowing grains ({inc['depth'] / d:.3g} d deep) on {setup.n_base} frozen "
+        f"base grains, cell {inc['length'] / d:.3g} d x {inc['width'] / d:.3g} d, dt = {setup.dt:.3g} s, "
+        f"{nprocs} MPI rank(s)")
+    eng = dem.run_incline(run, scene, plan, setup, nprocs, log)
+
+    t_an = time.perf_counter()
+    files = dump_files(run / "post", "grains_")
+    counts, masses = [], []
+    for f in (files[0], files[-1]):
+        df = next(iter_frames(f)).data
+        fl = df[df["type"] == 1]
+        counts.append(int(len(fl)))
+        masses.append(float(fl["mass"].sum()))
+    n_blocks = min(5, len(files))
+    prof = incline_profiles(run, n_blocks=n_blocks)
+    prof.profile.to_csv(run / "incline_profiles.csv", index=False)
+    prof.blocks.to_csv(run / "incline_blocks.csv", index=False)
+    flow = read_flow(run / "flow.txt")
+    plot_incline(prof, run, flow, title=scene.name)
+    analysis_time = time.perf_counter() - t_an
+    wall = time.perf_counter() - t_start
+    info = prof.info
+    t_steady = eng["sample_start_step"] * setup.dt if eng["sample_start_step"] is not None else None
+    early = flow[flow["t"] <= 0.25 * flow["t"].max()]
+    summary = {
+        "scene": scene.name,
+        "geometry": "incline",
+        "engine": plan.engine,
+        "physics": plan.effects,
+        "physics_reasons": plan.reasons,
+        "physics_excluded": plan.excluded,
+        "dimensionless_numbers": plan.numbers,
+        "angle_deg": float(inc["angle_deg"]),
+        "tan_theta": info["tan_theta"],
+        "n_particles": counts[0],
+        "n_particles_inserted": setup.n_grains,
+        "n_base_grains": setup.n_base,
+        "grains_lost": setup.n_grains - counts[-1],
+        "mass_relative_change": abs(masses[-1] - masses[0]) / masses[0],
+        "steady": eng["steady"],
+        # stopped: the layer came to rest (theta below theta_stop(h)); the surface creeps slower
+        # than 1 % of sqrt(g d)
+        "stopped": bool(float(flow["vx_mean"].iloc[-1]) < 0.01 * (9.81 * d) ** 0.5),
+        "steady_after_s": t_steady,
+        "steady_tolerance": s["run"]["steady_tolerance"],
+        "sample_window_s": setup.sample_steps * setup.dt,
+        "n_frames": info["n_frames"],
+        "vx_mean_final": float(flow["vx_mean"].iloc[-1]),
+        "vx_mean_early": float(early["vx_mean"].mean()) if len(early) else float("nan"),
+        "flow_depth_d": info["flow_depth_d"],
+        "z_base_m": info["z_base"],
+        "surface_m": info["surface"],
+        "mu_bulk": info["mu_bulk"],
+        "mu_bulk_std": info["mu_bulk_std"],
+        "mu_error": info["mu_error"],
+        "mu_within_3_percent": bool(abs(info["mu_error"]) < 0.03),
+        "mu_inv_bulk": info["mu_inv_bulk"],
+        "mu_pairdump_bulk": info["mu_pairdump_bulk"],
+        "stress_source": info["stress_source"],
+        "I_bulk": info["I_bulk"],
+        "phi_bulk": info["phi_bulk"],
+        "u_surface": info["u_surface"],
+        "weight_ratio": info["weight_ratio"],
+        "bagnold": info["bagnold"],
+        "bulk_z_m": [info["bulk_z_lo"], info["bulk_z_hi"]],
+        "timestep_s": setup.dt,
+        "grain_diameter_m": d,
+        "mpi_ranks": nprocs,
+        "wall_time_s": wall,
+        "liggghts_time_s": eng["wall_time_s"],
+        "analysis_time_s": analysis_time,
+        "completed": True,
+    }
+    if not eng["steady"]:
+        log(f"  WARNING: not steady within run.end_time = {s['run']['end_time']:g} s "
+            f"(tolerance {s['run']['steady_tolerance']:g}); sampled anyway")
+    atomic_write_json(run / "summary.json", summary)
+    atomic_write_json(run / DONE, {"finished": time.strftime("%Y-%m-%dT%H:%M:%S"),
+                                   "wall_time_s": wall})
+    log(f"  done: bulk mu = {info['mu_bulk']:.4f} vs tan theta = {info['tan_theta']:.4f} "
+        f"({100 * info['mu_error']:+.2f} %), I = {info['I_bulk']:.3f}, phi = {info['phi_bulk']:.3f}, "
+        f"Bagnold R2 = {info['bagnold']['r2']:.3f}, wall {wall:.0f} s -> {run}/summary.json")
+    return summary

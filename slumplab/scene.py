@@ -16,7 +16,8 @@ from typing import Any, Mapping
 
 import yaml
 
-__all__ = ["Scene", "SceneError", "load_scene", "parse_yaml", "scene_from_dict", "FLUIDS", "EFFECTS", "DEFAULTS"]
+__all__ = ["Scene", "SceneError", "load_scene", "parse_yaml", "scene_from_dict", "FLUIDS", "EFFECTS", "DEFAULTS",
+           "INCLINE_DEFAULTS", "GEOMETRIES", "INCLINE_ANGLE_WINDOW"]
 
 
 class SceneError(ValueError):
@@ -58,6 +59,34 @@ DEFAULTS: dict[str, Any] = {
     "physics": {},
 }
 
+#: Scene geometries: the column collapse (the default; scenes without ``geometry`` are collapses) and
+#: the steady flow down a rough incline used to calibrate mu(I) and phi(I).
+GEOMETRIES = ("collapse", "incline")
+
+#: Defaults of an incline scene (``geometry: incline``).  A periodic cell (x down-slope, y across,
+#: both periodic) of ``incline.length`` x ``incline.width`` on a rough base of frozen grains, filled
+#: with enough grains for a flowing layer ``incline.depth`` thick; gravity is tilted by
+#: ``incline.angle_deg``.  ``run.end_time`` is the longest the flow may take to become steady after
+#: the tilt, ``run.sample_time`` the steady window that is dumped every ``run.output_interval``.
+INCLINE_DEFAULTS: dict[str, Any] = {
+    "name": None,
+    "engine": "auto",
+    "seed": 15485863,
+    "geometry": "incline",
+    "incline": {"angle_deg": None, "depth": None, "length": None, "width": None},
+    "base": {"friction": 0.5, "rough": True},
+    "grains": dict(DEFAULTS["grains"]),
+    "fluid": "air",
+    "run": {"end_time": 20.0, "sample_time": 2.0, "output_interval": 0.02, "steady_tolerance": 0.02},
+    "fidelity": {"timestep_factor": 0.2, "stiffness_factor": 1.0},
+    "physics": {},
+}
+
+#: Inclination window of steady dense flow [deg] for frictional spheres (grain friction ~ 0.5) on a
+#: rough base: below ~20 deg a layer 10-40 d deep stops (theta_stop(h)), above ~30 deg it accelerates
+#: without bound (Silbert et al. 2001, PRE 64 051302; GDR MiDi 2004, EPJE 14 341).
+INCLINE_ANGLE_WINDOW = (20.0, 30.0)
+
 
 
 class _Loader(yaml.SafeLoader):
@@ -93,10 +122,22 @@ class Scene:
         return self.data["name"]
 
     @property
+    def geometry(self) -> str:
+        """``collapse`` (a scene without the key) or ``incline``."""
+        return self.data.get("geometry", "collapse")
+
+    @property
     def diameter(self) -> float:
         """Mean grain diameter d [m], after the ``fidelity.grains_across_length`` override."""
-        n = self.data["fidelity"]["grains_across_length"]
+        n = self.data["fidelity"].get("grains_across_length")
         return self.data["column"]["length"] / n if n else self.data["grains"]["diameter"]
+
+    @property
+    def height_scale(self) -> float:
+        """The height of the granular layer [m]: H0 of a column, the flowing depth of an incline."""
+        if self.geometry == "incline":
+            return self.data["incline"]["depth"]
+        return self.data["column"]["height"]
 
     @property
     def young_modulus(self) -> float:
@@ -105,7 +146,9 @@ class Scene:
 
     @property
     def aspect_ratio(self) -> float:
-        """a = H0 / L0 [-]."""
+        """a = H0 / L0 [-] (NaN for an incline scene, which has no column)."""
+        if self.geometry == "incline":
+            return float("nan")
         return self.data["column"]["height"] / self.data["column"]["length"]
 
     @property
@@ -169,6 +212,12 @@ def scene_from_dict(raw: Mapping) -> Scene:
     """Validate a scene given as a mapping; see :func:`load_scene`."""
     if not isinstance(raw, Mapping):
         raise SceneError("<scene>", type(raw).__name__, "the scene must be a YAML mapping of keys")
+    geometry = raw.get("geometry", "collapse")
+    _choice(geometry, "geometry", GEOMETRIES)
+    if geometry == "incline":
+        return _incline_scene(raw)
+    # a collapse scene is stored without the geometry key, exactly as before it existed
+    raw = {k: v for k, v in raw.items() if k != "geometry"}
     d = _merge(DEFAULTS, raw, "")
 
     if not isinstance(d["name"], str) or not _NAME_RE.fullmatch(d["name"]):
@@ -284,6 +333,99 @@ def scene_from_dict(raw: Mapping) -> Scene:
         raise SceneError("physics.rough_base", ph["rough_base"], "set base.rough instead")
     if ph.get("sidewall_friction") and d["domain"]["sidewalls"] == "periodic":
         raise SceneError("physics.sidewall_friction", True, "needs domain.sidewalls: frictional")
+    if d["fluid"] == "none":
+        for k in ("fluid_drag", "buoyancy", "pressure_gradient", "pore_pressure", "added_mass", "lift"):
+            if ph.get(k):
+                raise SceneError("physics." + k, True, "needs a fluid (fluid is none)")
+    return Scene(d)
+
+
+def _common_checks(d: dict) -> None:
+    """Name, engine, seed, grains and fluid: the same rules for every geometry."""
+    if not isinstance(d["name"], str) or not _NAME_RE.fullmatch(d["name"]):
+        raise SceneError("name", d["name"], "1-64 characters of letters, digits, '_', '.', '-'")
+    _choice(d["engine"], "engine", ("auto", "dem", "cfddem", "continuum"))
+    _num(d, "seed", 10000, 2**31 - 1, lo_open=True, integer=True)
+    g = "grains."
+    _num(d, g + "diameter", 1e-6, 0.1)
+    _num(d, g + "size_spread", 0.0, 0.5, lo_open=False, hi_open=True)
+    _num(d, g + "density", 100.0, 25000.0, lo_open=False)
+    _num(d, g + "young_modulus", 1e4, 1e12, lo_open=False)
+    _num(d, g + "poisson_ratio", 0.0, 0.5, hi_open=True)
+    _num(d, g + "restitution", 0.05, 1.0)
+    _num(d, g + "friction", 0.0, 2.0, lo_open=False)
+    _num(d, g + "rolling_friction", 0.0, 1.0, lo_open=False)
+    f = d["fluid"]
+    if isinstance(f, str):
+        _choice(f, "fluid", ("none", *FLUIDS))
+    elif isinstance(f, Mapping):
+        extra = set(f) - {"density", "viscosity", "name"}
+        if extra:
+            raise SceneError("fluid." + sorted(extra)[0], f[sorted(extra)[0]],
+                             "unknown key; valid keys: density, viscosity, name")
+        for k in ("density", "viscosity"):
+            if k not in f:
+                raise SceneError("fluid." + k, None, "required in a fluid mapping "
+                                 "({density: <kg/m^3>, viscosity: <Pa s>})")
+        _num(d, "fluid.density", 0.0, 20000.0)
+        _num(d, "fluid.viscosity", 0.0, 1e3)
+        if f["density"] >= d["grains"]["density"]:
+            raise SceneError("fluid.density", f["density"],
+                             f"must be below grains.density = {d['grains']['density']:g} kg/m^3 "
+                             "(the pile would float)")
+    else:
+        raise SceneError("fluid", f, "none, air, water or {density: <kg/m^3>, viscosity: <Pa s>}")
+
+
+def _incline_scene(raw: Mapping) -> Scene:
+    """Validate a ``geometry: incline`` scene (see :data:`INCLINE_DEFAULTS`)."""
+    d = _merge(INCLINE_DEFAULTS, raw, "")
+    _common_checks(d)
+    dg = d["grains"]["diameter"]
+    lo, hi = INCLINE_ANGLE_WINDOW
+    _num(d, "incline.angle_deg", lo, hi, lo_open=False)
+    depth = _num(d, "incline.depth", 0.0, 10.0)
+    length = _num(d, "incline.length", 0.0, 10.0)
+    width = _num(d, "incline.width", 0.0, 10.0)
+    if depth < 10 * dg - 1e-15:
+        raise SceneError("incline.depth", depth, f"must be at least 10 grain diameters (d = {dg:g} m) "
+                         "for a bulk away from base and surface")
+    if depth > 200 * dg:
+        raise SceneError("incline.depth", depth, f"at most 200 grain diameters (d = {dg:g} m)")
+    if length < 10 * dg - 1e-15:
+        raise SceneError("incline.length", length, f"the periodic cell must be at least 10 grain "
+                         f"diameters long (d = {dg:g} m)")
+    if width < 3 * dg - 1e-15:
+        raise SceneError("incline.width", width, f"the periodic cell must be at least 3 grain "
+                         f"diameters wide (d = {dg:g} m)")
+    if length * width * depth > 2e5 * (math.pi / 6 * dg**3) / 0.6:
+        raise SceneError("incline.depth", depth, "length x width x depth must hold at most 200,000 grains")
+    _num(d, "base.friction", 0.0, 2.0, lo_open=False)
+    if d["base"]["rough"] is not True:
+        raise SceneError("base.rough", d["base"]["rough"], "true: steady flow on an incline needs a "
+                         "rough base of frozen grains (a flat base lets the layer slide)")
+    te = _num(d, "run.end_time", 0.0, 1e4)
+    ts = _num(d, "run.sample_time", 0.0, 1e4)
+    _num(d, "run.output_interval", 0.0, ts / 5)
+    _num(d, "run.steady_tolerance", 0.001, 0.1, lo_open=False)
+    del te
+    _num(d, "fidelity.timestep_factor", 0.0, 0.3)
+    _num(d, "fidelity.stiffness_factor", 1e-4, 100.0)
+    ph = d["physics"]
+    if not isinstance(ph, Mapping):
+        raise SceneError("physics", ph, "a mapping of effect: true|false")
+    for k, v in ph.items():
+        if k not in EFFECTS:
+            raise SceneError("physics." + str(k), v, "unknown effect; valid: " + ", ".join(EFFECTS))
+        if not isinstance(v, bool):
+            raise SceneError("physics." + k, v, "true (force in) or false (force out)")
+    if ph.get("rolling_resistance") and d["grains"]["rolling_friction"] == 0.0:
+        raise SceneError("physics.rolling_resistance", True,
+                         "needs grains.rolling_friction in (0, 1]; it is 0")
+    if ph.get("rough_base") is False:
+        raise SceneError("physics.rough_base", False, "an incline always has a rough base")
+    if ph.get("sidewall_friction"):
+        raise SceneError("physics.sidewall_friction", True, "an incline cell is periodic in y: no side walls")
     if d["fluid"] == "none":
         for k in ("fluid_drag", "buoyancy", "pressure_gradient", "pore_pressure", "added_mass", "lift"):
             if ph.get(k):

@@ -1,0 +1,161 @@
+"""``python -m analysis fit``: mu(I) and phi(I) closures from finished incline runs.
+
+Usage::
+
+    python -m analysis fit RUN [RUN ...] [--out closure.yaml] [--plots DIR] [--n-boot 500]
+                           [--blocks 5] [--spacing 1.0] [--include-unsteady] [--recompute]
+
+Each ``RUN`` is an incline run folder (``geometry: incline``, finished with ``DONE``).  Its time
+block profiles are read from ``incline_blocks.csv`` (written by the run) or, with ``--recompute``
+or when missing, coarse-grained again from ``post/`` (``analysis.incline``) with ``--blocks``
+time blocks.  The bulk depths (4 d away from base and surface) are sampled every ``--spacing``
+grain diameters; the models of ``analysis.fit`` are fitted to all runs together, and the standard
+errors come from ``--n-boot`` bootstrap resamplings of each run's time blocks.  Runs that did not
+reach the steady criterion are left out (and named) unless ``--include-unsteady``.
+
+The closure YAML holds ``mu_s, mu_2, I0, phi_max, b`` (each ``{value, std}``), the runs used with
+their angle, bulk mu, tan(theta), I and phi, and how the fit was made; the plots
+(``mu_of_I.png``, ``phi_of_I.png``) go next to it unless ``--plots`` names another folder.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import yaml
+
+from .fit import bootstrap_fit, mu_of_I, phi_of_I
+from .incline import InclineProfiles, bulk_mask, bulk_points, incline_profiles
+
+__all__ = ["main", "build_parser", "load_run"]
+
+
+class CLIError(Exception):
+    """A user error: printed without a traceback."""
+
+
+def build_parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="python -m analysis fit",
+                                 description="Fit mu(I) and phi(I) to steady incline runs.")
+    ap.add_argument("runs", nargs="+", help="incline run folders")
+    ap.add_argument("--out", default="closure.yaml", help="closure YAML (default closure.yaml)")
+    ap.add_argument("--plots", help="folder for the plots (default: next to --out)")
+    ap.add_argument("--n-boot", type=int, default=500, help="bootstrap repetitions (default 500)")
+    ap.add_argument("--blocks", type=int, default=5, help="time blocks when recomputing (default 5)")
+    ap.add_argument("--spacing", type=float, default=1.0, help="bulk depths every ... d (default 1)")
+    ap.add_argument("--seed", type=int, default=0, help="bootstrap seed")
+    ap.add_argument("--include-unsteady", action="store_true", help="use runs that never got steady")
+    ap.add_argument("--recompute", action="store_true", help="coarse-grain post/ again")
+    return ap
+
+
+def load_run(folder: Path, recompute: bool = False, n_blocks: int = 5) -> tuple[InclineProfiles, dict]:
+    """(profiles, summary) of one finished incline run folder."""
+    if not (folder / "DONE").is_file():
+        raise CLIError(f"{folder}: not a finished run (no DONE)")
+    summary = json.loads((folder / "summary.json").read_text())
+    if summary.get("geometry") != "incline":
+        raise CLIError(f"{folder}: not an incline run (geometry {summary.get('geometry', 'collapse')!r})")
+    blocks_csv = folder / "incline_blocks.csv"
+    if recompute or not blocks_csv.is_file():
+        return incline_profiles(folder, n_blocks=n_blocks), summary
+    blocks = pd.read_csv(blocks_csv)
+    prof = pd.read_csv(folder / "incline_profiles.csv")
+    info = {"d": summary["grain_diameter_m"], "bulk_z_lo": summary["bulk_z_m"][0],
+            "bulk_z_hi": summary["bulk_z_m"][1], "angle_deg": summary["angle_deg"],
+            "tan_theta": summary["tan_theta"], "mu_bulk": summary["mu_bulk"],
+            "I_bulk": summary["I_bulk"], "phi_bulk": summary["phi_bulk"],
+            "mu_error": summary["mu_error"]}
+    return InclineProfiles(profile=prof, blocks=blocks, info=info), summary
+
+
+def _plots(runs: list[dict], res, out: Path) -> list[Path]:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    files = []
+    Imax = max(float(np.nanmax(r["I"])) for r in runs) * 1.3
+    grid = np.linspace(1e-4, Imax, 200)
+    for key, model, params, ylabel, fname in (
+            ("mu", mu_of_I, res.mu_params, "mu = tau / P", "mu_of_I.png"),
+            ("phi", phi_of_I, res.phi_params, "phi", "phi_of_I.png")):
+        fig, ax = plt.subplots(figsize=(5.5, 4))
+        for r in runs:
+            I = np.nanmean(r["I"], axis=0)
+            y = np.nanmean(r[key], axis=0)
+            ax.plot(I, y, "o", ms=4, label=f"{r['angle_deg']:g} deg")
+            if key == "mu":
+                ax.axhline(r["tan_theta"], color="0.8", lw=0.6, zorder=0)
+        lab = ", ".join(f"{k} = {v:.3g}" for k, v in params.items())
+        ax.plot(grid, model(grid, *params.values()), "k-", lw=1, label=lab)
+        ax.set_xlabel("I"); ax.set_ylabel(ylabel); ax.legend(fontsize=7)
+        ax.set_xlim(0, Imax)
+        fig.tight_layout()
+        files.append(out / fname)
+        fig.savefig(files[-1], dpi=110)
+        plt.close(fig)
+    return files
+
+
+def main(argv: list[str] | None = None) -> int:
+    a = build_parser().parse_args(argv)
+    try:
+        t0 = time.perf_counter()
+        runs, used, skipped = [], [], []
+        for name in a.runs:
+            folder = Path(name)
+            prof, summary = load_run(folder, a.recompute, a.blocks)
+            if not summary.get("steady", False) and not a.include_unsteady:
+                why = ("stopped (the angle is below theta_stop for this depth)" if summary.get("stopped")
+                       else "not steady within run.end_time")
+                skipped.append({"run": str(folder), "angle_deg": summary["angle_deg"], "reason": why})
+                print(f"analysis fit: {folder}: {why}, left out (--include-unsteady to use it)")
+                continue
+            pts = bulk_points(prof, a.spacing)
+            runs.append({**pts, "angle_deg": summary["angle_deg"], "tan_theta": summary["tan_theta"]})
+            used.append({"run": str(folder), "angle_deg": float(summary["angle_deg"]),
+                         "tan_theta": float(summary["tan_theta"]),
+                         "mu_bulk": float(summary["mu_bulk"]), "mu_error": float(summary["mu_error"]),
+                         "I_bulk": float(summary["I_bulk"]), "phi_bulk": float(summary["phi_bulk"]),
+                         "n_blocks": int(pts["I"].shape[0]), "n_depths": int(pts["I"].shape[1]),
+                         "bagnold_r2": summary.get("bagnold", {}).get("r2")})
+        if len(runs) < 3:
+            raise CLIError(f"{len(runs)} usable runs; the mu(I) fit needs at least 3 angles")
+        res = bootstrap_fit(runs, n_boot=a.n_boot, seed=a.seed)
+        out = Path(a.out)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        plots = Path(a.plots) if a.plots else out.parent
+        plots.mkdir(parents=True, exist_ok=True)
+        doc = {
+            "closure": "mu(I) = mu_s + (mu_2 - mu_s) / (1 + I0 / I); phi(I) = phi_max - b I",
+            **res.to_dict(),
+            "definitions": "mu = -sigma_xz / sigma_zz, P = sigma_zz, I = gamma_dot d / sqrt(P / rho_s), "
+                           "gamma_dot = du/dz of the time- and x-averaged coarse-grained profile "
+                           "(Gaussian kernel, w = 1 d); bulk = 4 d from base and surface",
+            "uncertainty": f"standard deviation over {res.n_boot} bootstrap resamplings of the time "
+                           f"blocks of each run ({res.n_failed} failed fits dropped)",
+            "runs": used,
+            "runs_left_out": skipped,
+            "angles_deg": sorted(u["angle_deg"] for u in used),
+        }
+        from slumplab.rundir import atomic_write_text
+        atomic_write_text(out, yaml.safe_dump(doc, sort_keys=False))
+        files = _plots(runs, res, plots)
+        for k, v in res.to_dict().items():
+            print(f"  {k:8s} = {v['value']:.4g} +- {v['std']:.2g}")
+        print(f"analysis fit: {len(runs)} runs -> {out}, {', '.join(str(f) for f in files)} "
+              f"({time.perf_counter() - t0:.1f} s)")
+        return 0
+    except (CLIError, ValueError, FileNotFoundError) as exc:
+        print(f"python -m analysis fit: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,422 @@
+"""Depth profiles of a steady flow down a rough incline, coarse-grained from a run folder.
+
+A run of ``geometry: incline`` (``dem_cases/templates/in.incline``) dumps, during its steady window,
+``post/grains_<step>.dump`` and ``post/contacts_<step>.dump``.  The cell is periodic in x
+(down-slope) and y; z is normal to the base.  Every frame is coarse-grained with
+:class:`analysis.cg.CoarseGrainer` (Gaussian kernel of width w, default one grain diameter) on an
+(x, z) grid spanning the periodic length with spacing w in x (grains and contacts within one
+support of either end are copied to their periodic images first, so the grid sees a periodic
+medium) and ``dz`` in z.  The fields are averaged over x and then over the frames of each *time
+block* (the frames are split into ``n_blocks`` consecutive blocks; consecutive frames are
+correlated, blocks much less so, which is what the bootstrap in ``analysis.fit`` resamples).
+Additive fields are averaged (density, volume fraction, momentum, stress tensor); the others are
+derived from the averages:
+
+* down-slope velocity ``u = <p_x> / <rho>`` and shear rate ``gamma_dot = du/dz`` (the mean
+  profile's shear rate; the per-frame CG shear rate would add fluctuations to it);
+* normal stress ``P = sigma_zz`` and shear stress ``tau = -sigma_xz`` (compression-positive CG
+  stress: ``sigma_xz < 0`` for a flow in +x), their ratio ``mu = tau / P`` and the inertial
+  number ``I = gamma_dot d / sqrt(P / rho_s)`` - the definitions of GDR MiDi (2004) for inclined
+  planes; also the invariant versions ``p_mean = tr(sigma) / 3``, ``mu_inv = sqrt(J2) / p_mean``
+  and ``I_inv`` with ``p_mean``.
+
+The momentum balance of a steady, uniform layer is ``d sigma_xz/dz = -rho g sin(theta)`` and
+``d sigma_zz/dz = -rho g cos(theta)`` with zero stress at the free surface, so
+``mu = tau / P = tan(theta)`` at every depth: the *physical* check of a run (and of the
+coarse-graining) is that the bulk mu equals tan(theta).  The bulk is the layer between ``margin``
+(default 4 d) above the base and below the surface: there the kernel (support 3 w) reaches
+neither the base, whose contacts with the flat floor are not in the pair dump, nor the dilute
+surface.
+
+The base level ``z_b`` is the mean top of the frozen base grains (mean centre height + mean
+radius); the surface ``h`` is where phi falls to half its bulk value.  ``u(z)`` is compared with the
+Bagnold profile ``u = u_b + A [H^{3/2} - (H - zeta)^{3/2}]`` (``zeta = z - z_b``, ``H = h - z_b``),
+fitted by linear least squares for (u_b, A) over ``0.5 d <= zeta <= H - 1 d``.
+"""
+from __future__ import annotations
+
+import json
+import math
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import yaml
+
+from . import _kernels
+from .cg import CoarseGrainer
+from .contacts import iter_contact_frames
+from .io import dump_files, iter_frames
+
+__all__ = ["InclineProfiles", "incline_profiles", "bagnold_fit", "profile_columns", "bulk_mask", "bulk_points",
+           "plot_incline", "read_flow",
+           "derive_profile"]
+
+G = 9.81
+_ADDITIVE = ("rho", "phi", "px", "sxx", "syy", "szz", "sxz", "sxy", "syz", "szx", "p_kinetic",
+             "szz_pairdump", "sxz_pairdump")
+_VIRIAL = ("c_sa[1]", "c_sa[2]", "c_sa[3]", "c_sa[4]", "c_sa[5]", "c_sa[6]")   # xx yy zz xy xz yz
+
+
+@dataclass
+class InclineProfiles:
+    """Time-averaged depth profiles of one incline run.
+
+    Attributes
+    ----------
+    profile : pandas.DataFrame
+        Mean profile over all frames, one row per z (columns: see :func:`derive_profile`, plus
+        ``*_std``: the standard error of the block means for phi, u, mu, I).
+    blocks : pandas.DataFrame
+        The same derived columns per time block (column ``block``).
+    info : dict
+        angle_deg, tan_theta, d, rho_s, z_base, surface, bulk limits, the bulk values
+        (``mu_bulk``, ``I_bulk``, ``phi_bulk``, ``mu_inv_bulk``), ``mu_error`` =
+        mu_bulk / tan(theta) - 1, the weight check, the Bagnold fit and frame counts.
+    """
+
+    profile: pd.DataFrame
+    blocks: pd.DataFrame
+    info: dict = field(default_factory=dict)
+
+
+def profile_columns() -> list[str]:
+    return ["z", "zeta_d", "rho", "phi", "u", "gamma_dot", "P", "tau", "mu", "I", "p_mean",
+            "mu_inv", "I_inv", "sxx", "syy", "szz", "sxz", "p_kinetic"]
+
+
+def derive_profile(z: np.ndarray, acc: dict, d: float, rho_s: float, z_base: float,
+                   phi_min: float = 0.1) -> pd.DataFrame:
+    """Derived depth profile from averaged additive fields ``acc`` (each an array over z)."""
+    rho, phi = acc["rho"], acc["phi"]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        u = np.where(rho > 0, acc["px"] / np.where(rho > 0, rho, 1.0), np.nan)
+    gdot = np.gradient(u, z)
+    s = np.zeros(z.shape + (3, 3))
+    for (a, b), key in {(0, 0): "sxx", (1, 1): "syy", (2, 2): "szz", (0, 1): "sxy",
+                        (0, 2): "sxz", (1, 2): "syz"}.items():
+        s[:, a, b] = s[:, b, a] = acc[key]
+    P = acc["szz"]
+    tau = -acc["sxz"]
+    pm = np.trace(s, axis1=1, axis2=2) / 3.0
+    dev = s - pm[:, None, None] * np.eye(3)
+    j2 = np.sqrt(0.5 * np.einsum("kab,kab->k", dev, dev))
+    ok = (phi >= phi_min) & (P > 0) & (pm > 0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        mu = np.where(ok, tau / np.where(ok, P, 1.0), np.nan)
+        I = np.where(ok, np.abs(gdot) * d / np.sqrt(np.where(ok, P, 1.0) / rho_s), np.nan)
+        mu_inv = np.where(ok, j2 / np.where(ok, pm, 1.0), np.nan)
+        I_inv = np.where(ok, np.abs(gdot) * d / np.sqrt(np.where(ok, pm, 1.0) / rho_s), np.nan)
+    return pd.DataFrame({"z": z, "zeta_d": (z - z_base) / d, "rho": rho, "phi": phi, "u": u,
+                         "gamma_dot": gdot, "P": P, "tau": tau, "mu": mu, "I": I, "p_mean": pm,
+                         "mu_inv": mu_inv, "I_inv": I_inv, "sxx": acc["sxx"], "syy": acc["syy"],
+                         "szz": acc["szz"], "sxz": acc["sxz"], "p_kinetic": acc["p_kinetic"],
+                         "mu_pairdump": _ratio(-acc.get("sxz_pairdump", acc["sxz"]),
+                                               acc.get("szz_pairdump", acc["szz"]), ok)})
+
+
+def _ratio(a: np.ndarray, b: np.ndarray, ok: np.ndarray) -> np.ndarray:
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(ok & (b > 0), a / np.where(b > 0, b, 1.0), np.nan)
+
+
+def _surface(z: np.ndarray, phi: np.ndarray, z_base: float, d: float) -> float:
+    """Height where phi falls to half its bulk (median above the base) value [m]."""
+    above = z > z_base + 2 * d
+    if not np.any(above):
+        return float("nan")
+    ref = float(np.median(phi[above & (phi > 0.3)])) if np.any(above & (phi > 0.3)) else float(
+        np.max(phi[above]))
+    half = 0.5 * ref
+    idx = np.where(above & (phi >= half))[0]
+    if idx.size == 0:
+        return float("nan")
+    k = idx[-1]
+    if k + 1 >= z.size:
+        return float(z[k])
+    # linear interpolation between z[k] (phi >= half) and z[k+1] (phi < half)
+    f = (phi[k] - half) / (phi[k] - phi[k + 1]) if phi[k] != phi[k + 1] else 0.0
+    return float(z[k] + f * (z[k + 1] - z[k]))
+
+
+def bulk_mask(z: np.ndarray, z_base: float, surface: float, d: float,
+              margin_d: float = 4.0) -> tuple[np.ndarray, float, float]:
+    """Points ``margin`` away from base and surface (the margin shrinks in a thin layer so that at
+    least one diameter remains); returns (mask, z_lo, z_hi)."""
+    margin = min(margin_d * d, max(0.5 * (surface - z_base - d), 0.0))
+    lo, hi = z_base + margin, surface - margin
+    return (z >= lo) & (z <= hi), lo, hi
+
+
+def bagnold_fit(z: np.ndarray, u: np.ndarray, z_base: float, surface: float, d: float) -> dict:
+    """Least-squares Bagnold profile ``u_b + A [H^1.5 - (H - zeta)^1.5]`` (see module docstring).
+
+    Returns ``{"u_base", "A", "r2", "rms_rel"}``: ``r2`` is the coefficient of determination,
+    ``rms_rel`` the rms residual relative to the largest fitted velocity.
+    """
+    H = surface - z_base
+    zeta = z - z_base
+    m = (zeta >= 0.5 * d) & (zeta <= H - d) & np.isfinite(u)
+    if m.sum() < 3 or H <= 0:
+        return {"u_base": float("nan"), "A": float("nan"), "r2": float("nan"), "rms_rel": float("nan")}
+    basis = H ** 1.5 - (H - zeta[m]) ** 1.5
+    X = np.column_stack([np.ones(m.sum()), basis])
+    coef, *_ = np.linalg.lstsq(X, u[m], rcond=None)
+    pred = X @ coef
+    res = u[m] - pred
+    ss_tot = float(np.sum((u[m] - u[m].mean()) ** 2))
+    r2 = 1.0 - float(np.sum(res**2)) / ss_tot if ss_tot > 0 else float("nan")
+    umax = float(np.max(np.abs(pred))) or 1.0
+    return {"u_base": float(coef[0]), "A": float(coef[1]), "r2": r2,
+            "rms_rel": float(np.sqrt(np.mean(res**2)) / umax)}
+
+
+def _periodic_copies(x: np.ndarray, length: float, reach: float) -> np.ndarray:
+    """Indices and shifts of the points within ``reach`` of x = 0 or x = length (their images)."""
+    lo = np.where(x < reach)[0]
+    hi = np.where(x > length - reach)[0]
+    idx = np.concatenate([lo, hi])
+    shift = np.concatenate([np.full(lo.size, length), np.full(hi.size, -length)])
+    return idx, shift
+
+
+def _frame_fields(cg: CoarseGrainer, gdf: pd.DataFrame, cf, length: float, reach: float,
+                  rho_s: float) -> dict:
+    """x-averaged additive fields (arrays over z) of one frame, periodic in x."""
+    pos = gdf[["x", "y", "z"]].to_numpy(float)
+    pos[:, 0] = np.mod(pos[:, 0], length)
+    vel = gdf[["vx", "vy", "vz"]].to_numpy(float)
+    m = gdf["mass"].to_numpy(float)
+    r = gdf["radius"].to_numpy(float)
+    idx, sh = _periodic_copies(pos[:, 0], length, reach)
+    pimg = pos[idx].copy()
+    pimg[:, 0] += sh
+    P = np.vstack([pos, pimg])
+    V = np.vstack([vel, vel[idx]])
+    M = np.concatenate([m, m[idx]])
+    R = np.concatenate([r, r[idx]])
+    contacts = None
+    if cf is not None and len(cf):
+        x1 = cf.x1.copy()
+        x1[:, 0] = np.mod(x1[:, 0], length)
+        br = cf.branch                      # minimum image along the periodic x and y
+        f = cf.force
+        ci, cs = _periodic_copies(x1[:, 0], length, reach)
+        x1i = x1[ci].copy()
+        x1i[:, 0] += cs
+        contacts = (np.vstack([x1, x1i]), np.vstack([br, br[ci]]), np.vstack([f, f[ci]]))
+    cg.compute(P, V, M, R, contacts=contacts, density=rho_s)
+    inside = (cg.grid_x >= 0) & (cg.grid_x < length)
+    sig_pairdump = cg.stress[inside].mean(axis=0)
+    if all(c in gdf.columns for c in _VIRIAL):
+        # contact stress from the per-grain virial (forces as applied, damping included):
+        # sigma = -sum_i S_i psi(r - r_i), S_i = LIGGGHTS' per-atom stress [Pa m^3]
+        S = gdf[list(_VIRIAL)].to_numpy(float)
+        S = np.vstack([S, S[idx]])
+        sm = _smooth(cg, P[:, [0, 2]], -S)[inside].mean(axis=0)
+        sig_c = np.zeros(sm.shape[:1] + (3, 3))
+        for c, (a, b) in enumerate(((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))):
+            sig_c[:, a, b] = sig_c[:, b, a] = sm[:, c]
+        sig = cg.kinetic_stress[inside].mean(axis=0) + sig_c
+    else:
+        sig = sig_pairdump
+    out = {"rho": cg.density[inside].mean(axis=0), "phi": cg.volume_fraction[inside].mean(axis=0),
+           "px": cg.momentum[inside, :, 0].mean(axis=0),
+           "sxx": sig[:, 0, 0], "syy": sig[:, 1, 1], "szz": sig[:, 2, 2],
+           "sxz": 0.5 * (sig[:, 0, 2] + sig[:, 2, 0]), "sxy": 0.5 * (sig[:, 0, 1] + sig[:, 1, 0]),
+           "syz": 0.5 * (sig[:, 1, 2] + sig[:, 2, 1]), "szx": sig[:, 2, 0],
+           "p_kinetic": np.trace(cg.kinetic_stress[inside].mean(axis=0), axis1=1, axis2=2) / 3.0,
+           "szz_pairdump": sig_pairdump[:, 2, 2], "sxz_pairdump": sig_pairdump[:, 0, 2]}
+    return out
+
+
+def _smooth(cg: CoarseGrainer, pxz: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """``sum_i values_i psi(r - r_i)`` on the grid of ``cg`` (shape (nx, nz, k))."""
+    n = pxz.shape[0]
+    acc = np.zeros((cg._gpts.shape[0], values.shape[1]))
+    for sl in cg._chunks(n, cg.support):
+        gi, pj = cg._pairs(pxz[sl], cg.support)
+        if gi.size == 0:
+            continue
+        psi = _kernels.kernel(cg.kernel, cg._gpts[gi, 0] - pxz[sl][pj, 0],
+                              cg._gpts[gi, 1] - pxz[sl][pj, 1], cg.width, cg.thickness, cg.cutoff)
+        (k,) = cg._csr(gi, pj, sl.stop - sl.start, psi)
+        acc += k @ values[sl]
+    return acc.reshape(cg.shape + (values.shape[1],))
+
+
+def _run_params(run: Path) -> dict:
+    scene = yaml.safe_load((run / "scene.yaml").read_text())
+    setup = json.loads((run / "setup.json").read_text())
+    inc = scene["incline"]
+    return {"angle_deg": float(inc["angle_deg"]), "length": float(inc["length"]),
+            "width": float(inc["width"]), "depth": float(inc["depth"]),
+            "rho_s": float(scene["grains"]["density"]), "d": float(setup["d_mean"]),
+            "dt": float(setup["dt"])}
+
+
+def incline_profiles(run: str | Path, n_blocks: int = 5, width_d: float = 1.0, dz_d: float = 0.25,
+                     margin_d: float = 4.0, max_frames: int | None = None) -> InclineProfiles:
+    """Coarse-grain the steady window of an incline run folder (see the module docstring)."""
+    run = Path(run)
+    prm = _run_params(run)
+    d, rho_s, Lx, W = prm["d"], prm["rho_s"], prm["length"], prm["width"]
+    gfiles = dump_files(run / "post", "grains_")
+    if max_frames:
+        gfiles = gfiles[-max_frames:]
+    if len(gfiles) < n_blocks:
+        raise ValueError(f"{run}: {len(gfiles)} frames in post/, fewer than the {n_blocks} time blocks")
+    w = width_d * d
+    first = next(iter_frames(gfiles[0])).data
+    z_top = float(first["z"].max()) + 4 * w
+    nx = max(int(round(Lx / w)), 4)
+    gx = (np.arange(nx) + 0.5) * Lx / nx
+    gz = np.arange(0.0, z_top, dz_d * d)
+    cg = CoarseGrainer(gx, gz, w, kernel="gauss", thickness=W, diameter=d)
+    reach = cg.support + 1.5 * d
+
+    per_frame: list[dict] = []
+    z_base_vals = []
+    virial = all(c in first.columns for c in _VIRIAL)
+    for gf in gfiles:
+        gdf = next(iter_frames(gf)).data
+        cfile = gf.parent / gf.name.replace("grains_", "contacts_")
+        cf = next(iter_contact_frames(cfile)) if cfile.is_file() else None
+        base = gdf[gdf["type"] == 2]
+        z_base_vals.append(float((base["z"] + base["radius"]).mean()))
+        per_frame.append(_frame_fields(cg, gdf, cf, Lx, reach, rho_s))
+    z_base = float(np.mean(z_base_vals))
+
+    nf = len(per_frame)
+    edges = np.linspace(0, nf, n_blocks + 1).round().astype(int)
+    mean_acc = {k: np.mean([f[k] for f in per_frame], axis=0) for k in _ADDITIVE}
+    prof = derive_profile(gz, mean_acc, d, rho_s, z_base)
+    blocks = []
+    for b in range(n_blocks):
+        sl = per_frame[edges[b]:edges[b + 1]]
+        acc = {k: np.mean([f[k] for f in sl], axis=0) for k in _ADDITIVE}
+        df = derive_profile(gz, acc, d, rho_s, z_base)
+        df.insert(0, "block", b)
+        blocks.append(df)
+    blocks_df = pd.concat(blocks, ignore_index=True)
+    for col in ("phi", "u", "mu", "I"):
+        piv = blocks_df.pivot(index="z", columns="block", values=col).to_numpy()
+        with warnings.catch_warnings():          # all-NaN rows above the surface
+            warnings.simplefilter("ignore", RuntimeWarning)
+            prof[col + "_std"] = np.nanstd(piv, axis=1, ddof=1) / math.sqrt(n_blocks)
+
+    surface = _surface(gz, prof["phi"].to_numpy(), z_base, d)
+    mask, zlo, zhi = bulk_mask(gz, z_base, surface, d, margin_d)
+    tan_t = math.tan(math.radians(prm["angle_deg"]))
+    bulk = prof[mask]
+    mu_b = float(bulk["mu"].mean())
+    # weight check: P at the bulk's bottom against rho_s g cos(theta) * integral of phi above it
+    th = math.radians(prm["angle_deg"])
+    above = gz >= zlo
+    ph_a, z_a = prof["phi"].to_numpy()[above], gz[above]
+    weight = rho_s * G * math.cos(th) * float(np.sum(0.5 * (ph_a[1:] + ph_a[:-1]) * np.diff(z_a)))
+    p_lo = float(np.interp(zlo, gz, prof["P"].to_numpy()))
+    bag = bagnold_fit(gz, prof["u"].to_numpy(), z_base, surface, d)
+    block_mu = blocks_df[np.tile(mask, n_blocks)].groupby("block")["mu"].mean().to_numpy()
+    info = {
+        "angle_deg": prm["angle_deg"], "tan_theta": tan_t, "d": d, "rho_s": rho_s,
+        "n_frames": nf, "n_blocks": n_blocks, "kernel_width_d": width_d,
+        "z_base": z_base, "surface": surface, "flow_depth_d": (surface - z_base) / d,
+        "bulk_z_lo": zlo, "bulk_z_hi": zhi, "bulk_points": int(mask.sum()),
+        "mu_bulk": mu_b, "mu_bulk_std": float(np.std(block_mu, ddof=1) / math.sqrt(n_blocks)),
+        "mu_error": mu_b / tan_t - 1.0,
+        "mu_inv_bulk": float(bulk["mu_inv"].mean()),
+        "mu_pairdump_bulk": float(bulk["mu_pairdump"].mean()),
+        "stress_source": "per-grain virial" if virial else "contact dump (no damping forces)",
+        "I_bulk": float(bulk["I"].mean()), "I_inv_bulk": float(bulk["I_inv"].mean()),
+        "phi_bulk": float(bulk["phi"].mean()),
+        "u_surface": float(np.interp(surface, gz, prof["u"].to_numpy())),
+        "weight_ratio": p_lo / weight if weight > 0 else float("nan"),
+        "bagnold": bag,
+    }
+    return InclineProfiles(profile=prof, blocks=blocks_df, info=info)
+
+
+def bulk_points(prof: InclineProfiles, spacing_d: float = 1.0) -> dict:
+    """Per-block (I, mu, phi) at bulk depths ``spacing_d`` apart: arrays of shape (n_blocks, n_z)."""
+    info = prof.info
+    d = info["d"]
+    z = prof.profile["z"].to_numpy()
+    mask = (z >= info["bulk_z_lo"]) & (z <= info["bulk_z_hi"])
+    zs = z[mask]
+    if zs.size == 0:
+        raise ValueError("no bulk points")
+    step = max(int(round(spacing_d * d / (zs[1] - zs[0]))) if zs.size > 1 else 1, 1)
+    pick = zs[::step]
+    out = {}
+    for col in ("I", "mu", "phi"):
+        piv = prof.blocks.pivot(index="z", columns="block", values=col)
+        out[col] = piv.loc[pick].to_numpy().T
+    out["z"] = pick
+    return out
+
+
+def _plt():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def plot_incline(prof: InclineProfiles, out: str | Path, flow: pd.DataFrame | None = None,
+                 title: str = "") -> list[Path]:
+    """``incline_profiles.png`` (phi, u with the Bagnold fit, gamma_dot, P and tau, mu, I against
+    depth) and, given the flow time series, ``incline_flow.png``.  Returns the files written."""
+    plt = _plt()
+    out = Path(out)
+    p, info = prof.profile, prof.info
+    d, zb = info["d"], info["z_base"]
+    zeta = p["zeta_d"].to_numpy()
+    m = p["phi"].to_numpy() > 0.05
+    fig, ax = plt.subplots(1, 6, figsize=(16, 4.2), sharey=True)
+    ax[0].plot(p["phi"][m], zeta[m]); ax[0].set_xlabel("phi")
+    ax[1].plot(p["u"][m], zeta[m], label="CG")
+    bag = info["bagnold"]
+    if np.isfinite(bag["A"]):
+        H = info["surface"] - zb
+        zz = np.clip(p["z"].to_numpy() - zb, 0, H)
+        ax[1].plot(bag["u_base"] + bag["A"] * (H ** 1.5 - (H - zz) ** 1.5), zeta, "--",
+                   label=f"Bagnold, R2 = {bag['r2']:.3f}")
+    ax[1].set_xlabel("u [m/s]"); ax[1].legend(fontsize=7)
+    ax[2].plot(p["gamma_dot"][m], zeta[m]); ax[2].set_xlabel("gamma_dot [1/s]")
+    ax[3].plot(p["P"][m], zeta[m], label="P = s_zz"); ax[3].plot(p["tau"][m], zeta[m], label="tau = -s_xz")
+    ax[3].set_xlabel("stress [Pa]"); ax[3].legend(fontsize=7)
+    ax[4].plot(p["mu"][m], zeta[m], label="tau/P"); ax[4].plot(p["mu_inv"][m], zeta[m], ":", label="|tau|/p")
+    ax[4].axvline(info["tan_theta"], color="k", lw=0.8, label="tan theta")
+    ax[4].set_xlim(0, 1.0); ax[4].set_xlabel("mu"); ax[4].legend(fontsize=7)
+    ax[5].plot(p["I"][m], zeta[m]); ax[5].set_xlabel("I"); ax[5].set_xlim(0, None)
+    for a in ax:
+        a.axhspan((info["bulk_z_lo"] - zb) / d, (info["bulk_z_hi"] - zb) / d, color="0.9", zorder=0)
+    ax[0].set_ylabel("(z - z_base) / d")
+    fig.suptitle(f"{title}  theta = {info['angle_deg']:g} deg: bulk mu = {info['mu_bulk']:.4f}, "
+                 f"tan theta = {info['tan_theta']:.4f} ({100 * info['mu_error']:+.1f} %), "
+                 f"I = {info['I_bulk']:.3f}, phi = {info['phi_bulk']:.3f}  (grey: bulk)")
+    fig.tight_layout()
+    files = [out / "incline_profiles.png"]
+    fig.savefig(files[0], dpi=110)
+    plt.close(fig)
+    if flow is not None and len(flow):
+        fig, ax = plt.subplots(1, 2, figsize=(9, 3.5))
+        ax[0].plot(flow["t"], flow["vx_mean"]); ax[0].set_xlabel("t after tilt [s]")
+        ax[0].set_ylabel("mean down-slope velocity [m/s]")
+        ax[1].semilogy(flow["t"], flow["ke_trans"]); ax[1].set_xlabel("t after tilt [s]")
+        ax[1].set_ylabel("kinetic energy [J]")
+        fig.suptitle(title)
+        fig.tight_layout()
+        files.append(out / "incline_flow.png")
+        fig.savefig(files[-1], dpi=110)
+        plt.close(fig)
+    return files
+
+
+def read_flow(path: str | Path) -> pd.DataFrame:
+    """The flow time series written by ``in.incline`` (t from the tilt, ke_trans, ke_rot, vx_mean)."""
+    return pd.read_csv(path, sep=r"\s+", comment="#", header=None,
+                       names=["t", "ke_trans", "ke_rot", "vx_mean"])
