@@ -170,7 +170,7 @@ def run_batch(spec_path: Path, out: Path | None, jobs: int = 1, nprocs: int = 1)
         while not stop.wait(30):
             for name in sorted(running):
                 try:
-                    lines = (out / "logs" / f"{name}.log").read_text().splitlines()
+                    lines = (out / "logs" / f"{name}.log").read_text(errors="replace").splitlines()
                 except OSError:          # not created yet
                     continue
                 if lines:

@@ -36,7 +36,7 @@ def _cmd_run(a) -> int:
     from .run import run_scene
     sc = load_scene(a.scene)
     out = Path(a.out) if a.out else Path("runs") / sc.name
-    run_scene(sc, out, nprocs=a.np, force=a.force)
+    run_scene(sc, out, nprocs=a.np, force=a.force, log=lambda line: print(line, flush=True))
     return 0
 
 
