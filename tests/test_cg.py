@@ -444,31 +444,6 @@ def test_contact_reader_and_minimum_image(tmp_path):
     assert frames[1].branch.shape == (0, 3)
 
 
-REAL = REPO / "runs" / "try-rough" / "post"
-
-
-@pytest.mark.skipif(not (REAL / "contacts_20430.dump").is_file(), reason="needs runs/try-rough")
-def test_force_column_is_the_force_on_grain_1():
-    """Sum the contact forces per grain and compare with the grains dump (minus gravity)."""
-    from analysis.contacts import read_contact_frame
-    from analysis.io import read_frame
-    g = read_frame(REAL / "grains_20430.dump").data
-    c = read_contact_frame(REAL / "contacts_20430.dump")
-    n = int(g["id"].max()) + 1
-    net = np.zeros((n, 3))
-    for k in range(3):
-        net[:, k] = np.bincount(c.id1, c.force[:, k], n) - np.bincount(c.id2, c.force[:, k], n)
-    ids = g["id"].to_numpy()
-    f = g[["fx", "fy", "fz"]].to_numpy()
-    f[:, 2] += g["mass"].to_numpy() * 9.81
-    x, z, r = g["x"].to_numpy(), g["z"].to_numpy(), g["radius"].to_numpy()
-    # flowing grains away from the flat walls, with a force above print noise
-    sel = (g["type"].to_numpy() == 1) & (x > 3 * r) & (x < 0.3 - 3 * r) & (z > 3 * r)
-    sel &= np.linalg.norm(f, axis=1) > 1e-5
-    err = np.linalg.norm(f[sel] - net[ids[sel]], axis=1) / np.linalg.norm(f[sel], axis=1)
-    assert sel.sum() > 1000 and np.median(err) < 1e-2   # 6 printed digits: ~1e-4 observed
-
-
 # ----------------------------------------------------------------------------- CLI
 def _lattice_run_dump(path, gdot):
     """A sheared simple cubic lattice in SI units: d = 2 mm, 40 x 3 x 25 grains, W = 3 d."""

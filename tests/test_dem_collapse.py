@@ -111,3 +111,30 @@ def test_tall_column_stays_stable(tmp_path):
     assert summary["aspect_ratio"] == 6
     check_collapse(summary, out, scene.data)
     assert summary["final_height_m"] < 0.5 * scene.data["column"]["height"]
+
+
+def test_contact_dump_force_is_the_force_on_grain_1(serial_run):
+    """In the pile at rest (no damping force), the contact forces of the local dump, summed per
+    grain with +F on id1 and -F on id2, plus gravity, give the grain's total force (Newton's third
+    law and the sign convention the coarse-graining relies on; 6 printed digits: ~1e-4)."""
+    import numpy as np
+    from analysis.contacts import read_contact_frame
+    from analysis.io import dump_files, read_frame
+    _, out, scene = serial_run
+    gfile = dump_files(out / "post")[-1]
+    step = gfile.stem.split("_")[1]
+    g = read_frame(gfile).data
+    c = read_contact_frame(out / "post" / f"contacts_{step}.dump")
+    n = int(g["id"].max()) + 1
+    net = np.zeros((n, 3))
+    for k in range(3):
+        net[:, k] = np.bincount(c.id1, c.force[:, k], n) - np.bincount(c.id2, c.force[:, k], n)
+    ids = g["id"].to_numpy()
+    f = g[["fx", "fy", "fz"]].to_numpy()
+    f[:, 2] += g["mass"].to_numpy() * 9.81
+    x, z, r = g["x"].to_numpy(), g["z"].to_numpy(), g["radius"].to_numpy()
+    Lx = scene["domain"]["length"]
+    sel = (g["type"].to_numpy() == 1) & (x > 3 * r) & (x < Lx - 3 * r) & (z > 3 * r)
+    sel &= np.linalg.norm(f, axis=1) > 1e-6
+    err = np.linalg.norm(f[sel] - net[ids[sel]], axis=1) / np.linalg.norm(f[sel], axis=1)
+    assert sel.sum() > 50 and np.median(err) < 1e-2
