@@ -96,28 +96,40 @@ def _primes_from(seed: int, count: int) -> list[int]:
     return out
 
 
-def dem_setup(scene: Scene) -> DemSetup:
-    """Derive grain classes, grain count, time step and run lengths from the scene."""
-    s = scene.data
-    g, col = s["grains"], s["column"]
-    d, spread, rho, nu = scene.diameter, g["size_spread"], g["density"], g["poisson_ratio"]
+def _grain_classes(scene: Scene) -> tuple[tuple, float]:
+    """Diameter classes (equal numbers, uniform within d(1 +- spread)) and their mean volume."""
+    d, spread = scene.diameter, scene.data["grains"]["size_spread"]
     if spread > 0:
         diams = tuple(d * (1 + spread * (2 * k / (_N_CLASSES - 1) - 1)) for k in range(_N_CLASSES))
     else:
         diams = (d,)
-    v_mean = float(np.mean([math.pi / 6 * di**3 for di in diams]))
+    return diams, float(np.mean([math.pi / 6 * di**3 for di in diams]))
+
+
+def _contact_times(scene: Scene, diams: tuple, v_impact: float) -> tuple[float, float]:
+    """Rayleigh time and Hertz contact time at ``v_impact`` of the smallest grain [s]."""
+    g = scene.data["grains"]
+    rho, nu, E = g["density"], g["poisson_ratio"], scene.young_modulus
+    r_min = min(diams) / 2
+    m_min = rho * 4 / 3 * math.pi * r_min**3
+    t_r = math.pi * r_min * math.sqrt(rho / (E / (2 * (1 + nu)))) / (0.1631 * nu + 0.8766)
+    e_star = E / (2 * (1 - nu * nu))
+    t_h = 2.87 * ((m_min / 2) ** 2 / ((r_min / 2) * e_star**2 * v_impact)) ** 0.2
+    return t_r, t_h
+
+
+def dem_setup(scene: Scene) -> DemSetup:
+    """Derive grain classes, grain count, time step and run lengths from the scene."""
+    s = scene.data
+    col = s["column"]
+    d, rho = scene.diameter, s["grains"]["density"]
+    diams, v_mean = _grain_classes(scene)
     L0, H0, W = col["length"], col["height"], s["domain"]["thickness"]
     p = s["packing"]
     phi = p["volume_fraction"] if "volume_fraction" in p else _NOMINAL_PHI[p["state"]]
     n = int(round(phi * L0 * H0 * W / v_mean))
     E = scene.young_modulus
-    shear = E / (2 * (1 + nu))
-    r_min = min(diams) / 2
-    m_min = rho * 4 / 3 * math.pi * r_min**3
-    t_r = math.pi * r_min * math.sqrt(rho / shear) / (0.1631 * nu + 0.8766)
-    v_imp = math.sqrt(2 * G * H0)
-    e_star = E / (2 * (1 - nu * nu))
-    t_h = 2.87 * ((m_min / 2) ** 2 / ((r_min / 2) * e_star**2 * v_imp)) ** 0.2
+    t_r, t_h = _contact_times(scene, diams, math.sqrt(2 * G * H0))
     dt = s["fidelity"]["timestep_factor"] * min(t_r, t_h)
     nout = max(int(round(s["run"]["output_interval"] / dt)), 1)
     end_steps = int(math.ceil(s["run"]["end_time"] / dt / nout)) * nout
@@ -516,26 +528,16 @@ def random_base(length: float, width: float, d: float, seed: int, zspan: float =
 def incline_setup(scene: Scene) -> InclineSetup:
     """Grain classes, grain count for the depth, time step and run lengths of an incline scene."""
     s = scene.data
-    g, inc = s["grains"], s["incline"]
-    d, spread, rho, nu = scene.diameter, g["size_spread"], g["density"], g["poisson_ratio"]
-    if spread > 0:
-        diams = tuple(d * (1 + spread * (2 * k / (_N_CLASSES - 1) - 1)) for k in range(_N_CLASSES))
-    else:
-        diams = (d,)
-    v_mean = float(np.mean([math.pi / 6 * di**3 for di in diams]))
+    inc = s["incline"]
+    d, rho = scene.diameter, s["grains"]["density"]
+    diams, v_mean = _grain_classes(scene)
     Lx, W, h = inc["length"], inc["width"], inc["depth"]
     n = int(round(INCLINE_PHI * Lx * W * h / v_mean))
     E = scene.young_modulus
-    shear = E / (2 * (1 + nu))
-    r_min = min(diams) / 2
-    m_min = rho * 4 / 3 * math.pi * r_min**3
-    t_r = math.pi * r_min * math.sqrt(rho / shear) / (0.1631 * nu + 0.8766)
     z_base = (0.5 * _BASE_ZSPAN + 0.5) * d            # mean top of the base layer
     z_lo = z_base + 0.5 * max(diams) + 0.5 * d
     z_top = z_lo + max(diams) + n * v_mean / (_PHI_INSERT * Lx * W)
-    v_imp = math.sqrt(2 * G * (z_top - z_lo))
-    e_star = E / (2 * (1 - nu * nu))
-    t_h = 2.87 * ((m_min / 2) ** 2 / ((r_min / 2) * e_star**2 * v_imp)) ** 0.2
+    t_r, t_h = _contact_times(scene, diams, math.sqrt(2 * G * (z_top - z_lo)))
     dt = s["fidelity"]["timestep_factor"] * min(t_r, t_h)
     nout = max(int(round(s["run"]["output_interval"] / dt)), 1)
     chunk = max(int(math.ceil(_CHUNK_FALL * math.sqrt(h / G) / dt / nout)), 1) * nout

@@ -31,6 +31,18 @@ def _check_engine(plan: Plan) -> None:
             f"{plan.reasons['engine']}")
 
 
+def _open_run(scene: Scene, out, force: bool, make_setup) -> tuple:
+    """Plan, check the engine, derive the setup, then (only then) open the folder and record all."""
+    plan = plan_physics(scene)
+    _check_engine(plan)
+    setup = make_setup(scene)
+    run = open_run_folder(out, scene.to_yaml(), force=force)
+    atomic_write_text(run / "scene.yaml", scene.to_yaml())
+    atomic_write_json(run / "plan.json", plan.to_dict())
+    atomic_write_json(run / "setup.json", dem.setup_dict(setup))
+    return plan, setup, run
+
+
 def run_scene(scene: Scene, out: str | Path, nprocs: int = 1, force: bool = False,
               log: Callable[[str], None] = print) -> dict:
     """Run ``scene`` into the run folder ``out`` and return its summary.
@@ -42,13 +54,7 @@ def run_scene(scene: Scene, out: str | Path, nprocs: int = 1, force: bool = Fals
     if scene.geometry == "incline":
         return run_incline_scene(scene, out, nprocs=nprocs, force=force, log=log)
     t_start = time.perf_counter()
-    plan = plan_physics(scene)
-    _check_engine(plan)
-    setup = dem.dem_setup(scene)
-    run = open_run_folder(out, scene.to_yaml(), force=force)
-    atomic_write_text(run / "scene.yaml", scene.to_yaml())
-    atomic_write_json(run / "plan.json", plan.to_dict())
-    atomic_write_json(run / "setup.json", dem.setup_dict(setup))
+    plan, setup, run = _open_run(scene, out, force, dem.dem_setup)
     s = scene.data
     L0, H0, W = s["column"]["length"], s["column"]["height"], s["domain"]["thickness"]
     log(f"slumplab: {scene.name}: engine {plan.engine} ({plan.reasons['engine']})")
@@ -120,10 +126,6 @@ def run_scene(scene: Scene, out: str | Path, nprocs: int = 1, force: bool = Fals
     return summary
 
 
-def read_summary(run: str | Path) -> dict:
-    return json.loads((Path(run) / "summary.json").read_text())
-
-
 def run_incline_scene(scene: Scene, out: str | Path, nprocs: int = 1, force: bool = False,
                       log: Callable[[str], None] = print) -> dict:
     """Run a ``geometry: incline`` scene: steady flow down a rough incline, then its depth profiles.
@@ -138,13 +140,7 @@ def run_incline_scene(scene: Scene, out: str | Path, nprocs: int = 1, force: boo
     from analysis.io import iter_frames, dump_files
 
     t_start = time.perf_counter()
-    plan = plan_physics(scene)
-    _check_engine(plan)
-    setup = dem.incline_setup(scene)
-    run = open_run_folder(out, scene.to_yaml(), force=force)
-    atomic_write_text(run / "scene.yaml", scene.to_yaml())
-    atomic_write_json(run / "plan.json", plan.to_dict())
-    atomic_write_json(run / "setup.json", dem.setup_dict(setup))
+    plan, setup, run = _open_run(scene, out, force, dem.incline_setup)
     s = scene.data
     inc = s["incline"]
     d = setup.d_mean

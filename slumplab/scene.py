@@ -220,10 +220,7 @@ def scene_from_dict(raw: Mapping) -> Scene:
     raw = {k: v for k, v in raw.items() if k != "geometry"}
     d = _merge(DEFAULTS, raw, "")
 
-    if not isinstance(d["name"], str) or not _NAME_RE.fullmatch(d["name"]):
-        raise SceneError("name", d["name"], "1-64 characters of letters, digits, '_', '.', '-'")
-    _choice(d["engine"], "engine", ("auto", "dem", "cfddem", "continuum"))
-    _num(d, "seed", 10000, 2**31 - 1, lo_open=True, integer=True)
+    _check_identity(d)
 
     # geometry
     L0 = _num(d, "column.length", 0.0, 10.0)
@@ -245,18 +242,9 @@ def scene_from_dict(raw: Mapping) -> Scene:
         raise SceneError("base.rough", d["base"]["rough"], "true or false")
 
     # grains
-    g = "grains."
-    if d["fidelity"]["grains_across_length"] is None:
-        dg = _num(d, g + "diameter", 1e-6, 0.1)
-    else:
-        dg = None
-    _num(d, g + "size_spread", 0.0, 0.5, lo_open=False, hi_open=True)
-    _num(d, g + "density", 100.0, 25000.0, lo_open=False)
-    _num(d, g + "young_modulus", 1e4, 1e12, lo_open=False)
-    _num(d, g + "poisson_ratio", 0.0, 0.5, hi_open=True)
-    _num(d, g + "restitution", 0.05, 1.0)
-    _num(d, g + "friction", 0.0, 2.0, lo_open=False)
-    _num(d, g + "rolling_friction", 0.0, 1.0, lo_open=False)
+    own_diameter = d["fidelity"]["grains_across_length"] is None
+    _check_grains(d, need_diameter=own_diameter)
+    dg = float(d["grains"]["diameter"]) if own_diameter else None
 
     # packing: exactly one of volume_fraction / state
     p = d["packing"]
@@ -268,27 +256,7 @@ def scene_from_dict(raw: Mapping) -> Scene:
     else:
         _choice(p["state"], "packing.state", ("loose", "dense"))
 
-    # fluid
-    f = d["fluid"]
-    if isinstance(f, str):
-        _choice(f, "fluid", ("none", *FLUIDS))
-    elif isinstance(f, Mapping):
-        extra = set(f) - {"density", "viscosity", "name"}
-        if extra:
-            raise SceneError("fluid." + sorted(extra)[0], f[sorted(extra)[0]],
-                             "unknown key; valid keys: density, viscosity, name")
-        for k in ("density", "viscosity"):
-            if k not in f:
-                raise SceneError("fluid." + k, None, "required in a fluid mapping "
-                                 "({density: <kg/m^3>, viscosity: <Pa s>})")
-        _num(d, "fluid.density", 0.0, 20000.0)
-        _num(d, "fluid.viscosity", 0.0, 1e3)
-        if f["density"] >= d["grains"]["density"]:
-            raise SceneError("fluid.density", f["density"],
-                             f"must be below grains.density = {d['grains']['density']:g} kg/m^3 "
-                             "(the pile would float)")
-    else:
-        raise SceneError("fluid", f, "none, air, water or {density: <kg/m^3>, viscosity: <Pa s>}")
+    _check_fluid(d)
 
     # run
     te = _num(d, "run.end_time", 0.0, 1e4)
@@ -319,16 +287,7 @@ def scene_from_dict(raw: Mapping) -> Scene:
 
     # physics overrides
     ph = d["physics"]
-    if not isinstance(ph, Mapping):
-        raise SceneError("physics", ph, "a mapping of effect: true|false")
-    for k, v in ph.items():
-        if k not in EFFECTS:
-            raise SceneError("physics." + str(k), v, "unknown effect; valid: " + ", ".join(EFFECTS))
-        if not isinstance(v, bool):
-            raise SceneError("physics." + k, v, "true (force in) or false (force out)")
-    if ph.get("rolling_resistance") and d["grains"]["rolling_friction"] == 0.0:
-        raise SceneError("physics.rolling_resistance", True,
-                         "needs grains.rolling_friction in (0, 1]; it is 0")
+    _check_physics_overrides(d)
     if ph.get("rough_base") is not None and ph["rough_base"] != d["base"]["rough"]:
         raise SceneError("physics.rough_base", ph["rough_base"], "set base.rough instead")
     if ph.get("sidewall_friction") and d["domain"]["sidewalls"] == "periodic":
@@ -340,14 +299,19 @@ def scene_from_dict(raw: Mapping) -> Scene:
     return Scene(d)
 
 
-def _common_checks(d: dict) -> None:
-    """Name, engine, seed, grains and fluid: the same rules for every geometry."""
+def _check_identity(d: dict) -> None:
+    """Name, engine and seed."""
     if not isinstance(d["name"], str) or not _NAME_RE.fullmatch(d["name"]):
         raise SceneError("name", d["name"], "1-64 characters of letters, digits, '_', '.', '-'")
     _choice(d["engine"], "engine", ("auto", "dem", "cfddem", "continuum"))
     _num(d, "seed", 10000, 2**31 - 1, lo_open=True, integer=True)
+
+
+def _check_grains(d: dict, need_diameter: bool = True) -> None:
+    """Grain properties (the diameter only when no fidelity override sets it)."""
     g = "grains."
-    _num(d, g + "diameter", 1e-6, 0.1)
+    if need_diameter:
+        _num(d, g + "diameter", 1e-6, 0.1)
     _num(d, g + "size_spread", 0.0, 0.5, lo_open=False, hi_open=True)
     _num(d, g + "density", 100.0, 25000.0, lo_open=False)
     _num(d, g + "young_modulus", 1e4, 1e12, lo_open=False)
@@ -355,6 +319,10 @@ def _common_checks(d: dict) -> None:
     _num(d, g + "restitution", 0.05, 1.0)
     _num(d, g + "friction", 0.0, 2.0, lo_open=False)
     _num(d, g + "rolling_friction", 0.0, 1.0, lo_open=False)
+
+
+def _check_fluid(d: dict) -> None:
+    """none | air | water | {density, viscosity} lighter than the grains."""
     f = d["fluid"]
     if isinstance(f, str):
         _choice(f, "fluid", ("none", *FLUIDS))
@@ -375,6 +343,28 @@ def _common_checks(d: dict) -> None:
                              "(the pile would float)")
     else:
         raise SceneError("fluid", f, "none, air, water or {density: <kg/m^3>, viscosity: <Pa s>}")
+
+
+def _check_physics_overrides(d: dict) -> None:
+    """``physics:`` maps known effects to booleans; rolling resistance needs a coefficient."""
+    ph = d["physics"]
+    if not isinstance(ph, Mapping):
+        raise SceneError("physics", ph, "a mapping of effect: true|false")
+    for k, v in ph.items():
+        if k not in EFFECTS:
+            raise SceneError("physics." + str(k), v, "unknown effect; valid: " + ", ".join(EFFECTS))
+        if not isinstance(v, bool):
+            raise SceneError("physics." + k, v, "true (force in) or false (force out)")
+    if ph.get("rolling_resistance") and d["grains"]["rolling_friction"] == 0.0:
+        raise SceneError("physics.rolling_resistance", True,
+                         "needs grains.rolling_friction in (0, 1]; it is 0")
+
+
+def _common_checks(d: dict) -> None:
+    """Name, engine, seed, grains and fluid: the same rules for every geometry."""
+    _check_identity(d)
+    _check_grains(d)
+    _check_fluid(d)
 
 
 def _incline_scene(raw: Mapping) -> Scene:
@@ -412,16 +402,7 @@ def _incline_scene(raw: Mapping) -> Scene:
     _num(d, "fidelity.timestep_factor", 0.0, 0.3)
     _num(d, "fidelity.stiffness_factor", 1e-4, 100.0)
     ph = d["physics"]
-    if not isinstance(ph, Mapping):
-        raise SceneError("physics", ph, "a mapping of effect: true|false")
-    for k, v in ph.items():
-        if k not in EFFECTS:
-            raise SceneError("physics." + str(k), v, "unknown effect; valid: " + ", ".join(EFFECTS))
-        if not isinstance(v, bool):
-            raise SceneError("physics." + k, v, "true (force in) or false (force out)")
-    if ph.get("rolling_resistance") and d["grains"]["rolling_friction"] == 0.0:
-        raise SceneError("physics.rolling_resistance", True,
-                         "needs grains.rolling_friction in (0, 1]; it is 0")
+    _check_physics_overrides(d)
     if ph.get("rough_base") is False:
         raise SceneError("physics.rough_base", False, "an incline always has a rough base")
     if ph.get("sidewall_friction"):
