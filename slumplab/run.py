@@ -1,7 +1,6 @@
 """One run: scene -> plan -> engine -> analysis -> summary.json -> DONE (written last)."""
 from __future__ import annotations
 
-import json
 import time
 from pathlib import Path
 from typing import Callable
