@@ -1,5 +1,5 @@
 # The default scene of `make run`: a quasi-2D column of 2 mm glass beads in air, a = H0/L0 = 2,
-# 20 grains across L0, about 4,500 grains in a periodic slab five grains thick, on a rough base
+# 20 grains across L0, about 4,300 grains in a periodic slab five grains thick, on a rough base
 # (on a flat base frictional spheres roll away without resistance and the pile spreads to a monolayer).
 name: dry-a2
 column: {length: 0.04, height: 0.08}                 # L0, H0 [m]
