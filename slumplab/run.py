@@ -42,6 +42,13 @@ def _open_run(scene: Scene, out, force: bool, make_setup) -> tuple:
     return plan, setup, run
 
 
+def _finish(run: Path, summary: dict, wall: float) -> None:
+    """Write the summary, then the DONE marker: last, so only a complete run counts as finished."""
+    atomic_write_json(run / "summary.json", summary)
+    atomic_write_json(run / DONE, {"finished": time.strftime("%Y-%m-%dT%H:%M:%S"),
+                                   "wall_time_s": wall})
+
+
 def run_scene(scene: Scene, out: str | Path, nprocs: int = 1, force: bool = False,
               log: Callable[[str], None] = print) -> dict:
     """Run ``scene`` into the run folder ``out`` and return its summary.
@@ -116,9 +123,7 @@ def run_scene(scene: Scene, out: str | Path, nprocs: int = 1, force: bool = Fals
         log("  WARNING: the front reached the end wall: domain.length is too short for this runout")
     if not np.isfinite(summary["duration_s"]):
         log("  WARNING: the front never reached 95 % of its final position")
-    atomic_write_json(run / "summary.json", summary)
-    atomic_write_json(run / DONE, {"finished": time.strftime("%Y-%m-%dT%H:%M:%S"),
-                                   "wall_time_s": wall})
+    _finish(run, summary, wall)
     log(f"  done: runout (L-L0)/L0 = {obs['runout_normalized']:.3f}, H/L0 = "
         f"{obs['final_height_normalized']:.3f}, phi0 = {prep['volume_fraction']:.4f}, "
         f"wall {wall:.0f} s -> {run}/summary.json")
@@ -221,9 +226,7 @@ def run_incline_scene(scene: Scene, out: str | Path, nprocs: int = 1, force: boo
     if not eng["steady"]:
         log(f"  WARNING: not steady within run.end_time = {s['run']['end_time']:g} s "
             f"(tolerance {s['run']['steady_tolerance']:g}); sampled anyway")
-    atomic_write_json(run / "summary.json", summary)
-    atomic_write_json(run / DONE, {"finished": time.strftime("%Y-%m-%dT%H:%M:%S"),
-                                   "wall_time_s": wall})
+    _finish(run, summary, wall)
     log(f"  done: bulk mu = {info['mu_bulk']:.4f} vs tan theta = {info['tan_theta']:.4f} "
         f"({100 * info['mu_error']:+.2f} %), I = {info['I_bulk']:.3f}, phi = {info['phi_bulk']:.3f}, "
         f"Bagnold R2 = {info['bagnold']['r2']:.3f}, wall {wall:.0f} s -> {run}/summary.json")

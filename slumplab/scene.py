@@ -292,10 +292,6 @@ def scene_from_dict(raw: Mapping) -> Scene:
         raise SceneError("physics.rough_base", ph["rough_base"], "set base.rough instead")
     if ph.get("sidewall_friction") and d["domain"]["sidewalls"] == "periodic":
         raise SceneError("physics.sidewall_friction", True, "needs domain.sidewalls: frictional")
-    if d["fluid"] == "none":
-        for k in ("fluid_drag", "buoyancy", "pressure_gradient", "pore_pressure", "added_mass", "lift"):
-            if ph.get(k):
-                raise SceneError("physics." + k, True, "needs a fluid (fluid is none)")
     return Scene(d)
 
 
@@ -346,7 +342,8 @@ def _check_fluid(d: dict) -> None:
 
 
 def _check_physics_overrides(d: dict) -> None:
-    """``physics:`` maps known effects to booleans; rolling resistance needs a coefficient."""
+    """``physics:`` maps known effects to booleans; rolling resistance needs a coefficient and
+    fluid effects a fluid."""
     ph = d["physics"]
     if not isinstance(ph, Mapping):
         raise SceneError("physics", ph, "a mapping of effect: true|false")
@@ -358,6 +355,10 @@ def _check_physics_overrides(d: dict) -> None:
     if ph.get("rolling_resistance") and d["grains"]["rolling_friction"] == 0.0:
         raise SceneError("physics.rolling_resistance", True,
                          "needs grains.rolling_friction in (0, 1]; it is 0")
+    if d["fluid"] == "none":
+        for k in ("fluid_drag", "buoyancy", "pressure_gradient", "pore_pressure", "added_mass", "lift"):
+            if ph.get(k):
+                raise SceneError("physics." + k, True, "needs a fluid (fluid is none)")
 
 
 def _common_checks(d: dict) -> None:
@@ -407,10 +408,6 @@ def _incline_scene(raw: Mapping) -> Scene:
         raise SceneError("physics.rough_base", False, "an incline always has a rough base")
     if ph.get("sidewall_friction"):
         raise SceneError("physics.sidewall_friction", True, "an incline cell is periodic in y: no side walls")
-    if d["fluid"] == "none":
-        for k in ("fluid_drag", "buoyancy", "pressure_gradient", "pore_pressure", "added_mass", "lift"):
-            if ph.get(k):
-                raise SceneError("physics." + k, True, "needs a fluid (fluid is none)")
     return Scene(d)
 
 
