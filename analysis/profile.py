@@ -51,13 +51,19 @@ def height_profile(x: np.ndarray, z: np.ndarray, r: np.ndarray, dx: float,
     return 0.5 * (edges[1:] + edges[:-1]), h
 
 
-def solid_depth(x: np.ndarray, r: np.ndarray, dx: float, thickness: float,
-                x_max: float | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """Solid-equivalent depth per bin: grain volume / (dx * thickness) [m], and bin edges."""
+def _binned_depth(x: np.ndarray, r: np.ndarray, dx: float, thickness: float,
+                  x_max: float | None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     edges, idx = _bins(x, dx, x_max)
     vol = np.zeros(edges.size - 1)
     np.add.at(vol, idx, 4.0 / 3.0 * np.pi * r**3)
-    return edges, vol / (dx * thickness)
+    return edges, idx, vol / (dx * thickness)
+
+
+def solid_depth(x: np.ndarray, r: np.ndarray, dx: float, thickness: float,
+                x_max: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Solid-equivalent depth per bin: grain volume / (dx * thickness) [m], and bin edges."""
+    edges, _, depth = _binned_depth(x, r, dx, thickness, x_max)
+    return edges, depth
 
 
 def front_position(x: np.ndarray, r: np.ndarray, thickness: float, d: float,
@@ -77,10 +83,8 @@ def front_position(x: np.ndarray, r: np.ndarray, thickness: float, d: float,
     max_gap : int
         Largest run of empty bins the pile may bridge.
     """
-    edges, idx = _bins(x, d, None)
-    vol = np.zeros(edges.size - 1)
-    np.add.at(vol, idx, 4.0 / 3.0 * np.pi * r**3)
-    full = vol / (d * thickness) >= min_depth * d
+    _, idx, depth = _binned_depth(x, r, d, thickness, None)
+    full = depth >= min_depth * d
     last, gap = -1, 0
     for i, f in enumerate(full):
         if f:
