@@ -1,5 +1,5 @@
 # slumplab: granular column collapse in air and water.  `make` alone lists the targets.
-.PHONY: help setup run test dem-batch accuracy-dem benchmark-dem calibrate calibrate-small clean-runs
+.PHONY: help setup solvers run test dem-batch accuracy-dem benchmark-dem calibrate calibrate-small clean-runs
 .DEFAULT_GOAL := help
 
 # ---- GLOBALS ----
@@ -20,12 +20,16 @@ $(SETUP_STAMP): tools/setup.sh tools/setup_openfoam.sh requirements.txt
 	bash tools/setup.sh
 	@mkdir -p $(@D) && touch $@
 
+## Build our OpenFOAM solvers (cfddem_cases/, continuum_reference/) with wmake; incremental
+solvers: setup
+	bash tools/build_solvers.sh
+
 ## Run one scene (default: the a = 2 column, NP MPI ranks) into OUT; SCENE=path OUT=dir FORCE=1
-run: setup
+run: solvers
 	$(PY) -m slumplab run $(SCENE) --out $(OUT) --np $(NP) $(FORCE_FLAG)
 
 ## Run the test suite (tiny particle counts; builds what it needs)
-test: setup
+test: solvers
 	$(PY) -m pytest -q tests
 
 ## Aspect-ratio sweep a = 0.5 ... 8 of the dry collapse, JOBS runs at once, resumable; then the table

@@ -1,6 +1,7 @@
 """One run: scene -> plan -> engine -> analysis -> summary.json -> DONE (written last)."""
 from __future__ import annotations
 
+import importlib
 import time
 from pathlib import Path
 from typing import Callable
@@ -16,33 +17,58 @@ from .physics import Plan, plan_physics
 from .rundir import DONE, atomic_write_json, atomic_write_text, open_run_folder
 from .scene import Scene
 
-__all__ = ["run_scene", "run_incline_scene", "EngineUnavailable"]
+__all__ = ["run_scene", "run_incline_scene", "EngineUnavailable", "open_run", "finish_run"]
 
 
 class EngineUnavailable(RuntimeError):
     """The plan asks for an engine this version does not have."""
 
 
-def _check_engine(plan: Plan) -> None:
-    if plan.engine != "dem":
+# Engines other than dry DEM live in their own modules, each with
+# ``run_scene(scene, plan, out, nprocs=1, force=False, log=print) -> dict``.
+_ENGINE_MODULES = {"cfddem": "slumplab.cfddem", "continuum": "slumplab.continuum"}
+
+
+def _engine_runner(plan: Plan) -> Callable | None:
+    """None for dry DEM (run here); the engine module's ``run_scene`` otherwise."""
+    if plan.engine == "dem":
+        return None
+    try:
+        mod = importlib.import_module(_ENGINE_MODULES[plan.engine])
+    except ModuleNotFoundError as exc:
+        if exc.name != _ENGINE_MODULES[plan.engine]:
+            raise
+        mod = None
+    if mod is None or not hasattr(mod, "run_scene"):
         raise EngineUnavailable(
-            f"engine '{plan.engine}' is not available yet (only dry DEM is); the plan says: "
-            f"{plan.reasons['engine']}")
+            f"engine '{plan.engine}' is not available yet; the plan says: {plan.reasons['engine']}")
+    return mod.run_scene
 
 
-def _open_run(scene: Scene, out, force: bool, make_setup) -> tuple:
-    """Plan, check the engine, derive the setup, then (only then) open the folder and record all."""
-    plan = plan_physics(scene)
+def _check_engine(plan: Plan) -> None:
+    _engine_runner(plan)
+
+
+def open_run(scene: Scene, out, force: bool, make_setup, setup_to_dict=dem.setup_dict,
+             plan: Plan | None = None) -> tuple:
+    """Plan, check the engine, derive the setup, then (only then) open the folder and record all.
+
+    Shared by every engine: ``make_setup(scene)`` must raise on anything it cannot run, before
+    the folder is opened; ``setup_to_dict`` turns its result into ``setup.json``.
+    """
+    plan = plan if plan is not None else plan_physics(scene)
     _check_engine(plan)
     setup = make_setup(scene)
     run = open_run_folder(out, scene.to_yaml(), force=force)
     atomic_write_text(run / "scene.yaml", scene.to_yaml())
     atomic_write_json(run / "plan.json", plan.to_dict())
-    atomic_write_json(run / "setup.json", dem.setup_dict(setup))
+    atomic_write_json(run / "setup.json", setup_to_dict(setup))
     return plan, setup, run
 
 
-def _finish(run: Path, summary: dict, wall: float) -> None:
+
+
+def finish_run(run: Path, summary: dict, wall: float) -> None:
     """Write the summary, then the DONE marker: last, so only a complete run counts as finished."""
     atomic_write_json(run / "summary.json", summary)
     atomic_write_json(run / DONE, {"finished": time.strftime("%Y-%m-%dT%H:%M:%S"),
@@ -59,8 +85,12 @@ def run_scene(scene: Scene, out: str | Path, nprocs: int = 1, force: bool = Fals
     """
     if scene.geometry == "incline":
         return run_incline_scene(scene, out, nprocs=nprocs, force=force, log=log)
+    plan = plan_physics(scene)
+    runner = _engine_runner(plan)
+    if runner is not None:
+        return runner(scene, plan, out, nprocs=nprocs, force=force, log=log)
     t_start = time.perf_counter()
-    plan, setup, run = _open_run(scene, out, force, dem.dem_setup)
+    plan, setup, run = open_run(scene, out, force, dem.dem_setup, plan=plan)
     s = scene.data
     L0, H0, W = s["column"]["length"], s["column"]["height"], s["domain"]["thickness"]
     log(f"slumplab: {scene.name}: engine {plan.engine} ({plan.reasons['engine']})")
@@ -123,7 +153,7 @@ def run_scene(scene: Scene, out: str | Path, nprocs: int = 1, force: bool = Fals
         log("  WARNING: the front reached the end wall: domain.length is too short for this runout")
     if not np.isfinite(summary["duration_s"]):
         log("  WARNING: the front never reached 95 % of its final position")
-    _finish(run, summary, wall)
+    finish_run(run, summary, wall)
     log(f"  done: runout (L-L0)/L0 = {obs['runout_normalized']:.3f}, H/L0 = "
         f"{obs['final_height_normalized']:.3f}, phi0 = {prep['volume_fraction']:.4f}, "
         f"wall {wall:.0f} s -> {run}/summary.json")
@@ -144,7 +174,7 @@ def run_incline_scene(scene: Scene, out: str | Path, nprocs: int = 1, force: boo
     from analysis.io import iter_frames, dump_files
 
     t_start = time.perf_counter()
-    plan, setup, run = _open_run(scene, out, force, dem.incline_setup)
+    plan, setup, run = open_run(scene, out, force, dem.incline_setup)
     s = scene.data
     inc = s["incline"]
     d = setup.d_mean
@@ -226,7 +256,7 @@ def run_incline_scene(scene: Scene, out: str | Path, nprocs: int = 1, force: boo
     if not eng["steady"]:
         log(f"  WARNING: not steady within run.end_time = {s['run']['end_time']:g} s "
             f"(tolerance {s['run']['steady_tolerance']:g}); sampled anyway")
-    _finish(run, summary, wall)
+    finish_run(run, summary, wall)
     log(f"  done: bulk mu = {info['mu_bulk']:.4f} vs tan theta = {info['tan_theta']:.4f} "
         f"({100 * info['mu_error']:+.2f} %), I = {info['I_bulk']:.3f}, phi = {info['phi_bulk']:.3f}, "
         f"Bagnold R2 = {info['bagnold']['r2']:.3f}, wall {wall:.0f} s -> {run}/summary.json")
