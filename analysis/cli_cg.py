@@ -19,7 +19,10 @@ Flags always override the values found in the run folder.  ``--width`` is in gra
 (default 1).  The grid is cell-centred on ``NX x NZ`` cells spanning the box in x and, in z, from
 the bottom of the box to the top of the grains of the first frame plus one kernel support (capped
 at the box top); the default spacing is w/2.  All grains (flowing and frozen base grains) are
-coarse-grained.  ``--times`` selects, for each time, the frame nearest to it.
+coarse-grained.  ``--times`` selects, for each time, the frame nearest to it.  When the grains
+dump has the per-atom virial (``c_sa[1..6]``, written by ``in.collapse`` and ``in.incline``), the
+viscous damping forces that the contact dump lacks are added to the contact stress at the grain
+centres (``analysis.stress``).
 
 The output has one row per grid point and frame, with columns ``t step x z rho phi vx vy vz
 gamma_dot vorticity p tau p_inplane tau_inplane mu I p_kinetic p_contact sxx syy szz sxz sxy syz``
@@ -40,6 +43,7 @@ import pandas as pd
 from .cg import CoarseGrainer
 from .contacts import iter_contact_frames, read_contact_frame
 from .io import dump_files, iter_frames
+from .stress import damping_point_stress, has_virial
 
 __all__ = ["main", "build_parser", "frame_table"]
 
@@ -230,9 +234,12 @@ def run(args) -> Path:
         contacts = load_c() if load_c is not None else None
         if contacts is None and Path(args.source).is_dir():
             print(f"cg: step {step}: no contact dump, contact stress set to zero", file=sys.stderr)
+        # the contact dump lacks the viscous damping; the per-atom virial (when dumped) has it
+        damping = damping_point_stress(df, contacts) if (
+            contacts is not None and has_virial(df) and "id" in df.columns) else None
         cg.compute(df[["x", "y", "z"]].to_numpy(float), df[["vx", "vy", "vz"]].to_numpy(float),
                    df["mass"].to_numpy(float), df["radius"].to_numpy(float),
-                   contacts=contacts, density=rho_s)
+                   contacts=contacts, density=rho_s, point_stress=damping)
         t = step * dt if dt is not None else float("nan")
         tab = frame_table(cg, t, step)
         if parquet:

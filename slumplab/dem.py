@@ -442,6 +442,30 @@ def run_collapse(run: Path, scene: Scene, plan: Plan, setup: DemSetup, nprocs: i
     return _run(run, "in.collapse", nprocs, "log.collapse", progress)
 
 
+def replay_burst(run: Path, step: int, out: Path, nprocs: int = 1) -> Path:
+    """Replay the collapse of a finished run folder up to ``step`` + 2 into ``out``.
+
+    The grains and contacts of steps ``step``, ``step`` + 1 and ``step`` + 2 are dumped at full
+    precision to ``out/post/burst_{grains,contacts}_<step>.dump`` (the time derivatives of a
+    momentum balance: ``analysis.balance``).  The replay starts from the run's own prepared
+    restart with its own parameters, so it follows the same trajectory as the run.
+    """
+    run, out = Path(run), Path(out)
+    for name in ("params.liggghts", "materials_run.liggghts", "prepared.restart"):
+        if not (run / name).is_file():
+            raise FileNotFoundError(f"{run}: no {name}: not a prepared collapse run folder")
+    (out / "post").mkdir(parents=True, exist_ok=True)
+    for name in ("params.liggghts", "materials_run.liggghts", "prepared.restart"):
+        shutil.copyfile(run / name, out / name)
+    shutil.copyfile(TEMPLATES / "in.collapse", out / "in.collapse")
+    # command-line variables are defined first, so they win over params.liggghts
+    atomic_write_text(out / "in.burst", f"variable burst_at index {int(step)}\n"
+                      f"variable end_steps index {int(step) + 2}\nvariable stop_at_rest index 0\n"
+                      "include in.collapse\n")
+    _run(out, "in.burst", nprocs, "log.burst")
+    return out / "post"
+
+
 def setup_dict(setup: DemSetup) -> dict:
     return asdict(setup)
 

@@ -1,0 +1,113 @@
+"""The coarse-grained momentum balance of a DEM run, and what it leaves unbalanced.
+
+For grains moved by velocity Verlet (LIGGGHTS' ``nve/sphere``) the velocity change over two steps
+is exactly ``m (v_{n+1} - v_{n-1}) = dt (f_{n-1} + 2 f_n + f_{n+1}) / 2``: the momentum balance
+that the grains satisfy to round-off is the one with the force averaged over the three steps with
+weights (1/4, 1/2, 1/4).  Coarse-grained (compression-positive stress, see ``analysis.cg``)::
+
+    R = [p(t+dt) - p(t-dt)] / (2 dt) + div(M) + <div(sigma_c)> - <rho> g - <t_wall>
+
+with ``p`` the momentum density, ``M = sum_i m_i v_i v_i psi = sigma_k + rho V V`` (the kinetic
+stress plus the advective flux) at the middle step, ``sigma_c`` the contact stress (divergence over
+its branch index b: ``d sigma_ab / d x_b``) and ``<.>`` the (1/4, 1/2, 1/4) average.  Divergences
+are second-order finite differences on the grid.  Away from walls and frozen grains
+(``t_wall = 0``) R vanishes up to (i) the finite differences, (ii) the branch quadrature, (iii) the
+O(dt^2) motion of the kernel centres between steps and (iv) the damping forces, which the contact
+dump lacks and ``analysis.stress`` puts back at the grain centres.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable, Sequence
+
+import numpy as np
+import pandas as pd
+
+from .cg import CoarseGrainer
+from .contacts import ContactFrame
+from .stress import damping_point_stress
+
+__all__ = ["BalanceResult", "momentum_residual"]
+
+_WEIGHTS = (0.25, 0.5, 0.25)
+
+
+@dataclass
+class BalanceResult:
+    """Fields of the momentum balance on the grid (all shape (nx, nz, 3), [N/m^3]).
+
+    Attributes
+    ----------
+    residual : R (see the module docstring).
+    rate : ``dp/dt + div(M)``: the inertia of the coarse-grained flow.
+    contact : ``-<div(sigma_c)>``: the contact force density.
+    gravity : ``<rho> g``.
+    phi : volume fraction at the middle step (shape (nx, nz)).
+    support : kernel support radius [m].
+    """
+
+    residual: np.ndarray
+    rate: np.ndarray
+    contact: np.ndarray
+    gravity: np.ndarray
+    phi: np.ndarray
+    support: float
+
+    def relative_rms(self, mask: np.ndarray) -> float:
+        """RMS of the in-plane (x, z) residual over ``mask``, divided by the RMS of ``|rho g|``."""
+        r = self.residual[mask][:, [0, 2]]
+        g = self.gravity[mask][:, [0, 2]]
+        return float(np.sqrt(np.mean(np.sum(r ** 2, axis=1)) / np.mean(np.sum(g ** 2, axis=1))))
+
+
+def _div(t: np.ndarray, gx: np.ndarray, gz: np.ndarray) -> np.ndarray:
+    """``d t_ab / d x_b`` for a (nx, nz, 3, 3) field that does not depend on y."""
+    return np.gradient(t[..., :, 0], gx, axis=0) + np.gradient(t[..., :, 2], gz, axis=1)
+
+
+def momentum_residual(grains: Sequence[pd.DataFrame], contacts: Sequence[ContactFrame],
+                      dt: float, make_cg: Callable[[], CoarseGrainer],
+                      gravity: Sequence[float] = (0.0, 0.0, -9.81),
+                      damping: bool = True) -> BalanceResult:
+    """Momentum balance at the middle of three consecutive steps.
+
+    Parameters
+    ----------
+    grains : three DataFrames
+        Grains dumps of steps n-1, n, n+1 (columns x y z vx vy vz mass radius id, and the per-atom
+        virial of ``analysis.stress`` when ``damping``), printed at full precision.
+    contacts : three ContactFrame
+        Contact dumps of the same steps.
+    dt : float
+        Time step [s].
+    make_cg : callable
+        Returns a fresh ``CoarseGrainer`` on the grid of the balance (uniform spacing well below
+        the kernel width: the divergences are finite differences).
+    gravity : 3 floats
+        [m/s^2].
+    damping : bool
+        Add the damping forces back from the per-atom virial (``damping_point_stress``).
+
+    Returns
+    -------
+    BalanceResult
+    """
+    if len(grains) != 3 or len(contacts) != 3:
+        raise ValueError("the balance needs three consecutive steps of grains and contacts")
+    g = np.asarray(gravity, dtype=float)
+    cgs = []
+    for df, cf in zip(grains, contacts):
+        cg = make_cg()
+        cg.compute(df[["x", "y", "z"]].to_numpy(float), df[["vx", "vy", "vz"]].to_numpy(float),
+                   df["mass"].to_numpy(float), df["radius"].to_numpy(float), contacts=cf,
+                   point_stress=damping_point_stress(df, cf) if damping else None)
+        cgs.append(cg)
+    gx, gz = cgs[1].grid_x, cgs[1].grid_z
+    mid = cgs[1]
+    flux = np.nan_to_num(mid.kinetic_stress + mid.density[..., None, None]
+                         * mid.velocity[..., :, None] * mid.velocity[..., None, :])
+    rate = (cgs[2].momentum - cgs[0].momentum) / (2.0 * dt) + _div(flux, gx, gz)
+    contact = -sum(wk * _div(c.contact_stress, gx, gz) for wk, c in zip(_WEIGHTS, cgs))
+    grav = sum(wk * c.density for wk, c in zip(_WEIGHTS, cgs))[..., None] * g
+    return BalanceResult(residual=rate - contact - grav, rate=rate, contact=contact, gravity=grav,
+                         phi=mid.volume_fraction, support=mid.support)
