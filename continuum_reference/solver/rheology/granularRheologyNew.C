@@ -1,0 +1,37 @@
+/*---------------------------------------------------------------------------*\
+  slumplab: continuum reference (issue 6)
+\*---------------------------------------------------------------------------*/
+
+#include "granularRheology.H"
+
+// * * * * * * * * * * * * * * * * Selectors * * * * * * * * * * * * * * * * //
+
+Foam::autoPtr<Foam::granularRheology> Foam::granularRheology::New
+(
+    const dictionary& dict,
+    const scalar d,
+    const scalar rhoS,
+    const scalar rhoBulk,
+    const scalar g
+)
+{
+    const word modelType(dict.get<word>("model"));
+
+    Info<< "Selecting granular rheology " << modelType << endl;
+
+    auto cstrIter = dictionaryConstructorTablePtr_->cfind(modelType);
+
+    if (!cstrIter.found())
+    {
+        FatalIOErrorInFunction(dict)
+            << "Unknown granularRheology model " << modelType << nl << nl
+            << "Valid models :" << nl
+            << dictionaryConstructorTablePtr_->sortedToc()
+            << exit(FatalIOError);
+    }
+
+    return autoPtr<granularRheology>(cstrIter()(dict, d, rhoS, rhoBulk, g));
+}
+
+
+// ************************************************************************* //
