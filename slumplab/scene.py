@@ -17,7 +17,7 @@ from typing import Any, Mapping
 import yaml
 
 __all__ = ["Scene", "SceneError", "load_scene", "parse_yaml", "scene_from_dict", "FLUIDS", "EFFECTS", "DEFAULTS",
-           "INCLINE_DEFAULTS", "GEOMETRIES", "INCLINE_ANGLE_WINDOW"]
+           "INCLINE_DEFAULTS", "GEOMETRIES", "INCLINE_ANGLE_WINDOW", "CONTINUUM_DEFAULTS"]
 
 
 class SceneError(ValueError):
@@ -86,6 +86,19 @@ INCLINE_DEFAULTS: dict[str, Any] = {
 #: rough base: below ~20 deg a layer 10-40 d deep stops (theta_stop(h)), above ~30 deg it accelerates
 #: without bound (Silbert et al. 2001, PRE 64 051302; GDR MiDi 2004, EPJE 14 341).
 INCLINE_ANGLE_WINDOW = (20.0, 30.0)
+
+#: Defaults of the optional ``continuum:`` block of a collapse scene (the mu(I) continuum engine,
+#: slumplab/continuum.py).  The block is stored only when the scene gives it, so scenes without it
+#: keep their YAML (and run-folder hash).  mu_s, mu_2, I0: all three, or none (then ``closure``, a
+#: fit file of ``python -m analysis fit``, or else the Jop et al. 2006 glass beads);
+#: ``regularisation``: lagree (viscosity cap and floor) | barker-gray (partial, Barker & Gray
+#: 2017) | none; ``cells_across_length``: square cells across L0; ``eta_max_factor``: the cap in
+#: units of the flow's viscosity scale phi rho_s sqrt(g H0) H0; ``back_wall``: slip | noslip.
+CONTINUUM_DEFAULTS: dict[str, Any] = {
+    "closure": None, "mu_s": None, "mu_2": None, "I0": None, "regularisation": "lagree",
+    "cells_across_length": 20, "eta_max_factor": 1000.0, "back_wall": "slip",
+}
+CONTINUUM_REGULARISATIONS = ("lagree", "barker-gray", "none")
 
 
 
@@ -218,6 +231,7 @@ def scene_from_dict(raw: Mapping) -> Scene:
         return _incline_scene(raw)
     # a collapse scene is stored without the geometry key, exactly as before it existed
     raw = {k: v for k, v in raw.items() if k != "geometry"}
+    continuum = raw.pop("continuum", None)
     d = _merge(DEFAULTS, raw, "")
 
     _check_identity(d)
@@ -292,7 +306,36 @@ def scene_from_dict(raw: Mapping) -> Scene:
         raise SceneError("physics.rough_base", ph["rough_base"], "set base.rough instead")
     if ph.get("sidewall_friction") and d["domain"]["sidewalls"] == "periodic":
         raise SceneError("physics.sidewall_friction", True, "needs domain.sidewalls: frictional")
+    if continuum is not None:
+        d["continuum"] = _check_continuum(continuum)
     return Scene(d)
+
+
+def _check_continuum(c: Any) -> dict:
+    """The optional ``continuum:`` block (see :data:`CONTINUUM_DEFAULTS`)."""
+    if not isinstance(c, Mapping):
+        raise SceneError("continuum", c, "a mapping (see CONTINUUM_DEFAULTS in slumplab/scene.py)")
+    out = _merge(CONTINUUM_DEFAULTS, c, "continuum.")
+    w = {"continuum": out}
+    _choice(out["regularisation"], "continuum.regularisation", CONTINUUM_REGULARISATIONS)
+    _choice(out["back_wall"], "continuum.back_wall", ("slip", "noslip"))
+    _num(w, "continuum.cells_across_length", 4, 400, lo_open=False, integer=True)
+    _num(w, "continuum.eta_max_factor", 10.0, 1e7, lo_open=False)
+    given = [k for k in ("mu_s", "mu_2", "I0") if out[k] is not None]
+    if given and len(given) < 3:
+        missing = sorted({"mu_s", "mu_2", "I0"} - set(given))[0]
+        raise SceneError("continuum." + missing, None, "give all of mu_s, mu_2, I0 or none of them")
+    if given:
+        if out["closure"] is not None:
+            raise SceneError("continuum.closure", out["closure"], "null when mu_s, mu_2, I0 are given")
+        _num(w, "continuum.mu_s", 0.0, 2.0)
+        _num(w, "continuum.mu_2", out["mu_s"], 3.0)
+        _num(w, "continuum.I0", 0.0, 10.0)
+    elif out["closure"] is not None:
+        if not isinstance(out["closure"], str) or not Path(out["closure"]).is_file():
+            raise SceneError("continuum.closure", out["closure"],
+                             "an existing closure file (YAML of `python -m analysis fit`)")
+    return out
 
 
 def _check_identity(d: dict) -> None:
