@@ -279,12 +279,14 @@ def _gravity(case: Path, g, h_ref: float) -> None:
 
 def write_incline_case(case: str | Path, rh: Rheology, angle_deg: float, depth: float, n_cells: int,
                        end_time: float, write_interval: float | None = None,
-                       max_co: float = 0.5) -> Path:
+                       max_co: float = 0.5, max_dt: float | None = None) -> Path:
     """Steady flow down a rough incline: a periodic column one cell long, all granular.
 
     x (down-slope) is cyclic, the base (z = 0) no-slip, the surface (z = depth) stress-free with
     p = 0.  Gravity is split: its slope-normal part g cos(theta) goes through p_rgh, its
     down-slope part g sin(theta) is the solver's ``bodyAcceleration`` (periodic in x).
+    ``max_dt`` (default end_time / 200): the viscosity is lagged by one step, so a flow starting
+    from rest at the cap speeds up by about tan(theta)/mu per step; near mu_s it needs many steps.
     """
     case = Path(case)
     if case.exists():
@@ -305,7 +307,8 @@ def write_incline_case(case: str | Path, rh: Rheology, angle_deg: float, depth: 
             "surface": "type zeroGradient;"})
     _gravity(case, (0.0, 0.0, -G * math.cos(th)), depth)
     _granular_properties(case, rh, None, body_acceleration=(G * math.sin(th), 0.0, 0.0))
-    _common_system(case, end_time, write_interval or end_time / 10, max_co, max_dt=end_time / 200)
+    _common_system(case, end_time, write_interval or end_time / 10, max_co,
+                   max_dt=max_dt or end_time / 200)
     return case
 
 

@@ -1,0 +1,229 @@
+"""The mu(I) continuum reference (slumpMuIFoam, continuum_reference/solver) against exact answers.
+
+* Steady flow down an incline: a periodic column of the mu(I) material, gravity tilted by theta,
+  must reach the Bagnold profile u(z) = (2/3)(I/d) sqrt(phi g cos theta)(h^1.5 - (h - z)^1.5),
+  I = I(tan theta), and its flux (2/5)(I/d) sqrt(phi g cos theta) h^2.5, within 2 %.
+* The well-posed window of plain mu(I) printed by the solver is the one of the Barker et al. 2015
+  criterion (the values of ../shared/reference/validation-targets.md, section 3), and a flow whose
+  I sits below it is reported with a WARNING.
+* A tiny collapse runs end to end through the engine (``slumplab.continuum.run_scene``) and
+  conserves the granular volume; without regularisation the solver stays finite or stops with a
+  message that says why.
+
+Small meshes: the whole file takes well under a minute on 2 cores.
+"""
+from __future__ import annotations
+
+import json
+import math
+import os
+import re
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from analysis import foam
+from slumplab import continuum as cont
+from slumplab.physics import plan_physics
+from slumplab.scene import scene_from_dict
+
+REPO = Path(__file__).resolve().parents[1]
+MARKER = REPO / "build" / "openfoam-src" / ".slumplab-setup-done"
+CLOSURE = REPO / "docs" / "data" / "closure_incline.yaml"
+
+
+@pytest.fixture(scope="module")
+def solver() -> Path:
+    """Build slumpMuIFoam (incremental: seconds when it is up to date)."""
+    if not MARKER.is_file():
+        pytest.fail("OpenFOAM build setup missing: run `make setup`", pytrace=False)
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    p = subprocess.run(["bash", str(REPO / "tools" / "build_solvers.sh")], cwd=REPO, env=env,
+                       stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=1800)
+    assert p.returncode == 0, p.stdout[-4000:]
+    assert cont.solver_path().is_file()
+    return cont.solver_path()
+
+
+def _closure_rheology(regularisation: str = "lagree", **mu) -> cont.Rheology:
+    c = cont.read_closure(CLOSURE)
+    c.update(mu)
+    return cont.Rheology(mu_s=c["mu_s"], mu_2=c["mu_2"], I0=c["I0"], d=0.002, rho_s=2500.0,
+                         phi=c.get("phi_max", 0.6), regularisation=regularisation, eta_max=1e5,
+                         source="test")
+
+
+def _write_times(log: str) -> list[str]:
+    """The solver log split into write-time blocks (one per 'slumpMuIFoam t' line)."""
+    return re.split(r"(?m)^(?=slumpMuIFoam t )", log)[1:]
+
+
+# ---- Bagnold ---------------------------------------------------------------------------------
+@pytest.mark.parametrize("angle_deg, regularisation", [(22.0, "lagree"), (26.0, "lagree"),
+                                                       (24.0, "barker-gray")])
+def test_incline_reaches_the_bagnold_profile(solver, tmp_path, angle_deg, regularisation):
+    rh = _closure_rheology(regularisation)
+    h, n = 0.02, 20                     # 10 grains deep, 20 cells
+    case = cont.write_incline_case(tmp_path / "incline", rh, angle_deg, h, n, end_time=8.0,
+                                   write_interval=0.5)
+    rc, log, _ = cont.run_solver(case, timeout=300)
+    assert rc == 0, log[-3000:]
+    z, U = foam.column_profile(case, "U")
+    _, U_before = foam.column_profile(case, "U", t=7.5)
+    u = U[:, 0]
+    # steady: the surface speed changed by less than 0.1 % over the last 0.5 s
+    assert abs(u[-1] - U_before[-1, 0]) < 1e-3 * abs(u[-1])
+    u_exact = cont.bagnold_profile(z, h, angle_deg, rh)
+    u_surf = float(cont.bagnold_profile(h, h, angle_deg, rh))
+    assert np.max(np.abs(u - u_exact)) < 0.02 * u_surf, (u, u_exact)
+    q = float(np.sum(u) * h / n)        # midpoint rule on uniform cells
+    assert q == pytest.approx(cont.bagnold_flux(h, angle_deg, rh), rel=0.02)
+    # the bulk sits at I(tan theta) and p = phi rho_s g cos(theta) (h - z)
+    _, I = foam.column_profile(case, "I")
+    bulk = (z > 0.2 * h) & (z < 0.8 * h)
+    assert np.allclose(I[bulk], rh.I_of_mu(math.tan(math.radians(angle_deg))), rtol=0.02)
+    _, p = foam.column_profile(case, "pGranular")
+    p_exact = rh.rho_bulk * cont.G * math.cos(math.radians(angle_deg)) * (h - z)
+    assert np.allclose(p, p_exact, rtol=1e-3)
+
+
+# ---- well-posedness ---------------------------------------------------------------------------
+@pytest.mark.parametrize("mu, window", [
+    # validation-targets.md section 3: windows from the Barker et al. 2015 criterion
+    ({"mu_s": 0.38, "mu_2": 0.65, "I0": 0.3}, (0.0197, 0.93)),
+    ({"mu_s": 0.382, "mu_2": 0.643, "I0": 0.279}, (0.0194, 0.85)),
+])
+def test_solver_window_is_the_barker_criterion(solver, tmp_path, mu, window):
+    rh = _closure_rheology(**mu)
+    case = cont.write_incline_case(tmp_path / "w", rh, 24.0, 0.02, 4, end_time=0.01)
+    rc, log, _ = cont.run_solver(case, timeout=120)
+    assert rc == 0, log[-3000:]
+    lo, hi = foam.solver_log_values(log)["wellPosedPlain"]
+    assert lo == pytest.approx(window[0], rel=0.03)
+    assert hi == pytest.approx(window[1], rel=0.03)
+
+
+def test_warning_when_I_leaves_the_window(solver, tmp_path):
+    rh = _closure_rheology()
+    runs = {}
+    for name, I_target, t_end in (("inside", 0.14, 4.0), ("below", 0.004, 3.0)):
+        angle = math.degrees(math.atan(rh.mu(I_target)))
+        # the lagged viscosity lets a flow near mu_s speed up by ~tan(theta)/mu per step from
+        # the cap: small steps
+        case = cont.write_incline_case(tmp_path / name, rh, angle, 0.02, 20, end_time=t_end,
+                                       write_interval=0.5, max_dt=0.002)
+        rc, log, _ = cont.run_solver(case, timeout=300)
+        assert rc == 0, log[-3000:]
+        runs[name] = (I_target, case, log)
+    lo, hi = foam.solver_log_values(runs["inside"][2])["wellPosedModel"]
+    for name, (I_target, case, log) in runs.items():
+        _, I = foam.column_profile(case, "I")
+        last = _write_times(log)[-1]
+        if lo < I_target < hi:
+            assert np.median(I) == pytest.approx(I_target, rel=0.02)
+            assert "WARNING" not in last, last
+        else:
+            # still creeping up towards I(tan theta) (the approach is slow this close to mu_s),
+            # and below the window all along
+            assert np.median(I) < lo
+            m = re.search(r"WARNING: I outside the well-posed window .* in (\S+) % of the granular "
+                          r"volume \(below: (\S+) %", last)
+            assert m, last
+            assert float(m.group(2)) > 90.0
+
+
+def test_partial_regularisation_is_well_posed_below_the_window(solver, tmp_path):
+    # Barker & Gray 2017: sqrt(alpha / ln(A / I)) with alpha = 1.9 closes the low-I gap
+    rh = _closure_rheology("barker-gray")
+    case = cont.write_incline_case(tmp_path / "bg", rh, 24.0, 0.02, 4, end_time=0.01)
+    rc, log, _ = cont.run_solver(case, timeout=120)
+    assert rc == 0, log[-3000:]
+    v = foam.solver_log_values(log)
+    lo_plain, hi_plain = v["wellPosedPlain"]
+    lo_model, hi_model = v["wellPosedModel"]
+    assert v["rheology"] == "partialRegularisationMuI"
+    assert lo_model < 1e-3 * lo_plain
+    assert hi_model == pytest.approx(hi_plain, rel=1e-6)
+    assert v["IN"] == pytest.approx(lo_plain, rel=1e-6)
+
+
+# ---- collapse ---------------------------------------------------------------------------------
+def _tiny_scene(**continuum) -> dict:
+    return {
+        "name": "continuum-tiny", "engine": "continuum",
+        "column": {"length": 0.02, "height": 0.04},
+        "domain": {"length": 0.12, "height": 0.05, "thickness": 0.005},
+        "grains": {"diameter": 0.001}, "packing": {"volume_fraction": 0.6}, "fluid": "air",
+        "run": {"end_time": 0.6, "output_interval": 0.02},
+        "continuum": {"closure": str(CLOSURE), "cells_across_length": 8, **continuum},
+    }
+
+
+def test_tiny_collapse_end_to_end(solver, tmp_path):
+    scene = scene_from_dict(_tiny_scene())
+    out = tmp_path / "run"
+    summary = cont.run_scene(scene, plan_physics(scene), out, log=lambda *_: None)
+    assert (out / "DONE").is_file()
+    on_disk = json.loads((out / "summary.json").read_text())
+    for key in ("scene", "engine", "physics", "physics_reasons", "dimensionless_numbers",
+                "initial_volume_fraction", "aspect_ratio", "runout_m", "runout_normalized",
+                "final_height_m", "final_height_normalized", "duration_s", "wall_time_s",
+                "completed", "mass_relative_change", "at_rest", "front_reached_end_wall",
+                "mpi_ranks"):
+        assert key in on_disk, key
+    for png in ("profiles.png", "front_height.png", "kinetic_energy.png"):
+        assert (out / png).is_file()
+    L0, H0 = 0.02, 0.04
+    # incompressible and conservative: the deposit holds the column's area
+    C, V = foam.read_centres(out / "case")
+    t_last, last = foam.time_dirs(out / "case")[-1]
+    area = float(np.sum(np.clip(foam.read_field(last / "alpha.granular"), 0, 1) * V) / V[0]) \
+        * (L0 / 8) ** 2
+    assert area == pytest.approx(L0 * H0, rel=0.01)
+    assert summary["mass_relative_change"] < 0.01
+    # the column slumped and spread, and came to (near) rest within 0.6 s = 19 sqrt(H0/g)
+    assert summary["runout_m"] > L0 and summary["final_height_m"] < H0
+    assert summary["kinetic_energy_final_J"] < 0.01 * summary["kinetic_energy_peak_J"]
+    # a mu(I) pile at rest cannot be steeper, on average, than its largest friction mu_2
+    assert summary["final_height_m"] / (summary["runout_m"]) < summary["rheology"]["mu_2"]
+    assert not summary["front_reached_end_wall"]
+    # static zones sit below the well-posed window: the run says so
+    assert summary["well_posedness_warnings"] > 0
+
+
+def test_collapse_without_regularisation_is_finite_or_stops_clearly(solver, tmp_path):
+    rh = _closure_rheology("none")
+    case = cont.write_collapse_case(tmp_path / "none", rh, 0.02, 0.04, 0.12, 0.05, 8,
+                                    {"density": 1.204, "viscosity": 1.81e-5}, end_time=0.4,
+                                    write_interval=0.05)
+    rc, log, _ = cont.run_solver(case, pre=("blockMesh", "setFields"), timeout=300)
+    assert "slumpMuIFoam rheology plainMuI" in log
+    if rc == 0:
+        # stayed finite: every written field is a number, the volume is kept
+        for _, folder in foam.time_dirs(case):
+            for name in ("U", "alpha.granular", "p_rgh"):
+                if (folder / name).is_file():
+                    assert np.all(np.isfinite(foam.read_field(folder / name))), (folder, name)
+        C, V = foam.read_centres(case)
+        a = foam.read_field(foam.time_dirs(case)[-1][1] / "alpha.granular")
+        assert float(np.sum(a * V)) == pytest.approx(float(np.sum(foam.read_field(
+            foam.time_dirs(case)[0][1] / "alpha.granular") * V)), rel=0.01)
+        print("plain mu(I) without regularisation stayed finite on this mesh")
+    else:
+        assert "the velocity is no longer finite" in log, log[-3000:]
+        print("plain mu(I) without regularisation stopped with a clear message")
+
+
+def test_scene_continuum_block_is_checked():
+    from slumplab.scene import SceneError
+    with pytest.raises(SceneError, match="continuum.regularisation"):
+        scene_from_dict(_tiny_scene(regularisation="magic"))
+    with pytest.raises(SceneError, match="continuum.I0"):
+        scene_from_dict({**_tiny_scene(), "continuum": {"mu_s": 0.3, "mu_2": 0.6}})
+    with pytest.raises(SceneError, match="continuum.cells_across_length"):
+        scene_from_dict(_tiny_scene(cells_across_length=2))
+    # a scene without the block is stored as before (no continuum key)
+    plain = {k: v for k, v in _tiny_scene().items() if k not in ("continuum", "engine")}
+    assert "continuum" not in scene_from_dict(plain).data
