@@ -48,9 +48,18 @@ integrate the line integral of the smooth part of either kernel to better than 1
 nothing.  The *integral* of the stress field over space is exact for any order, because each node's
 kernel integrates to 1 and the weights sum to 1.
 
-Cost: neighbours are found with ``scipy.spatial.cKDTree`` (grid points within the support of each
-grain, and within the support plus half the branch length of each contact's midpoint), and the
-fields are sparse matrix products, so the cost is O(N x points per kernel), not O(N x grid).
+Cost: the grid is rectilinear, so the grid points within the support of a grain form a block of
+consecutive indices along each axis, found by binary search on the sorted grid coordinates (no
+neighbour tree).  The kernel is evaluated on these blocks (for the Gaussian as the outer product
+of one exponential per column and one per row, ``analysis._kernels.stencil``), in cache-sized
+batches, and the blocks are summed into the grid by sparse-matrix products that share the kernel
+weights among all fields (one product for the 11 values, two for the 4 gradient values).  A
+contact's block covers the supports of all its quadrature nodes, and the kernel is integrated
+along the branch on the block before the product with its 9 ``f_a r_b``.  The cost is
+O((N + N_c n_quad) x points per block); at w = d, cut-off 3 w and a grid spacing of w/2 that is
+about 1 frame per 0.4 s for 50 000 grains and 150 000 contacts on one core (``docs/benchmarks.md``,
+``python -m analysis.bench_cg``).  The fields do not depend on the grid order: an unsorted axis is
+sorted internally and the results are returned in the given order.
 """
 from __future__ import annotations
 
@@ -62,7 +71,8 @@ from . import _kernels
 
 __all__ = ["CoarseGrainer"]
 
-_MAX_PAIRS = 3_000_000   # grid-point/particle pairs held in memory at once (~100 MB of work arrays)
+_MAX_PAIRS = 1_000_000   # grid-point/particle pairs held in memory at once (~30 MB of work arrays)
+_CACHE_PAIRS = 65_536    # pairs per kernel-evaluation batch: its temporaries stay in the L2 cache
 _SYM = ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))
 
 _RESULTS = ("density", "volume_fraction", "momentum", "velocity", "density_gradient",
@@ -70,6 +80,67 @@ _RESULTS = ("density", "volume_fraction", "momentum", "velocity", "density_gradi
             "kinetic_stress", "contact_stress", "stress", "pressure", "shear_stress",
             "pressure_inplane", "shear_stress_inplane", "mu", "shear_rate", "inertial_number",
             "diameter", "solid_density", "n_particles", "n_contacts")
+
+
+class _Axis:
+    """One grid axis, sorted for binary-search windows.
+
+    Parameters
+    ----------
+    g : numpy.ndarray (shape (n,))
+        Grid coordinates in any order.
+    """
+
+    def __init__(self, g: np.ndarray):
+        self.order = np.argsort(g, kind="stable")
+        self.sorted = g[self.order]
+        self.is_sorted = bool(np.array_equal(self.order, np.arange(g.size)))
+        self.inverse = np.argsort(self.order, kind="stable")
+        n = g.size
+        self.step = 0.0
+        if n >= 2 and self.sorted[-1] > self.sorted[0]:
+            h = (self.sorted[-1] - self.sorted[0]) / (n - 1)
+            if np.abs(self.sorted - (self.sorted[0] + h * np.arange(n))).max() <= 1e-6 * h:
+                self.step = float(h)        # uniform: indices by arithmetic, checked below
+
+    def _count(self, v: np.ndarray, side: str) -> np.ndarray:
+        """``np.searchsorted(self.sorted, v, side)``, by index arithmetic on a uniform axis.
+
+        The estimate ``(v - g0) / h`` is within one of the answer (the grid deviates from
+        uniform by far less than a spacing); it is corrected against the actual coordinates and
+        verified, and any value that still fails the check goes to the binary search.
+        """
+        g, n = self.sorted, self.sorted.size
+        if not self.step:
+            return np.searchsorted(g, v, side=side)
+        i = np.clip(np.ceil((v - g[0]) / self.step), 0, n).astype(np.intp)
+        # the answer i satisfies below(i - 1) and not below(i): g < v ('left') or g <= v ('right')
+        def below(k):
+            return g[k] < v if side == "left" else g[k] <= v
+        for _ in range(2):
+            i -= (i > 0) & ~below(np.maximum(i - 1, 0))
+            i += (i < n) & below(np.minimum(i, n - 1))
+        bad = ((i > 0) & ~below(np.maximum(i - 1, 0))) | ((i < n) & below(np.minimum(i, n - 1)))
+        if bad.any():
+            i[bad] = np.searchsorted(g, v[bad], side=side)
+        return i
+
+    def windows(self, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """First sorted index and number of the grid points in ``[lo, hi]``, elementwise."""
+        i0 = self._count(lo, "left")
+        return i0, self._count(hi, "right") - i0
+
+
+def _windows(axis: _Axis, lo: np.ndarray, hi: np.ndarray, reach: float):
+    """``axis.windows`` widened by a round-off margin.
+
+    Every grid point whose computed offset passes the kernel's support test must be in the
+    window; the margin (1e-9 of the support plus a few ulps of the coordinates) makes that certain
+    and only adds points whose kernel value is then computed as 0.
+    """
+    tol_lo = 1e-9 * reach + 8.0 * np.finfo(float).eps * np.abs(lo)
+    tol_hi = 1e-9 * reach + 8.0 * np.finfo(float).eps * np.abs(hi)
+    return axis.windows(lo - reach - tol_lo, hi + reach + tol_hi)
 
 
 def _result(name: str):
@@ -127,6 +198,8 @@ class CoarseGrainer:
         gx, gz = np.meshgrid(self.grid_x, self.grid_z, indexing="ij")
         self._gpts = np.column_stack([gx.ravel(), gz.ravel()])
         self._gtree = None
+        self._ax = _Axis(self.grid_x)
+        self._az = _Axis(self.grid_z)
         self._res: dict = {}
 
     @property
@@ -134,6 +207,8 @@ class CoarseGrainer:
         return (self.grid_x.size, self.grid_z.size)
 
     # ------------------------------------------------------------------ neighbour search
+    # The KD-tree helpers (_tree, _chunks, _pairs, _csr) are no longer used by compute(); they are
+    # kept because analysis.incline._smooth calls them (``smooth`` below does the same sum faster).
     def _tree(self) -> cKDTree:
         if self._gtree is None:
             self._gtree = cKDTree(self._gpts)
@@ -170,7 +245,8 @@ class CoarseGrainer:
         return out
 
     # ------------------------------------------------------------------ compute
-    def compute(self, positions, velocities, masses, radii, contacts=None, density=None):
+    def compute(self, positions, velocities, masses, radii, contacts=None, density=None,
+                point_stress=None):
         """Evaluate all fields; returns ``self``.
 
         Parameters
@@ -186,6 +262,11 @@ class CoarseGrainer:
         density : float, optional
             Solid (material) density rho_s [kg/m^3] for the inertial number; default
             ``sum m / sum V``.
+        point_stress : array_like (shape (n, 3, 3)), optional
+            Per-grain stress contributions ``T_i`` [Pa m^3], compression-positive, added to the
+            contact stress as ``sum_i T_i psi(r - r_i)`` (kernel at the grain centre, not along
+            a branch).  Used for the part of the contact forces that the pair dump lacks
+            (viscous damping: ``analysis.stress.damping_point_stress``).
         """
         x = np.asarray(positions, dtype=float)
         v = np.asarray(velocities, dtype=float)
@@ -202,23 +283,13 @@ class CoarseGrainer:
         # per-particle quantities: m, V, m v (3), m v v (6 symmetric components)
         mv = m[:, None] * v
         q = np.column_stack([m, vol, mv] + [mv[:, a] * v[:, b] for a, b in _SYM])
+        if point_stress is not None:
+            tp = np.asarray(point_stress, dtype=float)
+            if tp.shape != (n, 3, 3):
+                raise ValueError(f"point_stress must be (n, 3, 3) = ({n}, 3, 3); got {tp.shape}")
+            q = np.column_stack([q, tp.reshape(n, 9)])
         qg = np.column_stack([m, mv])
-        acc = np.zeros((ng, q.shape[1]))
-        acc_x = np.zeros((ng, 4))
-        acc_z = np.zeros((ng, 4))
-        pxz = x[:, [0, 2]]
-        for sl in self._chunks(n, self.support):
-            gi, pj = self._pairs(pxz[sl], self.support)
-            if gi.size == 0:
-                continue
-            dx = self._gpts[gi, 0] - pxz[sl][pj, 0]
-            dz = self._gpts[gi, 1] - pxz[sl][pj, 1]
-            psi, gpx, gpz = _kernels.kernel_and_gradient(self.kernel, dx, dz, self.width,
-                                                         self.thickness, self.cutoff)
-            k, kx, kz = self._csr(gi, pj, sl.stop - sl.start, psi, gpx, gpz)
-            acc += k @ q[sl]
-            acc_x += kx @ qg[sl]
-            acc_z += kz @ qg[sl]
+        acc, acc_x, acc_z = self._deposit(x[:, 0], x[:, 2], q, qg)
 
         sig_c = np.zeros((ng, 9))
         n_c = 0
@@ -249,6 +320,8 @@ class CoarseGrainer:
         sig_k = np.where(occupied[..., None, None],
                          mvv - rho[..., None, None] * vel[..., :, None] * vel[..., None, :], 0.0)
         sig_c = sig_c.reshape(shp + (3, 3))
+        if point_stress is not None:
+            sig_c = sig_c + acc[:, 11:20].reshape(shp + (3, 3))
         sig = sig_k + sig_c
 
         eye = np.eye(3)
@@ -283,37 +356,209 @@ class CoarseGrainer:
                          n_contacts=n_c)
         return self
 
+    # ------------------------------------------------------------------ block sums
+    def _plan(self, i0x: np.ndarray, cx: np.ndarray, i0z: np.ndarray, cz: np.ndarray):
+        """Order of the particles and their batches.
+
+        The particles are sorted by the shape ``cx x cz`` of their window, then by its origin:
+        each sparse product then has blocks of one shape (no padding, no wasted kernel values),
+        and neighbouring blocks write to nearby grid rows (cache reuse in the scatter).
+
+        Returns
+        -------
+        order : numpy.ndarray
+            Permutation of the particles.
+        chunks : list of tuple
+            ``(a, b, sx, sz, batches)`` in the sorted order: the particles ``a:b`` of one sparse
+            product (at most ``_MAX_PAIRS`` block points, or one particle), their block shape,
+            and sub-slices ``(c, e)`` of at most ``_CACHE_PAIRS`` block points for the kernel.
+        """
+        nz = self.shape[1]
+        shape_key = cx.astype(np.int64) * (int(cz.max()) + 1) + cz
+        key = (shape_key * self.shape[0] + i0x) * nz + i0z
+        order = np.argsort(key, kind="stable")
+        sk = shape_key[order]
+        cuts = np.concatenate([[0], np.flatnonzero(np.diff(sk)) + 1, [sk.size]])
+        chunks = []
+        for a0, b0 in zip(cuts[:-1], cuts[1:]):
+            sx, sz = int(cx[order[a0]]), int(cz[order[a0]])
+            step = int(max(1, _MAX_PAIRS // (sx * sz)))
+            sub = int(max(1, _CACHE_PAIRS // (sx * sz)))
+            for a in range(int(a0), int(b0), step):
+                b = min(int(b0), a + step)
+                chunks.append((a, b, sx, sz, [(c, min(b, c + sub)) for c in range(a, b, sub)]))
+        return order, chunks
+
+    def _block_index(self, i0x: np.ndarray, i0z: np.ndarray, sx: int, sz: int,
+                     out: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Grid columns/rows of each block and their flat indices ``i * nz + k`` into ``out``.
+
+        Returns the column and row indices, shapes ``(n, sx)`` and ``(n, sz)``.
+        """
+        nz = np.int32(self.shape[1])
+        ar_x, ar_z = np.arange(sx, dtype=np.int32), np.arange(sz, dtype=np.int32)
+        # origin + offset table: a broadcast with the block (not one row of it) as inner loop
+        offset = (ar_x[:, None] * nz + ar_z[None, :]).ravel()
+        np.add((i0x * nz + i0z)[:, None], offset[None, :], out=out.reshape(i0x.size, sx * sz))
+        return i0x[:, None] + ar_x, i0z[:, None] + ar_z
+
+    def _work(self, npts: int, nfloat: int) -> tuple[np.ndarray, ...]:
+        """``nfloat`` float arrays and one int32 array of ``npts`` points, kept between calls.
+
+        Fresh large arrays cost a page fault per 4 kB on their first write, which was a tenth
+        of the run time; the block buffers are therefore allocated once and reused.
+        """
+        buf = getattr(self, "_buf", None)
+        if buf is None or buf[0].size < npts or len(buf) - 1 < nfloat:
+            size = max(npts, buf[0].size if buf is not None else 0)
+            buf = (np.empty(size, np.int32),) + tuple(np.empty(size) for _ in range(max(nfloat, 3)))
+            self._buf = buf
+        return tuple(b[:npts] for b in buf[1:1 + nfloat]) + (buf[0][:npts],)
+
+    def _unsort(self, acc: np.ndarray) -> np.ndarray:
+        """(nx * nz, k) sums on the sorted axes -> the same in the grid's own order."""
+        if self._ax.is_sorted and self._az.is_sorted:
+            return acc
+        nx, nz = self.shape
+        out = acc.reshape((nx, nz) + acc.shape[1:])[self._ax.inverse][:, self._az.inverse]
+        return np.ascontiguousarray(out).reshape(acc.shape)
+
+    def _deposit(self, px: np.ndarray, pz: np.ndarray, values: np.ndarray,
+                 grad_values: np.ndarray | None = None):
+        """``sum_p values_p psi(r - r_p)`` and, if asked, the sums with ``dpsi/dx``, ``dpsi/dz``.
+
+        Parameters
+        ----------
+        px, pz : numpy.ndarray (shape (n,))
+            Particle coordinates [m].
+        values : numpy.ndarray (shape (n, k))
+        grad_values : numpy.ndarray (shape (n, kg)), optional
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            ``(ng, k)`` sums, then ``(ng, kg)`` sums with the x and z gradients (``None`` without
+            ``grad_values``); ``ng = nx nz`` in the grid's order (``[i * nz + k]``).
+        """
+        nx, nz = self.shape
+        ng = nx * nz
+        grad = grad_values is not None
+        kg = grad_values.shape[1] if grad else 0
+        acc = np.zeros((ng, values.shape[1]))
+        acc_x = np.zeros((ng, kg)) if grad else None
+        acc_z = np.zeros((ng, kg)) if grad else None
+        i0x, cx = _windows(self._ax, px, px, self.support)
+        i0z, cz = _windows(self._az, pz, pz, self.support)
+        keep = np.flatnonzero((cx > 0) & (cz > 0))
+        if keep.size == 0:
+            return acc, acc_x, acc_z
+        order, chunks = self._plan(i0x[keep], cx[keep], i0z[keep], cz[keep])
+        sel = keep[order]
+        i0x, i0z = i0x[sel].astype(np.int32), i0z[sel].astype(np.int32)
+        px, pz, values = px[sel], pz[sel], values[sel]
+        if grad:
+            grad_values = grad_values[sel]
+        gxs, gzs = self._ax.sorted, self._az.sorted
+        for a, b, sx, sz, batches in chunks:
+            npts = (b - a) * sx * sz
+            if grad:
+                psi_b, gx_b, gz_b, idx_b = self._work(npts, 3)
+            else:
+                psi_b, idx_b = self._work(npts, 1)
+            for c, e in batches:
+                r = slice((c - a) * sx * sz, (e - a) * sx * sz)
+                jx, jz = self._block_index(i0x[c:e], i0z[c:e], sx, sz, idx_b[r])
+                dx = gxs[jx] - px[c:e, None]
+                dz = gzs[jz] - pz[c:e, None]
+                blk = (e - c, sx, sz)
+                if grad:
+                    _kernels.stencil(self.kernel, dx, dz, self.width, self.thickness,
+                                     self.cutoff, grad=True,
+                                     out=(psi_b[r].reshape(blk), gx_b[r].reshape(blk),
+                                          gz_b[r].reshape(blk)))
+                else:
+                    _kernels.stencil(self.kernel, dx, dz, self.width, self.thickness,
+                                     self.cutoff, out=(psi_b[r].reshape(blk),))
+            indptr = np.arange(0, npts + 1, sx * sz, dtype=np.int32)
+            # (particles x grid) with one row per particle; its transpose times the values
+            # scatters every block into the grid in compiled code
+            acc += _rows(psi_b, idx_b, indptr, ng).T @ values[a:b]
+            if grad:
+                acc_x += _rows(gx_b, idx_b, indptr, ng).T @ grad_values[a:b]
+                acc_z += _rows(gz_b, idx_b, indptr, ng).T @ grad_values[a:b]
+        return (self._unsort(acc), self._unsort(acc_x) if grad else None,
+                self._unsort(acc_z) if grad else None)
+
+    def smooth(self, positions_xz, values) -> np.ndarray:
+        """``sum_i values_i psi(r - r_i)`` on the grid.
+
+        Parameters
+        ----------
+        positions_xz : array_like (shape (n, 2))
+            Particle (x, z) [m].
+        values : array_like (shape (n, k))
+
+        Returns
+        -------
+        numpy.ndarray (shape (nx, nz, k))
+        """
+        pxz = np.asarray(positions_xz, dtype=float)
+        vals = np.asarray(values, dtype=float)
+        if pxz.ndim != 2 or pxz.shape[1] != 2 or vals.ndim != 2 or vals.shape[0] != pxz.shape[0]:
+            raise ValueError(f"positions_xz must be (n, 2) and values (n, k); got {pxz.shape}, "
+                             f"{vals.shape}")
+        acc, _, _ = self._deposit(pxz[:, 0], pxz[:, 1], vals)
+        return acc.reshape(self.shape + (vals.shape[1],))
+
     def _contact_stress(self, xi: np.ndarray, rij: np.ndarray, fij: np.ndarray) -> np.ndarray:
         """Flattened (ng, 9) compression-positive contact stress ``sum f_a r_b int psi ds``."""
-        ng = self._gpts.shape[0]
-        out = np.zeros((ng, 9))
+        nx, nz = self.shape
+        ng = nx * nz
         nc = xi.shape[0]
         if nc == 0:
-            return out
+            return np.zeros((ng, 9))
         t, wt = np.polynomial.legendre.leggauss(self.n_quad)
         s_nodes, s_wts = 0.5 * (t + 1.0), 0.5 * wt
-        fr = (fij[:, :, None] * rij[:, None, :]).reshape(nc, 9)
-        a_xz = xi[:, [0, 2]]
-        b_xz = rij[:, [0, 2]]
-        mid = a_xz - 0.5 * b_xz                   # the branch runs from x_i (s=0) to x_j (s=1)
-        half = 0.5 * np.hypot(b_xz[:, 0], b_xz[:, 1])
-        for sl in self._chunks(nc, self.support + (half.max() if nc else 0.0)):
-            # every node within the support of a grid point lies within support + half-length of
-            # the midpoint, so these pairs are a superset of the contributing ones
-            rad = self.support + half[sl].max() * (1.0 + 1e-12) + 1e-300
-            gi, cj = self._pairs(mid[sl], rad)
-            if gi.size == 0:
-                continue
-            gx, gz = self._gpts[gi, 0], self._gpts[gi, 1]
-            ax, az = a_xz[sl][cj, 0], a_xz[sl][cj, 1]
-            bx, bz = b_xz[sl][cj, 0], b_xz[sl][cj, 1]
-            val = np.zeros(gi.size)
-            for sk, wk in zip(s_nodes, s_wts):
-                val += wk * _kernels.kernel(self.kernel, gx - ax + sk * bx, gz - az + sk * bz,
-                                            self.width, self.thickness, self.cutoff)
-            (k,) = self._csr(gi, cj, sl.stop - sl.start, val)
-            out += k @ fr[sl]
-        return out
+        # the nodes x_i - s r_ij lie on the branch from x_i (s = 0) to x_j (s = 1): the extreme
+        # nodes bound the block, computed with the same expression as the nodes below
+        end = s_nodes[[0, -1]]
+        ends_x = xi[:, 0, None] - end * rij[:, 0, None]
+        ends_z = xi[:, 2, None] - end * rij[:, 2, None]
+        acc = np.zeros((ng, 9))
+        # one block per contact covering the supports of all its nodes
+        i0x, cx = _windows(self._ax, ends_x.min(axis=1), ends_x.max(axis=1), self.support)
+        i0z, cz = _windows(self._az, ends_z.min(axis=1), ends_z.max(axis=1), self.support)
+        keep = np.flatnonzero((cx > 0) & (cz > 0))
+        if keep.size == 0:
+            return acc
+        order, chunks = self._plan(i0x[keep], cx[keep], i0z[keep], cz[keep])
+        sel = keep[order]
+        i0x, i0z = i0x[sel].astype(np.int32), i0z[sel].astype(np.int32)
+        gxs, gzs = self._ax.sorted, self._az.sorted
+        fr = np.empty((max(b - a for a, b, *_ in chunks), 9))     # f_a r_b of one chunk
+        for a, b, sx, sz, batches in chunks:
+            npts = (b - a) * sx * sz
+            val_b, idx_b = self._work(npts, 1)
+            for c, e in batches:
+                # per batch: the gathers and products stay in the cache
+                cs = sel[c:e]
+                x_c, r_c = xi[cs], rij[cs]
+                np.multiply(fij[cs][:, :, None], r_c[:, None, :],
+                            out=fr[c - a:e - a].reshape(e - c, 3, 3))
+                r = slice((c - a) * sx * sz, (e - a) * sx * sz)
+                jx, jz = self._block_index(i0x[c:e], i0z[c:e], sx, sz, idx_b[r])
+                dx = gxs[jx][:, None, :] - (x_c[:, 0, None] - s_nodes * r_c[:, 0, None])[:, :, None]
+                dz = gzs[jz][:, None, :] - (x_c[:, 2, None] - s_nodes * r_c[:, 2, None])[:, :, None]
+                _kernels.branch_stencil(self.kernel, dx, dz, s_wts, self.width, self.thickness,
+                                        self.cutoff, out=val_b[r].reshape(e - c, sx, sz))
+            indptr = np.arange(0, npts + 1, sx * sz, dtype=np.int32)
+            acc += _rows(val_b, idx_b, indptr, ng).T @ fr[:b - a]
+        return self._unsort(acc)
+
+
+def _rows(data: np.ndarray, indices: np.ndarray, indptr: np.ndarray, ncols: int) -> sparse.csr_matrix:
+    """CSR matrix with equal-length rows, without copies or index checks."""
+    return sparse.csr_matrix((data, indices, indptr), shape=(indptr.size - 1, ncols), copy=False)
 
 
 for _name in _RESULTS:
