@@ -1,5 +1,5 @@
 # slumplab: granular column collapse in air and water.  `make` alone lists the targets.
-.PHONY: help setup solvers run test dem-batch accuracy-dem benchmark-dem calibrate calibrate-small clean-runs
+.PHONY: help setup solvers run test dem-batch accuracy-dem benchmark-dem calibrate calibrate-small clean-runs continuum continuum-study
 .DEFAULT_GOAL := help
 
 # ---- GLOBALS ----
@@ -12,6 +12,9 @@ JOBS    ?= 2
 FORCE   ?= 0
 FORCE_FLAG := $(if $(filter 1,$(FORCE)),--force,)
 SETUP_STAMP := $(PROJECT_DIR)/build/.setup-done
+# make continuum: SCENE/OUT when given, else the continuum default scene
+CONTINUUM_SCENE := $(if $(filter command line environment,$(origin SCENE)),$(SCENE),continuum_reference/scenes/default.yaml)
+CONTINUUM_OUT   := $(if $(filter command line environment,$(origin OUT)),$(OUT),runs/continuum-default)
 
 # ---- COMMANDS ----
 ## Install everything (Debian packages, OpenFOAM headers + wmake, .venv); seconds when done already
@@ -55,6 +58,14 @@ calibrate: setup
 calibrate-small: setup
 	$(PY) -m slumplab batch dem_cases/batches/incline_calibration_small.yaml --jobs $(JOBS) --np 1
 	$(PY) -m analysis fit runs/incline-calibration-small/angle_deg_* --out runs/incline-calibration-small/closure.yaml
+
+## mu(I) continuum run of a scene with engine: continuum (default: the a = 2 column from its closure file)
+continuum: solvers
+	$(PY) -m slumplab run $(CONTINUUM_SCENE) --out $(CONTINUUM_OUT) --np 1 $(FORCE_FLAG)
+
+## Continuum study: Bagnold check vs mesh, a = 2 mesh convergence, continuum vs DEM; docs/figures/continuum_*
+continuum-study: solvers
+	$(PY) continuum_reference/study.py
 
 ## Remove all run output (runs/)
 clean-runs:

@@ -40,6 +40,9 @@ REGULARISATIONS = {"lagree": "capFloorMuI", "barker-gray": "partialRegularisatio
 
 #: Largest Courant number of a collapse run (the VOF advection is explicit).
 MAX_COURANT = 0.2
+#: PIMPLE outer correctors of a collapse run (the viscosity is updated in each; see
+#: :func:`write_collapse_case`).
+N_OUTER = 3
 
 #: Jop, Forterre & Pouliquen 2006 glass beads: used when neither the scene nor a closure says
 JOP_2006 = {"mu_s": 0.382, "mu_2": 0.643, "I0": 0.279}
@@ -314,12 +317,15 @@ def write_incline_case(case: str | Path, rh: Rheology, angle_deg: float, depth: 
 
 def write_collapse_case(case: str | Path, rh: Rheology, L0: float, H0: float, Lx: float, Lz: float,
                         cells_across: int, fluid: dict | None, end_time: float,
-                        write_interval: float, max_co: float = 0.2, back_wall: str = "slip") -> Path:
+                        write_interval: float, max_co: float = 0.2, back_wall: str = "slip",
+                        n_outer: int = N_OUTER) -> Path:
     """A 2-D column collapse: granular block [0, L0] x [0, H0] at rest, gate removed at t = 0.
 
     Square cells of L0 / ``cells_across``; the base is no-slip (the rough base of the DEM runs),
     the back wall (x = 0) slip (``back_wall: slip``, a mirror plane) or no-slip, the end wall
-    no-slip, the top an open atmosphere at p = 0.
+    no-slip, the top an open atmosphere at p = 0.  ``n_outer`` PIMPLE outer correctors update the
+    mu(I) viscosity within each step (at a = 2, 10 cells across: runout 3.38, 3.28, 3.169, 3.169
+    with 1, 2, 3, 4, so 3 by default).
     """
     case = Path(case)
     if case.exists():
@@ -355,7 +361,8 @@ regions
 """)
     _gravity(case, (0.0, 0.0, -G), nz * dx)
     _granular_properties(case, rh, fluid)
-    _common_system(case, end_time, write_interval, max_co, max_dt=write_interval / 2)
+    _common_system(case, end_time, write_interval, max_co, max_dt=write_interval / 2,
+                   n_outer=n_outer)
     return case
 
 
@@ -470,7 +477,7 @@ def continuum_setup(scene: Scene) -> dict:
     nz = int(math.ceil(float(s["domain"]["height"]) / dx - 1e-9))
     return {"rheology": asdict(rh), "rho_bulk": rh.rho_bulk, "cells_across_length": n,
             "cell_size_m": dx, "cell_size_d": dx / rh.d, "n_cells": nx * nz, "nx": nx, "nz": nz,
-            "back_wall": c["back_wall"], "max_courant": MAX_COURANT,
+            "back_wall": c["back_wall"], "max_courant": MAX_COURANT, "outer_correctors": N_OUTER,
             "solver": str(solver_path())}
 
 

@@ -1,0 +1,255 @@
+"""The continuum reference study (``make continuum-study``): exact check, mesh convergence, DEM.
+
+    python continuum_reference/study.py [bagnold] [convergence] [dem] [figures]   (default: all)
+
+* ``bagnold``: steady incline flow on 5 ... 80 cells against the Bagnold solution (error of the
+  velocity profile and of the flux, wall time) -> runs/continuum-study/bagnold.csv
+* ``convergence``: the default scene's a = 2 collapse (continuum_reference/scenes/default.yaml)
+  with 10, 20 and 40 cells across L0, both regularisations -> convergence.csv (runout, height,
+  observed order, Richardson estimate, wall time)
+* ``dem``: the dry DEM batch's scenes (runs/dem-aspect-sweep/scenes) rerun by the continuum engine
+  (same column, domain and measured phi0; mu(I) from docs/data/closure_incline.yaml) -> dem.csv
+* ``figures``: docs/figures/continuum_*.png from those tables
+
+Every collapse is a run folder under runs/continuum-study/ (finished ones are reused).
+"""
+from __future__ import annotations
+
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import yaml
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
+
+from analysis import foam  # noqa: E402
+from slumplab import continuum as cont  # noqa: E402
+from slumplab.physics import plan_physics  # noqa: E402
+from slumplab.scene import parse_yaml, scene_from_dict  # noqa: E402
+
+OUT = REPO / "runs" / "continuum-study"
+FIG = REPO / "docs" / "figures"
+CLOSURE = "docs/data/closure_incline.yaml"
+DEM_SWEEP = REPO / "runs" / "dem-aspect-sweep"
+MESHES = (10, 20, 40)
+
+
+def _run(scene_dict: dict, name: str) -> dict:
+    """One continuum collapse into runs/continuum-study/<name> (reused when finished)."""
+    folder = OUT / name
+    if (folder / "DONE").is_file():
+        return json.loads((folder / "summary.json").read_text())
+    scene = scene_from_dict(scene_dict)
+    return cont.run_scene(scene, plan_physics(scene), folder, force=True)
+
+
+def bagnold() -> pd.DataFrame:
+    """Velocity-profile and flux error of the steady incline against Bagnold, against mesh size."""
+    rh0 = cont.read_closure(REPO / CLOSURE)
+    rows = []
+    for n in (5, 10, 20, 40, 80):
+        for angle in (22.0, 26.0):
+            rh = cont.Rheology(mu_s=rh0["mu_s"], mu_2=rh0["mu_2"], I0=rh0["I0"], d=0.002,
+                               rho_s=2500.0, phi=rh0["phi_max"], eta_max=1e5, source=CLOSURE)
+            h = 0.02
+            case = cont.write_incline_case(OUT / "bagnold" / f"n{n}_a{angle:g}", rh, angle, h, n,
+                                           end_time=8.0, write_interval=1.0)
+            rc, log, wall = cont.run_solver(case)
+            z, U = foam.column_profile(case, "U")
+            u = U[:, 0]
+            ue = cont.bagnold_profile(z, h, angle, rh)
+            us = float(cont.bagnold_profile(h, h, angle, rh))
+            q = float(np.sum(u) * h / n)
+            rows.append({"cells": n, "angle_deg": angle, "profile_error": float(np.max(np.abs(u - ue)) / us),
+                         "flux_error": q / cont.bagnold_flux(h, angle, rh) - 1.0,
+                         "surface_speed_error": float(u[-1] / cont.bagnold_profile(z[-1], h, angle, rh) - 1),
+                         "wall_time_s": wall, "ok": rc == 0})
+            print(rows[-1], flush=True)
+    df = pd.DataFrame(rows)
+    df.to_csv(OUT / "bagnold.csv", index=False)
+    return df
+
+
+def observed_order(f: list[float], r: float = 2.0) -> tuple[float, float]:
+    """Observed order p and Richardson estimate from three meshes refined by ``r`` (coarse first)."""
+    f1, f2, f3 = f
+    d1, d2 = f2 - f1, f3 - f2
+    if d1 == 0 or d2 == 0 or d1 / d2 <= 0:
+        return float("nan"), float("nan")
+    p = math.log(d1 / d2) / math.log(r)
+    return p, f3 + d2 / (r**p - 1.0)
+
+
+def convergence() -> pd.DataFrame:
+    base = parse_yaml((REPO / "continuum_reference" / "scenes" / "default.yaml").read_text())
+    rows = []
+    for reg in ("lagree", "barker-gray"):
+        for n in MESHES:
+            # the default column in a domain cut to what it needs (runout ~ 0.17 m), until the
+            # front has stopped (~0.4 s): the 40-cell mesh is affordable
+            sc = dict(base, name=f"conv-{reg}-n{n}", domain=dict(base["domain"], length=0.22, height=0.085),
+                      run=dict(base["run"], end_time=0.6))
+            sc["continuum"] = dict(base["continuum"], regularisation=reg, cells_across_length=n)
+            s = _run(sc, f"conv-{reg}-n{n}")
+            rows.append({"regularisation": reg, "cells_across_length": n, "cell_size_d": 20 / n,
+                         "n_cells": s["n_cells"], "runout_normalized": s["runout_normalized"],
+                         "final_height_normalized": s["final_height_normalized"],
+                         "duration_s": s["duration_s"], "wall_time_s": s["wall_time_s"],
+                         "solver_time_s": s["solver_time_s"], "mass_relative_change": s["mass_relative_change"],
+                         "ill_posed_fraction": s["ill_posed_fraction"]})
+            print(rows[-1], flush=True)
+    df = pd.DataFrame(rows)
+    for reg, g in df.groupby("regularisation"):
+        g = g.sort_values("cells_across_length")
+        for col in ("runout_normalized", "final_height_normalized"):
+            p, ext = observed_order(list(g[col]))
+            df.loc[g.index, col + "_order"] = p
+            df.loc[g.index, col + "_richardson"] = ext
+            df.loc[g.index, col + "_error_vs_richardson"] = (g[col] - ext).abs() / abs(ext) if np.isfinite(ext) else np.nan
+    df.to_csv(OUT / "convergence.csv", index=False)
+    return df
+
+
+def dem(aspects=("0.5", "1", "2", "3.33", "6.26"), n: int = 20) -> pd.DataFrame:
+    rows = []
+    for a in aspects:
+        dem_run = DEM_SWEEP / f"a_{a}"
+        s_dem = json.loads((dem_run / "summary.json").read_text())
+        sc = parse_yaml((DEM_SWEEP / "scenes" / f"a_{a}.yaml").read_text())
+        sc.update(name=f"continuum-a_{a}", engine="continuum",
+                  packing={"volume_fraction": round(float(s_dem["initial_volume_fraction"]), 4)})
+        sc["fidelity"] = {k: v for k, v in sc["fidelity"].items()}
+        sc["run"] = dict(sc["run"], end_time=max(1.0, float(sc["run"]["end_time"])))
+        sc["continuum"] = {"closure": CLOSURE, "cells_across_length": n}
+        s = _run(sc, f"dem-a_{a}")
+        rows.append({"aspect_ratio": float(a), "continuum_runout": s["runout_normalized"],
+                     "dem_runout": s_dem["runout_normalized"],
+                     "continuum_height": s["final_height_normalized"],
+                     "dem_height": s_dem["final_height_normalized"],
+                     "continuum_duration_s": s["duration_s"], "dem_duration_s": s_dem["duration_s"],
+                     "continuum_wall_s": s["wall_time_s"], "dem_wall_s": s_dem["wall_time_s"],
+                     "n_cells": s["n_cells"], "dem_grains": s_dem["n_particles"]})
+        print(rows[-1], flush=True)
+    df = pd.DataFrame(rows)
+    df.to_csv(OUT / "dem.csv", index=False)
+    return df
+
+
+def _plt():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def figures() -> None:
+    plt = _plt()
+    FIG.mkdir(parents=True, exist_ok=True)
+    if (OUT / "bagnold.csv").is_file():
+        b = pd.read_csv(OUT / "bagnold.csv")
+        fig, ax = plt.subplots(figsize=(5, 3.6))
+        for angle, g in b.groupby("angle_deg"):
+            ax.loglog(g["cells"], g["profile_error"], "o-", label=f"profile, {angle:g} deg")
+            ax.loglog(g["cells"], g["flux_error"].abs(), "s--", label=f"|flux|, {angle:g} deg")
+        ax.axhline(0.02, color="k", lw=0.8, ls=":", label="2 % (test tolerance)")
+        ax.set_xlabel("cells across the flowing depth"); ax.set_ylabel("relative error")
+        ax.set_title("steady incline vs Bagnold"); ax.legend(fontsize=7); ax.grid(alpha=0.3, which="both")
+        fig.tight_layout(); fig.savefig(FIG / "continuum_bagnold_error.png", dpi=120); plt.close(fig)
+        # profile on 20 cells
+        rh0 = cont.read_closure(REPO / CLOSURE)
+        rh = cont.Rheology(mu_s=rh0["mu_s"], mu_2=rh0["mu_2"], I0=rh0["I0"], d=0.002, rho_s=2500.0,
+                           phi=rh0["phi_max"])
+        fig, ax = plt.subplots(figsize=(4.5, 3.6))
+        for angle in (22.0, 26.0):
+            case = OUT / "bagnold" / f"n20_a{angle:g}"
+            if case.is_dir():
+                z, U = foam.column_profile(case, "U")
+                zz = np.linspace(0, 0.02, 200)
+                ax.plot(cont.bagnold_profile(zz, 0.02, angle, rh), zz / 0.002, "k-", lw=0.8)
+                ax.plot(U[:, 0], z / 0.002, "o", ms=3, label=f"slumpMuIFoam, {angle:g} deg")
+        ax.set_xlabel("u [m/s]"); ax.set_ylabel("z / d"); ax.set_title("incline: 20 cells, line: Bagnold")
+        ax.legend(fontsize=7); fig.tight_layout()
+        fig.savefig(FIG / "continuum_bagnold_profile.png", dpi=120); plt.close(fig)
+    if (OUT / "convergence.csv").is_file():
+        c = pd.read_csv(OUT / "convergence.csv")
+        fig, axs = plt.subplots(1, 2, figsize=(8, 3.4))
+        for reg, g in c.groupby("regularisation"):
+            axs[0].plot(g["cells_across_length"], g["runout_normalized"], "o-", label=reg)
+            axs[1].loglog(g["n_cells"], g["wall_time_s"], "o-", label=reg)
+        axs[0].set_xscale("log", base=2); axs[0].set_xlabel("cells across L0")
+        axs[0].set_ylabel("(L - L0) / L0"); axs[0].set_title("a = 2 runout against mesh"); axs[0].legend()
+        axs[1].set_xlabel("cells"); axs[1].set_ylabel("wall time [s]"); axs[1].set_title("cost")
+        for ax in axs:
+            ax.grid(alpha=0.3, which="both")
+        fig.tight_layout(); fig.savefig(FIG / "continuum_convergence.png", dpi=120); plt.close(fig)
+        # deposit profiles on the three meshes
+        fig, ax = plt.subplots(figsize=(7, 3.2))
+        for n in MESHES:
+            run = OUT / f"conv-lagree-n{n}"
+            if (run / "DONE").is_file():
+                C, _ = foam.read_centres(run / "case")
+                t, last = foam.time_dirs(run / "case")[-1]
+                x, h = foam.height_profile(C, foam.read_field(last / "alpha.granular"))
+                ax.plot(x / 0.04, h / 0.04, label=f"{n} cells across L0")
+        _dem_profile(ax, DEM_SWEEP / "a_2")
+        ax.set_xlabel("x / L0"); ax.set_ylabel("h / L0"); ax.set_xlim(0, 5); ax.legend(fontsize=7)
+        ax.set_title("a = 2 final deposit"); fig.tight_layout()
+        fig.savefig(FIG / "continuum_deposit_meshes.png", dpi=120); plt.close(fig)
+    if (OUT / "dem.csv").is_file():
+        from analysis.laws import __dict__ as laws  # noqa: F401 (only for the names below)
+        d = pd.read_csv(OUT / "dem.csv")
+        fig, ax = plt.subplots(figsize=(5, 3.8))
+        a = np.linspace(0.4, 9, 200)
+        ax.plot(a, np.minimum(1.2 * a, 1.9 * a ** (2 / 3)), "k--", lw=0.8, label="Lube et al. 2005")
+        ax.plot(a, np.minimum(1.8 * a, 2.3 * a ** (2 / 3)), "k:", lw=0.8, label="Lajeunesse et al. 2005")
+        ax.plot(a, np.minimum(2.2 * a, 3.9 * a ** 0.7), "c-.", lw=0.8, label="Lagree et al. 2011 (mu(I))")
+        ax.plot(d["aspect_ratio"], d["dem_runout"], "s", label="DEM (walled slab)")
+        ax.plot(d["aspect_ratio"], d["continuum_runout"], "o", label="continuum mu(I), 20 cells/L0")
+        ax.set_xscale("log"); ax.set_yscale("log"); ax.set_xlabel("a = H0 / L0")
+        ax.set_ylabel("(L - L0) / L0"); ax.legend(fontsize=7); ax.grid(alpha=0.3, which="both")
+        fig.tight_layout(); fig.savefig(FIG / "continuum_vs_dem_runout.png", dpi=120); plt.close(fig)
+        # front against time, scaled by sqrt(H0/g)
+        fig, ax = plt.subplots(figsize=(5.5, 3.8))
+        for k, a_s in enumerate(d["aspect_ratio"]):
+            key = f"{a_s:g}"
+            col = f"C{k}"
+            for run, style, lab in ((OUT / f"dem-a_{key}", "-", "continuum"), (DEM_SWEEP / f"a_{key}", "--", "DEM")):
+                ts = run / "timeseries.csv"
+                if ts.is_file():
+                    s = pd.read_csv(ts)
+                    sc = yaml.safe_load((run / "scene.yaml").read_text())
+                    L0, H0 = sc["column"]["length"], sc["column"]["height"]
+                    ax.plot(s["t"] / math.sqrt(H0 / 9.81), (s["front"] - L0) / L0, style, color=col,
+                            label=f"a = {key} {lab}")
+        ax.set_xlabel("t / sqrt(H0 / g)"); ax.set_ylabel("(L(t) - L0) / L0"); ax.set_xlim(0, 8)
+        ax.legend(fontsize=6, ncol=2); ax.grid(alpha=0.3)
+        fig.tight_layout(); fig.savefig(FIG / "continuum_vs_dem_front.png", dpi=120); plt.close(fig)
+
+
+def _dem_profile(ax, run: Path) -> None:
+    """The DEM run's final deposit profile (from its last grain dump), if the dumps are there."""
+    try:
+        from analysis.io import dump_files, iter_frames
+        from analysis.profile import height_profile
+        files = dump_files(run / "post")
+        fr = list(iter_frames(files[-1]))[-1]
+        g = fr.data[fr.data["type"] == 1]
+        x, h = height_profile(g["x"].to_numpy(), g["z"].to_numpy(), g["radius"].to_numpy(), 0.004)
+        ax.step(x / 0.04, h / 0.04, "k", where="mid", lw=0.8, label="DEM (top of the grains)")
+    except Exception as exc:  # the comparison figure is still useful without it
+        print(f"no DEM profile from {run}: {exc}")
+
+
+if __name__ == "__main__":
+    OUT.mkdir(parents=True, exist_ok=True)
+    steps = sys.argv[1:] or ["bagnold", "convergence", "dem", "figures"]
+    t0 = time.perf_counter()
+    for step in steps:
+        globals()[step]()
+    print(f"continuum study: {' '.join(steps)} done in {time.perf_counter() - t0:.0f} s")
