@@ -358,20 +358,22 @@ class CoarseGrainer:
 
     # ------------------------------------------------------------------ block sums
     def _plan(self, i0x: np.ndarray, cx: np.ndarray, i0z: np.ndarray, cz: np.ndarray):
-        """Order of the particles and their batches.
+        """Order of the particles, their batches and their chunks.
 
         The particles are sorted by the shape ``cx x cz`` of their window, then by its origin:
-        each sparse product then has blocks of one shape (no padding, no wasted kernel values),
-        and neighbouring blocks write to nearby grid rows (cache reuse in the scatter).
+        a batch holds blocks of one shape (no padding, no wasted kernel values), and neighbouring
+        blocks write to nearby grid rows (cache reuse in the scatter).
 
         Returns
         -------
         order : numpy.ndarray
             Permutation of the particles.
         chunks : list of tuple
-            ``(a, b, sx, sz, batches)`` in the sorted order: the particles ``a:b`` of one sparse
-            product (at most ``_MAX_PAIRS`` block points, or one particle), their block shape,
-            and sub-slices ``(c, e)`` of at most ``_CACHE_PAIRS`` block points for the kernel.
+            ``(a, b, indptr, batches)``: the particles ``a:b`` (sorted order) of one sparse
+            product, of at most ``_MAX_PAIRS`` block points (or one batch), the row pointer of
+            their blocks, and the batches ``(c, e, sx, sz, p)`` of at most ``_CACHE_PAIRS`` points
+            for the kernel evaluation: particles ``c:e`` of block shape ``sx x sz`` whose points
+            start at ``p`` in the chunk.
         """
         nz = self.shape[1]
         shape_key = cx.astype(np.int64) * (int(cz.max()) + 1) + cz
@@ -379,15 +381,29 @@ class CoarseGrainer:
         order = np.argsort(key, kind="stable")
         sk = shape_key[order]
         cuts = np.concatenate([[0], np.flatnonzero(np.diff(sk)) + 1, [sk.size]])
-        chunks = []
-        for a0, b0 in zip(cuts[:-1], cuts[1:]):
+        cap = max(1, min(_CACHE_PAIRS, _MAX_PAIRS))
+        batches = []
+        for a0, b0 in zip(cuts[:-1].tolist(), cuts[1:].tolist()):
             sx, sz = int(cx[order[a0]]), int(cz[order[a0]])
-            step = int(max(1, _MAX_PAIRS // (sx * sz)))
-            sub = int(max(1, _CACHE_PAIRS // (sx * sz)))
-            for a in range(int(a0), int(b0), step):
-                b = min(int(b0), a + step)
-                chunks.append((a, b, sx, sz, [(c, min(b, c + sub)) for c in range(a, b, sub)]))
-        return order, chunks
+            sub = max(1, cap // (sx * sz))
+            batches += [(c, min(b0, c + sub), sx, sz) for c in range(a0, b0, sub)]
+        chunks, cur, pts = [], [], 0
+        for c, e, sx, sz in batches:
+            n = (e - c) * sx * sz
+            if cur and pts + n > _MAX_PAIRS:
+                chunks.append(cur)
+                cur, pts = [], 0
+            cur.append((c, e, sx, sz, pts))
+            pts += n
+        chunks.append(cur)
+        size = (cx * cz)[order].astype(np.int64)
+        out = []
+        for ch in chunks:
+            a, b = ch[0][0], ch[-1][1]
+            indptr = np.zeros(b - a + 1, np.int32)
+            np.cumsum(size[a:b], out=indptr[1:])
+            out.append((a, b, indptr, ch))
+        return order, out
 
     def _block_index(self, i0x: np.ndarray, i0z: np.ndarray, sx: int, sz: int,
                      out: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -459,14 +475,14 @@ class CoarseGrainer:
         if grad:
             grad_values = grad_values[sel]
         gxs, gzs = self._ax.sorted, self._az.sorted
-        for a, b, sx, sz, batches in chunks:
-            npts = (b - a) * sx * sz
+        for a, b, indptr, batches in chunks:
+            npts = int(indptr[-1])
             if grad:
                 psi_b, gx_b, gz_b, idx_b = self._work(npts, 3)
             else:
                 psi_b, idx_b = self._work(npts, 1)
-            for c, e in batches:
-                r = slice((c - a) * sx * sz, (e - a) * sx * sz)
+            for c, e, sx, sz, p in batches:
+                r = slice(p, p + (e - c) * sx * sz)
                 jx, jz = self._block_index(i0x[c:e], i0z[c:e], sx, sz, idx_b[r])
                 dx = gxs[jx] - px[c:e, None]
                 dz = gzs[jz] - pz[c:e, None]
@@ -479,7 +495,6 @@ class CoarseGrainer:
                 else:
                     _kernels.stencil(self.kernel, dx, dz, self.width, self.thickness,
                                      self.cutoff, out=(psi_b[r].reshape(blk),))
-            indptr = np.arange(0, npts + 1, sx * sz, dtype=np.int32)
             # (particles x grid) with one row per particle; its transpose times the values
             # scatters every block into the grid in compiled code
             acc += _rows(psi_b, idx_b, indptr, ng).T @ values[a:b]
@@ -536,28 +551,26 @@ class CoarseGrainer:
         i0x, i0z = i0x[sel].astype(np.int32), i0z[sel].astype(np.int32)
         gxs, gzs = self._ax.sorted, self._az.sorted
         fr = np.empty((max(b - a for a, b, *_ in chunks), 9))     # f_a r_b of one chunk
-        for a, b, sx, sz, batches in chunks:
-            npts = (b - a) * sx * sz
-            val_b, idx_b = self._work(npts, 1)
-            for c, e in batches:
+        for a, b, indptr, batches in chunks:
+            val_b, idx_b = self._work(int(indptr[-1]), 1)
+            for c, e, sx, sz, p in batches:
                 # per batch: the gathers and products stay in the cache
                 cs = sel[c:e]
                 x_c, r_c = xi[cs], rij[cs]
                 np.multiply(fij[cs][:, :, None], r_c[:, None, :],
                             out=fr[c - a:e - a].reshape(e - c, 3, 3))
-                r = slice((c - a) * sx * sz, (e - a) * sx * sz)
+                r = slice(p, p + (e - c) * sx * sz)
                 jx, jz = self._block_index(i0x[c:e], i0z[c:e], sx, sz, idx_b[r])
                 dx = gxs[jx][:, None, :] - (x_c[:, 0, None] - s_nodes * r_c[:, 0, None])[:, :, None]
                 dz = gzs[jz][:, None, :] - (x_c[:, 2, None] - s_nodes * r_c[:, 2, None])[:, :, None]
                 _kernels.branch_stencil(self.kernel, dx, dz, s_wts, self.width, self.thickness,
                                         self.cutoff, out=val_b[r].reshape(e - c, sx, sz))
-            indptr = np.arange(0, npts + 1, sx * sz, dtype=np.int32)
             acc += _rows(val_b, idx_b, indptr, ng).T @ fr[:b - a]
         return self._unsort(acc)
 
 
 def _rows(data: np.ndarray, indices: np.ndarray, indptr: np.ndarray, ncols: int) -> sparse.csr_matrix:
-    """CSR matrix with equal-length rows, without copies or index checks."""
+    """CSR matrix of the blocks (one row per particle), without copies."""
     return sparse.csr_matrix((data, indices, indptr), shape=(indptr.size - 1, ncols), copy=False)
 
 

@@ -11,7 +11,7 @@ import sys
 import numpy as np
 import pytest
 
-from analysis import _kernels, cg as cgmod
+from analysis import _kernels, bench_cg, cg as cgmod
 from analysis.cg import CoarseGrainer
 from analysis.cli_cg import main as cli_main
 from analysis.contacts import branch_vectors, iter_contact_frames, periodic_axes
@@ -366,6 +366,51 @@ def test_fields_are_linear_in_the_particles(random_system):
     a, b = fields(half, chalf), fields(~half, ~chalf)
     for w_, a_, b_ in zip(whole, a, b):   # sums of the same terms: round-off only
         assert np.abs(a_ + b_ - w_).max() <= 1e-12 * np.abs(w_).max()
+
+
+@pytest.mark.parametrize("kernel", KERNELS)
+@pytest.mark.parametrize("grid", ("uniform", "irregular"))
+def test_fast_matches_the_reference_implementation(kernel, grid):
+    # A random frame in SI units (analysis.bench_cg.synthetic_frame) against the loop over grid
+    # points of analysis.bench_cg.reference_sums.  "irregular": a jittered, shuffled grid (the
+    # binary-search and reordering paths); grains and contacts beyond the grid and branches
+    # longer than the support test the block bounds.
+    rng = np.random.default_rng(21)
+    fr = bench_cg.synthetic_frame(600, 1800, nx=24, nz=14, fill=0.8, seed=4)
+    gx, gz = fr["grid_x"], fr["grid_z"]
+    if grid == "irregular":
+        h = gx[1] - gx[0]
+        gx = rng.permutation(gx + rng.uniform(-0.3, 0.3, gx.size) * h)
+        gz = rng.permutation(gz + rng.uniform(-0.3, 0.3, gz.size) * h)
+    x, (xi, rij, fij) = fr["positions"].copy(), fr["contacts"]
+    x[:40, 0] += rng.choice([-1.0, 1.0], 40) * rng.uniform(0.5, 2.0, 40) * (gx.max() + fr["width"])
+    rij = rij.copy()
+    rij[:30] *= 5.0                                   # 5 d, longer than the 3 w support
+    args = (x, fr["velocities"], fr["masses"], fr["radii"])
+    cg = CoarseGrainer(gx, gz, fr["width"], kernel=kernel, thickness=fr["thickness"])
+    cg.compute(*args, contacts=(xi, rij, fij))
+    ref = bench_cg.reference_sums(gx, gz, fr["width"], kernel, fr["thickness"], *args,
+                                  contacts=(xi, rij, fij))
+    # the same terms summed in another order: round-off, ~1e-15 of each field's largest value
+    diffs = bench_cg.compare(cg, ref)
+    assert max(diffs.values()) < 1e-10, diffs
+    assert np.abs(ref["contact_stress"]).max() > 0 and np.abs(ref["density_gradient"]).max() > 0
+    dens = cg.smooth(x[:, [0, 2]], fr["masses"][:, None])[..., 0]
+    assert np.abs(dens - ref["density"]).max() <= 1e-10 * ref["density"].max()
+
+
+def test_grid_windows_match_binary_search():
+    # the index arithmetic of a uniform axis gives exactly np.searchsorted, also for values on
+    # grid points, just beside them and beyond the ends
+    rng = np.random.default_rng(5)
+    g = np.linspace(-0.013, 0.4, 200)
+    ax = cgmod._Axis(g)
+    assert ax.step > 0
+    v = np.concatenate([rng.uniform(-0.1, 0.5, 2000), g, np.nextafter(g, -1), np.nextafter(g, 1)])
+    for side in ("left", "right"):
+        np.testing.assert_array_equal(ax._count(v, side), np.searchsorted(g, v, side=side))
+    irregular = cgmod._Axis(np.sort(rng.uniform(0, 1, 50)))
+    assert irregular.step == 0.0
 
 
 # ----------------------------------------------------------------------------- API
