@@ -1,0 +1,49 @@
+/*---------------------------------------------------------------------------*\
+    slumplab: slumpCfdDemFoam
+\*---------------------------------------------------------------------------*/
+
+#include "dragModel.H"
+
+// * * * * * * * * * * * * * * Static Data Members * * * * * * * * * * * * * //
+
+namespace Foam
+{
+    defineTypeNameAndDebug(dragModel, 0);
+    defineRunTimeSelectionTable(dragModel, dictionary);
+}
+
+
+// * * * * * * * * * * * * * * * * Constructors  * * * * * * * * * * * * * * //
+
+Foam::dragModel::dragModel(const dictionary& dict, const word& type)
+:
+    coeffs_(dict.subOrEmptyDict(type + "Coeffs"))
+{}
+
+
+// * * * * * * * * * * * * * * * * Selectors * * * * * * * * * * * * * * * //
+
+Foam::autoPtr<Foam::dragModel> Foam::dragModel::New(const dictionary& dict)
+{
+    const word modelType(dict.get<word>("dragModel"));
+
+    Info<< "Selecting drag model " << modelType << endl;
+
+    auto cstrIter = dictionaryConstructorTablePtr_->cfind(modelType);
+
+    if (!cstrIter.found())
+    {
+        FatalIOErrorInLookup
+        (
+            dict,
+            "dragModel",
+            modelType,
+            *dictionaryConstructorTablePtr_
+        ) << exit(FatalIOError);
+    }
+
+    return autoPtr<dragModel>(cstrIter()(dict));
+}
+
+
+// ************************************************************************* //

@@ -1,0 +1,79 @@
+/*---------------------------------------------------------------------------*\
+    slumplab: slumpCfdDemFoam
+
+Class
+    Foam::voidFractionModels::gaussian
+
+Description
+    A Gaussian of standard deviation smoothingLength [m] (about 2-3 grain
+    diameters), evaluated at the cell centres within cutOff standard
+    deviations (default 3) of the grain and normalised over the domain.  It
+    smooths the void fraction over several cells, so that a grain moving
+    from cell to cell changes eps smoothly and dense packings keep eps well
+    above zero even in cells of 2 d.
+
+    gaussianCoeffs { smoothingLength 5e-3; cutOff 3; }
+
+SourceFiles
+    gaussianVoidFraction.C
+
+\*---------------------------------------------------------------------------*/
+
+#ifndef gaussianVoidFraction_H
+#define gaussianVoidFraction_H
+
+#include "voidFractionModel.H"
+
+namespace Foam
+{
+namespace voidFractionModels
+{
+
+class gaussian
+:
+    public voidFractionModel
+{
+    // Private data
+
+        //- Standard deviation [m]
+        scalar sigma_;
+
+        //- Kernel radius [m]
+        scalar rCut_;
+
+        //- Cells searched each side of the centre cell
+        labelVector m_;
+
+protected:
+
+    virtual void kernel
+    (
+        const point& x,
+        const scalar r,
+        DynamicList<labelVector>& ijk,
+        DynamicList<scalar>& w
+    ) const;
+
+
+public:
+
+    //- Runtime type information
+    TypeName("gaussian");
+
+
+    // Constructors
+
+        gaussian(const dictionary& dict, const fvMesh& mesh);
+
+
+    //- Destructor
+    virtual ~gaussian() = default;
+};
+
+
+} // End namespace voidFractionModels
+} // End namespace Foam
+
+#endif
+
+// ************************************************************************* //

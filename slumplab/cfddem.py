@@ -1,0 +1,437 @@
+"""The CFD-DEM engine: cases for ``slumpCfdDemFoam`` (cfddem_cases/solver), and their runs.
+
+A case is an OpenFOAM case folder (uniform Cartesian block mesh, ``constant/couplingProperties``)
+plus the LIGGGHTS side (``in.coupled`` from ``cfddem_cases/templates``, ``params.liggghts``,
+``grains.data``, ``walls.liggghts``).  :func:`write_case` writes one from a :class:`CaseSpec`,
+:func:`run_case` meshes, decomposes and runs it, :func:`read_coupling_log` reads the per-step
+bookkeeping the solver writes to ``postProcessing/coupling.dat``.
+
+``run_scene`` (the engine hook of :mod:`slumplab.run`) turns a submerged collapse scene into such
+a case; see its docstring.
+"""
+from __future__ import annotations
+
+import math
+import os
+import shutil
+import subprocess
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable, Sequence
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parent.parent
+TEMPLATES = REPO / "cfddem_cases" / "templates"
+FOAM_ENV = REPO / "tools" / "foam_env.sh"
+SOLVER = REPO / "build" / "foam" / "bin" / "slumpCfdDemFoam"
+G = 9.81
+
+__all__ = ["CaseSpec", "Patch", "write_case", "run_case", "read_coupling_log", "CouplingLog",
+           "build_solver", "CfdDemError", "random_grains", "lattice_grains"]
+
+
+class CfdDemError(RuntimeError):
+    """The solver or one of the OpenFOAM tools failed."""
+
+
+@dataclass
+class Patch:
+    """Boundary of one side of the box.
+
+    kind : ``wall`` (no slip, zero-gradient p), ``cyclic`` (periodic; both sides of an axis),
+    ``inlet`` (fixed velocity ``velocity``, zero-gradient p) or ``outlet`` (p = 0, zero-gradient
+    U with backflow held at zero).
+    """
+
+    kind: str = "wall"
+    velocity: tuple = (0.0, 0.0, 0.0)
+
+
+@dataclass
+class CaseSpec:
+    """Everything a coupled case needs (SI units).
+
+    Grains are rows ``(x, y, z, d)``; ``density`` is theirs.  ``cells`` counts cells per axis of
+    the box ``lo``-``hi``; ``patches`` maps ``xmin``..``zmax`` to :class:`Patch`.
+    """
+
+    lo: tuple
+    hi: tuple
+    cells: tuple
+    grains: np.ndarray
+    density: float = 2500.0
+    rho_f: float = 1000.0
+    nu_f: float = 1e-6
+    g: float = G
+    patches: dict = field(default_factory=dict)
+    dt_dem: float = 1e-5
+    coupling_interval: int = 10
+    end_time: float = 0.01
+    write_interval: float | None = None
+    drag: str = "DiFelice"
+    void_fraction: str = "gaussian"
+    smoothing_length: float | None = None   # [m]; default 2.5 d
+    cut_off: float = 3.0
+    eps_min: float = 0.2
+    pressure_gradient: bool = True
+    viscous: bool = True
+    buoyancy: bool = False
+    integrate: bool = True
+    young_modulus: float = 5e6
+    poisson_ratio: float = 0.3
+    restitution: float = 0.5
+    friction: float = 0.5
+    foam_decomposition: tuple = (1, 1, 1)
+    dem_grid: str = "* 1 1"
+    probes: Sequence = ()
+    n_correctors: int = 2
+    div_scheme: str = "Gauss limitedLinearV 1"
+
+    @property
+    def d_mean(self) -> float:
+        return float(np.mean(self.grains[:, 3])) if len(self.grains) else 0.0
+
+    def patch(self, name: str) -> Patch:
+        return self.patches.get(name, Patch())
+
+
+_SIDES = (("xmin", 0, 0), ("xmax", 0, 1), ("ymin", 1, 0), ("ymax", 1, 1), ("zmin", 2, 0), ("zmax", 2, 1))
+_FACES = {  # blockMesh vertex order of each side, outward normals
+    "xmin": (0, 4, 7, 3), "xmax": (1, 2, 6, 5), "ymin": (0, 1, 5, 4),
+    "ymax": (3, 7, 6, 2), "zmin": (0, 3, 2, 1), "zmax": (4, 5, 6, 7),
+}
+_HEADER = """FoamFile
+{{
+    version     2.0;
+    format      ascii;
+    class       {cls};
+    object      {obj};
+}}
+"""
+
+
+def _foam(cls: str, obj: str, body: str) -> str:
+    return _HEADER.format(cls=cls, obj=obj) + body
+
+
+def _vec(v) -> str:
+    return "(" + " ".join(f"{float(x):.17g}" for x in v) + ")"
+
+
+def random_grains(n: int, lo, hi, d: float, rng: np.random.Generator, margin: float | None = None,
+                  max_tries: int = 200000) -> np.ndarray:
+    """``n`` non-overlapping grains of diameter ``d`` placed at random in the box (rows x y z d)."""
+    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
+    m = d / 2 if margin is None else margin
+    pts: list[np.ndarray] = []
+    tries = 0
+    while len(pts) < n:
+        tries += 1
+        if tries > max_tries:
+            raise ValueError(f"could not place {n} grains of d = {d:g} in the box (placed {len(pts)})")
+        p = lo + m + (hi - lo - 2 * m) * rng.random(3)
+        if pts and np.min(np.linalg.norm(np.asarray(pts) - p, axis=1)) < 1.0001 * d:
+            continue
+        pts.append(p)
+    out = np.empty((n, 4))
+    out[:, :3] = pts
+    out[:, 3] = d
+    return out
+
+
+def lattice_grains(lo, hi, d: float, spacing: float, jitter: float = 0.0,
+                   rng: np.random.Generator | None = None) -> np.ndarray:
+    """Grains on a simple cubic lattice of ``spacing`` filling the box (rows x y z d)."""
+    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
+    axes = [np.arange(lo[i] + spacing / 2, hi[i] - spacing / 2 + 1e-12, spacing) for i in range(3)]
+    X, Y, Z = np.meshgrid(*axes, indexing="ij")
+    pts = np.column_stack([X.ravel(), Y.ravel(), Z.ravel()])
+    if jitter and rng is not None:
+        pts = pts + jitter * (rng.random(pts.shape) - 0.5)
+    return np.column_stack([pts, np.full(len(pts), d)])
+
+
+def _boundary_u(p: Patch) -> str:
+    if p.kind == "cyclic":
+        return "type cyclic;"
+    if p.kind == "inlet":
+        return f"type fixedValue; value uniform {_vec(p.velocity)};"
+    if p.kind == "outlet":
+        return "type inletOutlet; inletValue uniform (0 0 0); value uniform (0 0 0);"
+    return "type noSlip;"
+
+
+def _boundary_p(p: Patch) -> str:
+    if p.kind == "cyclic":
+        return "type cyclic;"
+    if p.kind == "outlet":
+        return "type fixedValue; value uniform 0;"
+    return "type zeroGradient;"
+
+
+def write_case(case: Path, spec: CaseSpec) -> Path:
+    """Write the OpenFOAM + LIGGGHTS case ``spec`` into the folder ``case`` (created)."""
+    case = Path(case)
+    for sub in ("system", "constant", "0"):
+        (case / sub).mkdir(parents=True, exist_ok=True)
+    lo, hi, n = spec.lo, spec.hi, spec.cells
+    verts = [(lo[0], lo[1], lo[2]), (hi[0], lo[1], lo[2]), (hi[0], hi[1], lo[2]), (lo[0], hi[1], lo[2]),
+             (lo[0], lo[1], hi[2]), (hi[0], lo[1], hi[2]), (hi[0], hi[1], hi[2]), (lo[0], hi[1], hi[2])]
+    bnd = []
+    for name, axis, side in _SIDES:
+        p = spec.patch(name)
+        if p.kind == "cyclic":
+            other = name[0] + ("max" if side == 0 else "min")
+            if spec.patch(other).kind != "cyclic":
+                raise ValueError(f"patch {name} is cyclic but {other} is not")
+            bnd.append(f"    {name} {{ type cyclic; neighbourPatch {other}; faces ({_vec(_FACES[name])}); }}")
+        else:
+            kind = "wall" if p.kind == "wall" else "patch"
+            bnd.append(f"    {name} {{ type {kind}; faces ({_vec(_FACES[name])}); }}")
+    verts_s = "\n".join("    " + _vec(v) for v in verts)
+    (case / "system" / "blockMeshDict").write_text(_foam("dictionary", "blockMeshDict", f"""
+convertToMeters 1;
+vertices
+(
+{verts_s}
+);
+blocks ( hex (0 1 2 3 4 5 6 7) ({n[0]} {n[1]} {n[2]}) simpleGrading (1 1 1) );
+boundary
+(
+{chr(10).join(bnd)}
+);
+"""))
+    write_interval = spec.write_interval or spec.end_time
+    dt_cfd = spec.dt_dem * spec.coupling_interval
+    probes = ""
+    if len(spec.probes):
+        locs = "\n".join("            " + _vec(q) for q in spec.probes)
+        probes = f"""
+functions
+{{
+    probes
+    {{
+        type            probes;
+        libs            ("libsampling.so");
+        writeControl    timeStep;
+        writeInterval   1;
+        fields          (p pTotal voidfraction);
+        probeLocations
+        (
+{locs}
+        );
+    }}
+}}
+"""
+    (case / "system" / "controlDict").write_text(_foam("dictionary", "controlDict", f"""
+application     slumpCfdDemFoam;
+startFrom       startTime;
+startTime       0;
+stopAt          endTime;
+endTime         {spec.end_time:.17g};
+deltaT          {dt_cfd:.17g};
+writeControl    adjustableRunTime;
+writeInterval   {write_interval:.17g};
+purgeWrite      0;
+writeFormat     ascii;
+writePrecision  12;
+writeCompression off;
+timeFormat      general;
+timePrecision   10;
+runTimeModifiable false;
+{probes}"""))
+    (case / "system" / "fvSchemes").write_text(_foam("dictionary", "fvSchemes", f"""
+ddtSchemes      {{ default Euler; }}
+gradSchemes     {{ default Gauss linear; }}
+divSchemes
+{{
+    default         Gauss linear;
+    div(epsPhi,U)   {spec.div_scheme};
+}}
+laplacianSchemes {{ default Gauss linear corrected; }}
+interpolationSchemes {{ default linear; }}
+snGradSchemes   {{ default corrected; }}
+"""))
+    (case / "system" / "fvSolution").write_text(_foam("dictionary", "fvSolution", f"""
+solvers
+{{
+    p
+    {{
+        solver          PCG;
+        preconditioner  DIC;
+        tolerance       1e-12;
+        relTol          0.01;
+    }}
+    pFinal
+    {{
+        $p;
+        relTol          0;
+    }}
+    U
+    {{
+        solver          smoothSolver;
+        smoother        symGaussSeidel;
+        tolerance       1e-12;
+        relTol          0;
+    }}
+}}
+PISO
+{{
+    nCorrectors     {spec.n_correctors};
+    nNonOrthogonalCorrectors 0;
+    momentumPredictor yes;
+    pRefCell        0;
+    pRefValue       0;
+}}
+"""))
+    nd = spec.foam_decomposition
+    (case / "system" / "decomposeParDict").write_text(_foam("dictionary", "decomposeParDict", f"""
+numberOfSubdomains {int(np.prod(nd))};
+method          simple;
+coeffs          {{ n ({nd[0]} {nd[1]} {nd[2]}); }}
+"""))
+    (case / "constant" / "transportProperties").write_text(_foam("dictionary", "transportProperties", f"""
+rho             {spec.rho_f:.17g};
+nu              {spec.nu_f:.17g};
+"""))
+    (case / "constant" / "g").write_text(_foam("uniformDimensionedVectorField", "g", f"""
+dimensions      [0 1 -2 0 0 0 0];
+value           (0 0 {-spec.g:.17g});
+"""))
+    sl = spec.smoothing_length if spec.smoothing_length is not None else 2.5 * spec.d_mean
+    (case / "constant" / "couplingProperties").write_text(_foam("dictionary", "couplingProperties", f"""
+liggghtsInput     in.coupled;
+couplingInterval  {int(spec.coupling_interval)};
+dragModel         {spec.drag};
+voidFractionModel {spec.void_fraction};
+gaussianCoeffs
+{{
+    smoothingLength {sl:.17g};
+    cutOff          {spec.cut_off:.17g};
+}}
+epsMin            {spec.eps_min:.17g};
+forces
+{{
+    pressureGradient {str(spec.pressure_gradient).lower()};
+    viscous          {str(spec.viscous).lower()};
+    buoyancy         {str(spec.buoyancy).lower()};
+}}
+"""))
+    ub = "\n".join(f"    {name} {{ {_boundary_u(spec.patch(name))} }}" for name, _, _ in _SIDES)
+    pb = "\n".join(f"    {name} {{ {_boundary_p(spec.patch(name))} }}" for name, _, _ in _SIDES)
+    (case / "0" / "U").write_text(_foam("volVectorField", "U", f"""
+dimensions      [0 1 -1 0 0 0 0];
+internalField   uniform (0 0 0);
+boundaryField
+{{
+{ub}
+}}
+"""))
+    (case / "0" / "p").write_text(_foam("volScalarField", "p", f"""
+dimensions      [0 2 -2 0 0 0 0];
+internalField   uniform 0;
+boundaryField
+{{
+{pb}
+}}
+"""))
+    # ---- LIGGGHTS ----
+    shutil.copy(TEMPLATES / "in.coupled", case / "in.coupled")
+    bc = []
+    for axis, a in enumerate("xyz"):
+        bc.append("p" if spec.patch(a + "min").kind == "cyclic" else "f")
+    rows = "\n".join(f"{i + 1} 1 {g[3]:.17g} {spec.density:.17g} {g[0]:.17g} {g[1]:.17g} {g[2]:.17g}"
+                     for i, g in enumerate(spec.grains))
+    (case / "grains.data").write_text(
+        f"slumplab cfddem grains\n\n{len(spec.grains)} atoms\n1 atom types\n\n"
+        f"{lo[0]:.17g} {hi[0]:.17g} xlo xhi\n{lo[1]:.17g} {hi[1]:.17g} ylo yhi\n"
+        f"{lo[2]:.17g} {hi[2]:.17g} zlo zhi\n\nAtoms\n\n{rows}\n")
+    walls = []
+    for name, axis, side in _SIDES:
+        if spec.patch(name).kind == "cyclic":
+            continue
+        a = "xyz"[axis]
+        pos = (lo, hi)[side][axis]
+        walls.append(f"fix w{name} all wall/gran model hertz tangential history primitive type 1 "
+                     f"{a}plane {pos:.17g}")
+    (case / "walls.liggghts").write_text("\n".join(walls) + "\n")
+    skin = max(0.1 * spec.d_mean, 1e-6)
+    params = {
+        "pgrid": f'"{spec.dem_grid}"', "bc": f'"{" ".join(bc)}"', "dt": spec.dt_dem, "skin": skin,
+        "E": spec.young_modulus, "nu": spec.poisson_ratio, "e": spec.restitution, "mu": spec.friction,
+        "g": spec.g, "integrate": int(spec.integrate),
+        "nthermo": max(1, int(round(write_interval / spec.dt_dem))),
+    }
+    (case / "params.liggghts").write_text(
+        "".join(f"variable {k} index {v if isinstance(v, str) else f'{v:.17g}'}\n"
+                for k, v in params.items()))
+    return case
+
+
+def _env() -> dict:
+    env = dict(os.environ)
+    env["OMPI_ALLOW_RUN_AS_ROOT"] = "1"
+    env["OMPI_ALLOW_RUN_AS_ROOT_CONFIRM"] = "1"
+    return env
+
+
+def foam(cmd: str, cwd: Path, log_name: str, timeout: float = 3600) -> str:
+    """Run ``cmd`` in the OpenFOAM environment (tools/foam_env.sh), niced; raise on failure."""
+    script = f'source "{FOAM_ENV}" && nice -n 5 {cmd}'
+    proc = subprocess.run(["bash", "-c", script], cwd=cwd, env=_env(), stdout=subprocess.PIPE,
+                          stderr=subprocess.STDOUT, text=True, timeout=timeout)
+    (Path(cwd) / log_name).write_text(proc.stdout)
+    if proc.returncode != 0:
+        raise CfdDemError(f"`{cmd}` failed (exit {proc.returncode}) in {cwd}:\n{proc.stdout[-4000:]}")
+    return proc.stdout
+
+
+def build_solver() -> Path:
+    """Build the solvers with tools/build_solvers.sh (incremental) and return the executable."""
+    proc = subprocess.run(["bash", str(REPO / "tools" / "build_solvers.sh")], cwd=REPO, env=_env(),
+                          stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=3600)
+    if proc.returncode != 0 or not SOLVER.is_file():
+        raise CfdDemError(f"tools/build_solvers.sh failed:\n{proc.stdout[-6000:]}")
+    return SOLVER
+
+
+def run_case(case: Path, nprocs: int = 1, timeout: float = 3600) -> float:
+    """blockMesh (+ decomposePar), then slumpCfdDemFoam on ``nprocs`` ranks; returns wall time [s]."""
+    case = Path(case)
+    foam("blockMesh", case, "log.blockMesh")
+    t0 = time.perf_counter()
+    if nprocs > 1:
+        foam("decomposePar -force", case, "log.decomposePar")
+        foam(f'mpirun --oversubscribe -np {nprocs} "{SOLVER}" -parallel', case, "log.solver",
+             timeout=timeout)
+    else:
+        foam(f'"{SOLVER}"', case, "log.solver", timeout=timeout)
+    return time.perf_counter() - t0
+
+
+@dataclass
+class CouplingLog:
+    """``postProcessing/coupling.dat``: one row per exchange (the first at t = 0)."""
+
+    data: dict
+
+    def __getitem__(self, key: str) -> np.ndarray:
+        return self.data[key]
+
+    def vec(self, key: str) -> np.ndarray:
+        return np.column_stack([self.data[f"{key}_{c}"] for c in "xyz"])
+
+    def __len__(self) -> int:
+        return len(self.data["time"])
+
+
+def read_coupling_log(case: Path) -> CouplingLog:
+    """Read the solver's per-exchange bookkeeping of ``case``."""
+    path = Path(case) / "postProcessing" / "coupling.dat"
+    lines = path.read_text().splitlines()
+    names = lines[0].lstrip("#").split()
+    rows = np.array([[float(x) for x in ln.split()] for ln in lines[1:] if ln.strip()])
+    rows = rows.reshape(-1, len(names))
+    return CouplingLog({k: rows[:, i] for i, k in enumerate(names)})
