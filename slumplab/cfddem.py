@@ -29,7 +29,8 @@ SOLVER = REPO / "build" / "foam" / "bin" / "slumpCfdDemFoam"
 G = 9.81
 
 __all__ = ["CaseSpec", "Patch", "write_case", "run_case", "read_coupling_log", "CouplingLog",
-           "build_solver", "CfdDemError", "random_grains", "lattice_grains"]
+           "build_solver", "CfdDemError", "random_grains", "max_coupling_interval",
+           "bed_relaxation_time", "lattice_grains"]
 
 
 class CfdDemError(RuntimeError):
@@ -88,6 +89,8 @@ class CaseSpec:
     probes: Sequence = ()
     n_correctors: int = 2
     div_scheme: str = "Gauss limitedLinearV 1"
+    velocities: np.ndarray | None = None    # initial grain velocities (rows vx vy vz)
+    dump_interval: float | None = None      # grain dumps post/grains_*.dump every ... [s]
 
     @property
     def d_mean(self) -> float:
@@ -344,10 +347,15 @@ boundaryField
         bc.append("p" if spec.patch(a + "min").kind == "cyclic" else "f")
     rows = "\n".join(f"{i + 1} 1 {g[3]:.17g} {spec.density:.17g} {g[0]:.17g} {g[1]:.17g} {g[2]:.17g}"
                      for i, g in enumerate(spec.grains))
+    vel = ""
+    if spec.velocities is not None:
+        vel = "\nVelocities\n\n" + "\n".join(
+            f"{i + 1} {v[0]:.17g} {v[1]:.17g} {v[2]:.17g} 0 0 0" for i, v in enumerate(spec.velocities)) + "\n"
     (case / "grains.data").write_text(
         f"slumplab cfddem grains\n\n{len(spec.grains)} atoms\n1 atom types\n\n"
         f"{lo[0]:.17g} {hi[0]:.17g} xlo xhi\n{lo[1]:.17g} {hi[1]:.17g} ylo yhi\n"
-        f"{lo[2]:.17g} {hi[2]:.17g} zlo zhi\n\nAtoms\n\n{rows}\n")
+        f"{lo[2]:.17g} {hi[2]:.17g} zlo zhi\n\nAtoms\n\n{rows}\n{vel}")
+    (case / "post").mkdir(exist_ok=True)
     walls = []
     for name, axis, side in _SIDES:
         if spec.patch(name).kind == "cyclic":
@@ -363,11 +371,36 @@ boundaryField
         "E": spec.young_modulus, "nu": spec.poisson_ratio, "e": spec.restitution, "mu": spec.friction,
         "g": spec.g, "integrate": int(spec.integrate),
         "nthermo": max(1, int(round(write_interval / spec.dt_dem))),
+        "ndump": max(1, int(round((spec.dump_interval or spec.end_time) / spec.dt_dem))),
     }
     (case / "params.liggghts").write_text(
         "".join(f"variable {k} index {v if isinstance(v, str) else f'{v:.17g}'}\n"
                 for k, v in params.items()))
     return case
+
+
+def bed_relaxation_time(d: float, rho_s: float, rho_f: float, mu: float, phi: float = 0.64) -> float:
+    """Momentum relaxation time m / beta [s] of a grain in a bed of volume fraction ``phi``.
+
+    beta is the Ergun drag coefficient per grain at zero slip (Gidaspow's dense branch),
+    V (150 phi mu / (eps d^2)): the densest bed gives the shortest time.  ``rho_f`` is unused
+    at zero slip and kept for the signature's sake.
+    """
+    eps = 1.0 - phi
+    beta = math.pi / 6 * d**3 * 150.0 * phi * mu / (eps * d * d)
+    return rho_s * math.pi / 6 * d**3 / beta
+
+
+def max_coupling_interval(dt_dem: float, d: float, rho_s: float, rho_f: float, mu: float) -> int:
+    """Largest number of DEM steps per fluid step we allow: the fluid step may not exceed the
+    relaxation time of a grain in the densest bed (phi = 0.64).
+
+    At that step an explicit drag coupling would sit at its stability limit (explicit Euler on
+    dv/dt = -v/tau is stable below 2 tau only while the lag error stays small, below tau); the
+    semi-implicit coupling stays stable beyond it, and tau bounds the lag of u_f and Ksl, which
+    are held over the interval.
+    """
+    return max(1, int(bed_relaxation_time(d, rho_s, rho_f, mu) / dt_dem))
 
 
 def _env() -> dict:
