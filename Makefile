@@ -1,5 +1,5 @@
 # slumplab: granular column collapse in air and water.  `make` alone lists the targets.
-.PHONY: help setup solvers run test dem-batch accuracy-dem benchmark-dem calibrate calibrate-small clean-runs continuum continuum-study
+.PHONY: help setup solvers run test cg dem-batch accuracy-dem benchmark-dem calibrate calibrate-small clean-runs continuum continuum-study
 .DEFAULT_GOAL := help
 
 # ---- GLOBALS ----
@@ -49,6 +49,11 @@ accuracy-dem: setup
 benchmark-dem: setup
 	$(PY) -m slumplab.benchmark --scene $(SCENE)
 
+## Coarse-graining speed: CoarseGrainer.compute vs a reference loop, 50k grains, 200x100 grid (docs/benchmarks.md)
+.PHONY: benchmark-cg
+benchmark-cg: setup
+	OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 $(PY) -m analysis.bench_cg --out runs/benchmark-cg --previous 49e1773
+
 ## mu(I), phi(I) from steady flows down a rough incline at 4 angles (JOBS at once, 1 rank each), then the fit
 calibrate: setup
 	$(PY) -m slumplab batch dem_cases/batches/incline_calibration.yaml --jobs $(JOBS) --np 1
@@ -58,6 +63,15 @@ calibrate: setup
 calibrate-small: setup
 	$(PY) -m slumplab batch dem_cases/batches/incline_calibration_small.yaml --jobs $(JOBS) --np 1
 	$(PY) -m analysis fit runs/incline-calibration-small/angle_deg_* --out runs/incline-calibration-small/closure.yaml
+
+## Coarse-grain a collapse run folder: fields CSV, maps of phi, I, mu, gamma_dot, closure points; RUN=dir
+RUN        ?= runs/default
+CG_WIDTH   ?= 1
+CG_TIMES   ?= 0.05 0.1 0.2 0.3 0.45
+CLOSURE    ?= docs/data/closure_incline.yaml
+cg: setup
+	$(PY) -m analysis cg $(RUN) --width $(CG_WIDTH) --times $(CG_TIMES) --out $(RUN)/cg/fields.csv
+	$(PY) -m analysis maps $(RUN)/cg/fields.csv --closure $(CLOSURE) --out $(RUN)/cg
 
 ## mu(I) continuum run of a scene with engine: continuum (default: the a = 2 column from its closure file)
 continuum: solvers

@@ -6,13 +6,17 @@ cg
     Coarse-grained fields of LIGGGHTS dumps (see ``analysis.cli_cg``).
 fit
     mu(I) and phi(I) closures from steady incline runs (see ``analysis.cli_fit``).
+maps
+    Maps of a collapse's fields and its (I, mu), (I, phi) points against the closures
+    (see ``analysis.cli_maps``).
 """
 from __future__ import annotations
 
 import sys
 
 _COMMANDS = {"cg": "coarse-grained fields (rho, phi, V, strain rate, stress, mu, I) on an x-z grid",
-             "fit": "fit mu(I) and phi(I) to steady incline runs (closure YAML and plots)"}
+             "fit": "fit mu(I) and phi(I) to steady incline runs (closure YAML and plots)",
+             "maps": "maps of phi, I, mu, gamma_dot and the (I, mu), (I, phi) points of a collapse"}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -29,6 +33,9 @@ def main(argv: list[str] | None = None) -> int:
     if cmd == "fit":
         from .cli_fit import main as fit_main
         return fit_main(rest)
+    if cmd == "maps":
+        from .cli_maps import main as maps_main
+        return maps_main(rest)
     print(f"python -m analysis: unknown command {cmd!r} (known: {', '.join(_COMMANDS)})",
           file=sys.stderr)
     return 2

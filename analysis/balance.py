@@ -111,3 +111,42 @@ def momentum_residual(grains: Sequence[pd.DataFrame], contacts: Sequence[Contact
     grav = sum(wk * c.density for wk, c in zip(_WEIGHTS, cgs))[..., None] * g
     return BalanceResult(residual=rate - contact - grav, rate=rate, contact=contact, gravity=grav,
                          phi=mid.volume_fraction, support=mid.support)
+
+
+def balance_table(post, dt: float, diameter: float, thickness: float, lx: float, lz: float,
+                  widths=(1.0, 1.5, 2.0), kernel: str = "lucy") -> "pd.DataFrame":
+    """Relative RMS residual of the balance of a burst folder (``slumplab.dem.replay_burst``).
+
+    One row per kernel width (in d) and damping option, over the interior (phi > 0.3, one support
+    plus d/2 away from the frozen base grains and from the end walls), with the damping-force
+    share for scale.  Grid spacing w/8.
+    """
+    from pathlib import Path
+
+    from .contacts import read_contact_frame
+    from .io import dump_files, iter_frames
+    post = Path(post)
+    files = dump_files(post, "burst_grains_")
+    if len(files) != 3:
+        raise ValueError(f"{post}: expected 3 burst_grains_*.dump files, found {len(files)}")
+    grains = [next(iter_frames(f)).data for f in files]
+    contacts = [read_contact_frame(f.parent / f.name.replace("grains", "contacts")) for f in files]
+    mid = grains[1]
+    z_base = float(mid.loc[mid["type"] != 1, "z"].max()) if (mid["type"] != 1).any() else 0.0
+    rows = []
+    for wd in widths:
+        w = wd * diameter
+        h = w / 8
+        # the grid covers the grains (and the walls' exclusion band), not the empty domain
+        x_hi = min(lx, float(mid["x"].max()) + 2 * diameter)
+        z_hi = min(lz, float(mid["z"].max()) + 2 * diameter)
+        gx, gz = np.arange(0.0, x_hi, h) + h / 2, np.arange(0.0, z_hi, h) + h / 2
+        X, Z = np.meshgrid(gx, gz, indexing="ij")
+        for damping in (False, True):
+            b = momentum_residual(grains, contacts, dt, lambda: CoarseGrainer(
+                gx, gz, w, kernel=kernel, thickness=thickness, diameter=diameter), damping=damping)
+            s = b.support
+            m = (b.phi > 0.3) & (Z > z_base + diameter / 2 + s) & (X > s) & (X < lx - s)
+            rows.append({"width_d": wd, "kernel": kernel, "damping_from_virial": damping,
+                         "n_points": int(m.sum()), "relative_rms_residual": b.relative_rms(m)})
+    return pd.DataFrame(rows)

@@ -448,7 +448,8 @@ def replay_burst(run: Path, step: int, out: Path, nprocs: int = 1) -> Path:
     The grains and contacts of steps ``step``, ``step`` + 1 and ``step`` + 2 are dumped at full
     precision to ``out/post/burst_{grains,contacts}_<step>.dump`` (the time derivatives of a
     momentum balance: ``analysis.balance``).  The replay starts from the run's own prepared
-    restart with its own parameters, so it follows the same trajectory as the run.
+    restart with its own parameters: the same flow (the same trajectory, grain by grain, only on
+    the run's own number of MPI ranks; the flow is chaotic).
     """
     run, out = Path(run), Path(out)
     for name in ("params.liggghts", "materials_run.liggghts", "prepared.restart"):
@@ -458,9 +459,10 @@ def replay_burst(run: Path, step: int, out: Path, nprocs: int = 1) -> Path:
     for name in ("params.liggghts", "materials_run.liggghts", "prepared.restart"):
         shutil.copyfile(run / name, out / name)
     shutil.copyfile(TEMPLATES / "in.collapse", out / "in.collapse")
-    # command-line variables are defined first, so they win over params.liggghts
+    # index variables defined first win: these override params.liggghts and the template
     atomic_write_text(out / "in.burst", f"variable burst_at index {int(step)}\n"
                       f"variable end_steps index {int(step) + 2}\nvariable stop_at_rest index 0\n"
+                      'variable pgrid index "* * *"\n'   # any rank count, whatever the run used
                       "include in.collapse\n")
     _run(out, "in.burst", nprocs, "log.burst")
     return out / "post"
