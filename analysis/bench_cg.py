@@ -2,7 +2,7 @@
 
 Usage::
 
-    python -m analysis.bench_cg [--out runs/benchmark-cg] [--repeats 3] [--quick]
+    python -m analysis.bench_cg [--out runs/benchmark-cg] [--repeats 3] [--previous REV] [--quick]
 
 The frame is synthetic, in the units of a run (d = 2 mm, rho_s = 2500 kg/m^3): N grains at random
 positions filling a layer of the slab at a volume fraction 0.6, 3 N contacts (grain i random,
@@ -18,11 +18,13 @@ each summing the kernel over the grains and the quadrature nodes within its supp
 from ``scipy.spatial.cKDTree.query_ball_point``, vectorised over the neighbours).  It shares
 nothing with ``analysis.cg`` but the kernel functions of ``analysis._kernels``.
 
-Each repeat times one ``compute`` (the fields and everything derived from them) and then one
-reference evaluation (the additive sums only, less work), interleaved, so that a shared machine
-slows both alike; the rates are the best of the repeats.  Results (rates, ratio, the largest
-difference between the two, machine) go to ``OUT/bench_cg.json`` and the figure of time per
-frame against N to ``OUT/bench_cg.png``.
+Each repeat times one ``compute`` (the fields and everything derived from them), then, with
+``--previous REV``, the ``compute`` of ``analysis/cg.py`` at that git revision, then one reference
+evaluation (the additive sums only, less work), interleaved, so that a shared machine slows all
+alike; the rates are the best of the repeats, in wall time and in process CPU time.  Then a
+frame at the incline's grid spacing (w) is timed the same way.  Results (rates, ratios, the
+largest difference from the reference, machine) go to ``OUT/bench_cg.json`` and the figure of
+time per frame against N to ``OUT/bench_cg.png``.
 """
 from __future__ import annotations
 
@@ -41,7 +43,7 @@ from scipy.spatial import cKDTree
 from . import _kernels
 from .cg import CoarseGrainer
 
-__all__ = ["synthetic_frame", "reference_sums", "compare", "main"]
+__all__ = ["synthetic_frame", "reference_sums", "compare", "load_previous", "main"]
 
 D = 0.002                      # grain diameter [m]
 RHO_S = 2500.0                 # solid density [kg/m^3]
@@ -184,30 +186,79 @@ def compare(cg: CoarseGrainer, ref: dict) -> dict:
     return res
 
 
-def _time_case(frame: dict, repeats: int, reference: bool) -> dict:
-    """Interleaved timings of ``compute`` and ``reference_sums`` on one frame (best of repeats)."""
-    cg = CoarseGrainer(frame["grid_x"], frame["grid_z"], frame["width"], kernel="gauss",
-                       thickness=frame["thickness"])
+def _clock() -> tuple[float, float]:
+    return time.perf_counter(), time.process_time()
+
+
+def _time_case(frame: dict, repeats: int, reference: bool, previous=None) -> dict:
+    """Interleaved timings of ``compute``, the previous ``CoarseGrainer`` (a class, optional)
+    and ``reference_sums`` on one frame: wall and process CPU time, best of ``repeats``."""
     args = [frame[k] for k in ("positions", "velocities", "masses", "radii")]
-    cg.compute(*args, contacts=frame["contacts"], density=RHO_S)         # warm-up
-    fast, slow, ref = [], [], None
+    kw = dict(contacts=frame["contacts"], density=RHO_S)
+
+    def grainer(cls):
+        return cls(frame["grid_x"], frame["grid_z"], frame["width"], kernel="gauss",
+                   thickness=frame["thickness"])
+    cg = grainer(CoarseGrainer)
+    cg.compute(*args, **kw)                                   # warm-up (work buffers)
+    runs = {"fast": lambda: cg.compute(*args, **kw)}
+    if previous is not None:
+        old = grainer(previous)
+        runs["previous"] = lambda: old.compute(*args, **kw)
+    ref = {}
+    if reference:
+        def run_ref():
+            ref.update(reference_sums(frame["grid_x"], frame["grid_z"], frame["width"], "gauss",
+                                      frame["thickness"], *args, contacts=frame["contacts"]))
+        runs["reference"] = run_ref
+    wall = {k: [] for k in runs}
+    cpu = {k: [] for k in runs}
     for _ in range(repeats):
-        t0 = time.perf_counter()
-        cg.compute(*args, contacts=frame["contacts"], density=RHO_S)
-        fast.append(time.perf_counter() - t0)
-        if reference:
-            t0 = time.perf_counter()
-            ref = reference_sums(frame["grid_x"], frame["grid_z"], frame["width"], "gauss",
-                                 frame["thickness"], *args, contacts=frame["contacts"])
-            slow.append(time.perf_counter() - t0)
+        for name, fn in runs.items():
+            w0, c0 = _clock()
+            fn()
+            w1, c1 = _clock()
+            wall[name].append(w1 - w0)
+            cpu[name].append(c1 - c0)
     out = dict(n_grains=int(frame["masses"].size), n_contacts=int(frame["contacts"][0].shape[0]),
                grid=[int(frame["grid_x"].size), int(frame["grid_z"].size)],
                spacing_d=float(frame["grid_x"][1] - frame["grid_x"][0]) / D,
-               thickness_d=frame["thickness"] / D, t_fast=fast, fps_fast=1.0 / min(fast))
+               thickness_d=frame["thickness"] / D, wall=wall, cpu=cpu,
+               fps={k: 1.0 / min(v) for k, v in wall.items()},
+               fps_cpu={k: 1.0 / min(v) for k, v in cpu.items()})
+    for name in runs:
+        if name != "fast":
+            out[f"speedup_vs_{name}"] = min(wall[name]) / min(wall["fast"])
+            out[f"speedup_vs_{name}_cpu"] = min(cpu[name]) / min(cpu["fast"])
     if reference:
-        out.update(t_reference=slow, fps_reference=1.0 / min(slow),
-                   speedup=min(slow) / min(fast), max_rel_diff=compare(cg, ref))
+        out["max_rel_diff"] = compare(cg, ref)
     return out
+
+
+def load_previous(rev: str):
+    """``CoarseGrainer`` of ``analysis/cg.py`` at git revision ``rev`` (for a timing only).
+
+    The file is imported as ``analysis._cg_previous``, so its relative imports resolve to the
+    current package (the kernel functions it uses are unchanged).  Returns None, with a
+    message, when git or the revision is not available.
+    """
+    import importlib.util
+    import subprocess
+    import tempfile
+    root = Path(__file__).resolve().parents[1]
+    try:
+        src = subprocess.run(["git", "show", f"{rev}:analysis/cg.py"], cwd=root, check=True,
+                             capture_output=True, text=True).stdout
+    except (OSError, subprocess.CalledProcessError) as e:
+        print(f"bench_cg: --previous {rev}: not available ({e}); skipped", file=sys.stderr)
+        return None
+    path = Path(tempfile.mkdtemp()) / "cg_previous.py"
+    path.write_text(src)
+    spec = importlib.util.spec_from_file_location("analysis._cg_previous", path)
+    mod = importlib.util.module_from_spec(spec)
+    mod.__package__ = "analysis"
+    spec.loader.exec_module(mod)
+    return mod.CoarseGrainer
 
 
 def _machine() -> dict:
@@ -234,54 +285,77 @@ def _figure(cases: list[dict], path: Path) -> None:
     scan = [c for c in cases if c.get("scan")]
     n = np.array([c["n_grains"] for c in scan])
     fig, ax = plt.subplots(figsize=(5.5, 4.0))
-    ax.loglog(n, [min(c["t_fast"]) for c in scan], "o-", label="CoarseGrainer.compute")
-    ax.loglog(n, [min(c["t_reference"]) for c in scan], "s--", label="reference (loop over grid)")
+    labels = {"fast": ("o-", "CoarseGrainer.compute (blocks)"),
+              "previous": ("^-.", "previous compute (KD-tree pairs + CSR)"),
+              "reference": ("s--", "reference (loop over grid points)")}
+    for name, (style, label) in labels.items():
+        if all(name in c["wall"] for c in scan):
+            ax.loglog(n, [min(c["wall"][name]) for c in scan], style, label=label)
+    if all("fast" in c["cpu"] for c in scan):
+        ax.loglog(n, [min(c["cpu"]["fast"]) for c in scan], "o:", mfc="none", color="C0",
+                  label="CoarseGrainer.compute, process CPU time")
     ax.axhline(1.0, color="0.5", lw=0.8, ls=":")
     ax.text(n[0], 1.08, "1 frame/s", color="0.4", fontsize=8)
-    ax.set_xlabel("grains N (contacts 3 N), 200 x 100 grid")
-    ax.set_ylabel("time per frame [s] (best of repeats)")
-    ax.set_title("Gaussian w = d, cut-off 3 w, spacing w/2, 1 core", fontsize=9)
+    ax.set_xlabel("grains N (3 N contacts), 200 x 100 grid")
+    ax.set_ylabel("time per frame [s] (wall unless noted), best of repeats")
+    ax.set_title("Gaussian w = d, cut-off 3 w, 4 nodes/branch, spacing w/2; 1 core of a "
+                 "shared 2-core VM", fontsize=8)
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
 
 
+def _line(c: dict) -> str:
+    parts = [f"N={c['n_grains']:6d} contacts={c['n_contacts']:6d} spacing={c['spacing_d']:.2f} d:"]
+    for name, fps in c["fps"].items():
+        parts.append(f"{name} {fps:.3g} frame/s (cpu {c['fps_cpu'][name]:.3g})")
+    for name in c["fps"]:
+        if name != "fast":
+            parts.append(f"x{c[f'speedup_vs_{name}']:.1f} vs {name}")
+    if "max_rel_diff" in c:
+        parts.append(f"max rel diff {max(c['max_rel_diff'].values()):.1e}")
+    return ", ".join(parts)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the benchmark; write ``OUT/bench_cg.json`` and ``OUT/bench_cg.png``."""
-    ap = argparse.ArgumentParser(prog="python -m analysis.bench_cg", description=__doc__.split("\n")[0])
+    ap = argparse.ArgumentParser(prog="python -m analysis.bench_cg",
+                                 description=__doc__.split("\n")[0])
     ap.add_argument("--out", default="runs/benchmark-cg", help="output folder")
     ap.add_argument("--repeats", type=int, default=3, help="interleaved repeats per case")
+    ap.add_argument("--previous", metavar="REV",
+                    help="also time analysis/cg.py of this git revision (e.g. 49e1773, the "
+                         "KD-tree version)")
     ap.add_argument("--quick", action="store_true", help="a small frame only (a smoke test)")
     args = ap.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     started = datetime.now(timezone.utc).isoformat(timespec="seconds")
     machine = _machine()
+    previous = load_previous(args.previous) if args.previous else None
     cases = []
     target_w = synthetic_frame(TARGET["n_grains"], TARGET["n_contacts"])["thickness"]
     sizes = (2000,) if args.quick else (6250, 12_500, 25_000, 50_000)
     for n in sizes:
         fr = synthetic_frame(n, 3 * n, thickness=target_w, seed=n)
-        c = _time_case(fr, args.repeats, reference=True)
+        c = _time_case(fr, args.repeats, reference=True, previous=previous)
         c.update(scan=True, spacing_w=0.5)
         cases.append(c)
-        print(f"N={n:6d} contacts={3 * n:6d}: compute {c['fps_fast']:.2f} frame/s, reference "
-              f"{c['fps_reference']:.3f} frame/s, ratio {c['speedup']:.1f}, max rel diff "
-              f"{max(c['max_rel_diff'].values()):.1e}", flush=True)
+        print(_line(c), flush=True)
     if not args.quick:
         # the incline's spacing, w: a quarter of the block points
         fr = synthetic_frame(TARGET["n_grains"], TARGET["n_contacts"], spacing_w=1.0, seed=1)
-        c = _time_case(fr, args.repeats, reference=True)
+        c = _time_case(fr, args.repeats, reference=True, previous=previous)
         c.update(scan=False, spacing_w=1.0)
         cases.append(c)
-        print(f"spacing w: compute {c['fps_fast']:.2f} frame/s, reference "
-              f"{c['fps_reference']:.3f} frame/s, ratio {c['speedup']:.1f}", flush=True)
-    res = dict(command="python -m analysis.bench_cg " + " ".join(argv or sys.argv[1:]),
+        print(_line(c), flush=True)
+    res = dict(command="python -m analysis.bench_cg " + " ".join(sys.argv[1:] if argv is None
+                                                                   else argv),
                started=started, finished=datetime.now(timezone.utc).isoformat(timespec="seconds"),
                machine=machine, kernel="gauss", width_d=1.0, cutoff_w=3.0, n_quad=4,
                reference="analysis.bench_cg.reference_sums (loop over grid points, KD-tree "
-                         "neighbours)", cases=cases)
+                         "neighbours)", previous=args.previous, cases=cases)
     (out / "bench_cg.json").write_text(json.dumps(res, indent=1))
     _figure(cases, out / "bench_cg.png")
     print(f"wrote {out / 'bench_cg.json'} and {out / 'bench_cg.png'}")

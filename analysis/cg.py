@@ -49,17 +49,19 @@ nothing.  The *integral* of the stress field over space is exact for any order, 
 kernel integrates to 1 and the weights sum to 1.
 
 Cost: the grid is rectilinear, so the grid points within the support of a grain form a block of
-consecutive indices along each axis, found by binary search on the sorted grid coordinates (no
-neighbour tree).  The kernel is evaluated on these blocks (for the Gaussian as the outer product
-of one exponential per column and one per row, ``analysis._kernels.stencil``), in cache-sized
-batches, and the blocks are summed into the grid by sparse-matrix products that share the kernel
-weights among all fields (one product for the 11 values, two for the 4 gradient values).  A
-contact's block covers the supports of all its quadrature nodes, and the kernel is integrated
-along the branch on the block before the product with its 9 ``f_a r_b``.  The cost is
-O((N + N_c n_quad) x points per block); at w = d, cut-off 3 w and a grid spacing of w/2 that is
-about 1 frame per 0.4 s for 50 000 grains and 150 000 contacts on one core (``docs/benchmarks.md``,
-``python -m analysis.bench_cg``).  The fields do not depend on the grid order: an unsorted axis is
-sorted internally and the results are returned in the given order.
+consecutive indices along each axis: its first index and length come from index arithmetic on a
+uniform axis (checked against the coordinates) or a binary search otherwise, with no neighbour
+tree.  Grains are sorted by block shape and position; the kernel is evaluated on the blocks in
+batches that stay in the cache (for the Gaussian as the outer product of one exponential per
+column and one per row, ``analysis._kernels.stencil``), and the blocks are summed into the grid by
+sparse-matrix products that share the kernel weights among the fields (one product for the 11
+values, two for the 4 gradient values).  A contact's block covers the supports of all its
+quadrature nodes; the kernel is integrated along the branch on the block
+(``analysis._kernels.branch_stencil``) before one product with its 9 ``f_a r_b``.  The cost is
+O(N x grid points per block + N_c x n_quad x grid points per block); with w = d, cut-off 3 w,
+n_quad = 4 and a grid spacing of w/2, 50 000 grains and 150 000 contacts on a 200 x 100 grid take
+about 0.7 s of one core (``docs/benchmarks.md``, ``python -m analysis.bench_cg``).  An unsorted
+axis is sorted internally and the fields are returned in the given order.
 """
 from __future__ import annotations
 
