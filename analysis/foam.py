@@ -54,8 +54,10 @@ def read_field(path: str | Path) -> np.ndarray:
         if len(vals) != n:
             raise ValueError(f"{path}: {len(vals)} values, header says {n}")
         return vals
-    body = text[start:]
-    rows = re.findall(r"\(\s*(" + _NUM + r")\s+(" + _NUM + r")\s+(" + _NUM + r")\s*\)", body[: body.find("\n)\n") + 3])
+    # the first n triples after the list's opening parenthesis (one per line, or all on one
+    # line for short lists)
+    vec = re.compile(r"\(\s*(" + _NUM + r")\s+(" + _NUM + r")\s+(" + _NUM + r")\s*\)")
+    rows = [m.groups() for _, m in zip(range(n), vec.finditer(text, start))]
     arr = np.array(rows, dtype=float)
     if len(arr) != n:
         raise ValueError(f"{path}: {len(arr)} vectors, header says {n}")

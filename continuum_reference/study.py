@@ -55,9 +55,12 @@ def bagnold() -> pd.DataFrame:
     rows = []
     for n in (5, 10, 20, 40, 80):
         for angle in (22.0, 26.0):
-            rh = cont.Rheology(mu_s=rh0["mu_s"], mu_2=rh0["mu_2"], I0=rh0["I0"], d=0.002,
-                               rho_s=2500.0, phi=rh0["phi_max"], eta_max=1e5, source=CLOSURE)
             h = 0.02
+            # the cap rule of the collapse runs: 1000 x the viscosity scale rho sqrt(g h) h
+            rho = rh0["phi_max"] * 2500.0
+            rh = cont.Rheology(mu_s=rh0["mu_s"], mu_2=rh0["mu_2"], I0=rh0["I0"], d=0.002,
+                               rho_s=2500.0, phi=rh0["phi_max"],
+                               eta_max=1000.0 * rho * math.sqrt(9.81 * h) * h, source=CLOSURE)
             case = cont.write_incline_case(OUT / "bagnold" / f"n{n}_a{angle:g}", rh, angle, h, n,
                                            end_time=8.0, write_interval=1.0)
             rc, log, wall = cont.run_solver(case)

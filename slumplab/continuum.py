@@ -250,7 +250,8 @@ relaxationFactors {{ equations {{ ".*" 1; }} }}
 
 
 def _granular_properties(case: Path, rh: Rheology, fluid: dict | None,
-                         body_acceleration=(0.0, 0.0, 0.0)) -> None:
+                         body_acceleration=(0.0, 0.0, 0.0), transpose_stress: bool = True) -> None:
+    transpose = "on" if transpose_stress else "off"
     rho_a, mu_a = (fluid["density"], fluid["viscosity"]) if fluid else (1e-3, 1e-8)
     _write(case / "constant" / "granularProperties", "dictionary", "granularProperties", f"""
 // written by slumplab.continuum (mu_s, mu_2, I0 from: {rh.source or 'given'})
@@ -261,6 +262,7 @@ rhoAmbient      {rho_a:.10g};
 muAmbient       {mu_a:.10g};
 bodyAcceleration {_vec(body_acceleration)};
 uMaxAllowed     100;
+transposeStress {transpose};
 rheology
 {{
     model           {REGULARISATIONS[rh.regularisation]};
@@ -310,8 +312,10 @@ def write_incline_case(case: str | Path, rh: Rheology, angle_deg: float, depth: 
             "surface": "type zeroGradient;"})
     _gravity(case, (0.0, 0.0, -G * math.cos(th)), depth)
     _granular_properties(case, rh, None, body_acceleration=(G * math.sin(th), 0.0, 0.0))
+    # 6 pressure correctors: with the cap the momentum matrix is dominated by its viscous
+    # off-diagonal and 3 let a pressure-velocity mode grow on fine meshes (80 cells over 10 d)
     _common_system(case, end_time, write_interval or end_time / 10, max_co,
-                   max_dt=max_dt or end_time / 200)
+                   max_dt=max_dt or end_time / 200, n_corr=6)
     return case
 
 

@@ -6,8 +6,11 @@
     (
         fvm::ddt(rho, U) + fvm::div(rhoPhi, U)
       - fvm::laplacian(muEff, U)
-      - fvc::div(muEff*dev2(T(fvc::grad(U))))
     );
+    if (transposeStress)
+    {
+        UEqn -= fvc::div(muEff*dev2(T(fvc::grad(U))));
+    }
 
     UEqn.relax();
 

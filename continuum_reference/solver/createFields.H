@@ -61,6 +61,12 @@ const dimensionedVector bodyAcceleration
     "bodyAcceleration", dimAcceleration,
     granularProperties.lookupOrDefault<vector>("bodyAcceleration", Zero)
 );
+// Keep the explicit transpose part div(muEff dev2(grad(U)^T)) of the viscous
+// stress (needed where the viscosity varies; switchable for diagnosis)
+const Switch transposeStress
+(
+    granularProperties.lookupOrDefault<Switch>("transposeStress", true)
+);
 // The velocity above which the run is stopped as diverged [m/s]
 const scalar uMaxAllowed
 (
