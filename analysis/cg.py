@@ -115,14 +115,18 @@ class _Axis:
         g, n = self.sorted, self.sorted.size
         if not self.step:
             return np.searchsorted(g, v, side=side)
-        i = np.clip(np.ceil((v - g[0]) / self.step), 0, n).astype(np.intp)
-        # the answer i satisfies below(i - 1) and not below(i): g < v ('left') or g <= v ('right')
-        def below(k):
-            return g[k] < v if side == "left" else g[k] <= v
-        for _ in range(2):
-            i -= (i > 0) & ~below(np.maximum(i - 1, 0))
-            i += (i < n) & below(np.minimum(i, n - 1))
-        bad = ((i > 0) & ~below(np.maximum(i - 1, 0))) | ((i < n) & below(np.minimum(i, n - 1)))
+        i = np.ceil((v - g[0]) / self.step)
+        np.clip(i, 0, n, out=i)
+        np.nan_to_num(i, copy=False, nan=n)                     # NaN sorts last, as in searchsorted
+        i = i.astype(np.intp)
+        # the answer i satisfies below(i - 1) and not below(i): g < v ('left') or g <= v ('right');
+        # the estimate misses only for v within round-off of a grid point, rare, so those few
+        # go to the binary search
+        gp = np.concatenate([[-np.inf], g, [np.inf]])           # gp[k + 1] = g[k], guards
+        if side == "left":
+            bad = (gp[i] >= v) | (gp[i + 1] < v)
+        else:
+            bad = (gp[i] > v) | (gp[i + 1] <= v)
         if bad.any():
             i[bad] = np.searchsorted(g, v[bad], side=side)
         return i
@@ -536,38 +540,39 @@ class CoarseGrainer:
             return np.zeros((ng, 9))
         t, wt = np.polynomial.legendre.leggauss(self.n_quad)
         s_nodes, s_wts = 0.5 * (t + 1.0), 0.5 * wt
-        # the nodes x_i - s r_ij lie on the branch from x_i (s = 0) to x_j (s = 1): the extreme
-        # nodes bound the block, computed with the same expression as the nodes below
-        end = s_nodes[[0, -1]]
-        ends_x = xi[:, 0, None] - end * rij[:, 0, None]
-        ends_z = xi[:, 2, None] - end * rij[:, 2, None]
+        # the nodes x_i - s r_ij lie on the branch from x_i (s = 0) to x_j (s = 1), so the
+        # first and last bound the block
+        nodex = xi[:, 0, None] - s_nodes * rij[:, 0, None]
+        nodez = xi[:, 2, None] - s_nodes * rij[:, 2, None]
         acc = np.zeros((ng, 9))
         # one block per contact covering the supports of all its nodes
-        i0x, cx = _windows(self._ax, ends_x.min(axis=1), ends_x.max(axis=1), self.support)
-        i0z, cz = _windows(self._az, ends_z.min(axis=1), ends_z.max(axis=1), self.support)
+        i0x, cx = _windows(self._ax, np.minimum(nodex[:, 0], nodex[:, -1]),
+                           np.maximum(nodex[:, 0], nodex[:, -1]), self.support)
+        i0z, cz = _windows(self._az, np.minimum(nodez[:, 0], nodez[:, -1]),
+                           np.maximum(nodez[:, 0], nodez[:, -1]), self.support)
         keep = np.flatnonzero((cx > 0) & (cz > 0))
         if keep.size == 0:
             return acc
         order, chunks = self._plan(i0x[keep], cx[keep], i0z[keep], cz[keep])
         sel = keep[order]
         i0x, i0z = i0x[sel].astype(np.int32), i0z[sel].astype(np.int32)
+        nodex, nodez = nodex[sel], nodez[sel]
+        # f_a r_b column by column (a broadcast over the 3 x 3 would loop over rows of 3)
+        f_s, r_s = fij[sel], rij[sel]
+        fr = np.empty((sel.size, 9))
+        for ab in range(9):
+            np.multiply(f_s[:, ab // 3], r_s[:, ab % 3], out=fr[:, ab])
         gxs, gzs = self._ax.sorted, self._az.sorted
-        fr = np.empty((max(b - a for a, b, *_ in chunks), 9))     # f_a r_b of one chunk
         for a, b, indptr, batches in chunks:
             val_b, idx_b = self._work(int(indptr[-1]), 1)
             for c, e, sx, sz, p in batches:
-                # per batch: the gathers and products stay in the cache
-                cs = sel[c:e]
-                x_c, r_c = xi[cs], rij[cs]
-                np.multiply(fij[cs][:, :, None], r_c[:, None, :],
-                            out=fr[c - a:e - a].reshape(e - c, 3, 3))
                 r = slice(p, p + (e - c) * sx * sz)
                 jx, jz = self._block_index(i0x[c:e], i0z[c:e], sx, sz, idx_b[r])
-                dx = gxs[jx][:, None, :] - (x_c[:, 0, None] - s_nodes * r_c[:, 0, None])[:, :, None]
-                dz = gzs[jz][:, None, :] - (x_c[:, 2, None] - s_nodes * r_c[:, 2, None])[:, :, None]
+                dx = gxs[jx][:, None, :] - nodex[c:e, :, None]
+                dz = gzs[jz][:, None, :] - nodez[c:e, :, None]
                 _kernels.branch_stencil(self.kernel, dx, dz, s_wts, self.width, self.thickness,
                                         self.cutoff, out=val_b[r].reshape(e - c, sx, sz))
-            acc += _rows(val_b, idx_b, indptr, ng).T @ fr[:b - a]
+            acc += _rows(val_b, idx_b, indptr, ng).T @ fr[a:b]
         return self._unsort(acc)
 
 
