@@ -55,7 +55,11 @@ DEFAULTS: dict[str, Any] = {
     "fluid": "air",
     "run": {"end_time": 1.0, "output_interval": 0.01, "stop_at_rest": True},
     "fidelity": {"timestep_factor": 0.2, "stiffness_factor": 1.0, "grains_across_length": None,
-                 "packing_tolerance": 0.01},
+                 "packing_tolerance": 0.01,
+                 # CFD-DEM (engine cfddem): fluid cell size and Gaussian smoothing length in grain
+                 # diameters, DEM steps per fluid step (null: the largest allowed), drag law
+                 "cell_size": 3.0, "smoothing_length": 2.5, "coupling_interval": None,
+                 "drag_law": "DiFelice"},
     "physics": {},
 }
 
@@ -285,6 +289,7 @@ def scene_from_dict(raw: Mapping) -> Scene:
     if d["fidelity"]["grains_across_length"] is not None:
         n = _num(d, "fidelity.grains_across_length", 5, 1000, lo_open=False, integer=True)
         dg = L0 / n
+    _check_cfddem_fidelity(d)
 
     # scale checks that need d
     assert dg is not None
@@ -336,6 +341,21 @@ def _check_continuum(c: Any) -> dict:
             raise SceneError("continuum.closure", out["closure"],
                              "an existing closure file (YAML of `python -m analysis fit`)")
     return out
+
+
+#: Drag laws of the CFD-DEM solver (cfddem_cases/solver/dragModels).
+DRAG_LAWS = ("DiFelice", "Beetstra", "Gidaspow")
+
+
+def _check_cfddem_fidelity(d: dict) -> None:
+    """CFD-DEM fidelity keys: cells of 2-20 d (the void fraction needs cells of about 3 d or
+    more; 2 d is the stress-tested minimum), smoothing 1-10 d, coupling interval >= 1 DEM step
+    (its upper limit depends on the grains and fluid: slumplab.cfddem.max_coupling_interval)."""
+    _num(d, "fidelity.cell_size", 2.0, 20.0, lo_open=False)
+    _num(d, "fidelity.smoothing_length", 1.0, 10.0, lo_open=False)
+    if d["fidelity"]["coupling_interval"] is not None:
+        _num(d, "fidelity.coupling_interval", 1, 100000, lo_open=False, integer=True)
+    _choice(d["fidelity"]["drag_law"], "fidelity.drag_law", DRAG_LAWS)
 
 
 def _check_identity(d: dict) -> None:
