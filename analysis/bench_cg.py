@@ -297,7 +297,7 @@ def _figure(cases: list[dict], path: Path) -> None:
     ax.axhline(1.0, color="0.5", lw=0.8, ls=":")
     ax.text(n[0], 1.08, "1 frame/s", color="0.4", fontsize=8)
     ax.set_xlabel("grains N (3 N contacts), 200 x 100 grid")
-    ax.set_ylabel("time per frame [s] (wall unless noted), best of repeats")
+    ax.set_ylabel("time per frame [s], best of repeats")
     ax.set_title("Gaussian w = d, cut-off 3 w, 4 nodes/branch, spacing w/2; 1 core of a "
                  "shared 2-core VM", fontsize=8)
     ax.legend(fontsize=8)

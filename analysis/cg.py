@@ -427,8 +427,8 @@ class CoarseGrainer:
     def _work(self, npts: int, nfloat: int) -> tuple[np.ndarray, ...]:
         """``nfloat`` float arrays and one int32 array of ``npts`` points, kept between calls.
 
-        Fresh large arrays cost a page fault per 4 kB on their first write, which was a tenth
-        of the run time; the block buffers are therefore allocated once and reused.
+        Fresh large arrays cost a page fault per 4 kB on their first write, so the block
+        buffers are allocated once and reused.
         """
         buf = getattr(self, "_buf", None)
         if buf is None or buf[0].size < npts or len(buf) - 1 < nfloat:
