@@ -89,15 +89,15 @@ def observed_order(f: list[float], r: float = 2.0) -> tuple[float, float]:
     return p, f3 + d2 / (r**p - 1.0)
 
 
-def convergence() -> pd.DataFrame:
+def convergence(regs=("lagree",)) -> pd.DataFrame:
     base = parse_yaml((REPO / "continuum_reference" / "scenes" / "default.yaml").read_text())
     rows = []
-    for reg in ("lagree", "barker-gray"):
+    for reg in regs:
         for n in MESHES:
             # the default column in a domain cut to what it needs (runout ~ 0.17 m), until the
-            # front has stopped (~0.4 s): the 40-cell mesh is affordable
+            # front has reached 95 % of its runout (~0.3 s): the 40-cell mesh is affordable
             sc = dict(base, name=f"conv-{reg}-n{n}", domain=dict(base["domain"], length=0.22, height=0.085),
-                      run=dict(base["run"], end_time=0.6))
+                      run=dict(base["run"], end_time=0.45))
             sc["continuum"] = dict(base["continuum"], regularisation=reg, cells_across_length=n)
             s = _run(sc, f"conv-{reg}-n{n}")
             rows.append({"regularisation": reg, "cells_across_length": n, "cell_size_d": 20 / n,
@@ -108,6 +108,9 @@ def convergence() -> pd.DataFrame:
                          "ill_posed_fraction": s["ill_posed_fraction"]})
             print(rows[-1], flush=True)
     df = pd.DataFrame(rows)
+    if (OUT / "convergence.csv").is_file():     # keep the other regularisation's rows
+        old = pd.read_csv(OUT / "convergence.csv")
+        df = pd.concat([old[~old["regularisation"].isin(regs)], df], ignore_index=True)
     for reg, g in df.groupby("regularisation"):
         g = g.sort_values("cells_across_length")
         for col in ("runout_normalized", "final_height_normalized"):
@@ -119,7 +122,12 @@ def convergence() -> pd.DataFrame:
     return df
 
 
-def dem(aspects=("0.5", "1", "2", "3.33", "6.26"), n: int = 20) -> pd.DataFrame:
+def convergence_bg() -> pd.DataFrame:
+    """The same three meshes with the partial regularisation of Barker & Gray 2017."""
+    return convergence(("barker-gray",))
+
+
+def dem(aspects=("0.5", "1", "2", "3.33", "6.26"), n: int = 10) -> pd.DataFrame:
     rows = []
     for a in aspects:
         dem_run = DEM_SWEEP / f"a_{a}"

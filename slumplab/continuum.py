@@ -43,6 +43,10 @@ MAX_COURANT = 0.2
 #: PIMPLE outer correctors of a collapse run (the viscosity is updated in each; see
 #: :func:`write_collapse_case`).
 N_OUTER = 3
+#: PISO pressure correctors of a collapse run: with the viscosity cap the momentum matrix is
+#: dominated by its viscous off-diagonal, and with 3 a pressure-velocity mode grew on 1 mm cells
+#: (a = 2, 40 cells across L0) once most of the pile was at the cap.
+N_CORR = 6
 
 #: Jop, Forterre & Pouliquen 2006 glass beads: used when neither the scene nor a closure says
 JOP_2006 = {"mu_s": 0.382, "mu_2": 0.643, "I0": 0.279}
@@ -322,7 +326,7 @@ def write_incline_case(case: str | Path, rh: Rheology, angle_deg: float, depth: 
 def write_collapse_case(case: str | Path, rh: Rheology, L0: float, H0: float, Lx: float, Lz: float,
                         cells_across: int, fluid: dict | None, end_time: float,
                         write_interval: float, max_co: float = 0.2, back_wall: str = "slip",
-                        n_outer: int = N_OUTER) -> Path:
+                        n_outer: int = N_OUTER, n_corr: int = N_CORR) -> Path:
     """A 2-D column collapse: granular block [0, L0] x [0, H0] at rest, gate removed at t = 0.
 
     Square cells of L0 / ``cells_across``; the base is no-slip (the rough base of the DEM runs),
@@ -366,7 +370,7 @@ regions
     _gravity(case, (0.0, 0.0, -G), nz * dx)
     _granular_properties(case, rh, fluid)
     _common_system(case, end_time, write_interval, max_co, max_dt=write_interval / 2,
-                   n_outer=n_outer)
+                   n_outer=n_outer, n_corr=n_corr)
     return case
 
 
@@ -482,6 +486,7 @@ def continuum_setup(scene: Scene) -> dict:
     return {"rheology": asdict(rh), "rho_bulk": rh.rho_bulk, "cells_across_length": n,
             "cell_size_m": dx, "cell_size_d": dx / rh.d, "n_cells": nx * nz, "nx": nx, "nz": nz,
             "back_wall": c["back_wall"], "max_courant": MAX_COURANT, "outer_correctors": N_OUTER,
+            "pressure_correctors": N_CORR,
             "solver": str(solver_path())}
 
 

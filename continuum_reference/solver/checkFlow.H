@@ -8,9 +8,17 @@
             << "slumpMuIFoam: the velocity is no longer finite (max |U| = "
             << uMax << " m/s, limit uMaxAllowed = " << uMaxAllowed
             << " m/s) at t = " << runTime.timeName() << " s with rheology "
-            << rheology->type() << ". The mu(I) problem without a viscosity"
-            << " cap is ill posed in static zones; use capFloorMuI or"
-            << " partialRegularisationMuI." << exit(FatalError);
+            << rheology->type() << ". "
+            << (
+                   rheology->type() == "plainMuI"
+                 ? "Plain mu(I) without a viscosity cap is ill posed and"
+                   " singular in static zones; use capFloorMuI or"
+                   " partialRegularisationMuI."
+                 : "With the viscosity cap the pressure-velocity coupling"
+                   " is stiff: raise nCorrectors/nOuterCorrectors (PIMPLE),"
+                   " lower maxCo, or lower etaMax."
+               )
+            << exit(FatalError);
     }
 
     scalar vGran = 0, vLow = 0, vHigh = 0;
