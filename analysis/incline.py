@@ -45,7 +45,6 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from . import _kernels
 from .cg import CoarseGrainer
 from .contacts import iter_contact_frames
 from .io import dump_files, iter_frames
@@ -215,7 +214,7 @@ def _frame_fields(cg: CoarseGrainer, gdf: pd.DataFrame, cf, length: float, reach
         # sigma = -sum_i S_i psi(r - r_i), S_i = LIGGGHTS' per-atom stress [Pa m^3]
         S = gdf[list(_VIRIAL)].to_numpy(float)
         S = np.vstack([S, S[idx]])
-        sm = _smooth(cg, P[:, [0, 2]], -S)[inside].mean(axis=0)
+        sm = cg.smooth(P[:, [0, 2]], -S)[inside].mean(axis=0)
         sig_c = np.zeros(sm.shape[:1] + (3, 3))
         for c, (a, b) in enumerate(((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))):
             sig_c[:, a, b] = sig_c[:, b, a] = sm[:, c]
@@ -230,21 +229,6 @@ def _frame_fields(cg: CoarseGrainer, gdf: pd.DataFrame, cf, length: float, reach
            "p_kinetic": np.trace(cg.kinetic_stress[inside].mean(axis=0), axis1=1, axis2=2) / 3.0,
            "szz_pairdump": sig_pairdump[:, 2, 2], "sxz_pairdump": sig_pairdump[:, 0, 2]}
     return out
-
-
-def _smooth(cg: CoarseGrainer, pxz: np.ndarray, values: np.ndarray) -> np.ndarray:
-    """``sum_i values_i psi(r - r_i)`` on the grid of ``cg`` (shape (nx, nz, k))."""
-    n = pxz.shape[0]
-    acc = np.zeros((cg._gpts.shape[0], values.shape[1]))
-    for sl in cg._chunks(n, cg.support):
-        gi, pj = cg._pairs(pxz[sl], cg.support)
-        if gi.size == 0:
-            continue
-        psi = _kernels.kernel(cg.kernel, cg._gpts[gi, 0] - pxz[sl][pj, 0],
-                              cg._gpts[gi, 1] - pxz[sl][pj, 1], cg.width, cg.thickness, cg.cutoff)
-        (k,) = cg._csr(gi, pj, sl.stop - sl.start, psi)
-        acc += k @ values[sl]
-    return acc.reshape(cg.shape + (values.shape[1],))
 
 
 def _run_params(run: Path) -> dict:
