@@ -1,5 +1,5 @@
 # slumplab: granular column collapse in air and water.  `make` alone lists the targets.
-.PHONY: help setup solvers run test cg dem-batch accuracy-dem benchmark-dem calibrate calibrate-small clean-runs continuum continuum-study
+.PHONY: help setup solvers run test cg cg-study dem-batch accuracy-dem benchmark-dem calibrate calibrate-small clean-runs continuum continuum-study
 .DEFAULT_GOAL := help
 
 # ---- GLOBALS ----
@@ -80,6 +80,20 @@ continuum: solvers
 ## Continuum study: Bagnold check vs mesh, a = 2 mesh convergence, continuum vs DEM; docs/figures/continuum_*
 continuum-study: solvers
 	$(PY) continuum_reference/study.py
+
+.PHONY: validate-cfddem
+## CFD-DEM validation ladder (single sphere, packed bed vs Ergun, hindered settling vs Richardson-Zaki)
+validate-cfddem: solvers
+	$(PY) -m slumplab.cfddem_validation
+
+## Coarse-graining study: maps of three dry-batch collapses, kernel-width scan (plane + collapse), momentum balance
+cg-study: setup
+	$(PY) -m slumplab batch dem_cases/batches/cg_collapse.yaml --jobs $(JOBS) --np 1
+	$(PY) -m slumplab batch dem_cases/batches/cg_incline.yaml --np 1
+	$(PY) -m slumplab batch dem_cases/batches/cg_balance.yaml --np $(NP)
+	for a in 0.5 2 4; do $(MAKE) --no-print-directory cg RUN=runs/dem-cg-collapse/a_$$a; done
+	$(PY) -m analysis.width_scan --incline runs/cg-incline/angle_deg_24 --collapse runs/dem-cg-collapse/a_2 --out runs/cg-study
+	$(PY) -m slumplab.replay runs/cg-balance/a_2 --time 0.1 --out runs/cg-study/replay
 
 ## Remove all run output (runs/)
 clean-runs:

@@ -10,7 +10,9 @@ weights (1/4, 1/2, 1/4).  Coarse-grained (compression-positive stress, see ``ana
 with ``p`` the momentum density, ``M = sum_i m_i v_i v_i psi = sigma_k + rho V V`` (the kinetic
 stress plus the advective flux) at the middle step, ``sigma_c`` the contact stress (divergence over
 its branch index b: ``d sigma_ab / d x_b``) and ``<.>`` the (1/4, 1/2, 1/4) average.  Divergences
-are second-order finite differences on the grid.  Away from walls and frozen grains
+are second-order finite differences on the grid.  The fields are averaged over the slab
+thickness, so frictional side walls act as a body force everywhere: the balance is meant for
+periodic slabs.  Away from walls and frozen grains
 (``t_wall = 0``) R vanishes up to (i) the finite differences, (ii) the branch quadrature, (iii) the
 O(dt^2) motion of the kernel centres between steps and (iv) the damping forces, which the contact
 dump lacks and ``analysis.stress`` puts back at the grain centres.

@@ -28,6 +28,9 @@ def main(argv: list[str] | None = None) -> int:
     run = Path(args.run)
     setup = json.loads((run / "setup.json").read_text())
     scene = yaml.safe_load((run / "scene.yaml").read_text())
+    if scene["domain"].get("sidewalls") == "frictional":
+        print("replay: warning: frictional side walls: their friction is a body force of the "
+              "slab-averaged fields that the balance does not include (use a periodic slab)")
     step = int(round(args.time / setup["dt"]))
     post = replay_burst(run, step, Path(args.out))
     tab = balance_table(post, setup["dt"], setup["d_mean"], scene["domain"]["thickness"],
