@@ -395,8 +395,10 @@ def run_solver(case: str | Path, log_name: str = "log.slumpMuIFoam", timeout: fl
         if p.returncode != 0:
             raise RuntimeError(f"{tool} failed in {case}:\n{p.stdout[-3000:]}")
     if nprocs > 1:
+        # slabs along x, as the DEM runs (Debian's scotch decomposition is a stub)
         _write(case / "system" / "decomposeParDict", "dictionary", "decomposeParDict",
-               f"numberOfSubdomains {nprocs};\nmethod scotch;\n")
+               f"numberOfSubdomains {nprocs};\nmethod simple;\n"
+               f"simpleCoeffs {{ n ({nprocs} 1 1); delta 0.001; }}\n")
         p = subprocess.run(["bash", "-c", f'source "{FOAM_ENV}" && decomposePar -force'], cwd=case,
                            env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         (case / "log.decomposePar").write_text(p.stdout)
@@ -411,7 +413,7 @@ def run_solver(case: str | Path, log_name: str = "log.slumpMuIFoam", timeout: fl
     wall = time.perf_counter() - t0
     (case / log_name).write_text(p.stdout)
     if nprocs > 1 and p.returncode == 0:
-        r = subprocess.run(["bash", "-c", f'source "{FOAM_ENV}" && reconstructPar'], cwd=case,
+        r = subprocess.run(["bash", "-c", f'source "{FOAM_ENV}" && reconstructPar -withZero'], cwd=case,
                            env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         (case / "log.reconstructPar").write_text(r.stdout)
     return p.returncode, p.stdout, wall

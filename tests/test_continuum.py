@@ -161,10 +161,16 @@ def _tiny_scene(**continuum) -> dict:
     }
 
 
-def test_tiny_collapse_end_to_end(solver, tmp_path):
+@pytest.fixture(scope="module")
+def tiny_run(solver, tmp_path_factory) -> tuple[Path, dict]:
+    """The tiny a = 2 collapse through the engine, serial (shared by two tests)."""
     scene = scene_from_dict(_tiny_scene())
-    out = tmp_path / "run"
-    summary = cont.run_scene(scene, plan_physics(scene), out, log=lambda *_: None)
+    out = tmp_path_factory.mktemp("continuum") / "run"
+    return out, cont.run_scene(scene, plan_physics(scene), out, log=lambda *_: None)
+
+
+def test_tiny_collapse_end_to_end(tiny_run):
+    out, summary = tiny_run
     assert (out / "DONE").is_file()
     on_disk = json.loads((out / "summary.json").read_text())
     for key in ("scene", "engine", "physics", "physics_reasons", "dimensionless_numbers",
@@ -191,6 +197,17 @@ def test_tiny_collapse_end_to_end(solver, tmp_path):
     assert not summary["front_reached_end_wall"]
     # static zones sit below the well-posed window: the run says so
     assert summary["well_posedness_warnings"] > 0
+
+
+def test_tiny_collapse_on_two_ranks_matches_serial(tiny_run, tmp_path):
+    _, serial = tiny_run
+    scene = scene_from_dict(_tiny_scene())
+    par = cont.run_scene(scene, plan_physics(scene), tmp_path / "par", nprocs=2,
+                         log=lambda *_: None)
+    assert par["mpi_ranks"] == 2
+    # the same discrete problem: only the order of the sums differs between 1 and 2 ranks
+    for key in ("runout_m", "final_height_m"):
+        assert par[key] == pytest.approx(serial[key], rel=1e-3)
 
 
 def test_collapse_without_regularisation_is_finite_or_stops_clearly(solver, tmp_path):

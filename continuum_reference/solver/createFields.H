@@ -180,12 +180,20 @@ volScalarField muEff
 
 // Cell centres and volumes for the post-processing (analysis/foam.py)
 {
+    // calculated patches (a copy of mesh.C() would have "sliced" ones,
+    // which reconstructPar cannot read)
     volVectorField cc
     (
         IOobject("C", runTime.timeName(), mesh,
             IOobject::NO_READ, IOobject::NO_WRITE),
-        mesh.C()
+        mesh,
+        dimensionedVector(dimLength, Zero)
     );
+    cc.primitiveFieldRef() = mesh.C().primitiveField();
+    forAll(cc.boundaryField(), patchi)
+    {
+        cc.boundaryFieldRef()[patchi] == mesh.C().boundaryField()[patchi];
+    }
     cc.write();
     volScalarField vol
     (
