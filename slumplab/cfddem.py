@@ -90,6 +90,7 @@ class CaseSpec:
     n_correctors: int = 2
     div_scheme: str = "Gauss limitedLinearV 1"
     velocities: np.ndarray | None = None    # initial grain velocities (rows vx vy vz)
+    dem_events: Sequence = ()               # (time [s], LIGGGHTS command) run once at that time
     dump_interval: float | None = None      # grain dumps post/grains_*.dump every ... [s]
 
     @property
@@ -304,6 +305,10 @@ dimensions      [0 1 -2 0 0 0 0];
 value           (0 0 {-spec.g:.17g});
 """))
     sl = spec.smoothing_length if spec.smoothing_length is not None else 2.5 * spec.d_mean
+    events = ""
+    if len(spec.dem_events):
+        events = "demEvents\n(\n" + "".join(
+            f'    {{ time {t:.17g}; command "{c}"; }}\n' for t, c in spec.dem_events) + ");\n"
     (case / "constant" / "couplingProperties").write_text(_foam("dictionary", "couplingProperties", f"""
 liggghtsInput     in.coupled;
 couplingInterval  {int(spec.coupling_interval)};
@@ -315,7 +320,7 @@ gaussianCoeffs
     cutOff          {spec.cut_off:.17g};
 }}
 epsMin            {spec.eps_min:.17g};
-forces
+{events}forces
 {{
     pressureGradient {str(spec.pressure_gradient).lower()};
     viscous          {str(spec.viscous).lower()};
@@ -468,3 +473,228 @@ def read_coupling_log(case: Path) -> CouplingLog:
     rows = np.array([[float(x) for x in ln.split()] for ln in lines[1:] if ln.strip()])
     rows = rows.reshape(-1, len(names))
     return CouplingLog({k: rows[:, i] for i, k in enumerate(names)})
+
+
+# ---- the engine: a submerged collapse ----------------------------------------------------------
+@dataclass(frozen=True)
+class CollapseSetup:
+    """Numbers of a coupled collapse derived from the scene (SI units)."""
+
+    dem: dict                 # slumplab.dem.DemSetup as a dict
+    cell_size: float          # fluid cell size requested [m]
+    cells: tuple              # cells per axis
+    smoothing_length: float   # [m]
+    coupling_interval: int    # DEM steps per fluid step
+    max_coupling_interval: int
+    fluid_dt: float           # [s]
+    drag: str
+    forces: dict              # solver switches: pressureGradient, viscous, buoyancy
+    probes_x: tuple           # basal probe positions [m]
+    hold_time: float          # the column stands in the fluid behind the gate this long [s]
+    end_time: float           # fluid end time: hold_time + run.end_time [s]
+
+
+def collapse_setup(scene) -> CollapseSetup:
+    """Check that ``scene`` can run coupled and derive its numbers; raise before any folder exists."""
+    from . import dem
+    from .physics import plan_physics
+
+    if scene.geometry != "collapse":
+        raise CfdDemError("engine cfddem runs column collapses only (geometry: collapse)")
+    fl = scene.fluid
+    if fl is None:
+        raise CfdDemError("engine cfddem needs a fluid (fluid: none given)")
+    plan = plan_physics(scene)
+    for effect in ("added_mass", "lift"):
+        if plan.includes(effect):
+            raise CfdDemError(f"the plan includes {effect}, which slumpCfdDemFoam does not model yet: "
+                              f"{plan.reasons[effect]}")
+    ds = dem.dem_setup(scene)
+    s = scene.data
+    f = s["fidelity"]
+    d = ds.d_mean
+    rho_s = s["grains"]["density"]
+    # two limits on the fluid step: the bed relaxation time (max_coupling_interval) and a fluid
+    # Courant number of 0.5 at the free-fall speed sqrt(2 g H0) of the column
+    c = f["cell_size"] * d
+    u_ref = math.sqrt(2 * G * s["column"]["height"])
+    n_cfl = max(1, int(0.5 * c / u_ref / ds.dt))
+    n_max = min(max_coupling_interval(ds.dt, d, rho_s, fl["density"], fl["viscosity"]), n_cfl)
+    n = f["coupling_interval"] if f["coupling_interval"] is not None else n_max
+    if n > n_max:
+        raise CfdDemError(f"fidelity.coupling_interval = {n} exceeds the limit {n_max} DEM steps: the "
+                          f"fluid step would exceed the bed relaxation time "
+                          f"{bed_relaxation_time(d, rho_s, fl['density'], fl['viscosity']):.3g} s "
+                          f"or a Courant number of 0.5 at sqrt(2 g H0)")
+    Lx, W, Lz = s["domain"]["length"], s["domain"]["thickness"], s["domain"]["height"]
+    cells = tuple(max(1, int(round(L / c))) for L in (Lx, W, Lz))
+    L0 = s["column"]["length"]
+    probes = tuple(x for x in (0.25 * L0, 0.5 * L0, 0.75 * L0, 1.5 * L0, 2.5 * L0) if x < Lx)
+    forces = {"pressureGradient": plan.includes("pressure_gradient"),
+              "viscous": plan.includes("fluid_drag"),
+              "buoyancy": plan.includes("buoyancy") and not plan.includes("pressure_gradient")}
+    # 20 fluid steps behind the gate let the fluid settle around the column (the contacts were
+    # relaxed to the buoyant load beforehand: in.collapse_coupled)
+    dt_f = n * ds.dt
+    hold = 20 * dt_f
+    return CollapseSetup(dem=dem.setup_dict(ds), cell_size=c, cells=cells,
+                         smoothing_length=f["smoothing_length"] * d, coupling_interval=int(n),
+                         max_coupling_interval=n_max, fluid_dt=dt_f, drag=f["drag_law"],
+                         forces=forces, probes_x=probes, hold_time=hold,
+                         end_time=hold + s["run"]["end_time"])
+
+
+def _collapse_setup_dict(setup: CollapseSetup) -> dict:
+    from dataclasses import asdict
+    return asdict(setup)
+
+
+def _read_probes(case: Path) -> tuple[np.ndarray, np.ndarray] | None:
+    """Times and values of ``postProcessing/probes/0/p`` (kinematic pressure less hydrostatic)."""
+    path = Path(case) / "postProcessing" / "probes" / "0" / "p"
+    if not path.is_file():
+        return None
+    rows = [ln.split() for ln in path.read_text().splitlines() if ln.strip() and not ln.startswith("#")]
+    a = np.array(rows, float)
+    return a[:, 0], a[:, 1:]
+
+
+def run_scene(scene, plan, out, nprocs: int = 1, force: bool = False,
+              log: Callable[[str], None] = print) -> dict:
+    """Run a submerged collapse with slumpCfdDemFoam into the run folder ``out``; return the summary.
+
+    The column is prepared dry by the DEM engine (``slumplab.dem.prepare_column``: the same
+    packing protocol and volume-fraction search), then ``cfd/`` holds the coupled case: the fluid
+    box is the scene's domain (periodic or walled sides as the scene says, walls at back, end and
+    base, an open top at p = hydrostatic), cells of ``fidelity.cell_size`` d, and LIGGGHTS reads
+    the prepared column (``cfddem_cases/templates/in.collapse_coupled``), holds the gate, removes
+    it, and the solver runs ``run.end_time``.  ``summary.json`` has the keys of a dry run (front,
+    height, ...), the force terms the solver applied (from the plan), the basal excess pore
+    pressure at the probes, and the coupling's bookkeeping (worst force and volume imbalance).
+    """
+    from analysis.collapse import collapse_history, final_observables
+    from analysis.plots import plot_collapse
+
+    from . import dem
+    from .rundir import atomic_write_text
+    from .run import finish_run, open_run
+
+    t_start = time.perf_counter()
+    plan, setup, run = open_run(scene, out, force, collapse_setup, _collapse_setup_dict, plan=plan)
+    s = scene.data
+    fl = scene.fluid
+    ds = dem.DemSetup(**setup.dem)
+    L0, H0, W = s["column"]["length"], s["column"]["height"], s["domain"]["thickness"]
+    Lx, Lz = s["domain"]["length"], s["domain"]["height"]
+    log(f"slumplab: {scene.name}: engine cfddem ({plan.reasons['engine']})")
+    log(f"  {ds.n_grains} grains, d = {ds.d_mean:.4g} m, DEM dt = {ds.dt:.3g} s, fluid dt = "
+        f"{setup.fluid_dt:.3g} s ({setup.coupling_interval} DEM steps, limit "
+        f"{setup.max_coupling_interval}), cells {setup.cells}, drag {setup.drag}, {nprocs} rank(s)")
+    prep = dem.prepare_column(run, scene, plan, ds, nprocs, log)
+
+    case = run / "cfd"
+    if case.exists():
+        shutil.rmtree(case)
+    patches = {"xmin": Patch("wall"), "xmax": Patch("wall"), "zmin": Patch("wall"),
+               "zmax": Patch("outlet")}
+    side = "cyclic" if s["domain"]["sidewalls"] == "periodic" else "wall"
+    patches.update({"ymin": Patch(side), "ymax": Patch(side)})
+    probes = [(x, W / 2, 0.5 * Lz / setup.cells[2]) for x in setup.probes_x]
+    spec = CaseSpec(lo=(0, 0, 0), hi=(Lx, W, Lz), cells=setup.cells, grains=np.zeros((0, 4)),
+                    rho_f=fl["density"], nu_f=fl["viscosity"] / fl["density"], patches=patches,
+                    dt_dem=ds.dt, coupling_interval=setup.coupling_interval,
+                    end_time=setup.end_time, write_interval=s["run"]["output_interval"] * 10,
+                    drag=setup.drag, smoothing_length=setup.smoothing_length,
+                    pressure_gradient=setup.forces["pressureGradient"],
+                    viscous=setup.forces["viscous"], buoyancy=setup.forces["buoyancy"],
+                    foam_decomposition=(nprocs, 1, 1), probes=probes,
+                    dem_events=[(setup.hold_time, "include in.release")])
+    write_case(case, spec)
+    # the LIGGGHTS side: the prepared column, not write_case's generic grains
+    for name in ("in.coupled", "grains.data", "walls.liggghts"):
+        (case / name).unlink()
+    for name in ("in.collapse_coupled", "in.release"):
+        shutil.copy(TEMPLATES / name, case / name)
+    text = (case / "constant" / "couplingProperties").read_text()
+    (case / "constant" / "couplingProperties").write_text(
+        text.replace("liggghtsInput     in.coupled;", "liggghtsInput     in.collapse_coupled;"))
+    buoyant = setup.forces["pressureGradient"] or setup.forces["buoyancy"]
+    g_hold = G * (1 - fl["density"] / s["grains"]["density"]) if buoyant else G
+    atomic_write_text(case / "materials_run.liggghts", dem._run_materials(scene, plan, ds))
+    atomic_write_text(case / "params.liggghts", dem._params(
+        scene, plan, ds, {"hold_steps": ds.nout, "nprocs": nprocs,
+                          "restart_in": "../prepared.restart", "g_hold": g_hold}))
+    log(f"  coupled: {setup.hold_time:.3g} s behind the gate, then {s['run']['end_time']:g} s of "
+        f"collapse; {int(round(setup.end_time / setup.fluid_dt))} fluid steps")
+    wall_coupled = run_case(case, nprocs=nprocs, timeout=48 * 3600)
+
+    t_an = time.perf_counter()
+    hist = collapse_history(case / "post", ds.dt, ds.d_mean, W, x_max=Lx, first_step=0)
+    obs = final_observables(hist, L0)
+    hist.series.to_csv(run / "timeseries.csv", index=False)
+    plot_collapse(hist, L0, H0, run, title=scene.name)
+    ser = hist.series
+    n0 = int(ser["n"].iloc[0])
+    clog = read_coupling_log(case)
+    rows = clog["dragScale"] > 0
+    force_err = float(np.max(np.linalg.norm(clog.vec("dragGrains") - clog.vec("takenFluid"), axis=1)[rows]
+                             / clog["dragScale"][rows])) if rows.any() else 0.0
+    vol_err = float(np.max(np.abs(clog["volGrains"] + clog["volFluid"] - clog["volCells"])
+                           / clog["volCells"]))
+    basal: dict = {"x_m": list(setup.probes_x)}
+    pr = _read_probes(case)
+    if pr is not None:
+        t, p = pr
+        t = t - setup.hold_time                   # t = 0 at the gate removal
+        excess = p * fl["density"]                # Pa, pressure less hydrostatic
+        np.savetxt(run / "basal_pressure.csv", np.column_stack([t, excess]), delimiter=",",
+                   header="t_s," + ",".join(f"p_excess_Pa_x{x:.4g}" for x in setup.probes_x), comments="")
+        weight = (s["grains"]["density"] - fl["density"]) * G * H0 * prep["volume_fraction"]
+        at_release = int(np.argmin(np.abs(t)))
+        basal.update({"at_gate_removal_Pa": excess[at_release].tolist(),
+                      "max_Pa": excess[t >= 0].max(axis=0).tolist(),
+                      "min_Pa": excess[t >= 0].min(axis=0).tolist(),
+                      "final_Pa": excess[-1].tolist(), "buoyant_column_weight_Pa": weight,
+                      "min_normalized": (excess[t >= 0].min(axis=0) / weight).tolist(),
+                      "max_normalized": (excess[t >= 0].max(axis=0) / weight).tolist()})
+    analysis_time = time.perf_counter() - t_an
+    wall = time.perf_counter() - t_start
+    ke = ser["ke"].to_numpy()
+    summary = {
+        "scene": scene.name, "engine": plan.engine, "physics": plan.effects,
+        "physics_reasons": plan.reasons, "physics_excluded": plan.excluded,
+        "dimensionless_numbers": plan.numbers,
+        "force_terms": {"drag": setup.drag if plan.includes("fluid_drag") else None,
+                        "pressure_gradient_with_buoyancy": setup.forces["pressureGradient"],
+                        "explicit_buoyancy": setup.forces["buoyancy"],
+                        "fluid_stress_divergence": setup.forces["viscous"],
+                        "added_mass": False, "lift": False,
+                        "formulation": "set II (Zhou et al. 2010), PISO, d(eps)/dt in continuity, "
+                                       "semi-implicit drag (fluid), implicit drag (grains)"},
+        "n_particles": n0, "initial_volume_fraction": prep["volume_fraction"],
+        "target_volume_fraction": s["packing"].get("volume_fraction"),
+        "packing_state": s["packing"].get("state"), "initial_height_m": prep["height_m"],
+        "aspect_ratio": scene.aspect_ratio, "runout_m": obs["runout_m"],
+        "runout_normalized": obs["runout_normalized"], "final_height_m": obs["final_height_m"],
+        "final_height_normalized": obs["final_height_normalized"], "duration_s": obs["duration_s"],
+        "simulated_time_s": float(ser["t"].iloc[-1]), "timestep_s": ds.dt,
+        "fluid_timestep_s": setup.fluid_dt, "hold_time_s": setup.hold_time, "coupling_interval": setup.coupling_interval,
+        "cells": list(setup.cells), "grain_diameter_m": ds.d_mean,
+        "basal_pressure": basal,
+        "coupling_force_imbalance_max": force_err, "coupling_volume_error_max": vol_err,
+        "void_fraction_min": float(clog["epsMin"].min()), "cells_floored_max": int(clog["nClipped"].max()),
+        "non_finite": int(clog["nonFinite"].max()),
+        "grains_lost": n0 - int(ser["n"].iloc[-1]),
+        "mass_relative_change": float(abs(ser["mass"].iloc[-1] - ser["mass"].iloc[0]) / ser["mass"].iloc[0]),
+        "kinetic_energy_peak_J": float(ke.max()), "kinetic_energy_final_J": float(ke[-1]),
+        "at_rest": bool(ke[-1] < ds.ke_rest),
+        "front_reached_end_wall": bool(obs["runout_m"] > Lx - 2 * ds.d_mean),
+        "mpi_ranks": nprocs, "wall_time_s": wall, "coupled_time_s": wall_coupled,
+        "preparation_time_s": prep["wall_time_s"], "analysis_time_s": analysis_time,
+        "completed": True,
+    }
+    finish_run(run, summary, wall)
+    log(f"  done: runout (L-L0)/L0 = {obs['runout_normalized']:.3f}, H/L0 = "
+        f"{obs['final_height_normalized']:.3f}, phi0 = {prep['volume_fraction']:.4f}, wall {wall:.0f} s "
+        f"-> {run}/summary.json")
+    return summary

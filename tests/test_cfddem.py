@@ -184,3 +184,34 @@ def test_dense_bed_at_coupling_limit_is_stable(solver, tmp_path):
         fr = read_frame(f).data
         speed = np.sqrt(fr["vx"] ** 2 + fr["vy"] ** 2 + fr["vz"] ** 2)
         assert speed.max() < ut, f"{f.name}: a grain at {speed.max():.3g} m/s > U_t = {ut:.3g} m/s"
+
+
+def test_engine_runs_a_submerged_collapse(solver, tmp_path):
+    """``slumplab run`` on a scene that needs CFD-DEM (about 180 grains in a viscous liquid)."""
+    import json
+
+    from slumplab.run import run_scene
+    from slumplab.scene import load_scene
+
+    scene = load_scene(cfddem.REPO / "cfddem_cases" / "scenes" / "tiny_submerged.yaml")
+    out = tmp_path / "run"
+    summary = run_scene(scene, out, nprocs=1, log=lambda *_: None)
+    assert (out / "DONE").is_file()
+    assert summary == json.loads((out / "summary.json").read_text())
+    assert summary["engine"] == "cfddem" and summary["n_particles"] <= 200
+    assert summary["grains_lost"] == 0 and summary["mass_relative_change"] < 1e-12
+    assert summary["non_finite"] == 0 and 0 < summary["void_fraction_min"] <= 1
+    assert summary["coupling_force_imbalance_max"] < 1e-8
+    assert summary["coupling_volume_error_max"] < 1e-10
+    # the plan's force terms are the ones the solver applied: buoyancy once, through grad p
+    ft = summary["force_terms"]
+    assert ft["pressure_gradient_with_buoyancy"] and not ft["explicit_buoyancy"]
+    assert "pressure_gradient" in summary["physics"] and "fluid_drag" in summary["physics"]
+    # basal probes: a column at rest behind the gate stands in hydrostatic fluid, so the excess
+    # pore pressure at the gate removal is nil (1 % of the column's buoyant weight per area)
+    bp = np.loadtxt(out / "basal_pressure.csv", delimiter=",", skiprows=1)
+    basal = summary["basal_pressure"]
+    assert bp.shape[1] == 1 + len(basal["x_m"]) and np.all(np.isfinite(bp))
+    assert np.max(np.abs(basal["at_gate_removal_Pa"])) < 0.01 * basal["buoyant_column_weight_Pa"]
+    # the column spreads: the front moves beyond the gate
+    assert summary["runout_m"] > scene.data["column"]["length"]

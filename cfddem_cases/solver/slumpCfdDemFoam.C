@@ -42,7 +42,6 @@ int main(int argc, char *argv[])
         "Unresolved CFD-DEM (volume-averaged Navier-Stokes, set II) coupled"
         " to LIGGGHTS in the same process"
     );
-    argList::noFunctionObjects(false);
 
     #include "setRootCaseLists.H"
     #include "createTime.H"

@@ -61,6 +61,9 @@ Foam::cfdDemCoupling::cfdDemCoupling
     solidVolume_(mesh.nCells(), Zero),
     nClipped_(0),
     demStarted_(false),
+    eventTimes_(),
+    eventCommands_(),
+    eventDone_(),
     tDem_(0),
     tCouple_(0),
     tFluid_(0),
@@ -82,6 +85,19 @@ Foam::cfdDemCoupling::cfdDemCoupling
         FatalIOErrorInFunction(dict_)
             << "couplingInterval must be >= 1 and epsMin in (0, 1)"
             << exit(FatalIOError);
+    }
+
+    if (dict_.found("demEvents"))
+    {
+        const List<dictionary> events(dict_.lookup("demEvents"));
+        eventTimes_.setSize(events.size());
+        eventCommands_.setSize(events.size());
+        eventDone_.setSize(events.size(), false);
+        forAll(events, i)
+        {
+            eventTimes_[i] = events[i].get<scalar>("time");
+            eventCommands_[i] = events[i].get<string>("command");
+        }
     }
 
     // A serial OpenFOAM run does not initialise MPI; LIGGGHTS needs it
@@ -221,6 +237,22 @@ Foam::scalar Foam::cfdDemCoupling::couplingTimeStep() const
 void Foam::cfdDemCoupling::evolveDem()
 {
     const double t0 = wallNow();
+    // Events due at the start of this interval (t - deltaT)
+    const scalar tStart =
+        mesh_.time().value() - mesh_.time().deltaTValue()
+      + 1e-9*mesh_.time().deltaTValue();
+    forAll(eventTimes_, i)
+    {
+        if (!eventDone_[i] && tStart >= eventTimes_[i])
+        {
+            Info<< "LIGGGHTS event at t = " << tStart << ": " << eventCommands_[i]
+                << endl;
+            dem_->command(eventCommands_[i]);
+            eventDone_[i] = true;
+            // new fixes or dumps need LIGGGHTS' setup: the next run is "pre yes"
+            demStarted_ = false;
+        }
+    }
     // The first run sets LIGGGHTS up (neighbour lists, fixes); later runs
     // continue where the last one stopped
     dem_->command

@@ -29,6 +29,10 @@ Description
         voidFractionModel gaussian;      // gaussian | centre
         gaussianCoeffs    { smoothingLength 5e-3; cutOff 3; }
         epsMin            0.2;           // floor of eps seen by the fluid
+        demEvents                        // optional: LIGGGHTS commands at times
+        (
+            { time 0.05; command "include in.release"; }
+        );
         forces
         {
             pressureGradient true;  // -V grad(p_total): carries buoyancy
@@ -96,6 +100,12 @@ class cfdDemCoupling
 
         //- Whether a DEM run has been done (first run does LIGGGHTS setup)
         bool demStarted_;
+
+        //- LIGGGHTS commands to run once the fluid time reaches their time
+        //  (e.g. removing a gate after the pore pressure has settled)
+        List<scalar> eventTimes_;
+        List<string> eventCommands_;
+        boolList eventDone_;
 
         //- Wall time [s]: DEM, exchange + void fraction + forces, fluid
         scalar tDem_, tCouple_, tFluid_;

@@ -84,6 +84,17 @@ Foam::liggghtsWrapper::~liggghtsWrapper()
 
 void Foam::liggghtsWrapper::command(const std::string& cmd)
 {
+    // "include" through one() only pushes the file on LIGGGHTS' input
+    // stack, which nothing reads after the main script: run the file here
+    const std::string inc("include ");
+    if (cmd.compare(0, inc.size(), inc) == 0)
+    {
+        std::string name = cmd.substr(inc.size());
+        name.erase(0, name.find_first_not_of(" \t"));
+        name.erase(name.find_last_not_of(" \t") + 1);
+        lmpOf(lmp_)->input->file(name.c_str());
+        return;
+    }
     lmpOf(lmp_)->input->one(cmd.c_str());
 }
 

@@ -86,7 +86,7 @@ public:
 
     // Member Functions
 
-        //- Execute one LIGGGHTS command
+        //- Execute one LIGGGHTS command ("include <file>" runs the file)
         void command(const std::string& cmd);
 
         //- Largest grain tag (the row count of the exchange arrays)

@@ -1,0 +1,362 @@
+"""The CFD-DEM validation ladder (``make validate-cfddem``): slumpCfdDemFoam against textbook cases.
+
+Cases (docs/validation-cfddem.md):
+
+1. one sphere settling at Re < 0.1 (reference Stokes) and at Re ~ 40 (Schiller-Naumann), within
+   3 %.  Unresolved coupling makes the grain drag its own disturbance along: the fluid velocity
+   interpolated at the grain contains part of the grain's own Stokeslet.  With a Gaussian kernel of
+   width sigma that part is about (d/2)/(sigma sqrt(pi)) of the slip (the force-coupling result of
+   Maxey & Patel 2001), so these cases use cells of 10 d and sigma = 20 d (about 1.4 %) instead of
+   a correction;
+2. a fixed bed with upward flow against Ergun (1952), within 5 %, at two superficial velocities;
+3. hindered settling of homogeneous suspensions at four void fractions against Richardson & Zaki
+   (1954), U = U_i eps^n, n = 4.65 at low Re, exponent within 10 % (Di Felice at phi = 0.05-0.2;
+   Gidaspow at phi = 0.03-0.15, its Wen-Yu branch: below eps = 0.8 it switches to Ergun).
+
+Writes ``cfddem_cases/validation/validation.json`` (a list of records: case, measured, reference,
+relative_error, tolerance, passed, plus case details) and figures into ``docs/figures/``; the runs go
+to ``build/cfddem_validation/`` (ignored).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import shutil
+import time
+from pathlib import Path
+
+import numpy as np
+
+from analysis.io import dump_files, read_frame
+
+from . import cfddem
+from .cfddem import CaseSpec, Patch
+
+REPO = cfddem.REPO
+OUT_JSON = REPO / "cfddem_cases" / "validation" / "validation.json"
+FIGURES = REPO / "docs" / "figures"
+WORK = REPO / "build" / "cfddem_validation"
+G = 9.81
+PERIODIC_XY = {k: Patch("cyclic") for k in ("xmin", "xmax", "ymin", "ymax")}
+
+
+def schiller_naumann_terminal(d: float, rho_s: float, rho_f: float, mu: float) -> float:
+    """Terminal velocity [m/s] of a sphere with C_D = 24/Re (1 + 0.15 Re^0.687) (bisection)."""
+    w = math.pi / 6 * d**3 * (rho_s - rho_f) * G
+
+    def drag(u: float) -> float:
+        return 3 * math.pi * mu * d * u * (1 + 0.15 * (rho_f * u * d / mu) ** 0.687)
+
+    lo, hi = 0.0, 100.0
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if drag(mid) < w else (lo, mid)
+    return 0.5 * (lo + hi)
+
+
+def ergun_gradient(eps: float, us: float, d: float, rho_f: float, mu: float) -> float:
+    """Ergun (1952) frictional pressure gradient -dP/dz [Pa/m] at superficial velocity ``us``."""
+    return (150 * mu * (1 - eps) ** 2 * us / (eps**3 * d * d)
+            + 1.75 * rho_f * (1 - eps) * us * us / (eps**3 * d))
+
+
+def _record(case: str, measured: float, reference: float, tolerance: float | None, **extra) -> dict:
+    rel = abs(measured - reference) / abs(reference)
+    return {"case": case, "measured": measured, "reference": reference, "relative_error": rel,
+            "tolerance": tolerance, "passed": None if tolerance is None else bool(rel <= tolerance),
+            **extra}
+
+
+# ---- 1. single sphere -------------------------------------------------------------------------
+def single_sphere(name: str, d: float, rho_s: float, rho_f: float, mu: float, t_end: float,
+                  dt_cfd: float, drag: str = "Gidaspow", cells_per_d: float = 10.0,
+                  sigma_d: float = 20.0, n_cells=(24, 24, 24), reference: str = "SN",
+                  log=print) -> dict:
+    """One grain released at rest in the middle of a box (periodic in x, y, walls in z)."""
+    dx = cells_per_d * d
+    L = np.array(n_cells) * dx
+    x0 = (L[0] / 2 + 0.3 * dx, L[1] / 2 + 0.2 * dx, 0.7 * L[2])
+    dt_dem = dt_cfd / 20
+    spec = CaseSpec(lo=(0, 0, 0), hi=tuple(L), cells=tuple(n_cells),
+                    grains=np.array([[*x0, d]]), density=rho_s, rho_f=rho_f, nu_f=mu / rho_f,
+                    patches=dict(PERIODIC_XY), dt_dem=dt_dem, coupling_interval=20,
+                    end_time=t_end, smoothing_length=sigma_d * d, drag=drag,
+                    dump_interval=t_end / 100)
+    case = cfddem.write_case(_fresh(WORK / name), spec)
+    wall = cfddem.run_case(case, nprocs=1)
+    t, vz = [], []
+    for f in dump_files(case / "post"):
+        fr = read_frame(f)
+        t.append(fr.step * dt_dem)
+        vz.append(float(fr.data["vz"].iloc[0]))
+    t, vz = np.array(t), -np.array(vz)
+    tail = t >= 0.8 * t[-1]
+    u = float(vz[tail].mean())
+    drift = float((vz[tail].max() - vz[tail].min()) / u)
+    ut_sn = schiller_naumann_terminal(d, rho_s, rho_f, mu)
+    ut_st = (rho_s - rho_f) * G * d * d / (18 * mu)
+    ref = ut_st if reference == "Stokes" else ut_sn
+    re = rho_f * u * d / mu
+    log(f"  {name}: U = {u:.5g} m/s (Re = {re:.3g}), {reference} {ref:.5g} m/s, "
+        f"error {100 * (u / ref - 1):+.2f} %, wall {wall:.0f} s")
+    return _record(f"single_sphere_{name}", u, ref, 0.03, reference_law=reference, drag_model=drag,
+                   reynolds=re, cell_size_d=cells_per_d, smoothing_length_d=sigma_d,
+                   tail_variation=drift, wall_time_s=wall, series={"t": t.tolist(), "u": vz.tolist()})
+
+
+# ---- 2. packed bed ----------------------------------------------------------------------------
+def packed_bed(name: str, us: float, drag: str = "Gidaspow", d: float = 1e-3, rho_f: float = 1000.0,
+               mu: float = 1e-3, log=print) -> dict:
+    """Fixed grains on a jittered bcc lattice (phi = 0.61, gaps of 0.04 d), fluid entering at the
+    bottom at the superficial velocity ``us``."""
+    rng = np.random.default_rng(11)
+    dx = 3 * d
+    nx, nz = 4, 20
+    L = (nx * dx, nx * dx, nz * dx)
+    z_bed = (4 * dx, 16 * dx)
+    a = L[0] / 10                                   # bcc cube edge 1.2 d: 10 cubes across
+    corners = cfddem.lattice_grains((0, 0, z_bed[0]), (L[0], L[1], z_bed[1]), d, a)
+    centres = corners.copy()
+    centres[:, :3] += a / 2
+    centres = centres[centres[:, 2] < z_bed[1]]
+    grains = np.vstack([corners, centres])
+    grains[:, :3] += 0.03 * d * (rng.random((len(grains), 3)) - 0.5)
+    bed_volume = L[0] * L[1] * (z_bed[1] - z_bed[0])
+    eps_bed = 1 - len(grains) * math.pi / 6 * d**3 / bed_volume
+    patches = dict(PERIODIC_XY)
+    patches["zmin"] = Patch("inlet", (0.0, 0.0, us))
+    patches["zmax"] = Patch("outlet")
+    dt_dem = 1e-5
+    spec = CaseSpec(lo=(0, 0, 0), hi=L, cells=(nx, nx, nz), grains=grains, density=2500.0,
+                    rho_f=rho_f, nu_f=mu / rho_f, g=0.0, patches=patches, dt_dem=dt_dem,
+                    coupling_interval=50, end_time=0.02, smoothing_length=2.5 * d, drag=drag,
+                    integrate=False, write_interval=0.02)
+    case = cfddem.write_case(_fresh(WORK / name), spec)
+    wall = cfddem.run_case(case, nprocs=1)
+    p = _read_internal_scalar(case / _last_time(case) / "p")
+    eps = _read_internal_scalar(case / _last_time(case) / "voidfraction")
+    zc = (np.arange(nz) + 0.5) * dx
+    # p is stored x fastest, then y, then z: average each layer
+    p_layer = p.reshape(nz, nx * nx).mean(axis=1) * rho_f
+    eps_layer = eps.reshape(nz, nx * nx).mean(axis=1)
+    inner = (zc > z_bed[0] + 3 * d * 2.5) & (zc < z_bed[1] - 3 * d * 2.5)
+    slope = np.polyfit(zc[inner], p_layer[inner], 1)[0]
+    eps_in = float(eps_layer[inner].mean())
+    ref = ergun_gradient(eps_in, us, d, rho_f, mu)
+    re = rho_f * us * d / mu
+    log(f"  {name}: -dP/dz = {-slope:.5g} Pa/m, Ergun {ref:.5g} Pa/m (eps {eps_in:.4f}, grains "
+        f"{eps_bed:.4f}, Re_s = {re:.3g}), error {100 * (-slope / ref - 1):+.2f} %, wall {wall:.0f} s")
+    return _record(f"packed_bed_{name}", float(-slope), ref, 0.05 if drag == "Gidaspow" else None,
+                   reference_law="Ergun 1952", drag_model=drag, void_fraction=eps_in,
+                   void_fraction_grains=eps_bed, superficial_velocity=us, reynolds_superficial=re,
+                   n_grains=int(len(grains)), wall_time_s=wall,
+                   profile={"z": zc.tolist(), "p": p_layer.tolist(), "eps": eps_layer.tolist()})
+
+
+def _fresh(folder: Path) -> Path:
+    """An empty case folder (a rerun never reads the last run's time folders)."""
+    shutil.rmtree(folder, ignore_errors=True)
+    return folder
+
+
+def _last_time(case: Path) -> str:
+    times = [p.name for p in case.iterdir() if p.is_dir() and _is_number(p.name) and float(p.name) > 0]
+    return max(times, key=float)
+
+
+def _is_number(s: str) -> bool:
+    try:
+        float(s)
+        return True
+    except ValueError:
+        return False
+
+
+def _read_internal_scalar(path: Path) -> np.ndarray:
+    """internalField of an ascii OpenFOAM volScalarField (nonuniform List<scalar>)."""
+    text = path.read_text()
+    i = text.index("internalField")
+    head = text[i:i + 200]
+    if "nonuniform" not in head:
+        return np.array([float(head.split("uniform")[1].split(";")[0])])
+    j = text.index("(", i)
+    n = int(text[text.index("List<scalar>", i) + len("List<scalar>"):j].split()[-1])
+    k = text.index(")", j)
+    vals = np.array(text[j + 1:k].split(), float)
+    assert len(vals) == n
+    return vals
+
+
+# ---- 3. hindered settling ---------------------------------------------------------------------
+def hindered_settling(name: str, phi: float, drag: str, d: float = 1e-3, rho_s: float = 2500.0,
+                      rho_f: float = 1000.0, mu: float = 0.1, log=print) -> dict:
+    """A homogeneous suspension settling between a floor and a lid (periodic in x, y)."""
+    rng = np.random.default_rng(int(phi * 1000) + 3)
+    dx = 3 * d
+    n = (4, 4, 16)
+    L = tuple(np.array(n) * dx)
+    n_grains = int(round(phi * L[0] * L[1] * L[2] / (math.pi / 6 * d**3)))
+    grains = cfddem.random_grains(n_grains, (0, 0, 0), L, d, rng)
+    ut = (rho_s - rho_f) * G * d * d / (18 * mu)
+    tau = rho_s * d * d / (18 * mu)
+    dt_dem = 4e-5
+    t_end = 0.3
+    spec = CaseSpec(lo=(0, 0, 0), hi=L, cells=n, grains=grains, density=rho_s, rho_f=rho_f,
+                    nu_f=mu / rho_f, patches=dict(PERIODIC_XY), dt_dem=dt_dem, coupling_interval=25,
+                    end_time=t_end, smoothing_length=2.5 * d, drag=drag, young_modulus=5e5,
+                    dump_interval=0.01)
+    case = cfddem.write_case(_fresh(WORK / name), spec)
+    wall = cfddem.run_case(case, nprocs=1)
+    vs, phis = [], []
+    for f in dump_files(case / "post"):
+        fr = read_frame(f)
+        t = fr.step * dt_dem
+        if t < max(0.1, 20 * tau):
+            continue
+        df = fr.data
+        mid = (df["z"] > 0.3 * L[2]) & (df["z"] < 0.6 * L[2])
+        vs.append(-float(df.loc[mid, "vz"].mean()))
+        phis.append(float(mid.sum() * math.pi / 6 * d**3 / (L[0] * L[1] * 0.3 * L[2])))
+    v = float(np.mean(vs))
+    phi_mid = float(np.mean(phis))
+    log(f"  {name}: phi {phi_mid:.4f} (set {phi:.3f}), U = {v:.5g} m/s, U/U_Stokes = {v / ut:.4f}, "
+        f"{n_grains} grains, wall {wall:.0f} s")
+    return {"case": f"hindered_{name}", "phi": phi_mid, "phi_set": phi, "velocity": v,
+            "stokes_velocity": ut, "drag_model": drag, "n_grains": n_grains, "wall_time_s": wall,
+            "reynolds_stokes": rho_f * ut * d / mu}
+
+
+def richardson_zaki_fit(points: list[dict]) -> tuple[float, float]:
+    """n and U_i of U = U_i eps^n (least squares in logs)."""
+    eps = np.array([1 - p["phi"] for p in points])
+    u = np.array([p["velocity"] for p in points])
+    n, ln_ui = np.polyfit(np.log(eps), np.log(u), 1)
+    return float(n), float(math.exp(ln_ui))
+
+
+# ---- driver -----------------------------------------------------------------------------------
+def run_all(quick: bool = False, log=print) -> list[dict]:
+    """Run the ladder, return the records (also written to validation.json)."""
+    WORK.mkdir(parents=True, exist_ok=True)
+    cfddem.build_solver()
+    records: list[dict] = []
+    log("slumplab validate-cfddem: single sphere")
+    records.append(single_sphere("stokes", d=1e-3, rho_s=2500, rho_f=1000, mu=1.0, t_end=2.0,
+                                 dt_cfd=5e-3, reference="Stokes", log=log))
+    records.append(single_sphere("re40", d=0.5e-3, rho_s=2500, rho_f=1000, mu=1e-3, t_end=0.25,
+                                 dt_cfd=1e-3, n_cells=(24, 24, 32), log=log))
+    log("slumplab validate-cfddem: packed bed (Ergun)")
+    for us, tag in ((1e-3, "re1"), (2e-2, "re20")):
+        records.append(packed_bed(f"{tag}_Gidaspow", us, "Gidaspow", log=log))
+        if not quick:
+            for drag in ("DiFelice", "Beetstra"):
+                records.append(packed_bed(f"{tag}_{drag}", us, drag, log=log))
+    log("slumplab validate-cfddem: hindered settling (Richardson-Zaki)")
+    # Gidaspow is Ergun below eps = 0.8: its Wen-Yu branch (the one Richardson-Zaki speaks to)
+    # is tested where no cell comes near that switch
+    fractions = {"Gidaspow": (0.03, 0.06, 0.1, 0.15), "DiFelice": (0.05, 0.1, 0.15, 0.2)}
+    for drag in (("Gidaspow",) if quick else ("Gidaspow", "DiFelice")):
+        pts = [hindered_settling(f"{drag}_phi{phi:.2f}", phi, drag, log=log)
+               for phi in fractions[drag]]
+        n, ui = richardson_zaki_fit(pts)
+        log(f"  {drag}: n = {n:.3f} (Richardson-Zaki 4.65), U_i/U_Stokes = {ui / pts[0]['stokes_velocity']:.3f}")
+        records.append(_record(f"richardson_zaki_exponent_{drag}", n, 4.65, 0.10,
+                               reference_law="Richardson & Zaki 1954, n = 4.65 (Re < 0.2)",
+                               drag_model=drag, intercept_velocity=ui, points=pts))
+    return records
+
+
+def plot(records: list[dict]) -> list[Path]:
+    """Figures of the ladder into docs/figures/."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    FIGURES.mkdir(parents=True, exist_ok=True)
+    out = []
+    fig, axes = plt.subplots(1, 2, figsize=(9, 3.5))
+    for ax, r in zip(axes, [r for r in records if r["case"].startswith("single_sphere")]):
+        t, u = np.array(r["series"]["t"]), np.array(r["series"]["u"])
+        ax.plot(t, u / r["reference"], label="slumpCfdDemFoam")
+        ax.axhline(1.0, color="k", ls="--", label=r["reference_law"])
+        ax.fill_between([t[0], t[-1]], 0.97, 1.03, color="0.85", label="±3 %")
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel("U / U_ref")
+        ax.set_ylim(0, 1.2)
+        ax.set_title(f"{r['case']} (Re = {r['reynolds']:.2g})")
+        ax.legend(fontsize=8, loc="lower right")
+    fig.tight_layout()
+    out.append(FIGURES / "cfddem_single_sphere.png")
+    fig.savefig(out[-1], dpi=120)
+    plt.close(fig)
+
+    beds = [r for r in records if r["case"].startswith("packed_bed")]
+    if beds:
+        fig, ax = plt.subplots(figsize=(5, 4))
+        for r in beds:
+            ax.loglog(r["reynolds_superficial"], r["measured"] / r["reference"] if False else r["measured"],
+                      "o", label=f"{r['drag_model']} Re={r['reynolds_superficial']:.2g}")
+            ax.loglog(r["reynolds_superficial"], r["reference"], "k+", ms=12)
+        ax.set_xlabel("Re (superficial)")
+        ax.set_ylabel("-dP/dz [Pa/m]  (+: Ergun)")
+        ax.legend(fontsize=7)
+        fig.tight_layout()
+        out.append(FIGURES / "cfddem_packed_bed.png")
+        fig.savefig(out[-1], dpi=120)
+        plt.close(fig)
+
+    rz = [r for r in records if r["case"].startswith("richardson_zaki")]
+    if rz:
+        fig, ax = plt.subplots(figsize=(5, 4))
+        e = np.linspace(0.75, 1.0, 50)
+        for r in rz:
+            pts = r["points"]
+            eps = np.array([1 - p["phi"] for p in pts])
+            u = np.array([p["velocity"] / p["stokes_velocity"] for p in pts])
+            h = ax.plot(eps, u, "o", label=f"{r['drag_model']}: n = {r['measured']:.2f}")
+            ax.plot(e, r["intercept_velocity"] / pts[0]["stokes_velocity"] * e ** r["measured"],
+                    color=h[0].get_color(), lw=0.8)
+        ax.plot(e, e**4.65, "k--", label="Richardson-Zaki, n = 4.65")
+        ax.set_xlabel("void fraction eps")
+        ax.set_ylabel("U / U_Stokes")
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        out.append(FIGURES / "cfddem_hindered_settling.png")
+        fig.savefig(out[-1], dpi=120)
+        plt.close(fig)
+    return out
+
+
+def _slim(records: list[dict]) -> list[dict]:
+    """Records for the tracked json: the time series are kept short."""
+    slim = []
+    for r in records:
+        r = dict(r)
+        if "series" in r:
+            t, u = r["series"]["t"], r["series"]["u"]
+            step = max(1, len(t) // 25)
+            r["series"] = {"t": t[::step], "u": u[::step]}
+        slim.append(r)
+    return slim
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m slumplab.cfddem_validation", description=__doc__.split("\n")[0])
+    ap.add_argument("--quick", action="store_true", help="Gidaspow only (skip the other drag models)")
+    args = ap.parse_args(argv)
+    t0 = time.perf_counter()
+    records = run_all(quick=args.quick)
+    OUT_JSON.parent.mkdir(parents=True, exist_ok=True)
+    OUT_JSON.write_text(json.dumps(_slim(records), indent=1) + "\n")
+    figs = plot(records)
+    failed = [r["case"] for r in records if r["passed"] is False]
+    print(f"slumplab validate-cfddem: {len(records)} records -> {OUT_JSON.relative_to(REPO)}; figures "
+          + ", ".join(str(f.relative_to(REPO)) for f in figs)
+          + f"; {time.perf_counter() - t0:.0f} s; " + ("all within tolerance" if not failed else
+                                                       "OUT OF TOLERANCE: " + ", ".join(failed)))
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
