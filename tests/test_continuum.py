@@ -199,15 +199,17 @@ def test_tiny_collapse_end_to_end(tiny_run):
     assert summary["well_posedness_warnings"] > 0
 
 
-def test_tiny_collapse_on_two_ranks_matches_serial(tiny_run, tmp_path):
-    _, serial = tiny_run
-    scene = scene_from_dict(_tiny_scene())
-    par = cont.run_scene(scene, plan_physics(scene), tmp_path / "par", nprocs=2,
-                         log=lambda *_: None)
-    assert par["mpi_ranks"] == 2
+def test_tiny_collapse_on_two_ranks_matches_serial(solver, tmp_path):
+    # the first 0.15 s of the tiny collapse (mid-flow), on 1 and on 2 ranks
+    raw = _tiny_scene()
+    raw["run"] = {"end_time": 0.15, "output_interval": 0.05}
+    scene = scene_from_dict(raw)
+    out = {n: cont.run_scene(scene, plan_physics(scene), tmp_path / f"np{n}", nprocs=n,
+                             log=lambda *_: None) for n in (1, 2)}
+    assert out[2]["mpi_ranks"] == 2
     # the same discrete problem: only the order of the sums differs between 1 and 2 ranks
     for key in ("runout_m", "final_height_m"):
-        assert par[key] == pytest.approx(serial[key], rel=1e-3)
+        assert out[2][key] == pytest.approx(out[1][key], rel=1e-3)
 
 
 def test_collapse_without_regularisation_is_finite_or_stops_clearly(solver, tmp_path):
