@@ -213,7 +213,6 @@ def figures() -> None:
         ax.set_title("a = 2 final deposit"); fig.tight_layout()
         fig.savefig(FIG / "continuum_deposit_meshes.png", dpi=120); plt.close(fig)
     if (OUT / "dem.csv").is_file():
-        from analysis.laws import __dict__ as laws  # noqa: F401 (only for the names below)
         d = pd.read_csv(OUT / "dem.csv")
         fig, ax = plt.subplots(figsize=(5, 3.8))
         a = np.linspace(0.4, 9, 200)
