@@ -293,14 +293,27 @@ def plot(records: list[dict]) -> list[Path]:
 
     beds = [r for r in records if r["case"].startswith("packed_bed")]
     if beds:
-        fig, ax = plt.subplots(figsize=(5, 4))
-        for r in beds:
-            ax.loglog(r["reynolds_superficial"], r["measured"] / r["reference"] if False else r["measured"],
-                      "o", label=f"{r['drag_model']} Re={r['reynolds_superficial']:.2g}")
-            ax.loglog(r["reynolds_superficial"], r["reference"], "k+", ms=12)
-        ax.set_xlabel("Re (superficial)")
-        ax.set_ylabel("-dP/dz [Pa/m]  (+: Ergun)")
-        ax.legend(fontsize=7)
+        fig, (ax0, ax1) = plt.subplots(1, 2, figsize=(9, 3.8))
+        ref = next(r for r in beds if r["drag_model"] == "Gidaspow")
+        z, pz, ez = (np.array(ref["profile"][k]) for k in ("z", "p", "eps"))
+        ax0.plot(1e3 * z, pz, "o-", ms=3, label="p - p_hydrostatic (layer mean)")
+        ax0.set_xlabel("z [mm]")
+        ax0.set_ylabel("p [Pa]")
+        ax0b = ax0.twinx()
+        ax0b.plot(1e3 * z, ez, "s--", ms=3, color="C1", label="void fraction")
+        ax0b.set_ylabel("eps", color="C1")
+        ax0.set_title(f"fixed bed, {ref['drag_model']}, Re = {ref['reynolds_superficial']:.2g}")
+        ax0.legend(fontsize=7, loc="upper right")
+        models = sorted({r["drag_model"] for r in beds})
+        for k, m in enumerate(models):
+            rs = [r for r in beds if r["drag_model"] == m]
+            ax1.semilogx([r["reynolds_superficial"] for r in rs],
+                         [r["measured"] / r["reference"] for r in rs], "o-", label=m)
+        ax1.axhspan(0.95, 1.05, color="0.85", label="Ergun ± 5 %")
+        ax1.axhline(1.0, color="k", ls="--", lw=0.8)
+        ax1.set_xlabel("Re (superficial)")
+        ax1.set_ylabel("(-dP/dz) / Ergun")
+        ax1.legend(fontsize=8)
         fig.tight_layout()
         out.append(FIGURES / "cfddem_packed_bed.png")
         fig.savefig(out[-1], dpi=120)
@@ -344,7 +357,12 @@ def _slim(records: list[dict]) -> list[dict]:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m slumplab.cfddem_validation", description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true", help="Gidaspow only (skip the other drag models)")
+    ap.add_argument("--plot-only", action="store_true", help="redraw the figures from validation.json")
     args = ap.parse_args(argv)
+    if args.plot_only:
+        figs = plot(json.loads(OUT_JSON.read_text()))
+        print("slumplab validate-cfddem: " + ", ".join(str(f.relative_to(REPO)) for f in figs))
+        return 0
     t0 = time.perf_counter()
     records = run_all(quick=args.quick)
     OUT_JSON.parent.mkdir(parents=True, exist_ok=True)
