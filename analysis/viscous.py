@@ -1,0 +1,665 @@
+"""Closures of the immersed (viscous) regime and their fits: mu(J), phi(J) and the dilatancy law.
+
+Models
+------
+Boyer, Guazzelli & Pouliquen (2011, PRL 107 188301), dense suspensions sheared at imposed particle
+pressure P, with the viscous number ``J = eta_f gamma_dot / P``::
+
+    mu(J)  = mu_1 + (mu_2 - mu_1) / (1 + J0 / J) + J + 2.5 phi_m J^(1/2)
+    phi(J) = phi_m / (1 + J^(1/2))
+
+The first two terms are the contact friction (the mu(I) form with J in place of I), the last two
+the hydrodynamic stress (J: the fluid's own viscosity; 2.5 phi_m J^(1/2): Einstein's correction).
+At J -> 0 they give mu_1 and phi_m, the quasi-static friction and the jamming volume fraction.
+
+Dilatancy (Roux & Radjai 1998; Pailha & Pouliquen 2009, JFM 633 115)::
+
+    tan psi = K (phi - phi_eq(J)),        phi_eq(J) = phi(J) above,
+
+so a pile denser than its steady value at the current J (phi > phi_eq) dilates, a looser one
+contracts, and the friction is ``mu = mu(J) + tan psi``.
+
+The dilatancy angle from the grains
+-----------------------------------
+We *define* ``tan psi = (div u_s) / gamma_dot``, the volumetric strain rate per unit shear rate,
+positive when the grains spread apart.  This sign makes K > 0 in ``tan psi = K (phi - phi_eq)``
+(dense dilates), the convention of Pailha & Pouliquen, whose mass balance reads
+``D phi / D t = -phi gamma_dot tan psi``.  (The opposite sign, ``-div u_s / gamma_dot``, would make
+the same physics come out with K < 0.)
+
+``div u_s`` is estimated from coarse-grained fields (``python -m analysis cg``) in one of two ways
+(:func:`dilation_rate`):
+
+* ``method="phi"`` (default): from the volume-fraction rate, ``div u_s = -(1/phi) D phi / D t``
+  with ``D phi / D t = d phi/d t + u . grad phi`` (time derivative between frames, centred);
+* ``method="div"``: the spatial divergence ``d u_x/d x + d u_z/d z`` of the coarse-grained velocity
+  of each frame (the slab is averaged over y, so d/dy = 0).
+
+The coarse-grained density and momentum satisfy the continuity equation exactly (Goldhirsch 2010),
+so with one grain density both estimate the same quantity.  We prefer the volume-fraction rate
+because the centred difference over two frame intervals is the *time average* of the divergence
+over that interval: the grain-scale velocity fluctuations, whose instantaneous divergence is of
+the order of the fluctuation speed over the kernel width and can exceed the slow dilation of a
+creeping dense pile (div u ~ 0.1 gamma_dot), average out, while the snapshot divergence keeps
+them.  Its cost is the advective term, large at the free surface: use it only inside the dense
+pile (``phi_min``), more than one kernel width below the surface.
+
+Fits
+----
+Models follow ``analysis.fit`` (scikit-image interface: ``estimate``, ``params``, ``predict``,
+``residuals``) and use ``scipy.optimize.curve_fit``.  :func:`bootstrap_immersed` fits all three
+laws to a table of closure points and bootstraps over time blocks with ``scipy.stats.bootstrap``:
+frames of one run are correlated, so the resampling unit is a block of consecutive frames (the
+column ``block``), not a grid point.  :func:`write_immersed_closure` adds the result to a closure
+YAML under the new key ``immersed`` (``analysis.cli_maps.read_closure`` reads only the dry keys,
+so existing readers are unaffected).
+"""
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+import pandas as pd
+from scipy.optimize import curve_fit
+
+__all__ = ["viscous_number", "mu_of_J", "phi_of_J", "tan_psi_law", "tan_psi_from_rate",
+           "dilation_rate", "closure_points", "MuJModel", "PhiJModel", "DilatancyModel",
+           "bootstrap_immersed", "ImmersedFit", "write_immersed_closure", "read_immersed_closure",
+           "MU_J_PARAMS", "PHI_J_PARAMS", "BOYER_2011"]
+
+MU_J_PARAMS = ("mu_1", "mu_2", "J0")
+PHI_J_PARAMS = ("phi_m",)
+
+#: Boyer et al. (2011) values for their beads (validation-targets.md, section 3: *to be checked*).
+BOYER_2011 = {"mu_1": 0.32, "mu_2": 0.7, "J0": 0.005, "phi_m": 0.585}
+
+
+# ---- the laws ---------------------------------------------------------------------------------
+def _as_J(J) -> np.ndarray:
+    J = np.asarray(J, dtype=float)
+    if np.any(J[np.isfinite(J)] < 0):
+        raise ValueError("the viscous number J must be >= 0")
+    return J
+
+
+def _check_phi_m(phi_m: float) -> None:
+    if not (0.0 < phi_m < 1.0):
+        raise ValueError(f"phi_m must lie in (0, 1) (got {phi_m})")
+
+
+def viscous_number(gamma_dot, pressure, eta_f: float):
+    """Viscous number J = eta_f gamma_dot / P (Boyer et al. 2011).
+
+    Parameters
+    ----------
+    gamma_dot : array_like
+        Shear rate [1/s], >= 0 (a magnitude, e.g. ``sqrt(2 D':D')`` of ``analysis.cg``).
+    pressure : array_like
+        Particle (contact + kinetic) pressure P [Pa]; the fluid pressure is not included.
+    eta_f : float
+        Dynamic viscosity of the fluid [Pa s], > 0.
+
+    Returns
+    -------
+    numpy.ndarray
+        J, NaN where P <= 0 or an input is not finite.
+
+    Raises
+    ------
+    ValueError
+        If ``eta_f <= 0`` or a shear rate is negative.
+    """
+    if not (np.isfinite(eta_f) and eta_f > 0):
+        raise ValueError(f"eta_f must be a positive viscosity [Pa s] (got {eta_f})")
+    g = np.asarray(gamma_dot, dtype=float)
+    p = np.asarray(pressure, dtype=float)
+    if np.any(g[np.isfinite(g)] < 0):
+        raise ValueError("gamma_dot must be >= 0 (a shear-rate magnitude)")
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(np.isfinite(p) & (p > 0), eta_f * g / np.where(p > 0, p, 1.0), np.nan)
+
+
+def mu_of_J(J, mu_1: float, mu_2: float, J0: float, phi_m: float):
+    """mu(J) = mu_1 + (mu_2 - mu_1) / (1 + J0/J) + J + 2.5 phi_m J^(1/2); mu(0) = mu_1.
+
+    Raises
+    ------
+    ValueError
+        If J < 0, J0 <= 0 or phi_m outside (0, 1).
+    """
+    J = _as_J(J)
+    if not J0 > 0:
+        raise ValueError(f"J0 must be > 0 (got {J0})")
+    _check_phi_m(phi_m)
+    return mu_1 + (mu_2 - mu_1) * J / (J + J0) + J + 2.5 * phi_m * np.sqrt(J)
+
+
+def phi_of_J(J, phi_m: float):
+    """phi(J) = phi_m / (1 + J^(1/2)); phi(0) = phi_m (the steady, 'equilibrium' phi_eq(J))."""
+    J = _as_J(J)
+    _check_phi_m(phi_m)
+    return phi_m / (1.0 + np.sqrt(J))
+
+
+def tan_psi_law(phi, J, K: float, phi_m: float):
+    """tan psi = K (phi - phi_eq(J)) (Pailha & Pouliquen 2009), phi_eq = phi_of_J."""
+    return K * (np.asarray(phi, dtype=float) - phi_of_J(J, phi_m))
+
+
+def tan_psi_from_rate(div_u, gamma_dot, gamma_min: float = 0.0):
+    """tan psi = div u_s / gamma_dot (module docstring): NaN where gamma_dot <= gamma_min."""
+    d = np.asarray(div_u, dtype=float)
+    g = np.asarray(gamma_dot, dtype=float)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(np.isfinite(g) & (g > gamma_min), d / np.where(g > 0, g, 1.0), np.nan)
+
+
+# ---- dilation rate from coarse-grained fields -------------------------------------------------
+def _grid(fields: pd.DataFrame, cols: Sequence[str]):
+    need = {"t", "x", "z", *cols}
+    lack = sorted(need - set(fields.columns))
+    if lack:
+        raise ValueError(f"fields table lacks columns {lack}")
+    ts, xs, zs = (np.unique(fields[c].to_numpy(float)) for c in ("t", "x", "z"))
+    if fields.shape[0] != ts.size * xs.size * zs.size:
+        raise ValueError("fields must hold every (t, x, z) of a rectilinear grid exactly once")
+    f = fields.sort_values(["t", "z", "x"])
+    out = {c: f[c].to_numpy(float).reshape(ts.size, zs.size, xs.size) for c in cols}
+    return ts, xs, zs, out
+
+
+def dilation_rate(fields: pd.DataFrame, method: str = "phi", phi_min: float = 0.45) -> pd.DataFrame:
+    """Volumetric strain rate div u_s of the grains on the coarse-graining grid.
+
+    Parameters
+    ----------
+    fields : pandas.DataFrame
+        Columns ``t x z phi vx vz`` on a rectilinear (x, z) grid, one row per grid point and frame
+        (the table of ``python -m analysis cg``).
+    method : {"phi", "div"}
+        ``phi``: ``-(1/phi) D phi/D t`` (centred in time, second-order one-sided at the first
+        and last frames; needs at least 3 frames); ``div``: ``d vx/dx + d vz/dz`` frame by frame.
+        See the module docstring for why ``phi`` is the default.
+    phi_min : float
+        Points whose phi, or the phi of a grid neighbour, is below this get NaN (outside the dense
+        pile, and within one grid spacing of its surface).
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``t x z div_u`` sorted by t, z, x.
+    """
+    if method not in ("phi", "div"):
+        raise ValueError(f"method must be 'phi' or 'div' (got {method!r})")
+    ts, xs, zs, g = _grid(fields, ("phi", "vx", "vz"))
+    if xs.size < 2 or zs.size < 2:
+        raise ValueError("the grid needs at least 2 points along x and z")
+    phi, vx, vz = g["phi"], g["vx"], g["vz"]
+    if method == "div":
+        div = np.gradient(vx, xs, axis=2) + np.gradient(vz, zs, axis=1)
+    else:
+        if ts.size < 3:
+            raise ValueError("method 'phi' needs at least 3 frames")
+        dphi = (np.gradient(phi, ts, axis=0, edge_order=2) + vx * np.gradient(phi, xs, axis=2)
+                + vz * np.gradient(phi, zs, axis=1))
+        with np.errstate(invalid="ignore", divide="ignore"):
+            div = -dphi / phi
+    dense = np.nan_to_num(phi, nan=0.0) >= phi_min
+    inner = dense.copy()
+    inner[:, 1:, :] &= dense[:, :-1, :]
+    inner[:, :-1, :] &= dense[:, 1:, :]
+    inner[:, :, 1:] &= dense[:, :, :-1]
+    inner[:, :, :-1] &= dense[:, :, 1:]
+    div = np.where(inner, div, np.nan)
+    T, Z, X = np.meshgrid(ts, zs, xs, indexing="ij")
+    return pd.DataFrame({"t": T.ravel(), "x": X.ravel(), "z": Z.ravel(), "div_u": div.ravel()})
+
+
+def closure_points(fields: pd.DataFrame, eta_f: float, n_blocks: int = 5, method: str = "phi",
+                   phi_min: float = 0.45, z_min: float = 0.0, gamma_min: float = 0.0) -> pd.DataFrame:
+    """Closure points (J, mu, phi, tan psi) of the dense, sheared pile, labelled by time block.
+
+    Parameters
+    ----------
+    fields : pandas.DataFrame
+        Table of ``python -m analysis cg`` (columns ``t x z phi vx vz gamma_dot p mu``).
+    eta_f : float
+        Fluid viscosity [Pa s].
+    n_blocks : int
+        Frames are split into this many blocks of consecutive frames (the bootstrap unit).
+    method, phi_min
+        See :func:`dilation_rate`.
+    z_min : float
+        Points at or below this height [m] (e.g. 3 d: the base layer) are left out.
+    gamma_min : float
+        Points with a shear rate at or below this [1/s] are left out (tan psi undefined).
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``t x z block J mu phi tan_psi div_u gamma_dot p`` for finite J > 0, mu and tan psi.
+    """
+    if n_blocks < 2:
+        raise ValueError("n_blocks must be >= 2 for a bootstrap")
+    rate = dilation_rate(fields, method=method, phi_min=phi_min)
+    f = fields.sort_values(["t", "z", "x"]).reset_index(drop=True)
+    for c in ("gamma_dot", "p", "mu"):
+        if c not in f.columns:
+            raise ValueError(f"fields table lacks column {c!r}")
+    out = pd.DataFrame({"t": f["t"], "x": f["x"], "z": f["z"], "phi": f["phi"],
+                        "gamma_dot": f["gamma_dot"], "p": f["p"], "mu": f["mu"],
+                        "div_u": rate["div_u"].to_numpy()})
+    out["J"] = viscous_number(np.abs(out["gamma_dot"].to_numpy()), out["p"].to_numpy(), eta_f)
+    out["tan_psi"] = tan_psi_from_rate(out["div_u"], out["gamma_dot"], gamma_min)
+    ts = np.unique(out["t"])
+    if ts.size < n_blocks:
+        raise ValueError(f"{ts.size} frames cannot make {n_blocks} time blocks")
+    block_of_t = dict(zip(ts, np.arange(ts.size) * n_blocks // ts.size))
+    out["block"] = out["t"].map(block_of_t).astype(int)
+    ok = (np.isfinite(out["J"]) & (out["J"] > 0) & np.isfinite(out["mu"]) & np.isfinite(out["tan_psi"])
+          & (out["z"] > z_min))
+    cols = ["t", "x", "z", "block", "J", "mu", "phi", "tan_psi", "div_u", "gamma_dot", "p"]
+    return out.loc[ok, cols].reset_index(drop=True)
+
+
+# ---- models -----------------------------------------------------------------------------------
+def _clean(*arrays, positive_first: bool = True):
+    arrs = [np.asarray(a, dtype=float).ravel() for a in arrays]
+    n = arrs[0].size
+    if any(a.size != n for a in arrs):
+        raise ValueError("inputs must have the same size (got " + ", ".join(str(a.size) for a in arrs) + ")")
+    ok = np.all([np.isfinite(a) for a in arrs], axis=0)
+    if positive_first:
+        if np.any(arrs[0][ok] < 0):
+            raise ValueError("the viscous number J must be >= 0")
+        ok &= arrs[0] > 0
+    return [a[ok] for a in arrs]
+
+
+class PhiJModel:
+    """phi(J) = phi_m / (1 + J^(1/2)); ``params = (phi_m,)`` (least squares in phi, closed form)."""
+
+    names = PHI_J_PARAMS
+
+    def __init__(self):
+        self.params: tuple | None = None
+        self.covariance: np.ndarray | None = None
+
+    def estimate(self, J, phi) -> bool:
+        """Fit; True on success (``params`` set), False with fewer than 2 points."""
+        J, phi = _clean(J, phi)
+        self.params = None
+        if J.size < 2:
+            return False
+        g = 1.0 / (1.0 + np.sqrt(J))
+        phi_m = float(np.dot(g, phi) / np.dot(g, g))
+        res = phi - phi_m * g
+        s2 = float(np.dot(res, res) / (J.size - 1))
+        if not (0.0 < phi_m < 1.0):
+            return False
+        self.params = (phi_m,)
+        self.covariance = np.array([[s2 / float(np.dot(g, g))]])
+        return True
+
+    def predict(self, J):
+        if self.params is None:
+            raise RuntimeError("PhiJModel: call estimate() first")
+        return phi_of_J(J, *self.params)
+
+    def residuals(self, J, phi):
+        return np.asarray(phi, dtype=float) - self.predict(J)
+
+
+class MuJModel:
+    """mu(J) of Boyer et al. 2011 with phi_m held fixed; ``params = (mu_1, mu_2, J0)``.
+
+    The hydrodynamic part ``J + 2.5 phi_m J^(1/2)`` has no free parameter, so it is subtracted and
+    the contact part ``mu_1 + (mu_2 - mu_1) J / (J + J0)`` is fitted in (mu_1, mu_2 - mu_1 >= 0,
+    ln J0), from a few starting values of J0 spread over the data's range (J spans decades).
+
+    Parameters
+    ----------
+    phi_m : float
+        Jamming volume fraction in the Einstein term (from :class:`PhiJModel`).
+    """
+
+    names = MU_J_PARAMS
+
+    def __init__(self, phi_m: float):
+        _check_phi_m(phi_m)
+        self.phi_m = float(phi_m)
+        self.params: tuple | None = None
+        self.covariance: np.ndarray | None = None
+
+    def estimate(self, J, mu, sigma=None) -> bool:
+        """Least-squares fit; True on success, False otherwise (``params`` None)."""
+        if sigma is None:
+            J, mu = _clean(J, mu)
+            s = None
+        else:
+            J, mu, s = _clean(J, mu, np.broadcast_to(np.asarray(sigma, float), np.shape(J)))
+        self.params = None
+        if J.size < 4 or np.ptp(np.log(J)) <= 0:
+            return False
+        y = mu - J - 2.5 * self.phi_m * np.sqrt(J)
+        f = lambda x, a, dm, lj0: a + dm * x / (x + np.exp(lj0))  # noqa: E731
+        best = None
+        lo, hi = float(np.log(J.min())), float(np.log(J.max()))
+        for lj0 in np.linspace(lo - 1.0, hi + 1.0, 5):
+            p0 = [max(float(y.min()), 0.0), max(float(np.ptp(y)), 0.01), lj0]
+            try:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")
+                    popt, pcov = curve_fit(f, J, y, p0=p0, sigma=s, absolute_sigma=s is not None,
+                                           bounds=([0.0, 0.0, math.log(1e-9)], [3.0, 5.0, math.log(10.0)]),
+                                           maxfev=20000)
+            except (RuntimeError, ValueError):
+                continue
+            r = (y - f(J, *popt)) / (1.0 if s is None else s)
+            cost = float(np.dot(r, r))
+            if np.all(np.isfinite(popt)) and (best is None or cost < best[0]):
+                best = (cost, popt, pcov)
+        if best is None:
+            return False
+        a, dm, lj0 = (float(v) for v in best[1])
+        j0 = math.exp(lj0)
+        self.params = (a, a + dm, j0)
+        jac = np.array([[1, 0, 0], [1, 1, 0], [0, 0, j0]], dtype=float)   # (a, dm, ln J0) -> params
+        self.covariance = jac @ best[2] @ jac.T
+        return True
+
+    def predict(self, J):
+        if self.params is None:
+            raise RuntimeError("MuJModel: call estimate() first")
+        return mu_of_J(J, *self.params, self.phi_m)
+
+    def residuals(self, J, mu):
+        return np.asarray(mu, dtype=float) - self.predict(J)
+
+
+class DilatancyModel:
+    """tan psi = K (phi - phi_m / (1 + J^(1/2))).
+
+    Parameters
+    ----------
+    phi_m : float or None
+        Held fixed when given (``params = (K,)``, linear least squares through the origin in
+        ``phi - phi_eq``); when None it is fitted with K (``params = (K, phi_m)``): the steady state
+        is then where the grains neither dilate nor contract, independent of a phi(J) fit.
+    """
+
+    def __init__(self, phi_m: float | None = None):
+        if phi_m is not None:
+            _check_phi_m(phi_m)
+        self.phi_m = phi_m
+        self.names = ("K",) if phi_m is not None else ("K", "phi_m")
+        self.params: tuple | None = None
+        self.covariance: np.ndarray | None = None
+
+    def estimate(self, J, phi, tan_psi) -> bool:
+        J, phi, t = _clean(J, phi, tan_psi)
+        self.params = None
+        g = 1.0 / (1.0 + np.sqrt(J))
+        if self.phi_m is not None:
+            if J.size < 2:
+                return False
+            x = phi - self.phi_m * g
+            sxx = float(np.dot(x, x))
+            if sxx <= 0:
+                return False
+            K = float(np.dot(x, t) / sxx)
+            res = t - K * x
+            self.params = (K,)
+            self.covariance = np.array([[float(np.dot(res, res)) / (J.size - 1) / sxx]])
+            return True
+        if J.size < 3:
+            return False
+        # tan psi = a phi - b g with a = K, b = K phi_m: linear in (a, b)
+        A = np.column_stack([phi, -g])
+        coef, *_ = np.linalg.lstsq(A, t, rcond=None)
+        a, b = (float(v) for v in coef)
+        if not np.isfinite(a) or a == 0:
+            return False
+        res = t - A @ coef
+        s2 = float(np.dot(res, res)) / (J.size - 2)
+        try:
+            cab = s2 * np.linalg.inv(A.T @ A)
+        except np.linalg.LinAlgError:
+            return False
+        jac = np.array([[1.0, 0.0], [-b / a**2, 1.0 / a]])     # (a, b) -> (K, phi_m)
+        self.params = (a, b / a)
+        self.covariance = jac @ cab @ jac.T
+        return True
+
+    def predict(self, J, phi):
+        if self.params is None:
+            raise RuntimeError("DilatancyModel: call estimate() first")
+        phi_m = self.phi_m if self.phi_m is not None else self.params[1]
+        return tan_psi_law(phi, J, self.params[0], phi_m)
+
+    def residuals(self, J, phi, tan_psi):
+        return np.asarray(tan_psi, dtype=float) - self.predict(J, phi)
+
+
+# ---- the combined fit and its bootstrap ---------------------------------------------------------
+@dataclass
+class ImmersedFit:
+    """Estimates (fit to all points) and bootstrap standard errors / intervals of the immersed laws.
+
+    Attributes
+    ----------
+    params : dict
+        ``mu_1, mu_2, J0, phi_m, K`` and, with ``phi_eq="joint"``, ``phi_m_dilatancy``.
+    std : dict
+        Bootstrap standard deviation of each parameter (over successful resamples).
+    ci : dict
+        Percentile interval ``[lo, hi]`` at ``confidence``.
+    """
+
+    params: dict
+    std: dict
+    ci: dict
+    confidence: float
+    n_boot: int
+    n_failed: int
+    n_points: int
+    n_blocks: int
+    J_range: tuple
+    phi_eq: str
+    dilatancy_in_friction: bool
+    samples: np.ndarray = field(repr=False, default=None)
+
+    def to_dict(self) -> dict:
+        return {k: {"value": float(v), "std": float(self.std[k]), "ci": [float(c) for c in self.ci[k]]}
+                for k, v in self.params.items()}
+
+
+def _fit_all(J, mu, phi, tan_psi, phi_eq: str, in_friction: bool, names: tuple) -> np.ndarray:
+    """One fit of the three laws; NaNs where a fit fails."""
+    out = np.full(len(names), np.nan)
+    pm = PhiJModel()
+    if not pm.estimate(J, phi):
+        return out
+    phi_m = pm.params[0]
+    dil = DilatancyModel(None if phi_eq == "joint" else phi_m)
+    ok_dil = tan_psi is not None and dil.estimate(J, phi, tan_psi)
+    y = mu - tan_psi if (in_friction and tan_psi is not None) else mu
+    mm = MuJModel(phi_m)
+    ok_mu = mm.estimate(J, y)
+    vals = {"phi_m": phi_m}
+    if ok_mu:
+        vals.update(dict(zip(MU_J_PARAMS, mm.params)))
+    if ok_dil:
+        vals["K"] = dil.params[0]
+        if phi_eq == "joint":
+            vals["phi_m_dilatancy"] = dil.params[1]
+    for i, k in enumerate(names):
+        out[i] = vals.get(k, np.nan)
+    return out
+
+
+def bootstrap_immersed(points: pd.DataFrame, n_boot: int = 500, seed: int = 0, phi_eq: str = "phi_fit",
+                       dilatancy_in_friction: bool = True, confidence: float = 0.68) -> ImmersedFit:
+    """Fit mu(J), phi(J) and tan psi = K (phi - phi_eq(J)) and bootstrap over time blocks.
+
+    Parameters
+    ----------
+    points : pandas.DataFrame
+        Columns ``block``, ``J``, ``mu``, ``phi`` and optionally ``tan_psi`` (as from
+        :func:`closure_points`; several runs may be concatenated if their block labels differ).
+    n_boot : int
+        Bootstrap resamples (``scipy.stats.bootstrap``, percentile method): the blocks are drawn
+        with replacement, their points pooled, and all laws refitted.
+    seed : int
+        Seed of the resampling.
+    phi_eq : {"phi_fit", "joint"}
+        ``phi_fit``: phi_eq(J) from the phi(J) fit to the same points (phi_m shared by all three
+        laws); ``joint``: phi_m of the dilatancy law fitted together with K (reported as
+        ``phi_m_dilatancy``), since transient points need not lie on phi(J).
+    dilatancy_in_friction : bool
+        Fit mu(J) to ``mu - tan_psi`` (Pailha & Pouliquen: mu = mu(J) + tan psi) when ``tan_psi``
+        is given.
+    confidence : float
+        Level of the reported percentile interval (0.68: about +- one standard deviation).
+
+    Returns
+    -------
+    ImmersedFit
+
+    Raises
+    ------
+    ValueError
+        On missing columns, fewer than 2 blocks, or when the fit to all points fails.
+    """
+    if phi_eq not in ("phi_fit", "joint"):
+        raise ValueError(f"phi_eq must be 'phi_fit' or 'joint' (got {phi_eq!r})")
+    lack = sorted({"block", "J", "mu", "phi"} - set(points.columns))
+    if lack:
+        raise ValueError(f"closure points lack columns {lack}")
+    has_t = "tan_psi" in points.columns
+    names = MU_J_PARAMS + PHI_J_PARAMS + (("K",) if has_t else ()) + \
+        (("phi_m_dilatancy",) if has_t and phi_eq == "joint" else ())
+    cols = ["J", "mu", "phi"] + (["tan_psi"] if has_t else [])
+    p = points[["block", *cols]].copy()
+    for c in cols:
+        p[c] = pd.to_numeric(p[c], errors="raise")
+    if np.any(p["J"].to_numpy()[np.isfinite(p["J"].to_numpy())] < 0):
+        raise ValueError("the viscous number J must be >= 0")
+    labels = pd.unique(p["block"])
+    if labels.size < 2:
+        raise ValueError(f"{labels.size} time block(s): the bootstrap needs at least 2")
+    groups = [p.loc[p["block"] == b, cols].to_numpy(float) for b in labels]
+
+    def fit_rows(rows: np.ndarray) -> np.ndarray:
+        return _fit_all(rows[:, 0], rows[:, 1], rows[:, 2], rows[:, 3] if has_t else None,
+                        phi_eq, dilatancy_in_friction, names)
+
+    full = fit_rows(np.concatenate(groups))
+    if not np.all(np.isfinite(full)):
+        bad = [n for n, v in zip(names, full) if not np.isfinite(v)]
+        raise ValueError(f"the fit to all {sum(len(g) for g in groups)} points failed for {bad} "
+                         f"(J from {np.nanmin(p['J']):.3g} to {np.nanmax(p['J']):.3g})")
+
+    def stat(idx):
+        return fit_rows(np.concatenate([groups[int(i)] for i in idx]))
+
+    from scipy.stats import bootstrap
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = bootstrap((np.arange(labels.size),), stat, n_resamples=n_boot, vectorized=False,
+                        method="percentile", confidence_level=confidence, rng=seed)
+    dist = np.atleast_2d(res.bootstrap_distribution)                 # (n_params, n_boot)
+    good = np.all(np.isfinite(dist), axis=0)
+    d = dist[:, good]
+    q = (1 - confidence) / 2
+    std = d.std(axis=1, ddof=1) if d.shape[1] > 1 else np.full(len(names), np.nan)
+    ci = np.quantile(d, [q, 1 - q], axis=1) if d.shape[1] else np.full((2, len(names)), np.nan)
+    Jf = p["J"].to_numpy(float)
+    Jf = Jf[np.isfinite(Jf) & (Jf > 0)]
+    return ImmersedFit(params=dict(zip(names, (float(v) for v in full))),
+                       std=dict(zip(names, (float(v) for v in std))),
+                       ci={k: (float(ci[0, i]), float(ci[1, i])) for i, k in enumerate(names)},
+                       confidence=confidence, n_boot=n_boot, n_failed=int((~good).sum()),
+                       n_points=int(sum(len(g) for g in groups)), n_blocks=int(labels.size),
+                       J_range=(float(Jf.min()), float(Jf.max())), phi_eq=phi_eq,
+                       dilatancy_in_friction=bool(dilatancy_in_friction and has_t), samples=d.T)
+
+
+# ---- closure file -----------------------------------------------------------------------------
+_IMMERSED_KEY = "immersed"
+
+
+def write_immersed_closure(path: str | Path, fit: ImmersedFit, runs: Sequence[str] = (),
+                           definitions: str | None = None) -> Path:
+    """Add the immersed-regime closure to a closure YAML under the key ``immersed``.
+
+    An existing file (e.g. ``docs/data/closure_incline.yaml`` of ``python -m analysis fit``) keeps
+    every other key and its order, so ``analysis.cli_maps.read_closure`` reads it as before; a
+    previous ``immersed`` entry is replaced.  A missing file is created with the ``immersed`` key
+    only.  The write is atomic.
+
+    Parameters
+    ----------
+    path : str or Path
+        The closure YAML.
+    fit : ImmersedFit
+        From :func:`bootstrap_immersed`.
+    runs : sequence of str
+        Run folders the points came from (recorded).
+    definitions : str, optional
+        How J, mu, phi and tan psi were measured (a default describing :func:`closure_points`).
+
+    Returns
+    -------
+    Path
+    """
+    import yaml
+    from slumplab.rundir import atomic_write_text
+
+    path = Path(path)
+    doc = {}
+    if path.is_file():
+        doc = yaml.safe_load(path.read_text()) or {}
+        if not isinstance(doc, dict):
+            raise ValueError(f"{path}: not a closure YAML mapping")
+    entry = {
+        "closure": "mu(J) = mu_1 + (mu_2 - mu_1) / (1 + J0 / J) + J + 2.5 phi_m J^(1/2); "
+                   "phi(J) = phi_m / (1 + J^(1/2)) (Boyer et al. 2011); "
+                   "tan psi = K (phi - phi_eq(J)), phi_eq = phi(J) (Pailha & Pouliquen 2009)",
+        **fit.to_dict(),
+        "definitions": definitions or (
+            "J = eta_f gamma_dot / P with P the particle (contact + kinetic) pressure of the "
+            "coarse-grained stress; mu = |tau| / P; tan psi = div u_s / gamma_dot (positive when "
+            "dilating), div u_s = -(1/phi) D phi / D t"),
+        "phi_eq": fit.phi_eq,
+        "dilatancy_in_friction": fit.dilatancy_in_friction,
+        "uncertainty": f"bootstrap over {fit.n_blocks} time blocks, {fit.n_boot} resamples "
+                       f"({fit.n_failed} failed fits dropped): std and {fit.confidence:.0%} "
+                       "percentile interval (ci)",
+        "n_points": fit.n_points,
+        "J_range": [float(v) for v in fit.J_range],
+        "runs": [str(r) for r in runs],
+    }
+    doc[_IMMERSED_KEY] = entry
+    atomic_write_text(path, yaml.safe_dump(doc, sort_keys=False))
+    return path
+
+
+def read_immersed_closure(path: str | Path) -> dict:
+    """``{mu_1, mu_2, J0, phi_m, K}`` (values) from the ``immersed`` entry of a closure YAML."""
+    import yaml
+    raw = yaml.safe_load(Path(path).read_text()) or {}
+    imm = raw.get(_IMMERSED_KEY)
+    if not isinstance(imm, dict):
+        raise ValueError(f"{path}: no '{_IMMERSED_KEY}' closure entry")
+    out = {}
+    for k in (*MU_J_PARAMS, *PHI_J_PARAMS, "K"):
+        v = imm.get(k)
+        if v is None:
+            raise ValueError(f"{path}: immersed closure key {k!r} missing")
+        out[k] = float(v["value"] if isinstance(v, dict) else v)
+    return out
