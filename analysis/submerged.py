@@ -1,0 +1,473 @@
+"""The experiment side of the submerged collapse (Rondon, Pouliquen & Aussillous 2011, Phys. Fluids
+23 073301): the digitised front positions, their dimensionless form, the comparison plot, and the
+basal excess pore pressure and stopping time of a run.
+
+Data
+----
+``../shared/reference/rondon2011/{loose_L6_H4.8,dense_L6_H4.2}_front.tsv``: time [s] and front
+position from the back wall [cm] (tab separated, header ``time_s front_cm``).  The file name
+carries L0 and H0 in cm.  Glass beads d = 225 um, rho_s = 2500 kg/m^3 in a liquid of rho_f = 1010
+kg/m^3 and kinematic viscosity 1.2e-5 m^2/s (eta = 12.1 mPa s); loose phi0 ~ 0.55, dense ~ 0.60
+(``validation-targets.md``, section 4).
+
+Dimensionless form
+------------------
+Front: ``(L - L0) / L0`` (the runout of the dry-collapse literature) and ``L / L0``.  Time: two
+scales, both computed here (:func:`time_scales`):
+
+* ``T_fall = sqrt(H0 / g')``, ``g' = g (rho_s - rho_f) / rho_s``: the time for the column to fall
+  its height under its buoyant weight.  This is the default of the plots.  It is the time of the
+  *loose* collapse, which is fast because its pore pressure carries the grains (the data: 96 % of
+  the runout after about 20 T_fall), and it is what a scaled simulation keeps exactly when it keeps
+  H0, rho_s and rho_f (``docs/submerged.md``).
+* ``T_drain = eta H0 / (k (rho_s - rho_f) g)``, Carman-Kozeny ``k = d^2 eps^3 / (180 (1 - eps)^2)``,
+  eps = 1 - phi0: the time for the pore liquid to flow through the pile over a height H0 when
+  driven by the buoyant weight (Iverson 1997; the same definition as ``slumplab.physics``).  A dense
+  pile can only move as fast as liquid reaches its dilating pores, so its creep lasts of order
+  ``T_drain dphi / phi`` (dphi ~ 0.05: 57 s for the dense experiment, against the 30-40 s reported).
+  A scaled simulation does not keep T_drain / T_fall (it goes with sqrt(H0/d) at fixed Stokes
+  number), so dense runs are also shown against t / T_drain.
+
+Why these and not the viscous settling time ``H0 / V_Stokes`` (V_Stokes = (rho_s - rho_f) g d^2 /
+(18 eta)): at the Stokes number St = V_Stokes / (sqrt(2) sqrt(g' d)) ~ 0.07 of the experiment it is
+14 s, ten times the loose collapse, so it describes neither pile; the loose pile is not limited by
+single-grain drag but by the liquid that the contracting pile expels, the dense one by the liquid
+the dilating pile draws in.
+
+Pore pressure
+-------------
+:func:`excess_pore_pressure`: p - p_h with the hydrostatic p_h = rho_f g (z_surface - z_probe), its
+mean over the first 10 % of the collapse (gate removal to the stopping time) and the sign of that
+mean.  :func:`stopping_time`: the time after which the front stays within 1 % of its final value
+(``method="final"``), or after which it creeps slower than a given speed (``method="creep"``).
+"""
+from __future__ import annotations
+
+import math
+import os
+import re
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Mapping, Sequence
+
+import numpy as np
+import pandas as pd
+
+__all__ = ["RONDON", "RONDON_CASES", "reference_dir", "read_front", "rondon_front", "time_scales",
+           "dimensionless_front", "final_front", "fraction_of_final", "time_to_fraction",
+           "stopping_time", "hydrostatic_pressure", "excess_pore_pressure", "ExcessPressure",
+           "read_basal_pressure", "plot_fronts", "G"]
+
+G = 9.81
+
+#: Grains and liquid of Rondon et al. 2011 (validation-targets.md section 4) [SI].
+RONDON = {"d": 225e-6, "rho_s": 2500.0, "rho_f": 1010.0, "nu_f": 1.2e-5, "eta_f": 1.2e-5 * 1010.0}
+
+#: The two digitised experiments: file, initial volume fraction, and the checks quoted in
+#: validation-targets.md (final front [cm]; fraction of it reached by a time [s]).
+RONDON_CASES = {
+    "loose": {"file": "loose_L6_H4.8_front.tsv", "phi0": 0.55, "final_cm": 21.2, "check": (0.96, 1.9)},
+    "dense": {"file": "dense_L6_H4.2_front.tsv", "phi0": 0.60, "final_cm": 12.1, "check": (0.95, 5.0)},
+}
+
+_NAME_RE = re.compile(r"_L(?P<L>\d+(?:\.\d+)?)_H(?P<H>\d+(?:\.\d+)?)_")
+
+
+def reference_dir() -> Path:
+    """Folder of the digitised data: ``$SLUMPLAB_REFERENCE/rondon2011`` if set, else
+    ``../shared/reference/rondon2011`` beside the repository."""
+    env = os.environ.get("SLUMPLAB_REFERENCE")
+    base = Path(env) if env else Path(__file__).resolve().parents[2] / "shared" / "reference"
+    return base / "rondon2011"
+
+
+def read_front(path: str | Path) -> pd.DataFrame:
+    """Read a digitised front file (``time_s``, ``front_cm``).
+
+    Parameters
+    ----------
+    path : str or Path
+        A ``*_L<L0 cm>_H<H0 cm>_front.tsv`` file.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns ``t`` [s] and ``front_m`` [m], sorted by time; ``attrs`` hold ``L0``, ``H0`` [m]
+        (from the file name, NaN if it has none) and ``source``.
+
+    Raises
+    ------
+    FileNotFoundError, ValueError
+        Missing file; missing columns, non-numeric or non-finite values, repeated times.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"{path}: no such front file")
+    df = pd.read_csv(path, sep="\t", comment="#")
+    lack = sorted({"time_s", "front_cm"} - set(df.columns))
+    if lack:
+        raise ValueError(f"{path}: columns {lack} missing (have {list(df.columns)})")
+    t = pd.to_numeric(df["time_s"], errors="coerce").to_numpy(float)
+    x = pd.to_numeric(df["front_cm"], errors="coerce").to_numpy(float)
+    if t.size < 2 or not (np.all(np.isfinite(t)) and np.all(np.isfinite(x))):
+        raise ValueError(f"{path}: needs at least 2 rows of finite numbers")
+    order = np.argsort(t, kind="stable")
+    t, x = t[order], x[order]
+    if np.any(np.diff(t) <= 0):
+        raise ValueError(f"{path}: repeated times")
+    out = pd.DataFrame({"t": t, "front_m": x / 100.0})
+    m = _NAME_RE.search(path.name)
+    out.attrs.update({"L0": float(m["L"]) / 100 if m else float("nan"),
+                      "H0": float(m["H"]) / 100 if m else float("nan"), "source": str(path)})
+    return out
+
+
+def rondon_front(case: str, folder: str | Path | None = None) -> pd.DataFrame:
+    """The digitised front of ``case`` (``loose`` or ``dense``), with ``attrs`` also holding ``phi0``
+    and ``case``."""
+    if case not in RONDON_CASES:
+        raise ValueError(f"case must be one of {sorted(RONDON_CASES)} (got {case!r})")
+    df = read_front(Path(folder or reference_dir()) / RONDON_CASES[case]["file"])
+    df.attrs.update({"phi0": RONDON_CASES[case]["phi0"], "case": case})
+    return df
+
+
+def time_scales(H0: float, rho_s: float, rho_f: float, eta_f: float | None = None,
+                d: float | None = None, phi0: float | None = None, g: float = G) -> dict:
+    """The time scales of the dimensionless front (module docstring).
+
+    Parameters
+    ----------
+    H0 : float
+        Column height [m].
+    rho_s, rho_f : float
+        Grain and fluid densities [kg/m^3], rho_f < rho_s.
+    eta_f, d, phi0 : float, optional
+        Fluid viscosity [Pa s], grain diameter [m] and initial volume fraction: all three give
+        ``T_drain`` and ``T_stokes`` as well.
+
+    Returns
+    -------
+    dict
+        ``T_fall`` [s] and ``g_reduced`` [m/s^2]; with the optional inputs also ``T_drain``,
+        ``T_stokes`` (H0 / V_Stokes), ``permeability`` [m^2], ``stokes`` (St of Courrech du Pont
+        et al. 2003) and ``drain_to_fall``.
+    """
+    if not (H0 > 0 and rho_s > rho_f >= 0):
+        raise ValueError(f"need H0 > 0 and rho_s > rho_f >= 0 (got H0={H0}, rho_s={rho_s}, rho_f={rho_f})")
+    drho = rho_s - rho_f
+    gp = g * drho / rho_s
+    out = {"g_reduced": gp, "T_fall": math.sqrt(H0 / gp)}
+    if eta_f is not None and d is not None and phi0 is not None:
+        if not (eta_f > 0 and d > 0 and 0 < phi0 < 1):
+            raise ValueError("need eta_f > 0, d > 0 and 0 < phi0 < 1")
+        eps = 1.0 - phi0
+        k = d * d * eps**3 / (180.0 * (1.0 - eps) ** 2)
+        v_st = drho * g * d * d / (18.0 * eta_f)
+        out.update({"permeability": k, "T_drain": eta_f * H0 / (k * drho * g), "T_stokes": H0 / v_st,
+                    "stokes": math.sqrt(rho_s * drho * g * d**3) / (18.0 * math.sqrt(2.0) * eta_f)})
+        out["drain_to_fall"] = out["T_drain"] / out["T_fall"]
+    return out
+
+
+def _front_column(df: pd.DataFrame) -> np.ndarray:
+    for c in ("front_m", "front"):          # ``front`` is the column of a run's timeseries.csv
+        if c in df.columns:
+            return df[c].to_numpy(float)
+    raise ValueError(f"front table needs a column front_m (or front) [m] (have {list(df.columns)})")
+
+
+def dimensionless_front(df: pd.DataFrame, L0: float, T: float) -> pd.DataFrame:
+    """``t_star = t / T``, ``runout = (L - L0) / L0`` and ``L_over_L0`` of a front table
+    (columns ``t`` [s] and ``front_m`` or ``front`` [m])."""
+    if not (L0 > 0 and T > 0):
+        raise ValueError(f"need L0 > 0 and T > 0 (got {L0}, {T})")
+    if "t" not in df.columns:
+        raise ValueError("front table needs a column t [s]")
+    L = _front_column(df)
+    return pd.DataFrame({"t_star": df["t"].to_numpy(float) / T, "runout": (L - L0) / L0,
+                         "L_over_L0": L / L0})
+
+
+def final_front(front) -> float:
+    """The final front L_inf: the last value (the convention of ``analysis.collapse``)."""
+    f = np.asarray(front, dtype=float)
+    if f.size == 0 or not np.isfinite(f[-1]):
+        raise ValueError("empty front series or non-finite last value")
+    return float(f[-1])
+
+
+def fraction_of_final(t, front, at: float) -> float:
+    """Front at time ``at`` (linear interpolation) over its final value."""
+    t, f = np.asarray(t, float), np.asarray(front, float)
+    if not (t[0] <= at <= t[-1]):
+        raise ValueError(f"time {at} outside the series ({t[0]} .. {t[-1]})")
+    return float(np.interp(at, t, f) / final_front(f))
+
+
+def time_to_fraction(t, front, fraction: float) -> float:
+    """First time the front reaches ``fraction`` of its final value (linear interpolation between
+    samples; the first sample if it already does; NaN never)."""
+    t, f = np.asarray(t, float), np.asarray(front, float)
+    target = fraction * final_front(f)
+    hit = np.flatnonzero(f >= target)
+    if hit.size == 0:
+        return float("nan")
+    i = int(hit[0])
+    if i == 0:
+        return float(t[0])
+    return float(t[i - 1] + (target - f[i - 1]) * (t[i] - t[i - 1]) / (f[i] - f[i - 1]))
+
+
+def stopping_time(t, front, tol: float = 0.01, method: str = "final", L0: float | None = None,
+                  v_creep: float | None = None, window: float | None = None) -> float:
+    """The time the pile takes to stop.
+
+    Parameters
+    ----------
+    t, front : array_like
+        Time [s] (after gate removal) and front position [m].
+    tol : float
+        ``method="final"``: the front is stopped once it stays within ``tol`` of its final value
+        L_inf (``tol * L_inf``; or ``tol * (L_inf - L0)``, of the runout, when ``L0`` is given).
+        The time returned is where the last excursion outside the band ends, interpolated
+        linearly between samples.
+    method : {"final", "creep"}
+        ``creep``: the pile is stopped once the front speed, a least-squares slope over ``window``
+        seconds, stays below ``v_creep`` [m/s] (both required).
+    L0 : float, optional
+        Initial column length [m] (see ``tol``).
+
+    Returns
+    -------
+    float
+        Seconds; NaN if the criterion is never met (e.g. still creeping at the end).
+    """
+    t, f = np.asarray(t, float), np.asarray(front, float)
+    if t.shape != f.shape or t.size < 2:
+        raise ValueError("t and front must be 1D series of the same length (at least 2)")
+    if method == "final":
+        L_inf = final_front(f)
+        band = tol * ((L_inf - L0) if L0 is not None else L_inf)
+        out = np.abs(f - L_inf) > band
+        if not out.any():
+            return float(t[0])
+        i = int(np.flatnonzero(out)[-1])          # last sample outside the band; i + 1 is inside
+        if i == t.size - 1:
+            return float("nan")
+        edge = L_inf - band if f[i] < L_inf else L_inf + band
+        return float(t[i] + (edge - f[i]) * (t[i + 1] - t[i]) / (f[i + 1] - f[i]))
+    if method == "creep":
+        if v_creep is None or window is None or not (v_creep > 0 and window > 0):
+            raise ValueError("method 'creep' needs v_creep > 0 [m/s] and window > 0 [s]")
+        speeds = np.full(t.size, np.nan)
+        for k in range(t.size):
+            m = (t >= t[k]) & (t <= t[k] + window)
+            if m.sum() >= 2 and t[m][-1] - t[k] >= 0.5 * window:
+                speeds[k] = np.polyfit(t[m], f[m], 1)[0]
+        fast = ~(np.abs(speeds) < v_creep)          # NaN (too close to the end) counts as unknown
+        known = np.isfinite(speeds)
+        if not known.any():
+            return float("nan")
+        last_known = int(np.flatnonzero(known)[-1])
+        fast_known = np.flatnonzero(fast[: last_known + 1])
+        if fast_known.size == 0:
+            return float(t[0])
+        j = int(fast_known[-1]) + 1
+        return float(t[j]) if j <= last_known else float("nan")
+    raise ValueError(f"method must be 'final' or 'creep' (got {method!r})")
+
+
+def hydrostatic_pressure(rho_f: float, z_surface: float, z_probe, g: float = G):
+    """p_h = rho_f g (z_surface - z_probe) [Pa] (gauge, zero at the free surface)."""
+    if rho_f < 0:
+        raise ValueError("rho_f must be >= 0")
+    z = np.asarray(z_probe, dtype=float)
+    if np.any(z > z_surface):
+        raise ValueError("a probe lies above the free surface")
+    return rho_f * g * (z_surface - z)
+
+
+@dataclass
+class ExcessPressure:
+    """Basal excess pore pressure of a run (all pressures in Pa, times in s after gate removal).
+
+    Attributes
+    ----------
+    t : numpy.ndarray
+        Times (n_t,).
+    excess : numpy.ndarray
+        p - p_h, shape (n_t, n_probes).
+    start_window : tuple
+        (t_start, t_start + fraction * duration): the start of the collapse.
+    start_mean, start_extreme : numpy.ndarray
+        Mean, and the value of largest magnitude, of the excess in the start window, per probe.
+    start_sign : numpy.ndarray
+        +1 / -1 where ``|start_mean|`` exceeds ``noise``, else 0, per probe.
+    normalized : numpy.ndarray or None
+        ``excess / weight`` when the buoyant weight of the column was given.
+    """
+
+    t: np.ndarray
+    excess: np.ndarray
+    start_window: tuple
+    start_mean: np.ndarray
+    start_extreme: np.ndarray
+    start_sign: np.ndarray
+    normalized: np.ndarray | None = None
+
+
+def excess_pore_pressure(t, p, rho_f: float, z_surface: float, z_probe, duration: float,
+                         t_start: float = 0.0, fraction: float = 0.1, noise: float = 0.0,
+                         weight: float | None = None, g: float = G) -> ExcessPressure:
+    """Excess pore pressure at basal probes and its sign at the start of the collapse.
+
+    Parameters
+    ----------
+    t : array_like
+        Times [s], increasing.
+    p : array_like
+        Probe pressures [Pa] (gauge: zero at the free surface), shape (n_t,) or (n_t, n_probes).
+    rho_f : float
+        Fluid density [kg/m^3].
+    z_surface : float
+        Height of the free liquid surface [m].
+    z_probe : float or array_like
+        Probe heights [m] (one, or one per probe).
+    duration : float
+        Duration of the collapse [s] (e.g. :func:`stopping_time` of the front).
+    t_start : float
+        Gate removal [s].
+    fraction : float
+        The start is ``t_start .. t_start + fraction * duration`` (default the first 10 %).
+    noise : float
+        |mean| at or below this [Pa] gives sign 0 (e.g. the probes' noise before the release).
+    weight : float, optional
+        Buoyant weight of the column per area, (rho_s - rho_f) g phi0 H0 [Pa], for ``normalized``.
+
+    Returns
+    -------
+    ExcessPressure
+
+    Raises
+    ------
+    ValueError
+        On shapes that do not match, a non-positive duration, or no sample in the start window.
+    """
+    t = np.asarray(t, dtype=float)
+    p = np.asarray(p, dtype=float)
+    if p.ndim == 1:
+        p = p[:, None]
+    if p.ndim != 2 or p.shape[0] != t.size:
+        raise ValueError(f"p must have shape (n_t,) or (n_t, n_probes) with n_t = {t.size} (got {p.shape})")
+    if t.size > 1 and np.any(np.diff(t) <= 0):
+        raise ValueError("t must increase")
+    if not (duration > 0 and 0 < fraction <= 1):
+        raise ValueError(f"need duration > 0 and 0 < fraction <= 1 (got {duration}, {fraction})")
+    ph = np.broadcast_to(hydrostatic_pressure(rho_f, z_surface, z_probe, g), (p.shape[1],))
+    excess = p - ph[None, :]
+    win = (t_start, t_start + fraction * duration)
+    m = (t >= win[0]) & (t <= win[1])
+    if not m.any():
+        raise ValueError(f"no sample in the start window {win[0]:.4g} .. {win[1]:.4g} s")
+    e = excess[m]
+    mean = e.mean(axis=0)
+    extreme = e[np.argmax(np.abs(e), axis=0), np.arange(e.shape[1])]
+    sign = np.where(np.abs(mean) > noise, np.sign(mean), 0.0).astype(int)
+    norm = excess / weight if weight else None
+    return ExcessPressure(t=t, excess=excess, start_window=win, start_mean=mean,
+                          start_extreme=extreme, start_sign=sign, normalized=norm)
+
+
+def read_basal_pressure(path: str | Path) -> tuple[np.ndarray, np.ndarray, list]:
+    """``(t, excess, x)`` from a run's ``basal_pressure.csv`` (columns ``t_s`` and
+    ``p_excess_Pa_x<x>``, written by ``slumplab.cfddem``; excess over hydrostatic already)."""
+    df = pd.read_csv(path)
+    cols = [c for c in df.columns if c.startswith("p_excess_Pa_x")]
+    if "t_s" not in df.columns or not cols:
+        raise ValueError(f"{path}: needs t_s and p_excess_Pa_x<x> columns")
+    return (df["t_s"].to_numpy(float), df[cols].to_numpy(float),
+            [float(c[len("p_excess_Pa_x"):]) for c in cols])
+
+
+def plot_fronts(sim: Mapping[str, pd.DataFrame] | pd.DataFrame | None = None, cases: Sequence[str] = ("loose", "dense"),
+                time_scale: str = "fall", sim_scales: Mapping[str, dict] | None = None,
+                ax=None, out: str | Path | None = None, folder: str | Path | None = None):
+    """Simulated front curves beside the digitised data, as (L - L0)/L0 against t / T.
+
+    Parameters
+    ----------
+    sim : DataFrame or mapping label -> DataFrame, optional
+        Simulated fronts: columns ``t`` [s after gate removal] and ``front_m`` (or ``front``) [m].
+        A single DataFrame is labelled ``simulation``.
+    cases : sequence of str
+        Which experiments to draw (``loose``, ``dense``).
+    time_scale : {"fall", "drain", "s"}
+        t / T_fall, t / T_drain (:func:`time_scales`), or seconds.
+    sim_scales : mapping label -> dict, optional
+        For each simulation: ``L0``, ``H0`` [m], ``rho_s``, ``rho_f`` and, for ``drain``, ``eta_f``,
+        ``d``, ``phi0`` (its own scene's values).  Missing: the simulation is taken to have the
+        scales of the experiment whose name occurs in its label (``loose``/``dense``), else of the
+        first case.
+    ax : matplotlib Axes, optional
+    out : path, optional
+        Save the figure there (PNG).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import matplotlib
+    if ax is None:
+        matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    if time_scale not in ("fall", "drain", "s"):
+        raise ValueError(f"time_scale must be 'fall', 'drain' or 's' (got {time_scale!r})")
+    if isinstance(sim, pd.DataFrame):
+        sim = {"simulation": sim}
+    sim = dict(sim or {})
+    sim_scales = dict(sim_scales or {})
+
+    def scale_of(sc: dict) -> float:
+        if time_scale == "s":
+            return 1.0
+        ts = time_scales(sc["H0"], sc["rho_s"], sc["rho_f"], sc.get("eta_f"), sc.get("d"), sc.get("phi0"))
+        key = "T_fall" if time_scale == "fall" else "T_drain"
+        if key not in ts:
+            raise ValueError(f"time_scale 'drain' needs eta_f, d and phi0 (got {sorted(sc)})")
+        return ts[key]
+
+    fig = ax.figure if ax is not None else plt.subplots(figsize=(6.5, 4.2))[0]
+    ax = ax if ax is not None else fig.axes[0]
+    colours = {"loose": "tab:red", "dense": "tab:blue"}
+    exp_scales = {}
+    for case in cases:
+        df = rondon_front(case, folder)
+        sc = {"L0": df.attrs["L0"], "H0": df.attrs["H0"], "rho_s": RONDON["rho_s"],
+              "rho_f": RONDON["rho_f"], "eta_f": RONDON["eta_f"], "d": RONDON["d"], "phi0": df.attrs["phi0"]}
+        exp_scales[case] = sc
+        nd = dimensionless_front(df, sc["L0"], scale_of(sc))
+        ax.plot(nd["t_star"], nd["runout"], "o", ms=5, mfc="none", color=colours.get(case, "k"),
+                label=f"Rondon et al. 2011, {case} (phi0 {sc['phi0']:.2f}, H0 {100 * sc['H0']:.1f} cm)")
+    for label, df in sim.items():
+        sc = sim_scales.get(label)
+        if sc is None:
+            match = [c for c in exp_scales if c in label]
+            if not exp_scales:
+                raise ValueError(f"no scales for simulation {label!r}: give sim_scales")
+            sc = exp_scales[match[0] if match else next(iter(exp_scales))]
+        colour = next((colours[c] for c in colours if c in label), None)
+        nd = dimensionless_front(df, sc["L0"], scale_of(sc))
+        ax.plot(nd["t_star"], nd["runout"], "-", lw=1.6, color=colour, label=label)
+    ax.set_xlabel({"fall": "t / T_fall,  T_fall = sqrt(H0 / g'),  g' = g (rho_s - rho_f) / rho_s",
+                   "drain": "t / T_drain,  T_drain = eta H0 / (k (rho_s - rho_f) g)",
+                   "s": "t [s]"}[time_scale], fontsize=8)
+    ax.set_ylabel("(L - L0) / L0")
+    ax.set_ylim(bottom=0)
+    ax.set_xlim(left=0)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    if out is not None:
+        fig.savefig(out, dpi=110)
+    return fig

@@ -1,0 +1,216 @@
+"""The experiment side of the submerged collapse (analysis.submerged): the digitised Rondon et al.
+2011 fronts against the figures quoted in validation-targets.md, the time scales, the stopping
+time and the basal excess pore pressure on analytic inputs, and the comparison plot."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from analysis.submerged import (RONDON, RONDON_CASES, dimensionless_front, excess_pore_pressure,
+                                final_front, fraction_of_final, hydrostatic_pressure, plot_fronts,
+                                read_basal_pressure, read_front, reference_dir, rondon_front,
+                                stopping_time, time_scales, time_to_fraction)
+
+have_data = pytest.mark.skipif(not (reference_dir() / RONDON_CASES["loose"]["file"]).is_file(),
+                               reason="../shared/reference/rondon2011 not present")
+
+
+# ---- the digitised data -------------------------------------------------------------------------
+@have_data
+@pytest.mark.parametrize("case, L0, H0", [("loose", 0.06, 0.048), ("dense", 0.06, 0.042)])
+def test_reads_the_data_with_its_geometry(case, L0, H0):
+    df = rondon_front(case)
+    assert list(df.columns) == ["t", "front_m"]
+    assert df.attrs["L0"] == pytest.approx(L0) and df.attrs["H0"] == pytest.approx(H0)
+    assert df.attrs["phi0"] == RONDON_CASES[case]["phi0"]
+    assert np.all(np.diff(df["t"]) > 0)
+    assert df["front_m"].iloc[0] > 0.9 * L0          # first frame just after the gate opened
+
+
+@have_data
+@pytest.mark.parametrize("case", ["loose", "dense"])
+def test_data_match_validation_targets(case):
+    # validation-targets.md section 4: loose ~96 % of the final 21.2 cm by 1.9 s;
+    # dense ~95 % of the final 12.1 cm by 5 s
+    df = rondon_front(case)
+    frac, at = RONDON_CASES[case]["check"]
+    assert 100 * final_front(df["front_m"]) == pytest.approx(RONDON_CASES[case]["final_cm"], abs=0.05)
+    assert fraction_of_final(df["t"], df["front_m"], at) == pytest.approx(frac, abs=0.01)
+
+
+@have_data
+def test_the_contrast_in_the_data():
+    lo, de = rondon_front("loose"), rondon_front("dense")
+    r_lo = (final_front(lo["front_m"]) - 0.06) / 0.06
+    r_de = (final_front(de["front_m"]) - 0.06) / 0.06
+    assert r_lo > 2 * r_de * 1.2                     # the loose pile runs out more than twice as far
+    t_lo = stopping_time(lo["t"], lo["front_m"])
+    t_de = stopping_time(de["t"], de["front_m"])
+    # loose within 1 % of 21.2 cm from about 3.1 s, dense (of its 10 s value) from about 7.6 s
+    assert t_lo == pytest.approx(3.14, abs=0.05) and t_de == pytest.approx(7.63, abs=0.05)
+    assert t_de > 2 * t_lo
+    assert time_to_fraction(de["t"], de["front_m"], 0.95) > 2.5 * time_to_fraction(lo["t"], lo["front_m"], 0.95)
+
+
+def test_read_front_errors(tmp_path):
+    with pytest.raises(FileNotFoundError):
+        read_front(tmp_path / "none_L6_H4_front.tsv")
+    bad = tmp_path / "x_L6_H4_front.tsv"
+    bad.write_text("time\tfront\n0\t6\n1\t7\n")
+    with pytest.raises(ValueError, match="missing"):
+        read_front(bad)
+    bad.write_text("time_s\tfront_cm\n0\t6\n0\t7\n")
+    with pytest.raises(ValueError, match="repeated"):
+        read_front(bad)
+    bad.write_text("time_s\tfront_cm\n0\t6\n1\tabc\n")
+    with pytest.raises(ValueError, match="finite"):
+        read_front(bad)
+    good = tmp_path / "y_front.tsv"
+    good.write_text("time_s\tfront_cm\n1\t8\n0\t6\n")
+    df = read_front(good)                      # sorted; no geometry in the name -> NaN
+    assert df["front_m"].tolist() == [0.06, 0.08] and math.isnan(df.attrs["L0"])
+    with pytest.raises(ValueError):
+        rondon_front("medium")
+
+
+# ---- time scales and the dimensionless front -------------------------------------------------------
+def test_time_scales_of_the_experiment():
+    ts = time_scales(0.048, RONDON["rho_s"], RONDON["rho_f"], RONDON["eta_f"], RONDON["d"], 0.55)
+    gp = 9.81 * 1490 / 2500
+    assert ts["g_reduced"] == pytest.approx(gp)
+    assert ts["T_fall"] == pytest.approx(math.sqrt(0.048 / gp))          # 0.0906 s
+    eps = 0.45
+    k = RONDON["d"] ** 2 * eps**3 / (180 * 0.55**2)
+    assert ts["T_drain"] == pytest.approx(RONDON["eta_f"] * 0.048 / (k * 1490 * 9.81))
+    assert ts["stokes"] == pytest.approx(0.066, abs=0.002)                # validation-targets: ~0.07
+    # St = V_stokes / (sqrt(2) sqrt(g' d)): the settling time is H0 / (sqrt(2) St sqrt(g' d))
+    v_st = 1490 * 9.81 * RONDON["d"] ** 2 / (18 * RONDON["eta_f"])
+    assert v_st / math.sqrt(2 * gp * RONDON["d"]) == pytest.approx(ts["stokes"], rel=1e-12)
+    assert ts["T_stokes"] == pytest.approx(0.048 / v_st)
+    # T_drain / T_fall = sqrt(H0/d) / (18 sqrt(2) c St) with k = c d^2: depends on H0/d and St only
+    c = k / RONDON["d"] ** 2
+    assert ts["drain_to_fall"] == pytest.approx(
+        math.sqrt(0.048 / RONDON["d"]) / (18 * math.sqrt(2) * c * ts["stokes"]), rel=1e-12)
+    with pytest.raises(ValueError):
+        time_scales(0.05, 1000.0, 1010.0)
+    with pytest.raises(ValueError):
+        time_scales(0.05, 2500.0, 1000.0, eta_f=0.0, d=1e-3, phi0=0.6)
+
+
+def test_dimensionless_front():
+    df = pd.DataFrame({"t": [0.0, 0.5, 1.0], "front_m": [0.06, 0.12, 0.18]})
+    nd = dimensionless_front(df, 0.06, 0.5)
+    assert nd["t_star"].tolist() == [0.0, 1.0, 2.0]
+    assert nd["runout"].tolist() == pytest.approx([0.0, 1.0, 2.0])
+    assert nd["L_over_L0"].tolist() == pytest.approx([1.0, 2.0, 3.0])
+    # a run's timeseries.csv calls the column 'front'
+    assert dimensionless_front(df.rename(columns={"front_m": "front"}), 0.06, 0.5)["runout"].iloc[-1] == 2.0
+    with pytest.raises(ValueError):
+        dimensionless_front(df, 0.0, 1.0)
+    with pytest.raises(ValueError, match="front_m"):
+        dimensionless_front(df.rename(columns={"front_m": "x"}), 0.06, 1.0)
+
+
+# ---- stopping time -----------------------------------------------------------------------------
+def test_stopping_time_of_an_exponential_approach():
+    # L = L_inf - A exp(-t / tau): within tol L_inf from t = tau ln(A / (tol L_inf))
+    tau, L_inf, A = 0.7, 0.2, 0.12
+    t = np.linspace(0, 10, 20001)
+    f = L_inf - A * np.exp(-t / tau)
+    f[-1] = L_inf                                   # the series ends at rest
+    assert stopping_time(t, f, tol=0.01) == pytest.approx(tau * math.log(A / (0.01 * L_inf)), abs=1e-3)
+    # relative to the runout L_inf - L0
+    L0 = 0.06
+    assert stopping_time(t, f, tol=0.01, L0=L0) == pytest.approx(
+        tau * math.log(A / (0.01 * (L_inf - L0))), abs=1e-3)
+    # creep criterion: speed A/tau exp(-t/tau) below v from t = tau ln(A / (tau v))
+    v = 1e-3
+    assert stopping_time(t, f, method="creep", v_creep=v, window=0.01) == pytest.approx(
+        tau * math.log(A / (tau * v)), abs=0.01)
+
+
+def test_stopping_time_edge_cases():
+    t = np.arange(5.0)
+    assert stopping_time(t, np.full(5, 0.1)) == 0.0                      # never moved
+    moving = 0.06 + 0.01 * t                                             # still moving at the end
+    assert math.isnan(stopping_time(t, moving, method="creep", v_creep=1e-3, window=2.0))
+    with pytest.raises(ValueError):
+        stopping_time(t, moving, method="creep")
+    with pytest.raises(ValueError):
+        stopping_time(t, moving, method="other")
+    with pytest.raises(ValueError):
+        stopping_time(t, moving[:3])
+
+
+# ---- basal excess pore pressure ----------------------------------------------------------------------
+def test_excess_pore_pressure_sign_at_start():
+    rho_f, zs = 1010.0, 0.08
+    zp = np.array([0.001, 0.001, 0.002])
+    t = np.linspace(-0.1, 3.0, 3101)
+    ph = hydrostatic_pressure(rho_f, zs, zp)
+    assert ph == pytest.approx(rho_f * 9.81 * (zs - zp))
+    # probe 0: positive excess that decays (loose), probe 1: suction (dense), probe 2: none
+    on = (t >= 0).astype(float)
+    excess = np.column_stack([120 * np.exp(-t / 0.2) * on, -80 * (1 - np.exp(-t / 0.05)) * on,
+                              0.5 * np.sin(40 * t)])
+    res = excess_pore_pressure(t, ph[None, :] + excess, rho_f, zs, zp, duration=2.0, noise=1.0,
+                               weight=400.0)
+    assert res.start_window == (0.0, pytest.approx(0.2))
+    assert res.start_sign.tolist() == [1, -1, 0]
+    assert res.excess == pytest.approx(excess, abs=1e-9)
+    assert res.start_mean[0] == pytest.approx(120 * 0.2 / 0.2 * (1 - math.exp(-1)), rel=0.01)
+    assert res.start_extreme[0] == pytest.approx(120, rel=1e-3)
+    assert res.start_extreme[1] < -75
+    assert res.normalized == pytest.approx(excess / 400.0, abs=1e-9)
+    # a single probe, pressure already relative to the surface
+    one = excess_pore_pressure(t, ph[0] + excess[:, 0], rho_f, zs, zp[0], duration=2.0)
+    assert one.start_sign.tolist() == [1]
+
+
+def test_excess_pore_pressure_errors():
+    t = np.linspace(0, 1, 11)
+    with pytest.raises(ValueError, match="shape"):
+        excess_pore_pressure(t, np.zeros((10, 2)), 1000.0, 0.1, 0.0, duration=1.0)
+    with pytest.raises(ValueError, match="duration"):
+        excess_pore_pressure(t, np.zeros(11), 1000.0, 0.1, 0.0, duration=0.0)
+    with pytest.raises(ValueError, match="above"):
+        excess_pore_pressure(t, np.zeros(11), 1000.0, 0.1, 0.2, duration=1.0)
+    with pytest.raises(ValueError, match="start window"):
+        excess_pore_pressure(t, np.zeros(11), 1000.0, 0.1, 0.0, duration=1.0, t_start=5.0)
+    with pytest.raises(ValueError, match="increase"):
+        excess_pore_pressure(t[::-1], np.zeros(11), 1000.0, 0.1, 0.0, duration=1.0)
+
+
+def test_read_basal_pressure(tmp_path):
+    path = tmp_path / "basal_pressure.csv"
+    path.write_text("t_s,p_excess_Pa_x0.015,p_excess_Pa_x0.03\n0,1.5,-2\n0.1,2.5,-3\n")
+    t, e, x = read_basal_pressure(path)
+    assert t.tolist() == [0.0, 0.1] and e.shape == (2, 2) and x == [0.015, 0.03]
+    (tmp_path / "bad.csv").write_text("t,p\n0,1\n")
+    with pytest.raises(ValueError):
+        read_basal_pressure(tmp_path / "bad.csv")
+
+
+# ---- the comparison plot ---------------------------------------------------------------------
+@have_data
+@pytest.mark.parametrize("time_scale", ["fall", "drain", "s"])
+def test_plot_puts_a_simulation_beside_the_data(tmp_path, time_scale):
+    t = np.linspace(0, 3, 50)
+    sim = pd.DataFrame({"t": t, "front_m": 0.06 + 0.15 * (1 - np.exp(-t / 0.5))})
+    scales = {"sim loose (d = 1 mm)": {"L0": 0.06, "H0": 0.048, "rho_s": 2500, "rho_f": 1010,
+                                       "eta_f": 0.112, "d": 1e-3, "phi0": 0.55}}
+    out = tmp_path / f"fronts_{time_scale}.png"
+    fig = plot_fronts({"sim loose (d = 1 mm)": sim}, time_scale=time_scale, sim_scales=scales, out=out)
+    ax = fig.axes[0]
+    assert len(ax.lines) == 3                       # two data sets and one simulation
+    assert out.is_file() and out.stat().st_size > 5000
+    # the data's last point in the chosen units
+    T = {"fall": time_scales(0.042, 2500, 1010)["T_fall"],
+         "drain": time_scales(0.042, 2500, 1010, RONDON["eta_f"], RONDON["d"], 0.60)["T_drain"], "s": 1.0}
+    assert ax.lines[1].get_xdata()[-1] == pytest.approx(10.0 / T[time_scale])
+    assert ax.lines[1].get_ydata()[-1] == pytest.approx((0.12107 - 0.06) / 0.06)
+    with pytest.raises(ValueError):
+        plot_fronts(sim, time_scale="hours")
