@@ -214,3 +214,26 @@ def test_plot_puts_a_simulation_beside_the_data(tmp_path, time_scale):
     assert ax.lines[1].get_ydata()[-1] == pytest.approx((0.12107 - 0.06) / 0.06)
     with pytest.raises(ValueError):
         plot_fronts(sim, time_scale="hours")
+
+
+# ---- the recommended scaled scenes (docs/submerged.md) ------------------------------------------------
+@pytest.mark.parametrize("case", ["loose", "dense"])
+def test_rondon_scenes_validate_and_keep_the_dimensionless_numbers(case):
+    from pathlib import Path
+
+    from slumplab.physics import plan_physics
+    from slumplab.scene import load_scene
+
+    sc = load_scene(Path(__file__).resolve().parents[1] / "cfddem_cases" / "scenes" / f"rondon_{case}.yaml")
+    plan = plan_physics(sc)
+    assert plan.engine == "cfddem"
+    for effect in ("fluid_drag", "pore_pressure", "pressure_gradient"):
+        assert plan.includes(effect), effect
+    assert not plan.includes("added_mass") and not plan.includes("lift")
+    exp = time_scales(0.048, RONDON["rho_s"], RONDON["rho_f"], RONDON["eta_f"], RONDON["d"], 0.55)
+    assert plan.numbers["stokes"] == pytest.approx(exp["stokes"], rel=0.005)          # St kept
+    assert plan.numbers["density_ratio_r"] == pytest.approx(math.sqrt(2500 / 1010))  # r kept
+    s = sc.data
+    assert (s["column"]["length"], s["column"]["height"]) == (0.06, {"loose": 0.048, "dense": 0.042}[case])
+    assert s["packing"]["volume_fraction"] == RONDON_CASES[case]["phi0"]
+    assert s["fluid"]["density"] == RONDON["rho_f"] and s["grains"]["density"] == RONDON["rho_s"]
