@@ -125,19 +125,41 @@ def _vec(v) -> str:
 
 
 def random_grains(n: int, lo, hi, d: float, rng: np.random.Generator, margin: float | None = None,
-                  max_tries: int = 200000) -> np.ndarray:
-    """``n`` non-overlapping grains of diameter ``d`` placed at random in the box (rows x y z d)."""
+                  max_tries: int = 2000000) -> np.ndarray:
+    """``n`` non-overlapping grains of diameter ``d`` placed at random in the box (rows x y z d).
+
+    Random sequential addition with a hash grid of cells of size d (neighbours in 27 cells).
+    """
     lo, hi = np.asarray(lo, float), np.asarray(hi, float)
     m = d / 2 if margin is None else margin
+    span = hi - lo - 2 * m
+    grid: dict[tuple, list] = {}
     pts: list[np.ndarray] = []
     tries = 0
+    dmin2 = (1.0001 * d) ** 2
     while len(pts) < n:
         tries += 1
         if tries > max_tries:
             raise ValueError(f"could not place {n} grains of d = {d:g} in the box (placed {len(pts)})")
-        p = lo + m + (hi - lo - 2 * m) * rng.random(3)
-        if pts and np.min(np.linalg.norm(np.asarray(pts) - p, axis=1)) < 1.0001 * d:
+        p = lo + m + span * rng.random(3)
+        key = tuple(int(k) for k in np.floor(p / d))
+        clash = False
+        for dx in (-1, 0, 1):
+            for dy in (-1, 0, 1):
+                for dz in (-1, 0, 1):
+                    for q in grid.get((key[0] + dx, key[1] + dy, key[2] + dz), ()):
+                        if (p[0] - q[0]) ** 2 + (p[1] - q[1]) ** 2 + (p[2] - q[2]) ** 2 < dmin2:
+                            clash = True
+                            break
+                    if clash:
+                        break
+                if clash:
+                    break
+            if clash:
+                break
+        if clash:
             continue
+        grid.setdefault(key, []).append(p)
         pts.append(p)
     out = np.empty((n, 4))
     out[:, :3] = pts

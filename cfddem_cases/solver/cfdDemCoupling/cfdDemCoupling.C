@@ -189,27 +189,40 @@ std::vector<double> Foam::cfdDemCoupling::toGrains
 ) const
 {
     const label nCols = sf.size() + 3*vf.size();
+    // Pack the cell values contiguously (cell-major): the loop over the
+    // grains' kernel entries then reads one short row per entry
+    const label nCells = mesh_.nCells();
+    std::vector<double> packed(nCells*nCols);
+    for (label c = 0; c < nCells; ++c)
+    {
+        double* dst = &packed[c*nCols];
+        label col = 0;
+        forAll(sf, i)
+        {
+            dst[col++] = sf[i][c];
+        }
+        forAll(vf, i)
+        {
+            const vector& v = vf[i][c];
+            dst[col++] = v.x();
+            dst[col++] = v.y();
+            dst[col++] = v.z();
+        }
+    }
     std::vector<double> out(nRows_*nCols, 0.0);
     const labelList& off = vf_->offsets();
-    const labelUList& cells = vf_->cells();
-    const scalarUList& w = vf_->weights();
+    const label* cells = vf_->cells().cdata();
+    const scalar* w = vf_->weights().cdata();
     for (label p = 0; p < nRows_; ++p)
     {
         double* row = &out[p*nCols];
         for (label k = off[p]; k < off[p + 1]; ++k)
         {
-            const label c = cells[k];
-            label col = 0;
-            forAll(sf, i)
+            const double* src = &packed[cells[k]*nCols];
+            const double wk = w[k];
+            for (label j = 0; j < nCols; ++j)
             {
-                row[col++] += w[k]*sf[i][c];
-            }
-            forAll(vf, i)
-            {
-                const vector& v = vf[i][c];
-                row[col++] += w[k]*v.x();
-                row[col++] += w[k]*v.y();
-                row[col++] += w[k]*v.z();
+                row[j] += wk*src[j];
             }
         }
     }

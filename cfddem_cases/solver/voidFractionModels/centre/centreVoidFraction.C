@@ -31,11 +31,11 @@ void Foam::voidFractionModels::centre::kernel
 (
     const point& x,
     const scalar r,
-    DynamicList<labelVector>& ijk,
+    DynamicList<label>& cells,
     DynamicList<scalar>& w
-) const
+)
 {
-    ijk.append(gridCell(x));
+    cells.append(index(gridCell(x)));
     w.append(1);
 }
 

@@ -35,9 +35,9 @@ protected:
     (
         const point& x,
         const scalar r,
-        DynamicList<labelVector>& ijk,
+        DynamicList<label>& cells,
         DynamicList<scalar>& w
-    ) const;
+    );
 
 
 public:

@@ -53,37 +53,53 @@ void Foam::voidFractionModels::gaussian::kernel
 (
     const point& x,
     const scalar r,
-    DynamicList<labelVector>& ijk,
+    DynamicList<label>& cells,
     DynamicList<scalar>& w
-) const
+)
 {
-    const labelVector c = gridCell(x);
-    // gridCell wraps; work in the unwrapped frame of x
-    labelVector c0;
-    for (direction i = 0; i < 3; ++i)
+    // The Gaussian is separable: one exponential per axis and offset, not
+    // per cell.  Cut off at rCut along each axis (a cube).
+    const scalar inv2s2 = 0.5/(sigma_*sigma_);
+    FixedList<DynamicList<label>, 3>& idx = idx_;
+    FixedList<DynamicList<scalar>, 3>& wa = wa_;
+    for (direction a = 0; a < 3; ++a)
     {
-        c0[i] = label(std::floor((x[i] - origin_[i])/delta_[i]));
-        if (!periodic_[i])
+        idx[a].clear();
+        wa[a].clear();
+        // unwrapped cell of x along a (clamped only on wall-bounded sides)
+        label c0 = label(std::floor((x[a] - origin_[a])/delta_[a]));
+        if (!periodic_[a])
         {
-            c0[i] = c[i];
+            c0 = min(max(c0, 0), n_[a] - 1);
+        }
+        for (label k = c0 - m_[a]; k <= c0 + m_[a]; ++k)
+        {
+            const scalar dist = origin_[a] + (k + 0.5)*delta_[a] - x[a];
+            if (mag(dist) > rCut_) continue;
+            label kw = k;
+            if (periodic_[a])
+            {
+                kw = ((k % n_[a]) + n_[a]) % n_[a];
+            }
+            else if (k < 0 || k >= n_[a])
+            {
+                continue;
+            }
+            idx[a].append(kw);
+            wa[a].append(Foam::exp(-dist*dist*inv2s2));
         }
     }
-    const scalar inv2s2 = 0.5/(sigma_*sigma_);
-    const scalar rc2 = rCut_*rCut_;
-    for (label k = c0.z() - m_.z(); k <= c0.z() + m_.z(); ++k)
+    // linear index i + n.x (j + n.y k), as index() of the base class
+    forAll(idx[2], kz)
     {
-        for (label j = c0.y() - m_.y(); j <= c0.y() + m_.y(); ++j)
+        forAll(idx[1], ky)
         {
-            for (label i = c0.x() - m_.x(); i <= c0.x() + m_.x(); ++i)
+            const scalar wyz = wa[2][kz]*wa[1][ky];
+            const label base = n_.x()*(idx[1][ky] + n_.y()*idx[2][kz]);
+            forAll(idx[0], kx)
             {
-                labelVector g(i, j, k);
-                const scalar d2 = magSqr(centre(g) - x);
-                if (d2 > rc2 || !wrap(g))
-                {
-                    continue;
-                }
-                ijk.append(g);
-                w.append(Foam::exp(-d2*inv2s2));
+                cells.append(base + idx[0][kx]);
+                w.append(wyz*wa[0][kx]);
             }
         }
     }

@@ -7,7 +7,9 @@ Class
 Description
     A Gaussian of standard deviation smoothingLength [m] (about 2-3 grain
     diameters), evaluated at the cell centres within cutOff standard
-    deviations (default 3) of the grain and normalised over the domain.  It
+    deviations (default 3) of the grain along each axis (a separable
+    kernel: three exponentials per offset, not one per cell) and normalised
+    over the domain.  It
     smooths the void fraction over several cells, so that a grain moving
     from cell to cell changes eps smoothly and dense packings keep eps well
     above zero even in cells of 2 d.
@@ -44,15 +46,19 @@ class gaussian
         //- Cells searched each side of the centre cell
         labelVector m_;
 
+        //- Work space: per axis, wrapped cell indices and 1D weights
+        FixedList<DynamicList<label>, 3> idx_;
+        FixedList<DynamicList<scalar>, 3> wa_;
+
 protected:
 
     virtual void kernel
     (
         const point& x,
         const scalar r,
-        DynamicList<labelVector>& ijk,
+        DynamicList<label>& cells,
         DynamicList<scalar>& w
-    ) const;
+    );
 
 
 public:

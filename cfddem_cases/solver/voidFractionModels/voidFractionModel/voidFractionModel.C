@@ -201,8 +201,8 @@ void Foam::voidFractionModel::update
     cells_.clear();
     weights_.clear();
 
-    DynamicList<labelVector> ijk(64);
-    DynamicList<scalar> w(64);
+    DynamicList<label> g(512);
+    DynamicList<scalar> w(512);
 
     for (label p = 0; p < n; ++p)
     {
@@ -215,9 +215,9 @@ void Foam::voidFractionModel::update
         const point xp(x[p][0], x[p][1], x[p][2]);
         centreCell_[p] = gridToLocal_[index(gridCell(xp))];
 
-        ijk.clear();
+        g.clear();
         w.clear();
-        kernel(xp, r[p][0], ijk, w);
+        kernel(xp, r[p][0], g, w);
 
         // The sum over the whole grid: the same on every processor
         scalar sumW = 0;
@@ -227,19 +227,20 @@ void Foam::voidFractionModel::update
         }
         if (sumW <= 0)
         {
-            ijk.clear();
+            g.clear();
             w.clear();
-            ijk.append(gridCell(xp));
+            g.append(index(gridCell(xp)));
             w.append(1);
             sumW = 1;
         }
+        const scalar inv = 1.0/sumW;
         forAll(w, k)
         {
-            const label celli = gridToLocal_[index(ijk[k])];
+            const label celli = gridToLocal_[g[k]];
             if (celli >= 0)
             {
                 cells_.append(celli);
-                weights_.append(w[k]/sumW);
+                weights_.append(w[k]*inv);
             }
         }
     }

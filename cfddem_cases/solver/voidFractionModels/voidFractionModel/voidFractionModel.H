@@ -91,14 +91,15 @@ protected:
             return ijk.x() + n_.x()*(ijk.y() + n_.y()*ijk.z());
         }
 
-        //- Unnormalised kernel of a grain: wrapped grid cells and values
+        //- Unnormalised kernel of a grain: linear indices of wrapped grid
+        //  cells (see index) and values
         virtual void kernel
         (
             const point& x,
             const scalar r,
-            DynamicList<labelVector>& ijk,
+            DynamicList<label>& cells,
             DynamicList<scalar>& w
-        ) const = 0;
+        ) = 0;
 
 
 public:
