@@ -40,6 +40,13 @@ Pore pressure
 mean over the first 10 % of the collapse (gate removal to the stopping time) and the sign of that
 mean.  :func:`stopping_time`: the time after which the front stays within 1 % of its final value
 (``method="final"``), or after which it creeps slower than a given speed (``method="creep"``).
+
+Scaling
+-------
+:func:`scaled_scene` writes a Rondon scene for other grains (keeping St or the drainage ratio, or
+shrinking the geometry) and :func:`scaling_table` gives the numbers of ``docs/submerged.md``
+(grain counts and time steps from ``slumplab.dem.dem_setup``, wall-time estimates from the measured
+LIGGGHTS rate).
 """
 from __future__ import annotations
 
@@ -56,7 +63,7 @@ import pandas as pd
 __all__ = ["RONDON", "RONDON_CASES", "reference_dir", "read_front", "rondon_front", "time_scales",
            "dimensionless_front", "final_front", "fraction_of_final", "time_to_fraction",
            "stopping_time", "hydrostatic_pressure", "excess_pore_pressure", "ExcessPressure",
-           "read_basal_pressure", "plot_fronts", "G"]
+           "read_basal_pressure", "plot_fronts", "scaled_scene", "scaling_table", "G"]
 
 G = 9.81
 
@@ -471,3 +478,112 @@ def plot_fronts(sim: Mapping[str, pd.DataFrame] | pd.DataFrame | None = None, ca
     if out is not None:
         fig.savefig(out, dpi=110)
     return fig
+
+
+# ---- the scaling of docs/submerged.md -------------------------------------------------------------
+#: Grain-steps per second of LIGGGHTS on the 2-core VM with 2 ranks (docs/benchmarks.md: 3.24e6 per
+#: core) and the coupled-run overhead target of issue 4 (1.3): the rate behind the wall-time estimates.
+DEM_RATE_2CORES = 2 * 3.24e6
+COUPLING_OVERHEAD = 1.3
+#: Simulated time after the gate of the recommended 1 mm scenes [s]; other scalings scale it with
+#: T_fall (loose, fast) or T_drain (dense, creeping).
+_END_1MM = {"loose": 4.0, "dense": 20.0}
+_OUTPUT = {"loose": 0.02, "dense": 0.1}
+
+
+def _eta_exp() -> float:
+    return RONDON["eta_f"]
+
+
+def scaled_scene(case: str, d: float, keep: str = "stokes", geometry: float = 1.0,
+                 thickness_d: float = 4.0, domain_length: float = 0.30, domain_height: float = 0.08) -> dict:
+    """A Rondon scene (as a raw mapping for ``slumplab.scene.scene_from_dict``) scaled to grains d.
+
+    Parameters
+    ----------
+    case : {"loose", "dense"}
+    d : float
+        Mean grain diameter [m].
+    keep : {"stokes", "drainage"}
+        ``stokes``: eta = eta_exp (d/d_exp)^(3/2) keeps St (and r); ``drainage``: eta = eta_exp
+        (d/d_exp)^2 (geometry 1) keeps T_drain / T_fall instead (St falls as (d/d_exp)^(-1/2)).
+    geometry : float
+        Factor on L0, H0 and the domain (1: the experiment's tank).
+    thickness_d : float
+        Periodic slab thickness in grain diameters.
+
+    Returns
+    -------
+    dict
+    """
+    if case not in RONDON_CASES:
+        raise ValueError(f"case must be one of {sorted(RONDON_CASES)}")
+    if keep not in ("stokes", "drainage"):
+        raise ValueError("keep must be 'stokes' or 'drainage'")
+    s = d / RONDON["d"]
+    lam = geometry
+    # keeping T_drain / T_fall ~ eta sqrt(H0) / d^2 (k ~ d^2, T_drain ~ H0, T_fall ~ sqrt(H0))
+    eta = _eta_exp() * (s**1.5 if keep == "stokes" else s**2 / math.sqrt(lam))
+    H0 = {"loose": 0.048, "dense": 0.042}[case] * lam
+    ts_ref = time_scales({"loose": 0.048, "dense": 0.042}[case] * 1.0, RONDON["rho_s"], RONDON["rho_f"],
+                         _eta_exp() * (1e-3 / RONDON["d"]) ** 1.5, 1e-3, RONDON_CASES[case]["phi0"])
+    ts = time_scales(H0, RONDON["rho_s"], RONDON["rho_f"], eta, d, RONDON_CASES[case]["phi0"])
+    end = _END_1MM[case] * (ts["T_fall"] / ts_ref["T_fall"] if case == "loose" else ts["T_drain"] / ts_ref["T_drain"])
+    return {
+        "name": f"rondon-{case}", "engine": "auto",
+        "column": {"length": round(0.06 * lam, 9), "height": round(H0, 9)},
+        "domain": {"length": round(domain_length * lam, 9), "height": round(domain_height * lam, 9),
+                   "thickness": round(thickness_d * d, 9), "sidewalls": "periodic"},
+        "base": {"friction": 0.5, "rough": True},
+        "grains": {"diameter": d, "size_spread": 0.1, "density": RONDON["rho_s"]},
+        "packing": {"volume_fraction": RONDON_CASES[case]["phi0"]},
+        "fluid": {"density": RONDON["rho_f"], "viscosity": float(f"{eta:.4g}"), "name": "rondon-liquid-scaled"},
+        "run": {"end_time": float(f"{end:.3g}"), "output_interval": _OUTPUT[case], "stop_at_rest": False},
+        "fidelity": {"cell_size": 3.0, "smoothing_length": 2.5, "drag_law": "DiFelice"},
+    }
+
+
+def scaling_table(options: Sequence[tuple] | None = None) -> pd.DataFrame:
+    """The numbers of the scaling options of ``docs/submerged.md``, one row per (option, case).
+
+    Parameters
+    ----------
+    options : sequence of (label, d, keep, geometry), optional
+        Default: the full-scale slab, 1 mm and 0.75 mm grains keeping St, 1 mm keeping the
+        drainage ratio, and the experiment's grains in a geometry shrunk to the 1 mm grain count.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Per row: d, eta, L0, H0, H0/d, St, r, grains (flowing, from ``slumplab.dem.dem_setup``), base
+        grains, DEM step, T_fall, T_drain / T_fall, creep estimate T_drain dphi / phi0 (dphi 0.05),
+        simulated time, grain-steps and the wall-time estimate on the 2 free cores.
+    """
+    from slumplab import dem
+    from slumplab.scene import scene_from_dict
+
+    d0 = RONDON["d"]
+    options = options or [("full scale", d0, "stokes", 1.0), ("A: 1 mm, St kept", 1e-3, "stokes", 1.0),
+                          ("A': 0.75 mm, St kept", 0.75e-3, "stokes", 1.0),
+                          ("B: 1 mm, drainage kept", 1e-3, "drainage", 1.0),
+                          ("C: 225 um, geometry x0.225", d0, "stokes", d0 / 1e-3)]
+    rows = []
+    for label, d, keep, lam in options:
+        for case in ("loose", "dense"):
+            raw = scaled_scene(case, d, keep, lam)
+            sc = scene_from_dict(raw)
+            ds = dem.dem_setup(sc)
+            H0, eta, phi0 = raw["column"]["height"], raw["fluid"]["viscosity"], raw["packing"]["volume_fraction"]
+            ts = time_scales(H0, RONDON["rho_s"], RONDON["rho_f"], eta, d, phi0)
+            t_end = raw["run"]["end_time"]
+            gsteps = ds.n_grains * t_end / ds.dt
+            rows.append({"option": label, "case": case, "d_mm": 1e3 * d, "eta_mPas": 1e3 * eta,
+                         "L0_cm": 100 * raw["column"]["length"], "H0_cm": 100 * H0, "H0_over_d": H0 / d,
+                         "stokes": ts["stokes"], "r": math.sqrt(RONDON["rho_s"] / RONDON["rho_f"]),
+                         "grains": ds.n_grains,
+                         "base_grains": int(raw["domain"]["length"] / d * raw["domain"]["thickness"] / d),
+                         "dt_us": 1e6 * ds.dt, "T_fall_s": ts["T_fall"], "drain_to_fall": ts["drain_to_fall"],
+                         "creep_estimate_s": ts["T_drain"] * 0.05 / phi0, "end_time_s": t_end,
+                         "grain_steps": gsteps,
+                         "wall_h_estimate": gsteps * COUPLING_OVERHEAD / DEM_RATE_2CORES / 3600})
+    return pd.DataFrame(rows)

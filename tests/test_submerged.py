@@ -237,3 +237,38 @@ def test_rondon_scenes_validate_and_keep_the_dimensionless_numbers(case):
     assert (s["column"]["length"], s["column"]["height"]) == (0.06, {"loose": 0.048, "dense": 0.042}[case])
     assert s["packing"]["volume_fraction"] == RONDON_CASES[case]["phi0"]
     assert s["fluid"]["density"] == RONDON["rho_f"] and s["grains"]["density"] == RONDON["rho_s"]
+
+
+def test_scene_files_are_the_scaled_scenes_of_the_doc():
+    from pathlib import Path
+
+    from analysis.submerged import scaled_scene
+    from slumplab.scene import load_scene, scene_from_dict
+
+    folder = Path(__file__).resolve().parents[1] / "cfddem_cases" / "scenes"
+    for case in ("loose", "dense"):
+        got = load_scene(folder / f"rondon_{case}.yaml").data
+        want = scene_from_dict(scaled_scene(case, 1e-3)).data
+        for key in ("column", "domain", "grains", "packing", "fluid", "run", "fidelity", "base"):
+            assert got[key] == want[key], key
+
+
+def test_scaling_table_keeps_what_it_claims():
+    from analysis.submerged import scaling_table
+
+    t = scaling_table().set_index(["option", "case"])
+    full, A, B, C = "full scale", "A: 1 mm, St kept", "B: 1 mm, drainage kept", "C: 225 um, geometry x0.225"
+    for case in ("loose", "dense"):
+        # St kept by A and C, the drainage ratio by B; A and C share H0/d and St, hence the ratio
+        assert t.loc[(A, case), "stokes"] == pytest.approx(t.loc[(full, case), "stokes"], rel=1e-3)
+        assert t.loc[(B, case), "drain_to_fall"] == pytest.approx(t.loc[(full, case), "drain_to_fall"], rel=1e-3)
+        assert t.loc[(C, case), "drain_to_fall"] == pytest.approx(t.loc[(A, case), "drain_to_fall"], rel=1e-3)
+        # A loses sqrt(d / d_exp) of the drainage ratio
+        s = 1e-3 / RONDON["d"]
+        assert t.loc[(A, case), "drain_to_fall"] == pytest.approx(
+            t.loc[(full, case), "drain_to_fall"] / math.sqrt(s), rel=1e-3)
+        assert t.loc[(A, case), "grains"] == t.loc[(C, case), "grains"]
+    # for the same grain count the smaller geometry costs sqrt(s) more on the creeping pile
+    assert t.loc[(C, "dense"), "grain_steps"] / t.loc[(A, "dense"), "grain_steps"] == pytest.approx(
+        math.sqrt(1e-3 / RONDON["d"]), rel=0.02)
+    assert t.loc[(A, "dense"), "wall_h_estimate"] < 2 < t.loc[(full, "loose"), "wall_h_estimate"]
