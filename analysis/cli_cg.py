@@ -19,10 +19,12 @@ Flags always override the values found in the run folder.  ``--width`` is in gra
 (default 1).  The grid is cell-centred on ``NX x NZ`` cells spanning the box in x and, in z, from
 the bottom of the box to the top of the grains of the first frame plus one kernel support (capped
 at the box top); the default spacing is w/2.  All grains (flowing and frozen base grains) are
-coarse-grained.  ``--times`` selects, for each time, the frame nearest to it.  When the grains
-dump has the per-atom virial (``c_sa[1..6]``, written by ``in.collapse`` and ``in.incline``), the
-viscous damping forces that the contact dump lacks are added to the contact stress at the grain
-centres (``analysis.stress``).
+coarse-grained.  ``--times`` selects, for each time, the frame nearest to it.  The contact dump's
+forces are LIGGGHTS' end-of-step re-evaluation, not the forces applied (``analysis.stress``): when
+the dumps carry the contact history and the per-grain torque (as ``in.collapse`` writes them) and
+the materials are known (the run folder's ``materials_run.liggghts``, or ``--materials``) and dt,
+the applied forces are rebuilt exactly; otherwise, when the grains dump has the per-atom virial
+(``c_sa[1..6]``), the difference is added at the grain centres.
 
 The output has one row per grid point and frame, with columns ``t step x z rho phi vx vy vz
 gamma_dot vorticity p tau p_inplane tau_inplane mu I p_kinetic p_contact sxx syy szz sxz sxy syz``
@@ -43,7 +45,8 @@ import pandas as pd
 from .cg import CoarseGrainer
 from .contacts import iter_contact_frames, read_contact_frame
 from .io import dump_files, iter_frames
-from .stress import damping_point_stress, has_virial
+from .stress import (applied_contacts, damping_point_stress, has_exact_inputs, has_virial,
+                     read_materials)
 
 __all__ = ["main", "build_parser", "frame_table"]
 
@@ -62,6 +65,8 @@ def build_parser() -> argparse.ArgumentParser:
                                              "stress, mu, I) of LIGGGHTS dumps on an x-z grid.")
     ap.add_argument("source", help="run folder (with post/) or a single grains dump file")
     ap.add_argument("--contacts", help="contact dump (for a single dump SOURCE)")
+    ap.add_argument("--materials", help="LIGGGHTS materials file (default: the run folder's "
+                                        "materials_run.liggghts)")
     ap.add_argument("--kernel", choices=("gauss", "lucy"), default="gauss")
     ap.add_argument("--width", type=float, default=1.0, help="kernel width in grain diameters")
     ap.add_argument("--cutoff", type=float, default=None,
@@ -213,6 +218,11 @@ def run(args) -> Path:
     d, thick, rho_s, dt = params["diameter"], params["thickness"], params["density"], \
         params.get("dt")
     width = args.width * d
+    mat_arg = getattr(args, "materials", None)
+    mat_file = Path(mat_arg) if mat_arg else Path(args.source) / "materials_run.liggghts"
+    materials = read_materials(mat_file) if mat_file.is_file() else None
+    if mat_arg and materials is None:
+        raise CLIError(f"--materials {mat_arg}: no such file")
     cg = None
     tables = []
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -234,9 +244,14 @@ def run(args) -> Path:
         contacts = load_c() if load_c is not None else None
         if contacts is None and Path(args.source).is_dir():
             print(f"cg: step {step}: no contact dump, contact stress set to zero", file=sys.stderr)
-        # the contact dump lacks the viscous damping; the per-atom virial (when dumped) has it
-        damping = damping_point_stress(df, contacts) if (
-            contacts is not None and has_virial(df) and "id" in df.columns) else None
+        # the dumped contact forces are not the applied ones: rebuild them exactly when the dumps
+        # allow it, else put the difference back from the per-atom virial at the grain centres
+        damping = None
+        if contacts is not None and materials is not None and dt is not None \
+                and has_exact_inputs(df, contacts):
+            contacts = applied_contacts(df, contacts, materials, dt, kind="auto")
+        elif contacts is not None and has_virial(df) and "id" in df.columns:
+            damping = damping_point_stress(df, contacts)
         cg.compute(df[["x", "y", "z"]].to_numpy(float), df[["vx", "vy", "vz"]].to_numpy(float),
                    df["mass"].to_numpy(float), df["radius"].to_numpy(float),
                    contacts=contacts, density=rho_s, point_stress=damping)

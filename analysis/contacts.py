@@ -1,7 +1,9 @@
-"""Reader for the LIGGGHTS contact dumps (``compute pair/gran/local pos id force contactPoint``).
+"""Reader for the LIGGGHTS contact dumps (``compute pair/gran/local pos id force ...``).
 
-``in.collapse`` writes, per frame, a ``dump local`` with label ``CONTACTS`` and 15 columns
-``c_cont[1..15]``:
+``in.collapse`` writes, per frame, a ``dump local`` with label ``CONTACTS`` and 19 columns
+``c_cont[1..19]`` (``pos id force history delta contactPoint``; older runs: 15, ``pos id force
+contactPoint``; 18 without ``delta``).  LIGGGHTS orders the columns by its own fixed order, not by
+the order of the keywords:
 
 ====== ===================================================================
 1-3    x1 y1 z1: centre of grain 1 [m]
@@ -9,8 +11,15 @@
 7-8    id1 id2
 9      "periodic" flag (1 when grain 2 was a ghost atom)
 10-12  fx fy fz: force ON grain 1 FROM grain 2 [N]
-13-15  contact point [m]
+13-15  (18 and 19 columns) contact history of ``tangential history``: the shear displacement
+       of grain 1 relative to grain 2 [m], as stored after the step's update
+16     (19 columns) overlap ``R1 + R2 - |x1 - x2|`` [m], computed from the unrounded positions
+last 3 contact point [m]
 ====== ===================================================================
+
+The force is the one LIGGGHTS re-evaluates when the dump is written, at the end of the step, with
+the end-of-step velocities; the force the grains felt used the half-step velocities (see
+``analysis.stress``, which rebuilds it).
 
 Sign of the force, verified on ``runs/try-rough/post/{grains,contacts}_{0,20430}.dump``: for every
 flowing grain away from the flat walls, ``sum_{id1 = i} F - sum_{id2 = i} F + m g`` reproduces the
@@ -85,6 +94,11 @@ class ContactFrame:
         Force on grain 1 from grain 2 [N].
     point : numpy.ndarray (shape (n, 3))
         Contact point [m].
+    shear : numpy.ndarray (shape (n, 3)) or None
+        Tangential history (shear displacement of grain 1 relative to grain 2) [m]; None for
+        15-column dumps.
+    overlap : numpy.ndarray (shape (n,)) or None
+        Overlap [m] (19-column dumps).
     """
 
     step: int
@@ -97,6 +111,8 @@ class ContactFrame:
     periodic: np.ndarray
     force: np.ndarray
     point: np.ndarray
+    shear: np.ndarray | None = None
+    overlap: np.ndarray | None = None
 
     def __len__(self) -> int:
         return int(self.x1.shape[0])
@@ -111,16 +127,20 @@ def _to_contact_frame(fr) -> ContactFrame:
     a = fr.data.to_numpy(dtype=float)
     if a.shape[1] < 15:
         raise ValueError(f"contact dump at step {fr.step} has {a.shape[1]} columns, expected 15 "
-                         "(pos id force contactPoint)")
+                         "(pos id force contactPoint) or 18 (pos id force history contactPoint)")
+    nc = a.shape[1]
+    hist = nc in (18, 19)
     return ContactFrame(step=fr.step, box=fr.box, boundary=fr.boundary,
                         x1=np.ascontiguousarray(a[:, 0:3]), x2=np.ascontiguousarray(a[:, 3:6]),
                         id1=a[:, 6].astype(np.int64), id2=a[:, 7].astype(np.int64),
                         periodic=a[:, 8] != 0, force=np.ascontiguousarray(a[:, 9:12]),
-                        point=np.ascontiguousarray(a[:, 12:15]))
+                        point=np.ascontiguousarray(a[:, nc - 3:nc] if hist else a[:, 12:15]),
+                        shear=np.ascontiguousarray(a[:, 12:15]) if hist else None,
+                        overlap=np.ascontiguousarray(a[:, 15]) if nc == 19 else None)
 
 
 def iter_contact_frames(path: str | Path) -> Iterator[ContactFrame]:
-    """Yield the frames of a LIGGGHTS contact dump (15 columns, see module docstring) in order."""
+    """Yield the frames of a LIGGGHTS contact dump (15, 18 or 19 columns: module docstring)."""
     for fr in iter_frames(path):
         yield _to_contact_frame(fr)
 
