@@ -160,13 +160,13 @@ def test_bootstrap_over_blocks_recovers_and_sizes_the_errors():
 
 
 # ---- dilation rate from coarse-grained fields --------------------------------------------------
-def uniform_dilation_fields(a=0.3, b=-0.1, nt=7, dt=0.02):
+def uniform_dilation_fields(a=0.3, b=-0.1, nt=7, dt=0.02, phi0=0.58):
     """v = (a x, b z): div u = a + b everywhere; phi uniform, phi(t) = phi0 exp(-(a + b) t)."""
     xs, zs = np.linspace(0.0, 0.02, 11), np.linspace(0.001, 0.011, 6)
     rows = []
     for k in range(nt):
         t = k * dt
-        phi = 0.58 * np.exp(-(a + b) * t)
+        phi = phi0 * np.exp(-(a + b) * t)
         for z in zs:
             for x in xs:
                 rows.append((t, x, z, phi, a * x, b * z, 2.0, 50.0, 0.4))
@@ -184,7 +184,7 @@ def test_dilation_rate_of_an_analytic_field(method):
 
 
 def test_closure_points_from_fields():
-    f = uniform_dilation_fields(nt=10)
+    f = uniform_dilation_fields(nt=10, phi0=0.62)
     f.loc[f["z"] == f["z"].max(), "phi"] = 0.05          # a free surface above the pile
     pts = closure_points(f, eta_f=0.012, n_blocks=5)
     assert set(pts["block"]) == {0, 1, 2, 3, 4}
@@ -192,6 +192,10 @@ def test_closure_points_from_fields():
     assert np.allclose(pts["tan_psi"], 0.2 / 2.0, rtol=1e-4)
     # the row above the surface and the row next to it are left out: 10 frames x 11 x (6 - 2)
     assert len(pts) == 10 * 11 * 4
+    # the pile stays denser than phi_eq(J) (0.62 .. 0.598 > 0.585 / (1 + sqrt(4.8e-4)) = 0.5725) and dilates:
+    # with tan psi = div u / gamma_dot, K comes out positive (dense dilates)
+    m = DilatancyModel(P["phi_m"])
+    assert m.estimate(pts["J"], pts["phi"], pts["tan_psi"]) and m.params[0] > 0
     with pytest.raises(ValueError, match="lacks"):
         dilation_rate(f.drop(columns="vz"))
     with pytest.raises(ValueError, match="rectilinear"):
