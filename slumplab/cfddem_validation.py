@@ -190,11 +190,13 @@ def _read_internal_scalar(path: Path) -> np.ndarray:
 
 # ---- 3. hindered settling ---------------------------------------------------------------------
 def hindered_settling(name: str, phi: float, drag: str, d: float = 1e-3, rho_s: float = 2500.0,
-                      rho_f: float = 1000.0, mu: float = 0.1, log=print) -> dict:
-    """A homogeneous suspension settling between a floor and a lid (periodic in x, y)."""
+                      rho_f: float = 1000.0, mu: float = 0.1, cell_d: float = 3.0,
+                      sigma_d: float = 2.5, interval: int = 25, log=print) -> dict:
+    """A homogeneous suspension settling between a floor and a lid (periodic in x, y): a box of
+    12 d x 12 d x 48 d in cells of ``cell_d`` d."""
     rng = np.random.default_rng(int(phi * 1000) + 3)
-    dx = 3 * d
-    n = (4, 4, 16)
+    dx = cell_d * d
+    n = tuple(int(round(k / cell_d)) for k in (12, 12, 48))
     L = tuple(np.array(n) * dx)
     n_grains = int(round(phi * L[0] * L[1] * L[2] / (math.pi / 6 * d**3)))
     grains = cfddem.random_grains(n_grains, (0, 0, 0), L, d, rng)
@@ -203,8 +205,9 @@ def hindered_settling(name: str, phi: float, drag: str, d: float = 1e-3, rho_s: 
     dt_dem = 4e-5
     t_end = 0.3
     spec = CaseSpec(lo=(0, 0, 0), hi=L, cells=n, grains=grains, density=rho_s, rho_f=rho_f,
-                    nu_f=mu / rho_f, patches=dict(PERIODIC_XY), dt_dem=dt_dem, coupling_interval=25,
-                    end_time=t_end, smoothing_length=2.5 * d, drag=drag, young_modulus=5e5,
+                    nu_f=mu / rho_f, patches=dict(PERIODIC_XY), dt_dem=dt_dem,
+                    coupling_interval=interval, end_time=t_end, smoothing_length=sigma_d * d,
+                    drag=drag, young_modulus=5e5,
                     dump_interval=0.01)
     case = cfddem.write_case(_fresh(WORK / name), spec)
     wall = cfddem.run_case(case, nprocs=1)
@@ -236,6 +239,32 @@ def richardson_zaki_fit(points: list[dict]) -> tuple[float, float]:
 
 
 # ---- driver -----------------------------------------------------------------------------------
+def accuracy_cost(log=print) -> list[dict]:
+    """Cell size, smoothing length and coupling interval against error and wall time.
+
+    Hindered settling at phi = 0.1 (Di Felice; error of the settling velocity against
+    Richardson-Zaki with n = 4.65 and U_t of Stokes) and the fixed bed at Re_s = 1 (Gidaspow;
+    error against Ergun).  One knob at a time from the ladder's settings (cells 3 d, smoothing
+    2.5 d, 25 DEM steps per fluid step).
+    """
+    WORK.mkdir(parents=True, exist_ok=True)
+    rows = []
+
+    def hs(tag: str, **kw) -> None:
+        r = hindered_settling(f"acc_{tag}", 0.1, "DiFelice", log=log, **kw)
+        ref = r["stokes_velocity"] * (1 - r["phi"]) ** 4.65
+        rows.append({"case": "hindered_phi0.1_DiFelice", "knob": tag.split("_")[0], "setting": kw,
+                     "error": r["velocity"] / ref - 1, "wall_time_s": r["wall_time_s"]})
+
+    for c in (2.0, 3.0, 4.0, 6.0):
+        hs(f"cell_{c:g}", cell_d=c)
+    for sg in (1.5, 2.5, 4.0):
+        hs(f"sigma_{sg:g}", sigma_d=sg)
+    for n in (2, 25, 100, 250):
+        hs(f"interval_{n}", interval=n)
+    return rows
+
+
 def run_all(quick: bool = False, log=print) -> list[dict]:
     """Run the ladder, return the records (also written to validation.json)."""
     WORK.mkdir(parents=True, exist_ok=True)
@@ -358,7 +387,16 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m slumplab.cfddem_validation", description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true", help="Gidaspow only (skip the other drag models)")
     ap.add_argument("--plot-only", action="store_true", help="redraw the figures from validation.json")
+    ap.add_argument("--accuracy", action="store_true",
+                    help="cell size, smoothing and coupling interval against error and wall time")
     args = ap.parse_args(argv)
+    if args.accuracy:
+        rows = accuracy_cost()
+        out = OUT_JSON.parent / "accuracy_cost.json"
+        out.write_text(json.dumps(rows, indent=1) + "\n")
+        for r in rows:
+            print(f"| {r['knob']} | {r['setting']} | {100 * r['error']:+.2f} % | {r['wall_time_s']:.1f} s |")
+        return 0
     if args.plot_only:
         figs = plot(json.loads(OUT_JSON.read_text()))
         print("slumplab validate-cfddem: " + ", ".join(str(f.relative_to(REPO)) for f in figs))
