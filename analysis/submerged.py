@@ -41,6 +41,14 @@ mean over the first 10 % of the collapse (gate removal to the stopping time) and
 mean.  :func:`stopping_time`: the time after which the front stays within 1 % of its final value
 (``method="final"``), or after which it creeps slower than a given speed (``method="creep"``).
 
+Run folders
+-----------
+:func:`run_observables` reads a finished submerged run (``scene.yaml``, ``summary.json``,
+``timeseries.csv``, ``basal_pressure.csv``) and :func:`contrast` puts a loose and a dense run side
+by side against the data: ``python -m analysis.submerged LOOSE_RUN DENSE_RUN [--out DIR]`` writes
+``contrast.json`` and ``fronts_fall.png``, ``fronts_drain.png`` (the planned core of ``make
+submerged``).
+
 Scaling
 -------
 :func:`scaled_scene` writes a Rondon scene for other grains (keeping St or the drainage ratio, or
@@ -63,7 +71,8 @@ import pandas as pd
 __all__ = ["RONDON", "RONDON_CASES", "reference_dir", "read_front", "rondon_front", "time_scales",
            "dimensionless_front", "final_front", "fraction_of_final", "time_to_fraction",
            "stopping_time", "hydrostatic_pressure", "excess_pore_pressure", "ExcessPressure",
-           "read_basal_pressure", "plot_fronts", "scaled_scene", "scaling_table", "G"]
+           "read_basal_pressure", "plot_fronts", "scaled_scene", "scaling_table", "run_observables",
+           "contrast", "main", "G"]
 
 G = 9.81
 
@@ -587,3 +596,160 @@ def scaling_table(options: Sequence[tuple] | None = None) -> pd.DataFrame:
                          "grain_steps": gsteps,
                          "wall_h_estimate": gsteps * COUPLING_OVERHEAD / DEM_RATE_2CORES / 3600})
     return pd.DataFrame(rows)
+
+
+# ---- run folders: one run's observables and the loose/dense contrast ----------------------------------
+def run_observables(run: str | Path, tol: float = 0.01, start_fraction: float = 0.1,
+                    noise: float | None = None) -> dict:
+    """Observables of a finished submerged run folder.
+
+    Parameters
+    ----------
+    run : path
+        A run folder of the cfddem engine: ``DONE``, ``scene.yaml``, ``summary.json``,
+        ``timeseries.csv`` (``t``, ``front``) and, if the probes ran, ``basal_pressure.csv``.
+    tol : float
+        Stopping criterion of :func:`stopping_time` (front within ``tol`` of L_inf).
+    start_fraction : float
+        The start of the collapse for the pore-pressure sign (first 10 %).
+    noise : float, optional
+        Pressure below which the sign is 0 [Pa]; default 1 % of the buoyant weight of the column.
+
+    Returns
+    -------
+    dict
+        ``L0, H0, phi0, rho_s, rho_f, eta_f, d`` and ``T_fall, T_drain``; ``runout_m``,
+        ``runout_normalized``, ``t95_s``, ``stop_s`` (and over T_fall / T_drain); with probes,
+        ``probe_x_m``, ``start_mean_Pa``, ``start_sign`` per probe, ``start_sign_under_column`` (sign
+        of the mean over the probes under the initial column), ``weight_Pa``.  ``front`` (DataFrame)
+        for the plots.
+    """
+    from slumplab.scene import load_scene
+    import json
+
+    run = Path(run)
+    if not (run / "DONE").is_file():
+        raise ValueError(f"{run}: not a finished run (no DONE)")
+    sc = load_scene(run / "scene.yaml")
+    summary = json.loads((run / "summary.json").read_text())
+    s = sc.data
+    fl = sc.fluid
+    if fl is None:
+        raise ValueError(f"{run}: a dry run (fluid none)")
+    L0, H0 = s["column"]["length"], s["column"]["height"]
+    phi0 = float(summary.get("initial_volume_fraction") or s["packing"].get("volume_fraction") or 0.58)
+    d = float(summary.get("grain_diameter_m") or sc.diameter)
+    rho_s = s["grains"]["density"]
+    ts = time_scales(H0, rho_s, fl["density"], fl["viscosity"], d, phi0)
+    series = pd.read_csv(run / "timeseries.csv")
+    t, f = series["t"].to_numpy(float), _front_column(series)
+    t_stop = stopping_time(t, f, tol=tol)
+    out = {"run": str(run), "L0": L0, "H0": H0, "phi0": phi0, "d": d, "rho_s": rho_s,
+           "rho_f": fl["density"], "eta_f": fl["viscosity"], "T_fall": ts["T_fall"], "T_drain": ts["T_drain"],
+           "runout_m": final_front(f), "runout_normalized": (final_front(f) - L0) / L0,
+           "t95_s": time_to_fraction(t, f, 0.95), "stop_s": t_stop}
+    for k in ("t95_s", "stop_s"):
+        out[k.replace("_s", "_over_T_fall")] = out[k] / ts["T_fall"]
+        out[k.replace("_s", "_over_T_drain")] = out[k] / ts["T_drain"]
+    weight = (rho_s - fl["density"]) * G * phi0 * H0
+    out["weight_Pa"] = weight
+    bp = run / "basal_pressure.csv"
+    if bp.is_file() and np.isfinite(t_stop) and t_stop > 0:
+        tb, excess, xs = read_basal_pressure(bp)
+        # already relative to hydrostatic: z_surface = z_probe gives p_h = 0
+        res = excess_pore_pressure(tb, excess, fl["density"], 0.0, 0.0, duration=t_stop,
+                                   fraction=start_fraction, noise=0.01 * weight if noise is None else noise,
+                                   weight=weight)
+        under = np.array(xs) < L0
+        m_under = float(res.start_mean[under].mean()) if under.any() else float("nan")
+        thr = 0.01 * weight if noise is None else noise
+        out.update({"probe_x_m": xs, "start_window_s": list(res.start_window),
+                    "start_mean_Pa": res.start_mean.tolist(), "start_extreme_Pa": res.start_extreme.tolist(),
+                    "start_sign": res.start_sign.tolist(), "start_mean_under_column_Pa": m_under,
+                    "start_sign_under_column": int(np.sign(m_under)) if abs(m_under) > thr else 0})
+    out["front"] = pd.DataFrame({"t": t, "front_m": f})
+    return out
+
+
+def contrast(loose_run: str | Path, dense_run: str | Path, out: str | Path | None = None,
+             folder: str | Path | None = None) -> dict:
+    """The loose/dense contrast of two runs, beside the data (issue 5, item 3).
+
+    Returns
+    -------
+    dict
+        ``loose``, ``dense`` (from :func:`run_observables`, without the front table), ``data`` (the
+        same observables of the digitised fronts), and ``checks``: ``runout_ratio`` (dense/loose
+        runout), ``t95_ratio``, ``stop_ratio``, booleans ``loose_runs_further``, ``loose_faster``,
+        ``dense_stops_later`` (stop_ratio > 2), ``signs`` (loose +, dense -) and ``all``.  With
+        ``out``, ``contrast.json``, ``fronts_fall.png`` and ``fronts_drain.png`` are written there.
+    """
+    import json
+
+    obs = {"loose": run_observables(loose_run), "dense": run_observables(dense_run)}
+    data = {}
+    for case in ("loose", "dense"):
+        df = rondon_front(case, folder)
+        t, f = df["t"].to_numpy(), df["front_m"].to_numpy()
+        L0 = df.attrs["L0"]
+        data[case] = {"runout_normalized": (final_front(f) - L0) / L0, "t95_s": time_to_fraction(t, f, 0.95),
+                      "stop_s": stopping_time(t, f)}
+    lo, de = obs["loose"], obs["dense"]
+    checks = {"runout_ratio": de["runout_normalized"] / lo["runout_normalized"],
+              "t95_ratio": de["t95_s"] / lo["t95_s"], "stop_ratio": de["stop_s"] / lo["stop_s"],
+              "data_runout_ratio": data["dense"]["runout_normalized"] / data["loose"]["runout_normalized"],
+              "data_t95_ratio": data["dense"]["t95_s"] / data["loose"]["t95_s"],
+              "data_stop_ratio": data["dense"]["stop_s"] / data["loose"]["stop_s"]}
+    checks["loose_runs_further"] = bool(checks["runout_ratio"] < 1)
+    checks["loose_faster"] = bool(checks["t95_ratio"] > 1)
+    checks["dense_stops_later"] = bool(checks["stop_ratio"] > 2)        # "several times longer"
+    signs = (lo.get("start_sign_under_column"), de.get("start_sign_under_column"))
+    checks["signs"] = bool(signs == (1, -1))
+    checks["all"] = all(checks[k] for k in ("loose_runs_further", "loose_faster", "dense_stops_later", "signs"))
+    res = {"loose": {k: v for k, v in lo.items() if k != "front"},
+           "dense": {k: v for k, v in de.items() if k != "front"}, "data": data, "checks": checks}
+    if out is not None:
+        from slumplab.rundir import atomic_write_text
+        out = Path(out)
+        out.mkdir(parents=True, exist_ok=True)
+        atomic_write_text(out / "contrast.json", json.dumps(res, indent=2, default=float) + "\n")
+        sims = {f"CFD-DEM {c} (phi0 {obs[c]['phi0']:.3f}, d {1e3 * obs[c]['d']:.3g} mm)": obs[c]["front"]
+                for c in ("loose", "dense")}
+        scales = {lab: {k: obs[c][k] for k in ("L0", "H0", "rho_s", "rho_f", "eta_f", "d", "phi0")}
+                  for lab, c in zip(sims, ("loose", "dense"))}
+        import matplotlib.pyplot as plt
+        for ts_name in ("fall", "drain"):
+            fig = plot_fronts(sims, time_scale=ts_name, sim_scales=scales, out=out / f"fronts_{ts_name}.png",
+                              folder=folder)
+            plt.close(fig)
+    return res
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``python -m analysis.submerged LOOSE_RUN DENSE_RUN [--out DIR]``: the contrast (exit 0 if
+    all four parts of it hold, 1 if not, 2 on an error)."""
+    import argparse
+    import sys
+
+    ap = argparse.ArgumentParser(prog="python -m analysis.submerged",
+                                 description="Loose/dense contrast of two submerged runs against "
+                                             "Rondon et al. 2011.")
+    ap.add_argument("loose")
+    ap.add_argument("dense")
+    ap.add_argument("--out", help="folder for contrast.json and the front plots (default: none)")
+    a = ap.parse_args(argv)
+    try:
+        res = contrast(a.loose, a.dense, a.out)
+    except (ValueError, FileNotFoundError, KeyError) as exc:
+        print(f"python -m analysis.submerged: error: {exc}", file=sys.stderr)
+        return 2
+    c = res["checks"]
+    print(f"runout dense/loose {c['runout_ratio']:.3f} (data {c['data_runout_ratio']:.3f}); t95 ratio "
+          f"{c['t95_ratio']:.3g} (data {c['data_t95_ratio']:.3g}); stop ratio {c['stop_ratio']:.3g} "
+          f"(data {c['data_stop_ratio']:.3g}); start signs loose {res['loose'].get('start_sign_under_column')}"
+          f", dense {res['dense'].get('start_sign_under_column')}: contrast {'holds' if c['all'] else 'FAILS'}")
+    return 0 if c["all"] else 1
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

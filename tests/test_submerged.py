@@ -272,3 +272,55 @@ def test_scaling_table_keeps_what_it_claims():
     assert t.loc[(C, "dense"), "grain_steps"] / t.loc[(A, "dense"), "grain_steps"] == pytest.approx(
         math.sqrt(1e-3 / RONDON["d"]), rel=0.02)
     assert t.loc[(A, "dense"), "wall_h_estimate"] < 2 < t.loc[(full, "loose"), "wall_h_estimate"]
+
+
+# ---- run folders and the contrast ------------------------------------------------------------------
+def fake_run(folder, case, L_inf, tau, t_end, p0, tau_p):
+    """A finished run folder as the cfddem engine writes it, with an exponential front and a basal
+    excess pressure p0 exp(-t / tau_p) at the probes (x = 0.25, 0.5, 0.75, 1.5, 2.5 L0)."""
+    import json
+
+    from analysis.submerged import scaled_scene
+    from slumplab.scene import scene_from_dict
+
+    folder.mkdir(parents=True)
+    sc = scene_from_dict(scaled_scene(case, 1e-3))
+    (folder / "scene.yaml").write_text(sc.to_yaml())
+    phi0 = RONDON_CASES[case]["phi0"] + 0.003
+    (folder / "summary.json").write_text(json.dumps({"initial_volume_fraction": phi0,
+                                                     "grain_diameter_m": 1e-3}))
+    t = np.arange(0, t_end + 1e-9, 0.02)
+    L0 = 0.06
+    front = L_inf - (L_inf - L0) * np.exp(-t / tau)
+    front[-1] = L_inf
+    pd.DataFrame({"t": t, "front": front, "n": 100}).to_csv(folder / "timeseries.csv", index=False)
+    xs = [0.015, 0.03, 0.045, 0.09, 0.15]
+    ex = np.column_stack([p0 * np.exp(-t / tau_p)] * len(xs))
+    pd.DataFrame(np.column_stack([t, ex]), columns=["t_s"] + [f"p_excess_Pa_x{x:.4g}" for x in xs]).to_csv(
+        folder / "basal_pressure.csv", index=False)
+    (folder / "DONE").write_text("")
+    return folder
+
+
+@have_data
+def test_contrast_of_two_runs(tmp_path):
+    from analysis.submerged import contrast, main, run_observables
+
+    lo = fake_run(tmp_path / "loose", "loose", 0.20, 0.5, 4.0, p0=60.0, tau_p=0.3)
+    de = fake_run(tmp_path / "dense", "dense", 0.12, 3.0, 20.0, p0=-40.0, tau_p=2.0)
+    o = run_observables(lo)
+    assert o["runout_normalized"] == pytest.approx((0.20 - 0.06) / 0.06)
+    assert o["stop_s"] == pytest.approx(0.5 * math.log(0.14 / (0.01 * 0.20)), abs=0.02)
+    assert o["start_sign"] == [1] * 5 and o["start_sign_under_column"] == 1
+    assert o["T_fall"] == pytest.approx(time_scales(0.048, 2500, 1010)["T_fall"])
+    res = contrast(lo, de, out=tmp_path / "out")
+    c = res["checks"]
+    assert c["loose_runs_further"] and c["loose_faster"] and c["dense_stops_later"] and c["signs"] and c["all"]
+    assert c["data_runout_ratio"] == pytest.approx(1.018 / 2.533, rel=0.01)
+    for name in ("contrast.json", "fronts_fall.png", "fronts_drain.png"):
+        assert (tmp_path / "out" / name).is_file()
+    assert main([str(lo), str(de)]) == 0
+    # the dense pile with a positive start pressure: the contrast fails (exit 1)
+    de2 = fake_run(tmp_path / "dense2", "dense", 0.12, 3.0, 20.0, p0=40.0, tau_p=2.0)
+    assert main([str(lo), str(de2)]) == 1
+    assert main([str(lo), str(tmp_path / "missing")]) == 2
