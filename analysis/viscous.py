@@ -53,6 +53,12 @@ frames of one run are correlated, so the resampling unit is a block of consecuti
 column ``block``), not a grid point.  :func:`write_immersed_closure` adds the result to a closure
 YAML under the new key ``immersed`` (``analysis.cli_maps.read_closure`` reads only the dry keys,
 so existing readers are unaffected).
+
+Command line: ``python -m analysis.viscous FIELDS.csv [FIELDS.csv ...] [--eta ETA] [--closure
+CLOSURE.yaml] [--out DIR] [--blocks 5] [--n-boot 500]`` makes the closure points of each fields
+table (one per run; ETA from the run folder's ``scene.yaml`` when not given), fits and bootstraps
+them together, writes ``immersed_points.csv``, ``immersed_fit.json`` and ``immersed_closure.png``
+into DIR, and with ``--closure`` adds the ``immersed`` entry to that closure file.
 """
 from __future__ import annotations
 
@@ -69,7 +75,7 @@ from scipy.optimize import curve_fit
 __all__ = ["viscous_number", "mu_of_J", "phi_of_J", "tan_psi_law", "tan_psi_from_rate",
            "dilation_rate", "closure_points", "MuJModel", "PhiJModel", "DilatancyModel",
            "bootstrap_immersed", "ImmersedFit", "write_immersed_closure", "read_immersed_closure",
-           "MU_J_PARAMS", "PHI_J_PARAMS", "BOYER_2011"]
+           "plot_immersed", "main", "MU_J_PARAMS", "PHI_J_PARAMS", "BOYER_2011"]
 
 MU_J_PARAMS = ("mu_1", "mu_2", "J0")
 PHI_J_PARAMS = ("phi_m",)
@@ -663,3 +669,120 @@ def read_immersed_closure(path: str | Path) -> dict:
             raise ValueError(f"{path}: immersed closure key {k!r} missing")
         out[k] = float(v["value"] if isinstance(v, dict) else v)
     return out
+
+
+# ---- plots and command line ---------------------------------------------------------------------------
+def plot_immersed(points: pd.DataFrame, fit: ImmersedFit, out: str | Path | None = None, reference: dict | None = None):
+    """(J, mu - tan psi), (J, phi) and (phi - phi_eq(J), tan psi) against the fitted laws (and,
+    dashed, ``reference``, default Boyer et al. 2011's values)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    ref = BOYER_2011 if reference is None else reference
+    p = fit.params
+    J = points["J"].to_numpy(float)
+    has_t = "tan_psi" in points.columns
+    y = points["mu"].to_numpy(float) - (points["tan_psi"].to_numpy(float) if fit.dilatancy_in_friction else 0.0)
+    Jc = np.logspace(np.log10(max(J.min(), 1e-7)) - 0.3, np.log10(J.max()) + 0.3, 200)
+    fig, ax = plt.subplots(1, 3 if has_t else 2, figsize=(15 if has_t else 10, 4.2))
+    c = points["t"] if "t" in points.columns else None
+    ax[0].scatter(J, y, c=c, s=3, alpha=0.5, cmap="plasma")
+    ax[0].plot(Jc, mu_of_J(Jc, p["mu_1"], p["mu_2"], p["J0"], p["phi_m"]), "k-", lw=2,
+               label=f"fit: mu_1 {p['mu_1']:.3f}+-{fit.std['mu_1']:.2g}, mu_2 {p['mu_2']:.3f}, J0 {p['J0']:.3g}")
+    ax[0].plot(Jc, mu_of_J(Jc, ref["mu_1"], ref["mu_2"], ref["J0"], ref["phi_m"]), "k--", lw=1,
+               label="Boyer et al. 2011" if reference is None else "reference")
+    ax[0].set_ylabel("mu - tan psi" if fit.dilatancy_in_friction else "mu")
+    ax[1].scatter(J, points["phi"], c=c, s=3, alpha=0.5, cmap="plasma")
+    ax[1].plot(Jc, phi_of_J(Jc, p["phi_m"]), "k-", lw=2, label=f"fit: phi_m {p['phi_m']:.4f}+-{fit.std['phi_m']:.2g}")
+    ax[1].plot(Jc, phi_of_J(Jc, ref["phi_m"]), "k--", lw=1)
+    ax[1].set_ylabel("phi")
+    for a in ax[:2]:
+        a.set_xscale("log")
+        a.set_xlabel("J = eta_f gamma_dot / P")
+        a.legend(fontsize=7)
+    if has_t:
+        x = points["phi"].to_numpy(float) - phi_of_J(J, p["phi_m"])
+        ax[2].scatter(x, points["tan_psi"], c=c, s=3, alpha=0.5, cmap="plasma")
+        xc = np.linspace(np.nanmin(x), np.nanmax(x), 2)
+        ax[2].plot(xc, p["K"] * xc, "k-", lw=2, label=f"K = {p['K']:.3g} +- {fit.std['K']:.2g}")
+        ax[2].axhline(0, color="0.7", lw=0.6)
+        ax[2].axvline(0, color="0.7", lw=0.6)
+        ax[2].set_xlabel("phi - phi_eq(J)")
+        ax[2].set_ylabel("tan psi = div u_s / gamma_dot")
+        ax[2].legend(fontsize=7)
+    fig.tight_layout()
+    if out is not None:
+        fig.savefig(out, dpi=110)
+    return fig
+
+
+def _eta_of(fields: Path) -> float | None:
+    for folder in (fields.parent, fields.parent.parent):
+        if (folder / "scene.yaml").is_file():
+            from slumplab.scene import load_scene
+            fl = load_scene(folder / "scene.yaml").fluid
+            return None if fl is None else float(fl["viscosity"])
+    return None
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Command line (module docstring); exit 0 on success, 2 on an error."""
+    import argparse
+    import json
+    import sys
+
+    ap = argparse.ArgumentParser(prog="python -m analysis.viscous",
+                                 description="mu(J), phi(J) and dilatancy closure from coarse-grained "
+                                             "fields of submerged runs.")
+    ap.add_argument("fields", nargs="+", help="CSV tables of python -m analysis cg (one per run)")
+    ap.add_argument("--eta", type=float, help="fluid viscosity [Pa s] (default: from each run's scene.yaml)")
+    ap.add_argument("--closure", help="closure YAML to add the immersed entry to")
+    ap.add_argument("--out", default=".", help="output folder (default .)")
+    ap.add_argument("--blocks", type=int, default=5, help="time blocks per run (default 5)")
+    ap.add_argument("--n-boot", type=int, default=500)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--method", choices=("phi", "div"), default="phi")
+    ap.add_argument("--phi-min", type=float, default=0.45)
+    ap.add_argument("--z-min", type=float, default=0.0, help="leave out points at or below this height [m]")
+    ap.add_argument("--phi-eq", choices=("phi_fit", "joint"), default="phi_fit")
+    a = ap.parse_args(argv)
+    try:
+        parts = []
+        for k, name in enumerate(a.fields):
+            path = Path(name)
+            if not path.is_file():
+                raise FileNotFoundError(f"{path}: no such fields table")
+            eta = a.eta if a.eta is not None else _eta_of(path)
+            if eta is None:
+                raise ValueError(f"{path}: no scene.yaml with a fluid next to it: give --eta")
+            pts = closure_points(pd.read_csv(path), eta, n_blocks=a.blocks, method=a.method,
+                                 phi_min=a.phi_min, z_min=a.z_min)
+            pts["block"] = pts["block"] + 1000 * k
+            pts["source"] = str(path)
+            parts.append(pts)
+        points = pd.concat(parts, ignore_index=True)
+        fit = bootstrap_immersed(points, n_boot=a.n_boot, seed=a.seed, phi_eq=a.phi_eq)
+        out = Path(a.out)
+        out.mkdir(parents=True, exist_ok=True)
+        points.to_csv(out / "immersed_points.csv", index=False)
+        (out / "immersed_fit.json").write_text(json.dumps(
+            {**fit.to_dict(), "n_points": fit.n_points, "n_blocks": fit.n_blocks, "J_range": list(fit.J_range),
+             "n_boot": fit.n_boot, "n_failed": fit.n_failed, "phi_eq": fit.phi_eq,
+             "fields": list(a.fields)}, indent=2) + "\n")
+        import matplotlib.pyplot as plt
+        plt.close(plot_immersed(points, fit, out / "immersed_closure.png"))
+        if a.closure:
+            write_immersed_closure(a.closure, fit, runs=[str(Path(f).parent) for f in a.fields])
+    except (ValueError, FileNotFoundError, KeyError) as exc:
+        print(f"python -m analysis.viscous: error: {exc}", file=sys.stderr)
+        return 2
+    for k, v in fit.to_dict().items():
+        print(f"  {k:16s} = {v['value']:.4g} +- {v['std']:.2g}")
+    print(f"analysis.viscous: {fit.n_points} points in {fit.n_blocks} blocks, J {fit.J_range[0]:.3g} .. "
+          f"{fit.J_range[1]:.3g} -> {a.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -228,3 +228,46 @@ def test_writer_adds_immersed_keys_and_keeps_the_dry_reader(tmp_path):
     assert read_immersed_closure(new)["phi_m"] == pytest.approx(fit.params["phi_m"])
     with pytest.raises(ValueError, match="immersed"):
         read_immersed_closure(src)
+
+
+def steady_fields(seed=5, nt=8):
+    """A pile at rest in shape (v = 0, so tan psi = 0) whose grid points sit at different J with
+    phi = phi_eq(J) + noise and mu = mu(J) + noise, constant in time."""
+    rng = np.random.default_rng(seed)
+    xs, zs = np.linspace(0, 0.05, 26), np.linspace(0.002, 0.02, 10)
+    X, Z = np.meshgrid(xs, zs)
+    J = np.exp(rng.uniform(np.log(1e-4), np.log(0.05), X.shape))
+    p = 200.0 + 0 * X
+    eta = 0.1
+    gd = J * p / eta
+    phi = phi_of_J(J, P["phi_m"]) + rng.normal(0, 0.002, X.shape)
+    mu = mu_of_J(J, P["mu_1"], P["mu_2"], P["J0"], P["phi_m"]) + rng.normal(0, SIG_MU, X.shape)
+    frames = []
+    for k in range(nt):
+        frames.append(pd.DataFrame({"t": 0.05 * k, "x": X.ravel(), "z": Z.ravel(), "phi": phi.ravel(),
+                                    "vx": 0.0, "vz": 0.0, "gamma_dot": gd.ravel(), "p": p.ravel(),
+                                    "mu": mu.ravel()}))
+    return pd.concat(frames, ignore_index=True), J
+
+
+def test_command_line_fits_fields_and_writes_the_closure(tmp_path):
+    from analysis.viscous import main
+
+    f, J = steady_fields()
+    path = tmp_path / "fields.csv"
+    f.to_csv(path, index=False)
+    closure = tmp_path / "closure.yaml"
+    shutil.copy(REPO / "docs" / "data" / "closure_incline.yaml", closure)
+    assert main([str(path), "--eta", "0.1", "--closure", str(closure), "--out", str(tmp_path / "o"),
+                 "--n-boot", "20", "--blocks", "4"]) == 0
+    for name in ("immersed_points.csv", "immersed_fit.json", "immersed_closure.png"):
+        assert (tmp_path / "o" / name).is_file()
+    got = read_immersed_closure(closure)
+    se = mu_standard_errors(J.ravel())      # the frames repeat the same points: no extra information
+    for k, s in zip(("mu_1", "mu_2", "J0"), se):
+        assert abs(got[k] - P[k]) < N_SIGMA * s
+    assert abs(got["phi_m"] - P["phi_m"]) < 0.001
+    assert abs(got["K"]) < 1e-6                              # no dilation anywhere
+    assert read_closure(closure)["mu_s"] == pytest.approx(0.3345, abs=1e-4)
+    # no viscosity and no scene.yaml next to the table: an error, exit 2
+    assert main([str(path), "--out", str(tmp_path / "o2")]) == 2
