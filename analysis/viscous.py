@@ -226,7 +226,8 @@ def dilation_rate(fields: pd.DataFrame, method: str = "phi", phi_min: float = 0.
 
 
 def closure_points(fields: pd.DataFrame, eta_f: float, n_blocks: int = 5, method: str = "phi",
-                   phi_min: float = 0.45, z_min: float = 0.0, gamma_min: float = 0.0) -> pd.DataFrame:
+                   phi_min: float = 0.45, z_min: float = 0.0, gamma_min: float = 0.0,
+                   pressure: str = "p") -> pd.DataFrame:
     """Closure points (J, mu, phi, tan psi) of the dense, sheared pile, labelled by time block.
 
     Parameters
@@ -243,6 +244,9 @@ def closure_points(fields: pd.DataFrame, eta_f: float, n_blocks: int = 5, method
         Points at or below this height [m] (e.g. 3 d: the base layer) are left out.
     gamma_min : float
         Points with a shear rate at or below this [1/s] are left out (tan psi undefined).
+    pressure : str
+        Column of the particle pressure P: ``p`` (tr sigma / 3, the default, with the table's
+        ``mu``), or e.g. ``szz`` or ``p_inplane``; then mu = ``tau`` / P.
 
     Returns
     -------
@@ -253,11 +257,18 @@ def closure_points(fields: pd.DataFrame, eta_f: float, n_blocks: int = 5, method
         raise ValueError("n_blocks must be >= 2 for a bootstrap")
     rate = dilation_rate(fields, method=method, phi_min=phi_min)
     f = fields.sort_values(["t", "z", "x"]).reset_index(drop=True)
-    for c in ("gamma_dot", "p", "mu"):
+    need = ("gamma_dot", pressure) + (("mu",) if pressure == "p" else ("tau",))
+    for c in need:
         if c not in f.columns:
             raise ValueError(f"fields table lacks column {c!r}")
+    P = f[pressure].to_numpy(float)
+    if pressure == "p":
+        mu = f["mu"].to_numpy(float)
+    else:
+        with np.errstate(invalid="ignore", divide="ignore"):
+            mu = np.where(P > 0, f["tau"].to_numpy(float) / np.where(P > 0, P, 1.0), np.nan)
     out = pd.DataFrame({"t": f["t"], "x": f["x"], "z": f["z"], "phi": f["phi"],
-                        "gamma_dot": f["gamma_dot"], "p": f["p"], "mu": f["mu"],
+                        "gamma_dot": f["gamma_dot"], "p": P, "mu": mu,
                         "div_u": rate["div_u"].to_numpy()})
     out["J"] = viscous_number(np.abs(out["gamma_dot"].to_numpy()), out["p"].to_numpy(), eta_f)
     out["tan_psi"] = tan_psi_from_rate(out["div_u"], out["gamma_dot"], gamma_min)
@@ -341,8 +352,11 @@ class MuJModel:
         self.params: tuple | None = None
         self.covariance: np.ndarray | None = None
 
-    def estimate(self, J, mu, sigma=None) -> bool:
-        """Least-squares fit; True on success, False otherwise (``params`` None)."""
+    def estimate(self, J, mu, sigma=None, start: Sequence[float] | None = None) -> bool:
+        """Least-squares fit; True on success, False otherwise (``params`` None).
+
+        ``start``: (mu_1, mu_2, J0) to start from (e.g. a previous fit, in a bootstrap) instead of
+        the five starting values of J0 spread over the data."""
         if sigma is None:
             J, mu = _clean(J, mu)
             s = None
@@ -355,8 +369,14 @@ class MuJModel:
         f = lambda x, a, dm, lj0: a + dm * x / (x + np.exp(lj0))  # noqa: E731
         best = None
         lo, hi = float(np.log(J.min())), float(np.log(J.max()))
-        for lj0 in np.linspace(lo - 1.0, hi + 1.0, 5):
-            p0 = [max(float(y.min()), 0.0), max(float(np.ptp(y)), 0.01), lj0]
+        if start is not None:
+            m1, m2, j0 = (float(v) for v in start)
+            starts = [[min(max(m1, 0.0), 3.0), min(max(m2 - m1, 0.0), 5.0),
+                       min(max(math.log(max(j0, 1e-9)), math.log(1e-9)), math.log(10.0))]]
+        else:
+            starts = [[max(float(y.min()), 0.0), max(float(np.ptp(y)), 0.01), lj0]
+                      for lj0 in np.linspace(lo - 1.0, hi + 1.0, 5)]
+        for p0 in starts:
             try:
                 with warnings.catch_warnings():
                     warnings.simplefilter("ignore")
@@ -484,8 +504,9 @@ class ImmersedFit:
                 for k, v in self.params.items()}
 
 
-def _fit_all(J, mu, phi, tan_psi, phi_eq: str, in_friction: bool, names: tuple) -> np.ndarray:
-    """One fit of the three laws; NaNs where a fit fails."""
+def _fit_all(J, mu, phi, tan_psi, phi_eq: str, in_friction: bool, names: tuple,
+             start: Sequence[float] | None = None) -> np.ndarray:
+    """One fit of the three laws; NaNs where a fit fails (``start``: see MuJModel.estimate)."""
     out = np.full(len(names), np.nan)
     pm = PhiJModel()
     if not pm.estimate(J, phi):
@@ -495,7 +516,7 @@ def _fit_all(J, mu, phi, tan_psi, phi_eq: str, in_friction: bool, names: tuple) 
     ok_dil = tan_psi is not None and dil.estimate(J, phi, tan_psi)
     y = mu - tan_psi if (in_friction and tan_psi is not None) else mu
     mm = MuJModel(phi_m)
-    ok_mu = mm.estimate(J, y)
+    ok_mu = mm.estimate(J, y, start=start)
     vals = {"phi_m": phi_m}
     if ok_mu:
         vals.update(dict(zip(MU_J_PARAMS, mm.params)))
@@ -560,9 +581,9 @@ def bootstrap_immersed(points: pd.DataFrame, n_boot: int = 500, seed: int = 0, p
         raise ValueError(f"{labels.size} time block(s): the bootstrap needs at least 2")
     groups = [p.loc[p["block"] == b, cols].to_numpy(float) for b in labels]
 
-    def fit_rows(rows: np.ndarray) -> np.ndarray:
+    def fit_rows(rows: np.ndarray, start=None) -> np.ndarray:
         return _fit_all(rows[:, 0], rows[:, 1], rows[:, 2], rows[:, 3] if has_t else None,
-                        phi_eq, dilatancy_in_friction, names)
+                        phi_eq, dilatancy_in_friction, names, start)
 
     full = fit_rows(np.concatenate(groups))
     if not np.all(np.isfinite(full)):
@@ -570,8 +591,10 @@ def bootstrap_immersed(points: pd.DataFrame, n_boot: int = 500, seed: int = 0, p
         raise ValueError(f"the fit to all {sum(len(g) for g in groups)} points failed for {bad} "
                          f"(J from {np.nanmin(p['J']):.3g} to {np.nanmax(p['J']):.3g})")
 
+    start = full[:3]                     # resamples start from the fit to all points (5x faster)
+
     def stat(idx):
-        return fit_rows(np.concatenate([groups[int(i)] for i in idx]))
+        return fit_rows(np.concatenate([groups[int(i)] for i in idx]), start)
 
     from scipy.stats import bootstrap
     with warnings.catch_warnings():
@@ -746,6 +769,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--phi-min", type=float, default=0.45)
     ap.add_argument("--z-min", type=float, default=0.0, help="leave out points at or below this height [m]")
     ap.add_argument("--phi-eq", choices=("phi_fit", "joint"), default="phi_fit")
+    ap.add_argument("--pressure", default="p", help="particle-pressure column: p (default), szz, p_inplane")
     a = ap.parse_args(argv)
     try:
         parts = []
@@ -757,7 +781,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             if eta is None:
                 raise ValueError(f"{path}: no scene.yaml with a fluid next to it: give --eta")
             pts = closure_points(pd.read_csv(path), eta, n_blocks=a.blocks, method=a.method,
-                                 phi_min=a.phi_min, z_min=a.z_min)
+                                 phi_min=a.phi_min, z_min=a.z_min, pressure=a.pressure)
             pts["block"] = pts["block"] + 1000 * k
             pts["source"] = str(path)
             parts.append(pts)

@@ -196,6 +196,12 @@ def test_closure_points_from_fields():
     # with tan psi = div u / gamma_dot, K comes out positive (dense dilates)
     m = DilatancyModel(P["phi_m"])
     assert m.estimate(pts["J"], pts["phi"], pts["tan_psi"]) and m.params[0] > 0
+    # another pressure column: mu = tau / P
+    g = f.assign(szz=100.0, tau=30.0)
+    pz = closure_points(g, eta_f=0.012, n_blocks=5, pressure="szz")
+    assert np.allclose(pz["J"], 0.012 * 2.0 / 100.0) and np.allclose(pz["mu"], 0.3)
+    with pytest.raises(ValueError, match="tau"):
+        closure_points(f.assign(szz=100.0), eta_f=0.012, n_blocks=5, pressure="szz")
     with pytest.raises(ValueError, match="lacks"):
         dilation_rate(f.drop(columns="vz"))
     with pytest.raises(ValueError, match="rectilinear"):
