@@ -23,9 +23,9 @@ The dilatancy angle from the grains
 -----------------------------------
 We *define* ``tan psi = (div u_s) / gamma_dot``, the volumetric strain rate per unit shear rate,
 positive when the grains spread apart.  This sign makes K > 0 in ``tan psi = K (phi - phi_eq)``
-(dense dilates), the convention of Pailha & Pouliquen, whose mass balance reads
-``D phi / D t = -phi gamma_dot tan psi``.  (The opposite sign, ``-div u_s / gamma_dot``, would make
-the same physics come out with K < 0.)
+(dense dilates), with ``D phi / D t = -phi gamma_dot tan psi``, our reading of Pailha & Pouliquen's
+convention.  (The opposite sign, ``-div u_s / gamma_dot``, as in the line "div u_s ~ -tan psi
+gamma_dot" of validation-targets.md, would make the same physics come out with K < 0.)
 
 ``div u_s`` is estimated from coarse-grained fields (``python -m analysis cg``) in one of two ways
 (:func:`dilation_rate`):
