@@ -18,19 +18,20 @@ scales, both computed here (:func:`time_scales`):
 * ``T_fall = sqrt(H0 / g')``, ``g' = g (rho_s - rho_f) / rho_s``: the time for the column to fall
   its height under its buoyant weight.  This is the default of the plots.  It is the time of the
   *loose* collapse, which is fast because its pore pressure carries the grains (the data: 96 % of
-  the runout after about 20 T_fall), and it is what a scaled simulation keeps exactly when it keeps
+  its final front after about 20 T_fall), and it is what a scaled simulation keeps exactly when it keeps
   H0, rho_s and rho_f (``docs/submerged.md``).
 * ``T_drain = eta H0 / (k (rho_s - rho_f) g)``, Carman-Kozeny ``k = d^2 eps^3 / (180 (1 - eps)^2)``,
   eps = 1 - phi0: the time for the pore liquid to flow through the pile over a height H0 when
   driven by the buoyant weight (Iverson 1997; the same definition as ``slumplab.physics``).  A dense
   pile can only move as fast as liquid reaches its dilating pores, so its creep lasts of order
-  ``T_drain dphi / phi`` (dphi ~ 0.05: 57 s for the dense experiment, against the 30-40 s reported).
+  ``T_drain dphi / phi`` (dphi ~ 0.05: 58 s for the dense experiment, against the 30-40 s reported).
   A scaled simulation does not keep T_drain / T_fall (it goes with sqrt(H0/d) at fixed Stokes
   number), so dense runs are also shown against t / T_drain.
 
 Why these and not the viscous settling time ``H0 / V_Stokes`` (V_Stokes = (rho_s - rho_f) g d^2 /
 (18 eta)): at the Stokes number St = V_Stokes / (sqrt(2) sqrt(g' d)) ~ 0.07 of the experiment it is
-14 s, ten times the loose collapse, so it describes neither pile; the loose pile is not limited by
+14 s, ten times the loose collapse, and nearly the same for both piles (same grains and liquid),
+so it cannot carry a contrast whose durations differ tenfold: the loose pile is limited not by
 single-grain drag but by the liquid that the contracting pile expels, the dense one by the liquid
 the dilating pile draws in.
 
