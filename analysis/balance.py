@@ -160,7 +160,7 @@ def balance_table(post, dt: float, diameter: float, thickness: float, lx: float,
 
     from .contacts import read_contact_frame
     from .io import dump_files, iter_frames
-    from .stress import read_materials
+    from .stress import read_materials, run_timestep
     post = Path(post)
     files = dump_files(post, "burst_grains_")
     if len(files) != 3:
@@ -169,6 +169,7 @@ def balance_table(post, dt: float, diameter: float, thickness: float, lx: float,
     contacts = [read_contact_frame(f.parent / f.name.replace("grains", "contacts")) for f in files]
     mat_file = post.parent / "materials_run.liggghts"
     materials = read_materials(mat_file) if mat_file.is_file() else None
+    dt = run_timestep(post.parent) or dt          # the value LIGGGHTS used (the damping is ∝ dt)
     options = ["none", "virial"]
     if materials is not None and all(has_exact_inputs(df, cf) for df, cf in zip(grains, contacts)):
         options.append("exact")

@@ -46,7 +46,7 @@ from .cg import CoarseGrainer
 from .contacts import iter_contact_frames, read_contact_frame
 from .io import dump_files, iter_frames
 from .stress import (applied_contacts, damping_point_stress, has_exact_inputs, has_virial,
-                     read_materials)
+                     read_materials, run_timestep)
 
 __all__ = ["main", "build_parser", "frame_table"]
 
@@ -223,6 +223,10 @@ def run(args) -> Path:
     materials = read_materials(mat_file) if mat_file.is_file() else None
     if mat_arg and materials is None:
         raise CLIError(f"--materials {mat_arg}: no such file")
+    dt_run = None
+    if Path(args.source).is_dir() and getattr(args, "dt", None) is None:
+        dt_run = run_timestep(args.source)
+    dt_force = dt_run if dt_run is not None else dt     # the damping is proportional to dt
     cg = None
     tables = []
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -247,9 +251,9 @@ def run(args) -> Path:
         # the dumped contact forces are not the applied ones: rebuild them exactly when the dumps
         # allow it, else put the difference back from the per-atom virial at the grain centres
         damping = None
-        if contacts is not None and materials is not None and dt is not None \
+        if contacts is not None and materials is not None and dt_force is not None \
                 and has_exact_inputs(df, contacts):
-            contacts = applied_contacts(df, contacts, materials, dt, kind="auto")
+            contacts = applied_contacts(df, contacts, materials, dt_force, kind="auto")
         elif contacts is not None and has_virial(df) and "id" in df.columns:
             damping = damping_point_stress(df, contacts)
         cg.compute(df[["x", "y", "z"]].to_numpy(float), df[["vx", "vy", "vz"]].to_numpy(float),

@@ -13,10 +13,11 @@ force loop) and the stored shear.  The force the grains felt was evaluated with 
 velocities ``v - dt f/(2m)``, ``omega - dt T/(2 I)`` of all grains, and the shear update (with its
 Coulomb rescaling) happened then.  The difference is therefore mostly damping (gamma times the
 half-kick velocity change), plus the tangential damping of contacts whose Coulomb branch differs
-between the two evaluations (measured on the tiny collapse at 0.1 s: 0.6-0.9 % of each contact
-force in the median, 0.14 m g per grain, 15 % of |rho g| after coarse-graining at w = d).  At the
-setup step of a ``run`` command LIGGGHTS itself applies the end-of-step evaluation, so there the dump
-is exact (``step_kind``).
+between the two evaluations (measured at 0.1 s in the collapses of the tests and of
+docs/accuracy-cost.md: 0.6-0.8 % of a contact force in the median, 0.14-0.3 m g per grain, 5-12 %
+of |rho g| in the coarse-grained momentum balance at w = d).  At the setup step of a ``run``
+command LIGGGHTS itself applies the end-of-step evaluation, so there the dump is exact
+(``step_kind``).
 
 The exact fix: ``in.collapse`` dumps the contact history (the shear ``s``), LIGGGHTS' overlap
 (``delta``) and the per-grain torque (``tqx tqy tqz``); ``model_forces`` evaluates the Hertz /
@@ -25,8 +26,11 @@ youngsModulus, poissonsRatio, coefficientRestitution as in ``global_properties.c
 cap from coefficientFriction; meff = m1 m2/(m1 + m2), no ``fix freeze``), ``damping_forces`` gives
 applied minus dumped force per contact and ``applied_contacts`` the ``(x_1, r_12, f_12)`` tuple for
 ``CoarseGrainer.compute``.  On the full-precision burst dumps the rebuilt forces close every free
-grain's balance to 4e-12 m g and reproduce LIGGGHTS' per-atom virial to 1e-12
-(``tests/test_momentum_balance.py``); on the default 6-digit dumps to ~1e-5 m g in the median.
+grain's balance to 8e-12 m g (the floor of the printed numbers) and reproduce LIGGGHTS' per-atom
+virial to 1e-13 (median), and the momentum balance to the differencing error (0.4 % at w = d);
+on the default 6-digit dumps the grains close to ~1e-5 m g in the median, 0.4 m g at worst.
+Reproduce: ``python -m slumplab.replay runs/cg-balance/a_2 --time 0.1 --out DIR`` (the table of
+``analysis.balance.balance_table``) and ``pytest tests/test_momentum_balance.py``.
 
 The approximate fallback, for dumps without the history (15-column contact dumps):
 ``compute stress/atom virial`` (the ``c_sa[1..6]`` columns) tallies the applied forces.  Both are
@@ -38,12 +42,12 @@ per-grain sums over the same contacts:
   (xx, yy, zz, xy, xz, yz), ``-1/2 sum_c r_a f_b`` for those six components only (the upper
   triangle of the unsymmetrised tensor; ``pair_point_virial`` forms the dump's in the same way).
 
-``damping_point_stress`` returns the difference of the last two, to be passed as ``point_stress``
-to ``CoarseGrainer.compute``: the dumped part keeps the exact branch-integrated kernel, the
+``damping_point_stress`` returns the virial point stress minus ``pair_point_virial`` of the
+dumped forces, to be passed as ``point_stress`` to ``CoarseGrainer.compute``: the dumped part keeps the exact branch-integrated kernel, the
 difference is smoothed at the grain centres.  That is exact for the integral of the stress but its
 divergence is right only to second order in (branch length / kernel width) of the gross damping
-stress: in the momentum balance of a collapse it leaves 4-11 % of |rho g| at w = 1-1.5 d, against
-0.2-0.4 % with the rebuilt forces (docs/accuracy-cost.md).
+stress: in the momentum balance of a collapse it leaves 1-11 % of |rho g| at w = 1-1.5 d, against
+0.1-0.4 % with the rebuilt forces (docs/accuracy-cost.md).
 """
 from __future__ import annotations
 
@@ -57,8 +61,9 @@ from .contacts import ContactFrame
 
 __all__ = ["VIRIAL_COLUMNS", "TORQUE_COLUMNS", "has_virial", "virial_point_stress",
            "pair_point_stress", "pair_point_virial", "damping_point_stress", "Materials",
-           "read_materials", "has_exact_inputs", "model_forces", "dumped_model_forces",
-           "damping_forces", "grain_resultants", "applied_contacts", "step_kind"]
+           "read_materials", "run_timestep", "has_exact_inputs", "model_forces",
+           "dumped_model_forces", "damping_forces", "grain_resultants", "applied_contacts",
+           "step_kind"]
 
 #: Columns of ``compute stress/atom virial`` in the grains dump: xx yy zz xy xz yz [Pa m^3].
 VIRIAL_COLUMNS = ("c_sa[1]", "c_sa[2]", "c_sa[3]", "c_sa[4]", "c_sa[5]", "c_sa[6]")
@@ -273,6 +278,21 @@ def read_materials(path: str | Path) -> Materials:
     return Materials(youngs=vec["youngsModulus"], poisson=vec["poissonsRatio"],
                      restitution=mat["coefficientRestitution"],
                      friction=mat["coefficientFriction"])
+
+
+def run_timestep(folder: str | Path) -> float | None:
+    """The time step LIGGGHTS ran with, from ``variable dt index ...`` in the run folder's
+    ``params.liggghts`` (None without it).  Prefer it to ``setup.json``'s dt, which is not rounded
+    the same way: the rebuilt damping is proportional to dt, and 1e-10 of it shows in the per-grain
+    balance."""
+    path = Path(folder) / "params.liggghts"
+    if not path.is_file():
+        return None
+    for line in path.read_text().splitlines():
+        tok = line.split("#", 1)[0].split()
+        if len(tok) >= 4 and tok[0] == "variable" and tok[1] == "dt" and tok[2] == "index":
+            return float(tok[3])
+    return None
 
 
 def has_exact_inputs(grains: pd.DataFrame, contacts: ContactFrame) -> bool:

@@ -31,8 +31,8 @@ from analysis.cg import CoarseGrainer
 from analysis.contacts import read_contact_frame
 from analysis.io import iter_frames
 from analysis.stress import (damping_forces, dumped_model_forces, grain_resultants,
-                             has_exact_inputs, pair_point_virial, read_materials, step_kind,
-                             virial_point_stress)
+                             has_exact_inputs, pair_point_virial, read_materials, run_timestep,
+                             step_kind, virial_point_stress)
 from slumplab.dem import replay_burst
 from slumplab.run import run_scene
 from slumplab.scene import parse_yaml, scene_from_dict
@@ -52,7 +52,10 @@ def burst(tmp_path_factory):
     steps = (step, step + 1, step + 2)
     grains = [next(iter_frames(post / f"burst_grains_{s}.dump")).data for s in steps]
     contacts = [read_contact_frame(post / f"burst_contacts_{s}.dump") for s in steps]
-    return grains, contacts, setup["dt"], setup["d_mean"], scene.data, \
+    # the time step as LIGGGHTS ran it (setup.json's differs in the 11th digit)
+    dt = run_timestep(root / "burst")
+    assert dt is not None and abs(dt / setup["dt"] - 1) < 1e-8
+    return grains, contacts, dt, setup["d_mean"], scene.data, \
         read_materials(root / "burst" / "materials_run.liggghts")
 
 
