@@ -56,11 +56,11 @@ def burst(tmp_path_factory):
     dt = run_timestep(root / "burst")
     assert dt is not None and abs(dt / setup["dt"] - 1) < 1e-8
     return grains, contacts, dt, setup["d_mean"], scene.data, \
-        read_materials(root / "burst" / "materials_run.liggghts")
+        read_materials(root / "burst" / "materials_run.liggghts"), root / "run"
 
 
 def _setup(burst, width_d):
-    grains, contacts, dt, d, sc, _ = burst
+    grains, contacts, dt, d, sc, *_ = burst
     w = width_d * d
     h = w / 8
     lx, lz = sc["domain"]["length"], sc["domain"]["height"]
@@ -176,7 +176,7 @@ def test_the_dumped_force_is_the_end_of_step_re_evaluation(burst):
     stored shear, the end-of-step velocities of owned grains, the half-step ones of ghosts.  The
     model reproduces it to print precision except at ties of the Coulomb test (kt|s| = mu|Fn| to
     rounding, where LIGGGHTS' own rounding picks the branch): at most 1 % of the contacts."""
-    grains, contacts, dt, *_, mat = burst
+    grains, contacts, dt, *_, mat, _ = burst
     for df, cf in zip(grains, contacts):
         model, _ = dumped_model_forces(df, cf, mat, dt)
         scale = np.linalg.norm(cf.force, axis=1).max()
@@ -188,7 +188,7 @@ def test_the_dumped_force_is_the_end_of_step_re_evaluation(burst):
 def test_setup_and_regular_steps_are_told_apart(burst):
     """The first burst step is the setup of a ``run``: LIGGGHTS applied the re-evaluated forces
     there, and the dumped forces close the balance as they are."""
-    grains, contacts, dt, *_, mat = burst
+    grains, contacts, dt, *_, mat, _ = burst
     kinds = [step_kind(df, cf, mat, dt) for df, cf in zip(grains, contacts)]
     assert kinds == ["setup", "regular", "regular"]
     df, cf = grains[0], contacts[0]
@@ -200,7 +200,7 @@ def test_rebuilt_forces_close_every_free_grain(burst):
     """Per grain (flowing, touching no wall): total force - weight - sum(dumped + rebuilt
     difference) vanishes to print precision at the regular steps, where the dumped forces alone
     leave ~0.1 m g."""
-    grains, contacts, dt, *_, mat = burst
+    grains, contacts, dt, *_, mat, _ = burst
     for df, cf in zip(grains[1:], contacts[1:]):
         free = _free(df, cf)
         assert free.sum() > 200
@@ -214,7 +214,7 @@ def test_rebuilt_forces_reproduce_the_per_atom_virial(burst):
     """``compute stress/atom virial`` tallies the forces as applied, in LAMMPS' components
     (upper triangle of r (x) f): the rebuilt forces reproduce it for every flowing grain, walls or
     not (walls tally none), at all three steps; the dumped forces only at the setup step."""
-    grains, contacts, dt, *_, mat = burst
+    grains, contacts, dt, *_, mat, _ = burst
     for k, (df, cf) in enumerate(zip(grains, contacts)):
         vir = virial_point_stress(df)
         flow = (df["type"].to_numpy() == 1) & (np.abs(vir).reshape(len(df), -1).max(axis=1) > 0)
@@ -234,7 +234,7 @@ def test_the_balance_closes_with_the_rebuilt_contact_forces(burst, width_d):
     """With the applied forces along the branches the residual is the differencing error of the
     contact stress (< 1 % above, 0.2 % measured at w = d): asserted < 0.5 %, and at least 5 times
     below the approximate virial fallback."""
-    grains, contacts, dt, *_, mat = burst
+    grains, contacts, dt, *_, mat, _ = burst
     make_cg, gx, gz, z_base, d, lx = _setup(burst, width_d)
     exact = momentum_residual(grains, contacts, dt, make_cg, gravity=G, damping=True,
                               materials=mat)
@@ -244,3 +244,34 @@ def test_the_balance_closes_with_the_rebuilt_contact_forces(burst, width_d):
     assert virial.damping == "virial"
     assert exact.relative_rms(m) < 0.005
     assert exact.relative_rms(m) < virial.relative_rms(m) / 5
+
+
+def test_cli_coarse_grains_the_rebuilt_forces(burst, tmp_path):
+    """``python -m analysis cg RUN`` uses the rebuilt forces when the run folder has the materials
+    and the dumps the history, overlap and torque (the regular 6-digit dumps here)."""
+    import pandas as pd
+
+    from analysis.cli_cg import main
+    from analysis.stress import applied_contacts
+
+    *_, d, sc, mat, run = burst
+    out = tmp_path / "cg.csv"
+    assert main([str(run), "--times", "0.1", "--out", str(out)]) == 0
+    tab = pd.read_csv(out)
+    step = int(tab["step"].iloc[0])
+    df = next(iter_frames(run / "post" / f"grains_{step}.dump")).data
+    cf = read_contact_frame(run / "post" / f"contacts_{step}.dump")
+    gx, gz = np.unique(tab["x"]), np.unique(tab["z"])
+    args = (df[["x", "y", "z"]].to_numpy(float), df[["vx", "vy", "vz"]].to_numpy(float),
+            df["mass"].to_numpy(float), df["radius"].to_numpy(float))
+
+    def p_contact(contacts):
+        cg = CoarseGrainer(gx, gz, d, thickness=sc["domain"]["thickness"], diameter=d)
+        cg.compute(*args, contacts=contacts)
+        return (np.trace(cg.contact_stress, axis1=-2, axis2=-1) / 3.0).ravel()
+
+    dt = run_timestep(run)
+    exact = p_contact(applied_contacts(df, cf, mat, dt))
+    scale = np.abs(exact).max()
+    assert np.abs(tab["p_contact"].to_numpy() - exact).max() < 1e-6 * scale
+    assert np.abs(p_contact(cf) - exact).max() > 1e-4 * scale
