@@ -70,13 +70,38 @@ def main(argv=None) -> int:
     subprocess.run(["nice", "-n", "5"] + cmd, cwd=case, check=True, env=env, stdout=subprocess.DEVNULL)
     wall_dem = time.perf_counter() - t0
 
+    # DEM-only with the fluid's effect mimicked (buoyant gravity, a Stokes-like damping of the
+    # Di Felice coefficient at the cloud's void fraction 0.75): grains that settle as slowly and
+    # touch as often as in the coupled run, so the DEM work is comparable
+    eps0, mu = 0.75, spec.rho_f * spec.nu_f
+    gamma = 0.125 * np.pi * mu * d * eps0 ** (1 - 3.7) * 4.8**2
+    damped = text.replace("fix              gravi all gravity ${g}",
+                          f"fix              gravi all gravity {9.81 * (1 - spec.rho_f / spec.density):.10g}")
+    damped = damped.replace("include          walls.liggghts",
+                            f"include          walls.liggghts\nfix              drag all viscous {gamma:.10g}")
+    (case / "in.dem_damped").write_text(damped)
+    cmd2 = [c if c != "in.dem" else "in.dem_damped" for c in cmd]
+    cmd2 = [c if c != "log.dem" else "log.dem_damped" for c in cmd2]
+    t0 = time.perf_counter()
+    subprocess.run(["nice", "-n", "5"] + cmd2, cwd=case, check=True, env=env, stdout=subprocess.DEVNULL)
+    wall_damped = time.perf_counter() - t0
+    # LIGGGHTS' own loop times
+    loops = {}
+    for name in ("log.dem", "log.dem_damped"):
+        lt = re.findall(r"Loop time of (\S+) on", (case / name).read_text())
+        loops[name] = float(lt[-1]) if lt else float("nan")
+
     res = {"grains": args.grains, "dem_steps": args.steps, "coupling_interval": args.interval,
            "cells": list(spec.cells), "mpi_ranks": args.nprocs,
            "wall_coupled_s": wall_coupled, "wall_dem_only_s": wall_dem,
+           "wall_dem_only_damped_s": wall_damped,
+           "loop_dem_only_s": loops["log.dem"], "loop_dem_only_damped_s": loops["log.dem_damped"],
            "inside_coupled_dem_s": t_dem, "inside_coupled_exchange_s": t_cpl,
            "inside_coupled_fluid_s": t_fluid,
            "ratio_coupled_over_dem_only": wall_coupled / wall_dem,
-           "ratio_coupled_over_its_own_dem": wall_coupled / t_dem}
+           "ratio_coupled_over_its_own_dem": wall_coupled / t_dem,
+           "ratio_coupled_loop_over_damped_dem_loop": (t_dem + t_cpl + t_fluid) / loops["log.dem_damped"],
+           "ratio_coupled_loop_over_its_own_dem": (t_dem + t_cpl + t_fluid) / t_dem}
     (work / "overhead.json").write_text(json.dumps(res, indent=1) + "\n")
     print(json.dumps(res, indent=1))
     return 0
