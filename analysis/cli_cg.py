@@ -45,8 +45,7 @@ import pandas as pd
 from .cg import CoarseGrainer
 from .contacts import iter_contact_frames, read_contact_frame
 from .io import dump_files, iter_frames
-from .stress import (applied_contacts, damping_point_stress, has_exact_inputs, has_virial,
-                     read_materials, run_timestep)
+from .stress import cg_contacts, read_materials, run_timestep
 
 __all__ = ["main", "build_parser", "frame_table"]
 
@@ -250,12 +249,7 @@ def run(args) -> Path:
             print(f"cg: step {step}: no contact dump, contact stress set to zero", file=sys.stderr)
         # the dumped contact forces are not the applied ones: rebuild them exactly when the dumps
         # allow it, else put the difference back from the per-atom virial at the grain centres
-        damping = None
-        if contacts is not None and materials is not None and dt_force is not None \
-                and has_exact_inputs(df, contacts):
-            contacts = applied_contacts(df, contacts, materials, dt_force, kind="auto")
-        elif contacts is not None and has_virial(df) and "id" in df.columns:
-            damping = damping_point_stress(df, contacts)
+        contacts, damping, _ = cg_contacts(df, contacts, materials, dt_force)
         cg.compute(df[["x", "y", "z"]].to_numpy(float), df[["vx", "vy", "vz"]].to_numpy(float),
                    df["mass"].to_numpy(float), df["radius"].to_numpy(float),
                    contacts=contacts, density=rho_s, point_stress=damping)

@@ -516,3 +516,21 @@ def applied_contacts(grains: pd.DataFrame, contacts: ContactFrame, materials: Ma
     form of contacts that ``CoarseGrainer.compute`` takes."""
     f = contacts.force + damping_forces(grains, contacts, materials, dt, kind, flow_types)
     return contacts.x1, contacts.branch, f
+
+
+def cg_contacts(grains: pd.DataFrame, contacts: ContactFrame | None,
+                materials: Materials | None = None, dt: float | None = None):
+    """The contact input of ``CoarseGrainer.compute`` with the forces as applied, where possible.
+
+    Returns ``(contacts, point_stress, source)``: the rebuilt applied forces (``applied_contacts``,
+    ``source = "exact"``) when the dumps, the materials and the run's time step allow it; else the
+    dumped contacts with the virial difference at the grain centres (``damping_point_stress``,
+    ``"virial"``); else the contacts as dumped (``"dumped"``, or ``"none"`` without contacts).
+    """
+    if contacts is None:
+        return None, None, "none"
+    if materials is not None and dt is not None and has_exact_inputs(grains, contacts):
+        return applied_contacts(grains, contacts, materials, dt, kind="auto"), None, "exact"
+    if has_virial(grains) and "id" in grains.columns:
+        return contacts, damping_point_stress(grains, contacts), "virial"
+    return contacts, None, "dumped"

@@ -26,7 +26,7 @@ import pandas as pd
 from .cg import CoarseGrainer
 from .contacts import read_contact_frame
 from .io import dump_files, iter_frames
-from .stress import damping_point_stress, has_virial
+from .stress import cg_contacts, read_materials, run_timestep
 
 __all__ = ["scan_plane", "scan_collapse", "main"]
 
@@ -73,7 +73,9 @@ def scan_collapse(run: str | Path, times=(0.1, 0.2), widths=WIDTHS) -> pd.DataFr
         h = 0.5 * d
         gx = np.arange(0.0, float(flow["x"].max()) + 2 * d, h) + h / 2
         gz = np.arange(0.0, float(flow["z"].max()) + 2 * d, h) + h / 2
-        damping = damping_point_stress(df, cf) if cf is not None and has_virial(df) else None
+        mat = run / "materials_run.liggghts"
+        cf, damping, source = cg_contacts(df, cf, read_materials(mat) if mat.is_file() else None,
+                                          run_timestep(run))
         fields = {}
         for wd in widths:
             cg = CoarseGrainer(gx, gz, wd * d, kernel="gauss", thickness=thick, diameter=d)
@@ -88,14 +90,15 @@ def scan_collapse(run: str | Path, times=(0.1, 0.2), widths=WIDTHS) -> pd.DataFr
         interior = (Z > 4 * d) & np.all([f["phi"] > 0.5 for f in fields.values()], axis=0)
         for k, wd in enumerate(widths):
             f = fields[wd]
-            row = {"t": t_fr, "width_d": wd, "n_points": int(interior.sum()),
+            row = {"t": t_fr, "width_d": wd, "n_points": int(interior.sum()), "forces": source,
                    "phi_mean": float(np.mean(f["phi"][interior])),
                    "p_mean": float(np.mean(f["p"][interior])),
                    "mu_median": float(np.nanmedian(f["mu"][interior])),
                    "I_median": float(np.nanmedian(f["I"][interior])),
                    "phi_rms_diff_next": np.nan, "mu_rms_diff_next": np.nan,
                    "wall_s_per_frame": f["wall"], "n_grains": int(len(df)),
-                   "n_contacts": int(len(cf)) if cf is not None else 0}
+                   "n_contacts": int(len(cf[0]) if isinstance(cf, tuple) else len(cf))
+                   if cf is not None else 0}
             if k + 1 < len(widths):
                 g = fields[widths[k + 1]]
                 row["phi_rms_diff_next"] = float(np.sqrt(np.mean((f["phi"] - g["phi"])[interior] ** 2)))

@@ -448,8 +448,8 @@ def replay_burst(run: Path, step: int, out: Path, nprocs: int = 1) -> Path:
     The grains and contacts of steps ``step``, ``step`` + 1 and ``step`` + 2 are dumped at full
     precision to ``out/post/burst_{grains,contacts}_<step>.dump`` (the time derivatives of a
     momentum balance: ``analysis.balance``).  The replay starts from the run's own prepared
-    restart with its own parameters: the same flow (the same trajectory, grain by grain, only on
-    the run's own number of MPI ranks; the flow is chaotic).
+    restart with its own parameters: a statistically equivalent flow, not the same trajectory
+    (the run restarts its integrator every chunk, the replay does not, and the flow is chaotic).
     """
     run, out = Path(run), Path(out)
     for name in ("params.liggghts", "materials_run.liggghts", "prepared.restart"):
