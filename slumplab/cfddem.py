@@ -520,16 +520,17 @@ def collapse_setup(scene) -> CollapseSetup:
     """Check that ``scene`` can run coupled and derive its numbers; raise before any folder exists."""
     from . import dem
     from .physics import plan_physics
+    from .run import EngineUnavailable as Refused   # the CLI prints it on one line
 
     if scene.geometry != "collapse":
-        raise CfdDemError("engine cfddem runs column collapses only (geometry: collapse)")
+        raise Refused("engine cfddem runs column collapses only (geometry: collapse)")
     fl = scene.fluid
     if fl is None:
-        raise CfdDemError("engine cfddem needs a fluid (fluid: none given)")
+        raise Refused("engine cfddem needs a fluid (fluid: none given)")
     plan = plan_physics(scene)
     for effect in ("added_mass", "lift"):
         if plan.includes(effect):
-            raise CfdDemError(f"the plan includes {effect}, which slumpCfdDemFoam does not model yet: "
+            raise Refused(f"the plan includes {effect}, which slumpCfdDemFoam does not model yet: "
                               f"{plan.reasons[effect]}")
     ds = dem.dem_setup(scene)
     s = scene.data
@@ -544,7 +545,7 @@ def collapse_setup(scene) -> CollapseSetup:
     n_max = min(max_coupling_interval(ds.dt, d, rho_s, fl["density"], fl["viscosity"]), n_cfl)
     n = f["coupling_interval"] if f["coupling_interval"] is not None else n_max
     if n > n_max:
-        raise CfdDemError(f"fidelity.coupling_interval = {n} exceeds the limit {n_max} DEM steps: the "
+        raise Refused(f"fidelity.coupling_interval = {n} exceeds the limit {n_max} DEM steps: the "
                           f"fluid step would exceed the bed relaxation time "
                           f"{bed_relaxation_time(d, rho_s, fl['density'], fl['viscosity']):.3g} s "
                           f"or a Courant number of 0.5 at sqrt(2 g H0)")

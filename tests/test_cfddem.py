@@ -215,3 +215,17 @@ def test_engine_runs_a_submerged_collapse(solver, tmp_path):
     assert np.max(np.abs(basal["at_gate_removal_Pa"])) < 0.01 * basal["buoyant_column_weight_Pa"]
     # the column spreads: the front moves beyond the gate
     assert summary["runout_m"] > scene.data["column"]["length"]
+
+
+def test_engine_refuses_effects_it_does_not_model(tmp_path):
+    """2 mm glass in water needs added mass (rho_f/(2 rho_s) = 0.2, St > 1): refused before any
+    folder is written, with the plan's reason."""
+    from slumplab.run import EngineUnavailable, run_scene
+    from slumplab.scene import parse_yaml, scene_from_dict
+
+    raw = parse_yaml((cfddem.REPO / "cfddem_cases" / "scenes" / "tiny_submerged.yaml").read_text())
+    raw["fluid"] = "water"
+    out = tmp_path / "run"
+    with pytest.raises(EngineUnavailable, match="added_mass"):
+        run_scene(scene_from_dict(raw), out, log=lambda *_: None)
+    assert not out.exists()
