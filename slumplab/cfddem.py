@@ -419,15 +419,17 @@ def bed_relaxation_time(d: float, rho_s: float, rho_f: float, mu: float, phi: fl
 
 
 def max_coupling_interval(dt_dem: float, d: float, rho_s: float, rho_f: float, mu: float) -> int:
-    """Largest number of DEM steps per fluid step we allow: the fluid step may not exceed the
-    relaxation time of a grain in the densest bed (phi = 0.64).
+    """Largest number of DEM steps per fluid step we allow: eps tau of the densest bed
+    (phi = 0.64, eps = 0.36, tau = bed_relaxation_time).
 
-    At that step an explicit drag coupling would sit at its stability limit (explicit Euler on
-    dv/dt = -v/tau is stable below 2 tau only while the lag error stays small, below tau); the
-    semi-implicit coupling stays stable beyond it, and tau bounds the lag of u_f and Ksl, which
-    are held over the interval.
+    The drag is implicit on both sides, but the pressure-gradient force on the grains is explicit,
+    held over the fluid step: when a dense bed moves through the fluid, d(eps)/dt makes the pore
+    pressure that resists it, a collective drag of about beta / eps per grain that lags one fluid
+    step.  Explicit Euler on dv/dt = -v / (eps tau) is stable below 2 eps tau; we allow eps tau.
+    (A dense 1400-grain collapse at tau grew an oscillation and lost grains; at tau / 2 it did not.)
     """
-    return max(1, int(bed_relaxation_time(d, rho_s, rho_f, mu) / dt_dem))
+    eps = 1.0 - 0.64
+    return max(1, int(eps * bed_relaxation_time(d, rho_s, rho_f, mu) / dt_dem))
 
 
 def _env() -> dict:
@@ -537,8 +539,9 @@ def collapse_setup(scene) -> CollapseSetup:
     f = s["fidelity"]
     d = ds.d_mean
     rho_s = s["grains"]["density"]
-    # two limits on the fluid step: the bed relaxation time (max_coupling_interval) and a fluid
-    # Courant number of 0.5 at the free-fall speed sqrt(2 g H0) of the column
+    # two limits on the fluid step: the dense bed's explicit pressure coupling
+    # (max_coupling_interval) and a fluid Courant number of 0.5 at the free-fall speed
+    # sqrt(2 g H0) of the column
     c = f["cell_size"] * d
     u_ref = math.sqrt(2 * G * s["column"]["height"])
     n_cfl = max(1, int(0.5 * c / u_ref / ds.dt))
@@ -546,7 +549,7 @@ def collapse_setup(scene) -> CollapseSetup:
     n = f["coupling_interval"] if f["coupling_interval"] is not None else n_max
     if n > n_max:
         raise Refused(f"fidelity.coupling_interval = {n} exceeds the limit {n_max} DEM steps: the "
-                          f"fluid step would exceed the bed relaxation time "
+                          f"fluid step would exceed 0.36 x the bed relaxation time "
                           f"{bed_relaxation_time(d, rho_s, fl['density'], fl['viscosity']):.3g} s "
                           f"or a Courant number of 0.5 at sqrt(2 g H0)")
     Lx, W, Lz = s["domain"]["length"], s["domain"]["thickness"], s["domain"]["height"]
@@ -556,10 +559,11 @@ def collapse_setup(scene) -> CollapseSetup:
     forces = {"pressureGradient": plan.includes("pressure_gradient"),
               "viscous": plan.includes("fluid_drag"),
               "buoyancy": plan.includes("buoyancy") and not plan.includes("pressure_gradient")}
-    # 20 fluid steps behind the gate let the fluid settle around the column (the contacts were
-    # relaxed to the buoyant load beforehand: in.collapse_coupled)
+    # behind the gate the fluid settles around the column (the contacts were relaxed to the
+    # buoyant load beforehand: in.collapse_coupled) for twice the grain-scale time sqrt(d/g), at
+    # least 20 fluid steps
     dt_f = n * ds.dt
-    hold = 20 * dt_f
+    hold = dt_f * max(20, math.ceil(2 * math.sqrt(d / G) / dt_f))
     return CollapseSetup(dem=dem.setup_dict(ds), cell_size=c, cells=cells,
                          smoothing_length=f["smoothing_length"] * d, coupling_interval=int(n),
                          max_coupling_interval=n_max, fluid_dt=dt_f, drag=f["drag_law"],
