@@ -38,6 +38,17 @@ FIG = REPO / "docs" / "figures"
 CLOSURE = "docs/data/closure_incline.yaml"
 DEM_SWEEP = REPO / "runs" / "dem-aspect-sweep"
 MESHES = (10, 20, 40)
+DEM_PERIODIC = REPO / "docs" / "data" / "dem_aspect_sweep_periodic.csv"
+
+
+def _with_periodic(d: pd.DataFrame) -> pd.DataFrame:
+    """Add the periodic-slab DEM sweep (no side walls) to the continuum-vs-DEM table."""
+    if not DEM_PERIODIC.is_file():
+        return d
+    p = pd.read_csv(DEM_PERIODIC)[["aspect_ratio", "runout_normalized", "final_height_normalized"]]
+    p = p.rename(columns={"runout_normalized": "dem_periodic_runout",
+                          "final_height_normalized": "dem_periodic_height"})
+    return d.merge(p, on="aspect_ratio", how="left")
 
 
 def _run(scene_dict: dict, name: str) -> dict:
@@ -213,14 +224,16 @@ def figures() -> None:
         ax.set_title("a = 2 final deposit"); fig.tight_layout()
         fig.savefig(FIG / "continuum_deposit_meshes.png", dpi=120); plt.close(fig)
     if (OUT / "dem.csv").is_file():
-        d = pd.read_csv(OUT / "dem.csv")
+        d = _with_periodic(pd.read_csv(OUT / "dem.csv"))
         fig, ax = plt.subplots(figsize=(5, 3.8))
         a = np.linspace(0.4, 9, 200)
         ax.plot(a, np.minimum(1.2 * a, 1.9 * a ** (2 / 3)), "k--", lw=0.8, label="Lube et al. 2005")
         ax.plot(a, np.minimum(1.8 * a, 2.3 * a ** (2 / 3)), "k:", lw=0.8, label="Lajeunesse et al. 2005")
         ax.plot(a, np.minimum(2.2 * a, 3.9 * a ** 0.7), "c-.", lw=0.8, label="Lagree et al. 2011 (mu(I))")
-        ax.plot(d["aspect_ratio"], d["dem_runout"], "s", label="DEM (walled slab)")
-        ax.plot(d["aspect_ratio"], d["continuum_runout"], "o", label="continuum mu(I), 20 cells/L0")
+        ax.plot(d["aspect_ratio"], d["dem_runout"], "s", label="DEM, walled slab")
+        if "dem_periodic_runout" in d:
+            ax.plot(d["aspect_ratio"], d["dem_periodic_runout"], "^", label="DEM, periodic slab")
+        ax.plot(d["aspect_ratio"], d["continuum_runout"], "o", label="continuum mu(I), 10 cells/L0")
         ax.set_xscale("log"); ax.set_yscale("log"); ax.set_xlabel("a = H0 / L0")
         ax.set_ylabel("(L - L0) / L0"); ax.legend(fontsize=7); ax.grid(alpha=0.3, which="both")
         fig.tight_layout(); fig.savefig(FIG / "continuum_vs_dem_runout.png", dpi=120); plt.close(fig)
@@ -240,6 +253,35 @@ def figures() -> None:
         ax.set_xlabel("t / sqrt(H0 / g)"); ax.set_ylabel("(L(t) - L0) / L0"); ax.set_xlim(0, 8)
         ax.legend(fontsize=6, ncol=2); ax.grid(alpha=0.3)
         fig.tight_layout(); fig.savefig(FIG / "continuum_vs_dem_front.png", dpi=120); plt.close(fig)
+
+
+def tables() -> None:
+    """Print the markdown tables of docs/validation-continuum.md from the study's CSVs."""
+    if (OUT / "convergence.csv").is_file():
+        c = pd.read_csv(OUT / "convergence.csv")
+        print("| regularisation | cells across L0 | cell / d | cells | (L∞−L0)/L0 | H∞/L0 | duration [s] "
+              "| wall [s] | ill-posed share |")
+        print("|---|---|---|---|---|---|---|---|---|")
+        for _, r in c.iterrows():
+            print(f"| {r.regularisation} | {r.cells_across_length} | {r.cell_size_d:g} | {r.n_cells} | "
+                  f"{r.runout_normalized:.3f} | {r.final_height_normalized:.3f} | {r.duration_s:.2f} | "
+                  f"{r.wall_time_s:.0f} | {r.ill_posed_fraction:.2f} |")
+        for reg, g in c.groupby("regularisation"):
+            g = g.iloc[0]
+            print(f"{reg}: runout order {g.runout_normalized_order:.2f}, Richardson "
+                  f"{g.runout_normalized_richardson:.3f}; height order {g.final_height_normalized_order:.2f}, "
+                  f"Richardson {g.final_height_normalized_richardson:.3f}")
+    if (OUT / "dem.csv").is_file():
+        d = _with_periodic(pd.read_csv(OUT / "dem.csv"))
+        print("| a | continuum (L∞−L0)/L0 | DEM walled | DEM periodic | continuum H∞/L0 | DEM walled "
+              "| DEM periodic | continuum duration [s] | DEM | cells | grains | continuum wall [s] | DEM wall [s] |")
+        print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+        for _, r in d.iterrows():
+            print(f"| {r.aspect_ratio:g} | {r.continuum_runout:.2f} | {r.dem_runout:.2f} | "
+                  f"{r.dem_periodic_runout:.2f} | {r.continuum_height:.2f} | {r.dem_height:.2f} | "
+                  f"{r.dem_periodic_height:.2f} | "
+                  f"{r.continuum_duration_s:.2f} | {r.dem_duration_s:.2f} | {r.n_cells} | {r.dem_grains} | "
+                  f"{r.continuum_wall_s:.0f} | {r.dem_wall_s:.0f} |")
 
 
 def _dem_profile(ax, run: Path) -> None:
