@@ -1,15 +1,19 @@
 """The continuum reference study (``make continuum-study``): exact check, mesh convergence, DEM.
 
-    python continuum_reference/study.py [bagnold] [convergence] [dem] [figures]   (default: all)
+    python continuum_reference/study.py [bagnold] [convergence] [convergence_bg] [dem] [hard] [figures] [tables]
+
+(default: all, in that order; about 1.5 h on 2 shared cores)
 
 * ``bagnold``: steady incline flow on 5 ... 80 cells against the Bagnold solution (error of the
   velocity profile and of the flux, wall time) -> runs/continuum-study/bagnold.csv
-* ``convergence``: the default scene's a = 2 collapse (continuum_reference/scenes/default.yaml)
-  with 10, 20 and 40 cells across L0, both regularisations -> convergence.csv (runout, height,
-  observed order, Richardson estimate, wall time)
+* ``convergence`` / ``convergence_bg``: the default scene's a = 2 collapse
+  (continuum_reference/scenes/default.yaml, domain cut to 0.22 m x 0.085 m, 0.45 s) with 10, 20
+  and 40 cells across L0, cap-and-floor / Barker-Gray regularisation -> convergence.csv (runout,
+  height, observed order, Richardson estimate, wall time)
 * ``dem``: the dry DEM batch's scenes (runs/dem-aspect-sweep/scenes) rerun by the continuum engine
   (same column, domain and measured phi0; mu(I) from docs/data/closure_incline.yaml) -> dem.csv
-* ``figures``: docs/figures/continuum_*.png from those tables
+* ``hard``: an a = 10 column, regularised and not -> hard.csv (finished, or the solver's message)
+* ``figures``: docs/figures/continuum_*.png from those tables; ``tables``: their markdown
 
 Every collapse is a run folder under runs/continuum-study/ (finished ones are reused).
 """
@@ -163,6 +167,30 @@ def dem(aspects=("0.5", "1", "2", "3.33", "6.26"), n: int = 10) -> pd.DataFrame:
     return df
 
 
+def hard() -> pd.DataFrame:
+    """a = 10 (issue 6, item 5): a tall column with long creeping regions, regularised and not."""
+    rows = []
+    for reg in ("lagree", "none"):
+        sc = {"name": f"hard-a10-{reg}", "engine": "continuum",
+              "column": {"length": 0.02, "height": 0.2},
+              "domain": {"length": 0.38, "height": 0.21, "thickness": 0.01},
+              "grains": {"diameter": 0.001}, "packing": {"volume_fraction": 0.6}, "fluid": "air",
+              "run": {"end_time": 1.2, "output_interval": 0.02},
+              "continuum": {"closure": CLOSURE, "cells_across_length": 5, "regularisation": reg}}
+        try:
+            s = _run(sc, f"hard-a10-{reg}")
+            rows.append({"regularisation": reg, "finished": True, "runout_normalized": s["runout_normalized"],
+                         "final_height_normalized": s["final_height_normalized"],
+                         "front_reached_end_wall": s["front_reached_end_wall"],
+                         "wall_time_s": s["wall_time_s"], "message": ""})
+        except RuntimeError as exc:
+            rows.append({"regularisation": reg, "finished": False, "message": str(exc)[:300]})
+        print(rows[-1], flush=True)
+    df = pd.DataFrame(rows)
+    df.to_csv(OUT / "hard.csv", index=False)
+    return df
+
+
 def _plt():
     import matplotlib
     matplotlib.use("Agg")
@@ -300,7 +328,7 @@ def _dem_profile(ax, run: Path) -> None:
 
 if __name__ == "__main__":
     OUT.mkdir(parents=True, exist_ok=True)
-    steps = sys.argv[1:] or ["bagnold", "convergence", "dem", "figures"]
+    steps = sys.argv[1:] or ["bagnold", "convergence", "convergence_bg", "dem", "hard", "figures", "tables"]
     t0 = time.perf_counter()
     for step in steps:
         globals()[step]()
