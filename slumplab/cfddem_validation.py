@@ -370,6 +370,42 @@ def plot(records: list[dict]) -> list[Path]:
     return out
 
 
+def plot_submerged(runs: list[Path]) -> Path:
+    """Basal excess pore pressure (under the column, x = L0/4) and front position of submerged
+    collapse runs (engine cfddem), for docs/figures/cfddem_submerged_collapse.png."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import pandas as pd
+
+    fig, (ax0, ax1) = plt.subplots(1, 2, figsize=(9, 3.6))
+    for run in runs:
+        run = Path(run)
+        summ = json.loads((run / "summary.json").read_text())
+        a = np.loadtxt(run / "basal_pressure.csv", delimiter=",", skiprows=1)
+        w = summ["basal_pressure"]["buoyant_column_weight_Pa"]
+        k = max(1, int(round(0.005 / summ["fluid_timestep_s"])))      # 5 ms running mean
+        p = np.convolve(a[:, 1], np.ones(k) / k, mode="same")
+        label = f"{summ['scene']} (phi0 = {summ['initial_volume_fraction']:.3f})"
+        ax0.plot(a[:, 0], p / w, label=label)
+        ts = pd.read_csv(run / "timeseries.csv")
+        L0 = summ["runout_m"] / (1 + summ["runout_normalized"])
+        ax1.plot(ts["t"], (ts["front"] - L0) / L0, label=label)
+    ax0.axhline(0, color="k", lw=0.6)
+    ax0.set_xlabel("t after gate removal [s]")
+    ax0.set_ylabel("basal excess pore pressure / (rho' g H0 phi0)")
+    ax0.set_title("under the column, x = L0/4 (5 ms mean)")
+    ax0.legend(fontsize=7)
+    ax1.set_xlabel("t [s]")
+    ax1.set_ylabel("(L - L0) / L0")
+    ax1.legend(fontsize=7)
+    fig.tight_layout()
+    out = FIGURES / "cfddem_submerged_collapse.png"
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+    return out
+
+
 def _slim(records: list[dict]) -> list[dict]:
     """Records for the tracked json: the time series are kept short."""
     slim = []
@@ -387,6 +423,8 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m slumplab.cfddem_validation", description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true", help="Gidaspow only (skip the other drag models)")
     ap.add_argument("--plot-only", action="store_true", help="redraw the figures from validation.json")
+    ap.add_argument("--submerged", nargs="+", metavar="RUN",
+                    help="plot basal pressure and front of finished submerged collapse runs")
     ap.add_argument("--accuracy", action="store_true",
                     help="cell size, smoothing and coupling interval against error and wall time")
     args = ap.parse_args(argv)
@@ -396,6 +434,9 @@ def main(argv=None) -> int:
         out.write_text(json.dumps(rows, indent=1) + "\n")
         for r in rows:
             print(f"| {r['knob']} | {r['setting']} | {100 * r['error']:+.2f} % | {r['wall_time_s']:.1f} s |")
+        return 0
+    if args.submerged:
+        print(plot_submerged([Path(r) for r in args.submerged]).relative_to(REPO))
         return 0
     if args.plot_only:
         figs = plot(json.loads(OUT_JSON.read_text()))
