@@ -8,7 +8,7 @@ Usage::
 
 ``SOURCE`` is either
 
-* a run folder: frames are ``post/grains_<step>.dump`` with the contacts of the same step from
+* a run folder (DEM, or CFD-DEM with its dumps in ``cfd/post``): frames are ``post/grains_<step>.dump`` with the contacts of the same step from
   ``post/contacts_<step>.dump``; d and dt come from ``setup.json`` (``d_mean``, ``dt``), rho_s and
   W from ``scene.yaml`` (``grains.density``, ``domain.thickness``); or
 * a single grains dump (any number of frames); then ``--thickness``, ``--diameter`` and
@@ -87,6 +87,7 @@ def _run_params(folder: Path) -> dict:
     setup = folder / "setup.json"
     if setup.is_file():
         js = json.loads(setup.read_text())
+        js = js.get("dem", js)          # a CFD-DEM run nests the DEM setup under "dem"
         if "d_mean" in js:
             out["diameter"] = float(js["d_mean"])
         if "dt" in js:
@@ -104,13 +105,19 @@ def _run_params(folder: Path) -> dict:
     return out
 
 
+def _dem_folder(run: Path) -> Path:
+    """Where a run folder keeps its LIGGGHTS inputs and dumps: the folder itself (DEM runs) or
+    its ``cfd/`` case (CFD-DEM runs)."""
+    return run / "cfd" if not (run / "post").is_dir() and (run / "cfd" / "post").is_dir() else run
+
+
 def _sources(args) -> tuple[list, dict]:
     """[(step, grains Frame loader, contacts loader or None)], parameters."""
     src = Path(args.source)
     if src.is_dir():
-        post = src / "post"
+        post = _dem_folder(src) / "post"
         if not post.is_dir():
-            raise CLIError(f"{src}: not a run folder (no post/ directory)")
+            raise CLIError(f"{src}: not a run folder (no post/ or cfd/post/ directory)")
         params = _run_params(src)
         cfiles = {int(p.stem[len("contacts_"):]): p for p in dump_files(post, "contacts_")}
         items = []
@@ -218,13 +225,13 @@ def run(args) -> Path:
         params.get("dt")
     width = args.width * d
     mat_arg = getattr(args, "materials", None)
-    mat_file = Path(mat_arg) if mat_arg else Path(args.source) / "materials_run.liggghts"
+    mat_file = Path(mat_arg) if mat_arg else _dem_folder(Path(args.source)) / "materials_run.liggghts"
     materials = read_materials(mat_file) if mat_file.is_file() else None
     if mat_arg and materials is None:
         raise CLIError(f"--materials {mat_arg}: no such file")
     dt_run = None
     if Path(args.source).is_dir() and getattr(args, "dt", None) is None:
-        dt_run = run_timestep(args.source)
+        dt_run = run_timestep(_dem_folder(Path(args.source)))
     dt_force = dt_run if dt_run is not None else dt     # the damping is proportional to dt
     cg = None
     tables = []
