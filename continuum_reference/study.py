@@ -233,8 +233,11 @@ def figures() -> None:
             axs[0].plot(g["cells_across_length"], g["runout_normalized"], "o-", label=reg)
             axs[1].loglog(g["n_cells"], g["wall_time_s"], "o-", label=reg)
         axs[0].set_xscale("log", base=2); axs[0].set_xlabel("cells across L0")
+        axs[0].set_xticks(list(MESHES)); axs[0].set_xticklabels([str(m) for m in MESHES])
+        axs[0].minorticks_off()
         axs[0].set_ylabel("(L - L0) / L0"); axs[0].set_title("a = 2 runout against mesh"); axs[0].legend()
-        axs[1].set_xlabel("cells"); axs[1].set_ylabel("wall time [s]"); axs[1].set_title("cost")
+        axs[1].set_xlabel("cells"); axs[1].set_ylabel("wall time [s] (shared machine)")
+        axs[1].set_title("cost"); axs[1].xaxis.set_minor_formatter(plt.NullFormatter())
         for ax in axs:
             ax.grid(alpha=0.3, which="both")
         fig.tight_layout(); fig.savefig(FIG / "continuum_convergence.png", dpi=120); plt.close(fig)
