@@ -92,10 +92,14 @@ _NAME_RE = re.compile(r"_L(?P<L>\d+(?:\.\d+)?)_H(?P<H>\d+(?:\.\d+)?)_")
 
 def reference_dir() -> Path:
     """Folder of the digitised data: ``$SLUMPLAB_REFERENCE/rondon2011`` if set, else
-    ``../shared/reference/rondon2011`` beside the repository."""
+    ``../shared/reference/rondon2011`` beside the repository if it exists, else the copy in
+    ``docs/data/rondon2011``."""
     env = os.environ.get("SLUMPLAB_REFERENCE")
-    base = Path(env) if env else Path(__file__).resolve().parents[2] / "shared" / "reference"
-    return base / "rondon2011"
+    if env:
+        return Path(env) / "rondon2011"
+    repo = Path(__file__).resolve().parents[1]
+    shared = repo.parent / "shared" / "reference" / "rondon2011"
+    return shared if shared.is_dir() else repo / "docs" / "data" / "rondon2011"
 
 
 def read_front(path: str | Path) -> pd.DataFrame:
