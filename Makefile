@@ -58,6 +58,7 @@ benchmark-cg: setup
 calibrate: setup
 	$(PY) -m slumplab batch dem_cases/batches/incline_calibration.yaml --jobs $(JOBS) --np 1
 	$(PY) -m analysis fit runs/incline-calibration/angle_deg_* --out runs/incline-calibration/closure.yaml
+	$(PY) -m analysis fit runs/incline-calibration/angle_deg_* --invariant --out runs/incline-calibration/invariant/closure.yaml
 
 ## A quick, small version of calibrate (12 d deep, 10 d x 3 d cells; a smoke test of the chain)
 calibrate-small: setup

@@ -4,6 +4,7 @@ Usage::
 
     python -m analysis fit RUN [RUN ...] [--out closure.yaml] [--plots DIR] [--n-boot 500]
                            [--blocks 5] [--spacing 1.0] [--include-unsteady] [--recompute]
+                           [--invariant]
 
 Each ``RUN`` is an incline run folder (``geometry: incline``, finished with ``DONE``).  Its time
 block profiles are read from ``incline_blocks.csv`` (written by the run) or, with ``--recompute``
@@ -11,7 +12,10 @@ or when missing, coarse-grained again from ``post/`` (``analysis.incline``) with
 time blocks.  The bulk depths (4 d away from base and surface) are sampled every ``--spacing``
 grain diameters; the models of ``analysis.fit`` are fitted to all runs together, and the standard
 errors come from ``--n-boot`` bootstrap resamplings of each run's time blocks.  Runs that did not
-reach the steady criterion are left out (and named) unless ``--include-unsteady``.
+reach the steady criterion are left out (and named) unless ``--include-unsteady``.  With
+``--invariant`` mu and I use the stress invariants (``sqrt(J2) / p``, ``p = tr(sigma) / 3``), the
+form of a tensorial mu(I) model such as the continuum solver's, instead of the plane's
+``-sigma_xz / sigma_zz``.
 
 The closure YAML holds ``mu_s, mu_2, I0, phi_max, b`` (each ``{value, std}``), the runs used with
 their angle, bulk mu, tan(theta), I and phi, and how the fit was made; the plots
@@ -52,6 +56,9 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--seed", type=int, default=0, help="bootstrap seed")
     ap.add_argument("--include-unsteady", action="store_true", help="use runs that never got steady")
     ap.add_argument("--recompute", action="store_true", help="coarse-grain post/ again")
+    ap.add_argument("--invariant", action="store_true",
+                    help="fit mu = sqrt(J2)/p and I with p = tr(sigma)/3 (the continuum form) "
+                         "instead of -sigma_xz/sigma_zz and sigma_zz")
     return ap
 
 
@@ -117,7 +124,10 @@ def main(argv: list[str] | None = None) -> int:
                 skipped.append({"run": str(folder), "angle_deg": summary["angle_deg"], "reason": why})
                 print(f"analysis fit: {folder}: {why}, left out (--include-unsteady to use it)")
                 continue
-            pts = bulk_points(prof, a.spacing)
+            try:
+                pts = bulk_points(prof, a.spacing, invariant=a.invariant)
+            except ValueError as e:
+                raise CLIError(f"{folder}: {e}") from None
             runs.append({**pts, "angle_deg": summary["angle_deg"], "tan_theta": summary["tan_theta"]})
             used.append({"run": str(folder), "angle_deg": float(summary["angle_deg"]),
                          "tan_theta": float(summary["tan_theta"]),
@@ -135,9 +145,12 @@ def main(argv: list[str] | None = None) -> int:
         doc = {
             "closure": "mu(I) = mu_s + (mu_2 - mu_s) / (1 + I0 / I); phi(I) = phi_max - b I",
             **res.to_dict(),
-            "definitions": "mu = -sigma_xz / sigma_zz, P = sigma_zz, I = gamma_dot d / sqrt(P / rho_s), "
-                           "gamma_dot = du/dz of the time- and x-averaged coarse-grained profile "
-                           "(Gaussian kernel, w = 1 d); bulk = 4 d from base and surface",
+            "definitions": (("mu = sqrt(J2) / p, p = tr(sigma) / 3 (invariant form), " if a.invariant
+                             else "mu = -sigma_xz / sigma_zz, P = sigma_zz, ")
+                            + "I = gamma_dot d / sqrt(P / rho_s), "
+                            "gamma_dot = du/dz of the time- and x-averaged coarse-grained profile "
+                            "(Gaussian kernel, w = 1 d); bulk = 4 d from base and surface"),
+            "stress_form": "invariant" if a.invariant else "plane",
             "uncertainty": f"standard deviation over {res.n_boot} bootstrap resamplings of the time "
                            f"blocks of each run ({res.n_failed} failed fits dropped)",
             "runs": used,

@@ -323,8 +323,13 @@ def incline_profiles(run: str | Path, n_blocks: int = 5, width_d: float = 1.0, d
     return InclineProfiles(profile=prof, blocks=blocks_df, info=info)
 
 
-def bulk_points(prof: InclineProfiles, spacing_d: float = 1.0) -> dict:
-    """Per-block (I, mu, phi) at bulk depths ``spacing_d`` apart: arrays of shape (n_blocks, n_z)."""
+def bulk_points(prof: InclineProfiles, spacing_d: float = 1.0, invariant: bool = False) -> dict:
+    """Per-block (I, mu, phi) at bulk depths ``spacing_d`` apart: arrays of shape (n_blocks, n_z).
+
+    ``invariant``: mu and I from the invariants (``mu_inv = sqrt(J2) / p_mean``, ``I_inv`` with
+    ``p_mean``: the form a tensorial continuum model uses) instead of the plane's
+    ``-sigma_xz / sigma_zz`` and ``sigma_zz``.
+    """
     info = prof.info
     d = info["d"]
     z = prof.profile["z"].to_numpy()
@@ -335,9 +340,13 @@ def bulk_points(prof: InclineProfiles, spacing_d: float = 1.0) -> dict:
     step = max(int(round(spacing_d * d / (zs[1] - zs[0]))) if zs.size > 1 else 1, 1)
     pick = zs[::step]
     out = {}
-    for col in ("I", "mu", "phi"):
+    cols = {"I": "I_inv", "mu": "mu_inv", "phi": "phi"} if invariant else \
+        {"I": "I", "mu": "mu", "phi": "phi"}
+    for key, col in cols.items():
+        if col not in prof.blocks.columns:
+            raise ValueError(f"the time-block profiles have no column {col!r}")
         piv = prof.blocks.pivot(index="z", columns="block", values=col)
-        out[col] = piv.loc[pick].to_numpy().T
+        out[key] = piv.loc[pick].to_numpy().T
     out["z"] = pick
     return out
 

@@ -233,3 +233,40 @@ def test_fit_cli_writes_the_closure(tmp_path):
     assert (tmp_path / "phi_of_I.png").stat().st_size > 1000
     # too few runs: a clear error, exit status 2
     assert main(["fit", *runs[:2], "--out", str(tmp_path / "c2.yaml")]) == 2
+
+
+def test_fit_cli_invariant_form(tmp_path):
+    """``--invariant`` fits the mu_inv, I_inv columns (and refuses profiles without them)."""
+    from analysis.__main__ import main
+    rng = np.random.default_rng(11)
+    inv_mu = (TRUE_MU[0] * 1.07, TRUE_MU[1] * 1.07, TRUE_MU[2])   # a 7 % normal-stress shift
+    runs = []
+    for angle, I_run in ((21, 0.05), (23, 0.12), (25, 0.25), (27, 0.45)):
+        folder = tmp_path / f"angle_deg_{angle}"
+        folder.mkdir()
+        rows = []
+        for b in range(5):
+            for zz in (0.010, 0.012, 0.014):
+                I = I_run * (1 + 0.02 * rng.standard_normal())
+                rows.append({"block": b, "z": zz, "I": 0.5 * I, "mu": 0.1, "I_inv": I,
+                             "mu_inv": mu_of_I(I, *inv_mu) + 0.005 * rng.standard_normal(),
+                             "phi": phi_of_I(I, *TRUE_PHI) + 0.002 * rng.standard_normal()})
+        blocks = pd.DataFrame(rows)
+        blocks.to_csv(folder / "incline_blocks.csv", index=False)
+        blocks.groupby("z", as_index=False).mean().to_csv(folder / "incline_profiles.csv", index=False)
+        summary = {"geometry": "incline", "angle_deg": angle, "tan_theta": math.tan(math.radians(angle)),
+                   "grain_diameter_m": 0.002, "bulk_z_m": [0.0095, 0.0145], "mu_bulk": 0.5,
+                   "mu_error": 0.0, "I_bulk": I_run, "phi_bulk": 0.58, "steady": True}
+        (folder / "summary.json").write_text(json.dumps(summary))
+        (folder / "DONE").write_text("{}")
+        runs.append(str(folder))
+    out = tmp_path / "closure_inv.yaml"
+    assert main(["fit", *runs, "--invariant", "--out", str(out), "--n-boot", "50"]) == 0
+    doc = yaml.safe_load(out.read_text())
+    assert doc["stress_form"] == "invariant"
+    for k, true in zip(("mu_s", "mu_2", "I0"), inv_mu):
+        assert abs(doc[k]["value"] - true) < 4 * doc[k]["std"] + 0.02 * true, (k, doc[k])
+    for f in runs:    # profiles without the invariant columns: a clear error, exit status 2
+        b = pd.read_csv(Path(f) / "incline_blocks.csv").drop(columns=["mu_inv"])
+        b.to_csv(Path(f) / "incline_blocks.csv", index=False)
+    assert main(["fit", *runs, "--invariant", "--out", str(tmp_path / "c.yaml")]) == 2
