@@ -69,7 +69,7 @@ calibrate-small: setup
 RUN        ?= runs/default
 CG_WIDTH   ?= 1
 CG_TIMES   ?= 0.05 0.1 0.2 0.3 0.45
-CLOSURE    ?= docs/data/closure_incline.yaml
+CLOSURE    ?= docs/data/closure_incline_invariant.yaml
 cg: setup
 	$(PY) -m analysis cg $(RUN) --width $(CG_WIDTH) --times $(CG_TIMES) --out $(RUN)/cg/fields.csv
 	$(PY) -m analysis maps $(RUN)/cg/fields.csv --closure $(CLOSURE) --out $(RUN)/cg
