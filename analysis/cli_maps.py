@@ -199,7 +199,8 @@ def run(args) -> dict:
     d = _diameter(fields, args.diameter)
     pts = dense_points(df, args.phi_dense, args.base_clearance * d)
     _maps(df, times, cl, window, out)
-    _points(pts, cl, window, out, title=f"{fields.parent.name}: dense pile points (phi > "
+    run_name = fields.parent.parent.name if fields.parent.name == "cg" else fields.parent.name
+    _points(pts, cl, window, out, title=f"{run_name}: dense pile points (phi > "
                                         f"{args.phi_dense:g}, z > {args.base_clearance:g} d)")
     I = pts["I"].to_numpy()
     mu_pred = mu_of_I(I, cl["mu_s"], cl["mu_2"], cl["I0"])
