@@ -60,7 +60,7 @@ import pandas as pd
 from .contacts import ContactFrame
 
 __all__ = ["VIRIAL_COLUMNS", "TORQUE_COLUMNS", "has_virial", "virial_point_stress",
-           "pair_point_stress", "pair_point_virial", "damping_point_stress", "Materials",
+           "pair_point_virial", "damping_point_stress", "Materials",
            "read_materials", "run_timestep", "has_exact_inputs", "model_forces",
            "dumped_model_forces", "damping_forces", "grain_resultants", "applied_contacts",
            "step_kind"]
@@ -105,43 +105,6 @@ def virial_point_stress(grains: pd.DataFrame) -> np.ndarray:
     return out
 
 
-def pair_point_stress(ids: np.ndarray, contacts: ContactFrame) -> np.ndarray:
-    """Compression-positive per-grain stress ``1/2 sum_c sym(f_c (x) r_c)`` of the pair dump.
-
-    Parameters
-    ----------
-    ids : numpy.ndarray (shape (n,), int)
-        Grain ids of the frame, in the row order of the result.
-    contacts : ContactFrame
-        Contacts of the same step (minimum-image branch vectors).
-
-    Returns
-    -------
-    numpy.ndarray (shape (n, 3, 3)), symmetric.  Contacts with a grain that is not in ``ids``
-    raise ``ValueError``.
-    """
-    ids = np.asarray(ids, dtype=np.int64)
-    order = np.argsort(ids)
-    sorted_ids = ids[order]
-    n = ids.size
-    out = np.zeros((n, 9))
-    if len(contacts) == 0:
-        return out.reshape(n, 3, 3)
-    fr = contacts.force[:, :, None] * contacts.branch[:, None, :]
-    half_sym = (0.25 * (fr + np.swapaxes(fr, 1, 2))).reshape(-1, 9)
-    for col in (contacts.id1, contacts.id2):
-        pos = np.searchsorted(sorted_ids, col)
-        pos = np.minimum(pos, n - 1)
-        bad = sorted_ids[pos] != col
-        if bad.any():
-            raise ValueError(f"contact dump step {contacts.step}: grain ids "
-                             f"{np.unique(col[bad])[:5].tolist()} are not in the grains frame")
-        idx = order[pos]
-        for k in range(9):
-            out[:, k] += np.bincount(idx, weights=half_sym[:, k], minlength=n)
-    return out.reshape(n, 3, 3)
-
-
 def pair_point_virial(ids: np.ndarray, contacts: ContactFrame, forces=None) -> np.ndarray:
     """The pair dump's per-grain ``1/2 sum_c r_a f_b`` in the convention of ``virial_point_stress``
     (upper triangle of the unsymmetrised tensor, mirrored), compression-positive [Pa m^3].
@@ -181,8 +144,8 @@ def damping_point_stress(grains: pd.DataFrame, contacts: ContactFrame) -> np.nda
     ``point_stress`` to ``CoarseGrainer.compute`` together with the same ``contacts``.  Use
     ``applied_contacts`` instead when the dumps allow it (``has_exact_inputs``).
 
-    (It used to subtract ``pair_point_stress``, the symmetrised tensor, and so also put the
-    antisymmetric part of the tangential contact stress into the "damping".)
+    (It used to subtract the symmetrised pair stress, and so also put the antisymmetric part of
+    the tangential contact stress into the "damping".)
     """
     return virial_point_stress(grains) - pair_point_virial(grains["id"].to_numpy(), contacts)
 

@@ -84,26 +84,12 @@ def _interior(b, gx, gz, z_base, d, lx):
 
 
 def _smooth(make_cg, df, values):
-    cg = make_cg()
-    cg.compute(df[["x", "y", "z"]].to_numpy(float), values, np.ones(len(df)),
-               df["radius"].to_numpy(float))
-    return cg.momentum       # sum_i values_i psi_i
+    return make_cg().smooth(df[["x", "z"]].to_numpy(float), values)   # sum_i values_i psi_i
 
 
 def _rms(a, m, scale):
     return float(np.sqrt(np.mean(np.sum(a[m][:, [0, 2]] ** 2, axis=1))) / scale)
 
-
-def _pair_force(df, cf):
-    """Per-grain resultant of the contact dump's forces (on grain 1 from 2, opposite on 2)."""
-    ids = df["id"].to_numpy()
-    order = np.argsort(ids)
-    out = np.zeros((len(df), 3))
-    for col, sign in ((cf.id1, 1.0), (cf.id2, -1.0)):
-        idx = order[np.searchsorted(ids[order], col)]
-        for k in range(3):
-            out[:, k] += sign * np.bincount(idx, weights=cf.force[:, k], minlength=len(df))
-    return out
 
 
 def test_kinematics_and_contact_stress_divergence(burst):
@@ -115,7 +101,7 @@ def test_kinematics_and_contact_stress_divergence(burst):
     wts = (0.25, 0.5, 0.25)
     force = sum(wk * _smooth(make_cg, df, df[["fx", "fy", "fz"]].to_numpy(float))
                 for wk, df in zip(wts, grains))
-    pair = sum(wk * _smooth(make_cg, df, _pair_force(df, cf))
+    pair = sum(wk * _smooth(make_cg, df, grain_resultants(df["id"].to_numpy(), cf))
                for wk, df, cf in zip(wts, grains, contacts))
     assert _rms(b.rate, m, scale) > 0.3, "the flow must be accelerating for the test to mean much"
     assert _rms(b.rate - force, m, scale) < 0.005
@@ -133,7 +119,7 @@ def test_the_balance_closes_once_the_damping_forces_are_counted(burst):
     for wk, df, cf in zip((0.25, 0.5, 0.25), grains, contacts):
         # per grain: total force - weight - contact-dump forces = the damping forces on it
         weight = df["mass"].to_numpy(float)[:, None] * G
-        rest = df[["fx", "fy", "fz"]].to_numpy(float) - weight - _pair_force(df, cf)
+        rest = df[["fx", "fy", "fz"]].to_numpy(float) - weight - grain_resultants(df["id"].to_numpy(), cf)
         damp = damp + wk * _smooth(make_cg, df, rest)
     share = _rms(damp, m, scale)
     assert share > 0.02, "the contact dump should lack the damping forces"
