@@ -265,9 +265,30 @@ def accuracy_cost(log=print) -> list[dict]:
     return rows
 
 
+def conservation(cases: list[Path]) -> list[dict]:
+    """Volume and momentum bookkeeping over every exchange of ``cases`` (their coupling.dat):
+    grain + fluid volume against the cells' volume, and the drag on the grains against the
+    momentum taken from the fluid (relative to the drag's scale), as maxima over all exchanges."""
+    vol, mom = 0.0, 0.0
+    for case in cases:
+        c = cfddem.read_coupling_log(case)
+        vol = max(vol, float(np.max(np.abs(c["volGrains"] + c["volFluid"] - c["volCells"])
+                                    / c["volCells"])))
+        rows = c["dragScale"] > 0
+        if rows.any():
+            diff = np.linalg.norm(c.vec("dragGrains") - c.vec("takenFluid"), axis=1)
+            mom = max(mom, float(np.max(diff[rows] / c["dragScale"][rows])))
+    extra = {"reference_law": "exact bookkeeping (0)", "n_cases": len(cases)}
+    return [{"case": "volume_grains_plus_fluid_vs_cells", "measured": vol, "reference": 0.0,
+             "relative_error": vol, "tolerance": 1e-10, "passed": bool(vol <= 1e-10), **extra},
+            {"case": "drag_on_grains_vs_momentum_from_fluid", "measured": mom, "reference": 0.0,
+             "relative_error": mom, "tolerance": 1e-8, "passed": bool(mom <= 1e-8), **extra}]
+
+
 def run_all(quick: bool = False, log=print) -> list[dict]:
     """Run the ladder, return the records (also written to validation.json)."""
     WORK.mkdir(parents=True, exist_ok=True)
+    t_start = time.time()
     cfddem.build_solver()
     records: list[dict] = []
     log("slumplab validate-cfddem: single sphere")
@@ -293,6 +314,12 @@ def run_all(quick: bool = False, log=print) -> list[dict]:
         records.append(_record(f"richardson_zaki_exponent_{drag}", n, 4.65, 0.10,
                                reference_law="Richardson & Zaki 1954, n = 4.65 (Re < 0.2)",
                                drag_model=drag, intercept_velocity=ui, points=pts))
+    # every case of this ladder run (their folders are made afresh), at every exchange
+    cases = sorted(p.parent.parent for p in WORK.glob("*/postProcessing/coupling.dat")
+                   if p.stat().st_mtime >= t_start)
+    records.extend(conservation(cases))
+    log(f"  bookkeeping over {len(cases)} cases: volume {records[-2]['measured']:.2g}, "
+        f"momentum {records[-1]['measured']:.2g}")
     return records
 
 
