@@ -76,6 +76,7 @@ class CaseSpec:
     smoothing_length: float | None = None   # [m]; default 2.5 d
     cut_off: float = 3.0
     eps_min: float = 0.2
+    bed_stabilisation: float = 0.0   # c of the deferred bed drag Ke = c beta (1-eps^2)/eps^2 (0: off)
     pressure_gradient: bool = True
     viscous: bool = True
     buoyancy: bool = False
@@ -342,6 +343,7 @@ gaussianCoeffs
     cutOff          {spec.cut_off:.17g};
 }}
 epsMin            {spec.eps_min:.17g};
+bedStabilisation  {spec.bed_stabilisation:.17g};
 {events}forces
 {{
     pressureGradient {str(spec.pressure_gradient).lower()};
@@ -510,6 +512,7 @@ class CollapseSetup:
     smoothing_length: float   # [m]
     coupling_interval: int    # DEM steps per fluid step
     max_coupling_interval: int
+    bed_stabilisation: float  # c of the deferred implicit bed drag (0: off)
     fluid_dt: float           # [s]
     drag: str
     forces: dict              # solver switches: pressureGradient, viscous, buoyancy
@@ -545,13 +548,19 @@ def collapse_setup(scene) -> CollapseSetup:
     c = f["cell_size"] * d
     u_ref = math.sqrt(2 * G * s["column"]["height"])
     n_cfl = max(1, int(0.5 * c / u_ref / ds.dt))
-    n_max = min(max_coupling_interval(ds.dt, d, rho_s, fl["density"], fl["viscosity"]), n_cfl)
+    # With the bed stabilisation on (fidelity.bed_stabilisation > 0, the default) the bed limit
+    # is lifted and only the Courant limit stays; measured in docs/accuracy-cost.md
+    stab = float(f.get("bed_stabilisation", 0.0))
+    n_bed = max_coupling_interval(ds.dt, d, rho_s, fl["density"], fl["viscosity"])
+    n_max = n_cfl if stab > 0 else min(n_bed, n_cfl)
     n = f["coupling_interval"] if f["coupling_interval"] is not None else n_max
     if n > n_max:
+        why = (f"a Courant number of 0.5 at sqrt(2 g H0)" if stab > 0 else
+               f"0.36 x the bed relaxation time "
+               f"{bed_relaxation_time(d, rho_s, fl['density'], fl['viscosity']):.3g} s (no "
+               f"fidelity.bed_stabilisation) or a Courant number of 0.5 at sqrt(2 g H0)")
         raise Refused(f"fidelity.coupling_interval = {n} exceeds the limit {n_max} DEM steps: the "
-                          f"fluid step would exceed 0.36 x the bed relaxation time "
-                          f"{bed_relaxation_time(d, rho_s, fl['density'], fl['viscosity']):.3g} s "
-                          f"or a Courant number of 0.5 at sqrt(2 g H0)")
+                          f"fluid step would exceed {why}")
     Lx, W, Lz = s["domain"]["length"], s["domain"]["thickness"], s["domain"]["height"]
     cells = tuple(max(1, int(round(L / c))) for L in (Lx, W, Lz))
     L0 = s["column"]["length"]
@@ -566,7 +575,7 @@ def collapse_setup(scene) -> CollapseSetup:
     hold = dt_f * max(20, math.ceil(2 * math.sqrt(d / G) / dt_f))
     return CollapseSetup(dem=dem.setup_dict(ds), cell_size=c, cells=cells,
                          smoothing_length=f["smoothing_length"] * d, coupling_interval=int(n),
-                         max_coupling_interval=n_max, fluid_dt=dt_f, drag=f["drag_law"],
+                         max_coupling_interval=n_max, bed_stabilisation=stab, fluid_dt=dt_f, drag=f["drag_law"],
                          forces=forces, probes_x=probes, hold_time=hold,
                          end_time=hold + s["run"]["end_time"])
 
@@ -632,7 +641,7 @@ def run_scene(scene, plan, out, nprocs: int = 1, force: bool = False,
                     dt_dem=ds.dt, coupling_interval=setup.coupling_interval,
                     end_time=setup.end_time, write_interval=s["run"]["output_interval"] * 10,
                     drag=setup.drag, smoothing_length=setup.smoothing_length,
-                    pressure_gradient=setup.forces["pressureGradient"],
+                    bed_stabilisation=setup.bed_stabilisation, pressure_gradient=setup.forces["pressureGradient"],
                     viscous=setup.forces["viscous"], buoyancy=setup.forces["buoyancy"],
                     foam_decomposition=(nprocs, 1, 1), probes=probes,
                     dem_events=[(setup.hold_time, "include in.release")])

@@ -298,6 +298,27 @@ def measure_column(dump: Path, scene: Scene, setup: DemSetup) -> dict:
     return {"volume_fraction": phi, "height_m": h_top, "n_grains": int(len(df))}
 
 
+def sedimentation(scene: Scene, setup: DemSetup) -> dict:
+    """Drag and gravity of the ``sediment`` protocol: grains settle under their buoyant weight
+    m g (1 - rho_f/rho_s) against a linear drag gamma v.
+
+    The settling speed is the liquid's Stokes speed V_St = (rho_s - rho_f) g d^2 / (18 eta), but
+    at least 0.5 sqrt(g' d): a grain then lands with a kinetic energy of at most 1/8 of m g' d
+    (no rebound; against about H0/d m g d for a grain rained through air), which is what makes
+    the deposit loose, and the preparation stays affordable (V_St of the scaled Rondon liquid
+    is 5 times slower).
+    """
+    s = scene.data
+    fl = scene.fluid
+    rho_s, rho_f, eta = s["grains"]["density"], fl["density"], fl["viscosity"]
+    d = setup.d_mean
+    g_b = G * (1.0 - rho_f / rho_s)
+    v_stokes = (rho_s - rho_f) * G * d * d / (18.0 * eta)
+    v = max(v_stokes, 0.5 * math.sqrt(g_b * d))
+    return {"g_buoyant": g_b, "stokes_speed": v_stokes, "speed": v,
+            "gamma": setup.m_mean * g_b / v}
+
+
 def _prepare_once(folder: Path, scene: Scene, plan: Plan, setup: DemSetup, q: float,
                   nprocs: int) -> tuple[dict, float]:
     folder.mkdir(parents=True, exist_ok=True)
@@ -309,14 +330,19 @@ def _prepare_once(folder: Path, scene: Scene, plan: Plan, setup: DemSetup, q: fl
                       _materials(scene, setup, mu_prep, mu_prep, mu_prep, rolling_prep))
     atomic_write_text(folder / "materials_run.liggghts", _run_materials(scene, plan, setup))
     settle_time = 10 * math.sqrt(2 * setup.z_insert_top / G) + 0.5
-    extra = {"max_steps": int(settle_time / setup.dt), "nprocs": nprocs,
-             "relax_steps": setup.nout,
+    extra = {"nprocs": nprocs, "relax_steps": setup.nout,
              "rolling_prep": "rolling_friction cdt" if rolling_prep > 0 else '""'}
+    if s["packing"].get("protocol") == "sediment":
+        sed = sedimentation(scene, setup)
+        extra.update(g_prep=sed["g_buoyant"], g_relax=sed["g_buoyant"], gamma_prep=sed["gamma"])
+        settle_time = 3 * setup.z_insert_top / sed["speed"] + 0.5
+    extra["max_steps"] = int(settle_time / setup.dt)
     atomic_write_text(folder / "params.liggghts", _params(scene, plan, setup, extra))
     shutil.copyfile(TEMPLATES / "in.prepare", folder / "in.prepare")
     wall = _run(folder, "in.prepare", nprocs, "log.prepare")
     m = measure_column(folder / "prepared.dump", scene, setup)
     m["q"] = q
+    m["protocol"] = s["packing"].get("protocol", "rain")
     return m, wall
 
 

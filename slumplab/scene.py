@@ -57,9 +57,11 @@ DEFAULTS: dict[str, Any] = {
     "fidelity": {"timestep_factor": 0.2, "stiffness_factor": 1.0, "grains_across_length": None,
                  "packing_tolerance": 0.01,
                  # CFD-DEM (engine cfddem): fluid cell size and Gaussian smoothing length in grain
-                 # diameters, DEM steps per fluid step (null: the largest allowed), drag law
+                 # diameters, DEM steps per fluid step (null: the largest allowed), drag law,
+                 # bed stabilisation c (deferred implicit bed drag; 0: off, the fluid step then
+                 # limited to 0.36 of the bed relaxation time)
                  "cell_size": 3.0, "smoothing_length": 2.5, "coupling_interval": None,
-                 "drag_law": "DiFelice"},
+                 "drag_law": "DiFelice", "bed_stabilisation": 1.0},
     "physics": {},
 }
 
@@ -266,15 +268,26 @@ def scene_from_dict(raw: Mapping) -> Scene:
 
     # packing: exactly one of volume_fraction / state
     p = d["packing"]
-    if not isinstance(p, Mapping) or len(p) != 1 or next(iter(p)) not in ("volume_fraction", "state"):
+    target = [k for k in p if k in ("volume_fraction", "state")] if isinstance(p, Mapping) else []
+    if (not isinstance(p, Mapping) or len(target) != 1
+            or any(k not in ("volume_fraction", "state", "protocol") for k in p)):
         raise SceneError("packing", p, "a mapping with exactly one of volume_fraction: <0.50-0.64> "
-                                       "or state: loose|dense")
+                                       "or state: loose|dense, and optionally protocol: "
+                                       + "|".join(PACKING_PROTOCOLS))
     if "volume_fraction" in p:
         _num(d, "packing.volume_fraction", 0.50, 0.64, lo_open=False)
     else:
         _choice(p["state"], "packing.state", ("loose", "dense"))
+    if "protocol" in p:
+        _choice(p["protocol"], "packing.protocol", PACKING_PROTOCOLS)
 
     _check_fluid(d)
+    if p.get("protocol") == "sediment":
+        f = d["fluid"]
+        liquid = f == "water" or (isinstance(f, Mapping) and float(f["density"]) >= 100.0)
+        if not liquid:
+            raise SceneError("packing.protocol", "sediment", "sediment needs a liquid (fluid: water "
+                             "or a mapping with density >= 100 kg/m^3); use rain in a gas")
 
     # run
     te = _num(d, "run.end_time", 0.0, 1e4)
@@ -343,6 +356,11 @@ def _check_continuum(c: Any) -> dict:
     return out
 
 
+#: Packing protocols (slumplab.dem.prepare_column): ``rain``, grains dropped through air behind the
+#: gate; ``sediment``, grains settling through the scene's liquid under its Stokes drag and buoyant
+#: weight (gentle deposition, the loose piles of Rondon et al. 2011; needs a liquid).
+PACKING_PROTOCOLS = ("rain", "sediment")
+
 #: Drag laws of the CFD-DEM solver (cfddem_cases/solver/dragModels).
 DRAG_LAWS = ("DiFelice", "Beetstra", "Gidaspow")
 
@@ -356,6 +374,9 @@ def _check_cfddem_fidelity(d: dict) -> None:
     if d["fidelity"]["coupling_interval"] is not None:
         _num(d, "fidelity.coupling_interval", 1, 100000, lo_open=False, integer=True)
     _choice(d["fidelity"]["drag_law"], "fidelity.drag_law", DRAG_LAWS)
+    # c < 1 under-stabilises the 1D bed mode (stable only for c > (G - beta) / (2 beta)); c > 4
+    # only adds lag
+    _num(d, "fidelity.bed_stabilisation", 0.0, 4.0, lo_open=False)
 
 
 def _check_identity(d: dict) -> None:

@@ -53,11 +53,13 @@ Foam::cfdDemCoupling::cfdDemCoupling
     g_(g),
     nDem_(dict_.get<label>("couplingInterval")),
     epsMin_(dict_.getOrDefault<scalar>("epsMin", 0.2)),
+    stabilisation_(dict_.getOrDefault<scalar>("bedStabilisation", 0)),
     pressureGradient_(true),
     viscous_(true),
     buoyancy_(false),
     nRows_(0),
     beta_(),
+    epsGrain_(),
     solidVolume_(mesh.nCells(), Zero),
     nClipped_(0),
     demStarted_(false),
@@ -80,10 +82,11 @@ Foam::cfdDemCoupling::cfdDemCoupling
             << " (total pressure); switch one of them off, never both on"
             << exit(FatalIOError);
     }
-    if (nDem_ < 1 || epsMin_ <= 0 || epsMin_ >= 1)
+    if (nDem_ < 1 || epsMin_ <= 0 || epsMin_ >= 1 || stabilisation_ < 0)
     {
         FatalIOErrorInFunction(dict_)
-            << "couplingInterval must be >= 1 and epsMin in (0, 1)"
+            << "couplingInterval must be >= 1, epsMin in (0, 1) and"
+            << " bedStabilisation >= 0"
             << exit(FatalIOError);
     }
 
@@ -332,12 +335,15 @@ void Foam::cfdDemCoupling::dragCoefficients
     const double* const* v = dem_->v();
     const double* const* r = dem_->r();
     beta_.setSize(nRows_);
+    epsGrain_.setSize(nRows_);
     for (label p = 0; p < nRows_; ++p)
     {
         beta_[p] = 0;
+        epsGrain_[p] = 1;
         if (r[p][0] <= 0) continue;
         const double* a = &at[4*p];
         const scalar ep = min(max(a[0], epsMin_), 1.0);
+        epsGrain_[p] = ep;
         const vector ur(a[1] - v[p][0], a[2] - v[p][1], a[3] - v[p][2]);
         beta_[p] = drag_->beta(ep, mag(ur), 2*r[p][0], rho_, mu_);
     }
@@ -438,13 +444,24 @@ void Foam::cfdDemCoupling::grainForces
 
         // Exactly one rank (the one holding the centre cell) hands the
         // grain's data to LIGGGHTS, which sums over ranks
+        // Bed stabilisation (a deferred correction): in a bed the fluid's
+        // velocity and pressure follow the grains' own motion, a collective
+        // drag of about beta (1 - eps^2)/eps^2 per grain (1D bed on a closed
+        // base) that the explicit coupling lags by one fluid step.  It is
+        // made implicit as Ke (v_x - v), v_x the velocity at this exchange:
+        // zero at the exchange and in steady flow, it removes the lag's
+        // instability above ~0.36 eps tau.  LIGGGHTS applies
+        // Ksl (uf - v) with Ksl = beta + Ke, uf = (beta uf + Ke v_x)/Ksl.
+        const scalar e2 = sqr(epsGrain_[q]);
+        const scalar Ke = stabilisation_*beta_[q]*(1 - e2)/e2;
         if (centre[q] >= 0)
         {
             owned[q] = 1;
-            Ksl[q][0] = beta_[q];
+            const scalar Kt = beta_[q] + Ke;
+            Ksl[q][0] = Kt;
             for (direction j = 0; j < 3; ++j)
             {
-                uf[q][j] = ufq[j];
+                uf[q][j] = Kt > 0 ? (beta_[q]*ufq[j] + Ke*vq[j])/Kt : ufq[j];
                 fe[q][j] = f[j];
             }
         }

@@ -84,6 +84,9 @@ class cfdDemCoupling
         const vector g_;
         const label nDem_;
         const scalar epsMin_;
+
+        //- Bed stabilisation factor c: Ke = c beta (1 - eps^2)/eps^2 (0: off)
+        const scalar stabilisation_;
         bool pressureGradient_;
         bool viscous_;
         bool buoyancy_;
@@ -91,6 +94,9 @@ class cfdDemCoupling
         //- Grains (rows = tags) of the last push
         label nRows_;
         scalarField beta_;
+
+        //- Void fraction at each grain (the drag's, floored at epsMin)
+        scalarField epsGrain_;
 
         //- Solid volume per cell of the last voidFraction
         scalarField solidVolume_;
