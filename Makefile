@@ -96,6 +96,15 @@ cg-study: setup
 	$(PY) -m analysis.width_scan --incline runs/cg-incline/angle_deg_24 --collapse runs/dem-cg-collapse/a_2 --out runs/cg-study
 	$(PY) -m slumplab.replay runs/cg-balance/a_2 --time 0.1 --out runs/cg-study/replay
 
+.PHONY: submerged submerged-study
+## Submerged Rondon collapse: loose (sedimented) and dense piles side by side, contrast, maps, immersed closure fit
+submerged: solvers
+	$(PY) cfddem_cases/submerged_study.py pair figures closure --jobs $(JOBS)
+
+## Submerged sensitivity (phi0, grain size, drag law) and the coupling-interval study of the bed stabilisation
+submerged-study: submerged
+	$(PY) cfddem_cases/submerged_study.py coupling sensitivity --jobs $(JOBS)
+
 ## Remove all run output (runs/)
 clean-runs:
 	rm -rf runs

@@ -502,7 +502,7 @@ COUPLING_OVERHEAD = 1.3
 #: Simulated time after the gate of the recommended 1 mm scenes [s]; other scalings scale it with
 #: T_fall (loose, fast) or T_drain (dense, creeping).
 _END_1MM = {"loose": 4.0, "dense": 20.0}
-_OUTPUT = {"loose": 0.02, "dense": 0.1}
+_OUTPUT = {"loose": 0.02, "dense": 0.05}
 
 
 def _eta_exp() -> float:
@@ -510,7 +510,8 @@ def _eta_exp() -> float:
 
 
 def scaled_scene(case: str, d: float, keep: str = "stokes", geometry: float = 1.0,
-                 thickness_d: float = 4.0, domain_length: float = 0.30, domain_height: float = 0.08) -> dict:
+                 thickness_d: float = 4.0, domain_length: float = 0.30, domain_height: float = 0.08,
+                 end_time: float | None = None, protocol: str | None = None) -> dict:
     """A Rondon scene (as a raw mapping for ``slumplab.scene.scene_from_dict``) scaled to grains d.
 
     Parameters
@@ -525,6 +526,12 @@ def scaled_scene(case: str, d: float, keep: str = "stokes", geometry: float = 1.
         Factor on L0, H0 and the domain (1: the experiment's tank).
     thickness_d : float
         Periodic slab thickness in grain diameters.
+    end_time : float, optional
+        Simulated time after the gate opens [s] (default: the scaled duration of the data).
+    protocol : {"rain", "sediment"}, optional
+        Packing protocol (default: ``sediment`` for the loose pile, as in the experiment, and
+        ``rain`` for the dense one, whose friction-controlled dry deposit stands in for the
+        experiment's compaction).
 
     Returns
     -------
@@ -543,6 +550,8 @@ def scaled_scene(case: str, d: float, keep: str = "stokes", geometry: float = 1.
                          _eta_exp() * (1e-3 / RONDON["d"]) ** 1.5, 1e-3, RONDON_CASES[case]["phi0"])
     ts = time_scales(H0, RONDON["rho_s"], RONDON["rho_f"], eta, d, RONDON_CASES[case]["phi0"])
     end = _END_1MM[case] * (ts["T_fall"] / ts_ref["T_fall"] if case == "loose" else ts["T_drain"] / ts_ref["T_drain"])
+    end = float(f"{end:.3g}") if end_time is None else float(end_time)
+    protocol = protocol or ("sediment" if case == "loose" else "rain")
     return {
         "name": f"rondon-{case}", "engine": "auto",
         "column": {"length": round(0.06 * lam, 9), "height": round(H0, 9)},
@@ -550,9 +559,9 @@ def scaled_scene(case: str, d: float, keep: str = "stokes", geometry: float = 1.
                    "thickness": round(thickness_d * d, 9), "sidewalls": "periodic"},
         "base": {"friction": 0.5, "rough": True},
         "grains": {"diameter": d, "size_spread": 0.1, "density": RONDON["rho_s"]},
-        "packing": {"volume_fraction": RONDON_CASES[case]["phi0"]},
+        "packing": {"volume_fraction": RONDON_CASES[case]["phi0"], "protocol": protocol},
         "fluid": {"density": RONDON["rho_f"], "viscosity": float(f"{eta:.4g}"), "name": "rondon-liquid-scaled"},
-        "run": {"end_time": float(f"{end:.3g}"), "output_interval": _OUTPUT[case], "stop_at_rest": False},
+        "run": {"end_time": end, "output_interval": _OUTPUT[case], "stop_at_rest": False},
         "fidelity": {"cell_size": 3.0, "smoothing_length": 2.5, "drag_law": "DiFelice"},
     }
 
@@ -727,7 +736,44 @@ def contrast(loose_run: str | Path, dense_run: str | Path, out: str | Path | Non
             fig = plot_fronts(sims, time_scale=ts_name, sim_scales=scales, out=out / f"fronts_{ts_name}.png",
                               folder=folder)
             plt.close(fig)
+        fig = plot_basal_pressure({c: (loose_run, dense_run)[i] for i, c in enumerate(("loose", "dense"))},
+                                  obs, out / "basal_pressure.png")
+        plt.close(fig)
     return res
+
+
+def plot_basal_pressure(runs: Mapping[str, str | Path], obs: Mapping[str, dict], out: str | Path | None = None):
+    """Basal excess pore pressure / buoyant weight against t / T_fall: the mean of the probes under
+    the initial column (solid) and the probes beyond it (dotted), one colour per run."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.4, 3.6))
+    for (case, run), colour in zip(runs.items(), ("tab:orange", "tab:blue")):
+        o = obs[case]
+        path = Path(run) / "basal_pressure.csv"
+        if not path.is_file():
+            continue
+        t, p, xs = read_basal_pressure(path)
+        xs = np.asarray(xs)
+        keep = t >= 0
+        under = xs < o["L0"]
+        lab = f"{case} (phi0 {o['phi0']:.3f})"
+        ax.plot(t[keep] / o["T_fall"], p[keep][:, under].mean(axis=1) / o["weight_Pa"], color=colour,
+                label=lab + ", under the column")
+        if (~under).any():
+            ax.plot(t[keep] / o["T_fall"], p[keep][:, ~under].mean(axis=1) / o["weight_Pa"], color=colour,
+                    ls=":", lw=1, label=lab + ", beyond L0")
+    ax.axhline(0, color="k", lw=0.6)
+    ax.set_xscale("symlog", linthresh=1.0)
+    ax.set_xlabel("t / T_fall (gate opens at 0)")
+    ax.set_ylabel("basal excess pore pressure / buoyant weight")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    if out is not None:
+        fig.savefig(out, dpi=130)
+    return fig
 
 
 def main(argv: Sequence[str] | None = None) -> int:

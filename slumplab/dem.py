@@ -300,23 +300,21 @@ def measure_column(dump: Path, scene: Scene, setup: DemSetup) -> dict:
 
 def sedimentation(scene: Scene, setup: DemSetup) -> dict:
     """Drag and gravity of the ``sediment`` protocol: grains settle under their buoyant weight
-    m g (1 - rho_f/rho_s) against a linear drag gamma v.
+    m g (1 - rho_f/rho_s) against the linear drag gamma v of the scene's liquid.
 
-    The settling speed is the liquid's Stokes speed V_St = (rho_s - rho_f) g d^2 / (18 eta), but
-    at least 0.5 sqrt(g' d): a grain then lands with a kinetic energy of at most 1/8 of m g' d
-    (no rebound; against about H0/d m g d for a grain rained through air), which is what makes
-    the deposit loose, and the preparation stays affordable (V_St of the scaled Rondon liquid
-    is 5 times slower).
+    gamma is set by the Stokes settling speed V_St = (rho_s - rho_f) g d^2 / (18 eta) of the mean
+    grain: a grain lands with the kinetic energy m V_St^2 / 2, a few thousandths of m g' d for
+    the scaled Rondon liquids (no rebound; a grain rained through air lands with about
+    H0/d m g d), which is what makes the deposit loose.  Hindered settling (the cloud is
+    dilute) and the pore pressure of the forming deposit are left out.
     """
     s = scene.data
     fl = scene.fluid
     rho_s, rho_f, eta = s["grains"]["density"], fl["density"], fl["viscosity"]
     d = setup.d_mean
     g_b = G * (1.0 - rho_f / rho_s)
-    v_stokes = (rho_s - rho_f) * G * d * d / (18.0 * eta)
-    v = max(v_stokes, 0.5 * math.sqrt(g_b * d))
-    return {"g_buoyant": g_b, "stokes_speed": v_stokes, "speed": v,
-            "gamma": setup.m_mean * g_b / v}
+    v = (rho_s - rho_f) * G * d * d / (18.0 * eta)
+    return {"g_buoyant": g_b, "speed": v, "gamma": setup.m_mean * g_b / v}
 
 
 def _prepare_once(folder: Path, scene: Scene, plan: Plan, setup: DemSetup, q: float,
@@ -335,7 +333,7 @@ def _prepare_once(folder: Path, scene: Scene, plan: Plan, setup: DemSetup, q: fl
     if s["packing"].get("protocol") == "sediment":
         sed = sedimentation(scene, setup)
         extra.update(g_prep=sed["g_buoyant"], g_relax=sed["g_buoyant"], gamma_prep=sed["gamma"])
-        settle_time = 3 * setup.z_insert_top / sed["speed"] + 0.5
+        settle_time = 5 * setup.z_insert_top / sed["speed"] + 0.5
     extra["max_steps"] = int(settle_time / setup.dt)
     atomic_write_text(folder / "params.liggghts", _params(scene, plan, setup, extra))
     shutil.copyfile(TEMPLATES / "in.prepare", folder / "in.prepare")

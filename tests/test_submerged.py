@@ -217,7 +217,7 @@ def test_plot_puts_a_simulation_beside_the_data(tmp_path, time_scale):
 
 
 # ---- the recommended scaled scenes (docs/submerged.md) ------------------------------------------------
-@pytest.mark.parametrize("case", ["loose", "dense"])
+@pytest.mark.parametrize("case", ["loose", "dense", "loose_d1.5", "dense_d1.5"])
 def test_rondon_scenes_validate_and_keep_the_dimensionless_numbers(case):
     from pathlib import Path
 
@@ -234,6 +234,7 @@ def test_rondon_scenes_validate_and_keep_the_dimensionless_numbers(case):
     assert plan.numbers["stokes"] == pytest.approx(exp["stokes"], rel=0.005)          # St kept
     assert plan.numbers["density_ratio_r"] == pytest.approx(math.sqrt(2500 / 1010))  # r kept
     s = sc.data
+    case = case.split("_")[0]
     assert (s["column"]["length"], s["column"]["height"]) == (0.06, {"loose": 0.048, "dense": 0.042}[case])
     assert s["packing"]["volume_fraction"] == RONDON_CASES[case]["phi0"]
     assert s["fluid"]["density"] == RONDON["rho_f"] and s["grains"]["density"] == RONDON["rho_s"]
@@ -246,11 +247,14 @@ def test_scene_files_are_the_scaled_scenes_of_the_doc():
     from slumplab.scene import load_scene, scene_from_dict
 
     folder = Path(__file__).resolve().parents[1] / "cfddem_cases" / "scenes"
-    for case in ("loose", "dense"):
-        got = load_scene(folder / f"rondon_{case}.yaml").data
-        want = scene_from_dict(scaled_scene(case, 1e-3)).data
-        for key in ("column", "domain", "grains", "packing", "fluid", "run", "fidelity", "base"):
-            assert got[key] == want[key], key
+    for suffix, d in (("", 2e-3), ("_d1.5", 1.5e-3)):
+        for case, end in (("loose", 3.0), ("dense", 6.0)):
+            got = load_scene(folder / f"rondon_{case}{suffix}.yaml").data
+            want = scene_from_dict(scaled_scene(case, d, end_time=end)).data
+            for key in ("column", "domain", "grains", "packing", "fluid", "run", "fidelity", "base"):
+                assert got[key] == want[key], (case, d, key)
+            # loose by sedimentation, dense by the dry rain (docs/submerged.md, section 4)
+            assert got["packing"]["protocol"] == {"loose": "sediment", "dense": "rain"}[case]
 
 
 def test_scaling_table_keeps_what_it_claims():

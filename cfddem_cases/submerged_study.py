@@ -1,0 +1,236 @@
+"""The submerged Rondon collapse (issue 5): ``make submerged`` and ``make submerged-study``.
+
+    python cfddem_cases/submerged_study.py [pair] [figures] [closure] [sensitivity] [coupling] [--jobs 2]
+
+(default: ``pair figures closure``; ``make submerged-study`` adds ``sensitivity coupling``)
+
+* ``pair``: the loose and the dense pile of ``cfddem_cases/scenes/rondon_{loose,dense}.yaml``
+  (2 mm grains, St = 0.066), one rank each, side by side -> runs/submerged/{loose,dense}
+* ``figures``: the contrast (``analysis.submerged.contrast``: fronts against the digitised data,
+  basal excess pore pressure), the phi and pore-pressure maps (``analysis.submerged_maps``) ->
+  runs/submerged/figures, copied to docs/figures/submerged_*.png and docs/data/submerged_*.json
+* ``closure``: coarse-grained fields of both runs (``python -m analysis cg``), the immersed
+  closure points and the fit of mu(J), phi(J) and the dilatancy K (``python -m analysis.viscous``)
+  -> runs/submerged/closure, docs/data/closure_immersed.yaml
+* ``sensitivity``: phi0 = 0.575, the 1.5 mm pair, the Beetstra drag law on the pair, each with
+  the contrast observables and the wall time -> docs/data/submerged_sensitivity.csv
+* ``coupling``: the bed stabilisation against the coupling interval on the small dense demo
+  (cfddem_cases/scenes/submerged_dense.yaml) -> docs/data/cfddem_coupling_interval.csv
+
+Every run is a run folder (a finished one is reused, never overwritten); the tables are written
+atomically.  A study stage needs the runs of ``pair``.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import subprocess
+import sys
+import time
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import yaml
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
+
+from slumplab.rundir import atomic_write_text  # noqa: E402
+
+OUT = REPO / "runs" / "submerged"
+SCENES = REPO / "cfddem_cases" / "scenes"
+FIG = REPO / "docs" / "figures"
+DATA = REPO / "docs" / "data"
+PY = sys.executable
+
+
+def _scene(name: str) -> dict:
+    return yaml.safe_load((SCENES / f"{name}.yaml").read_text())
+
+
+def _variant(base: str, name: str, **changes) -> Path:
+    """Write the scene ``base`` with dotted-key ``changes`` to runs/submerged/scenes/NAME.yaml."""
+    d = _scene(base)
+    d["name"] = name
+    for dotted, v in changes.items():
+        node = d
+        *head, last = dotted.split(".")
+        for k in head:
+            node = node[k]
+        node[last] = v
+    path = OUT / "scenes" / f"{name}.yaml"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(path, yaml.safe_dump(d, sort_keys=False))
+    return path
+
+
+def run_all(jobs: list[tuple[Path, Path]], n_parallel: int = 2, runner: list[str] | None = None) -> list[dict]:
+    """Run ``(scene, folder)`` pairs, ``n_parallel`` at once, one rank each; finished ones reused.
+
+    Returns one record per job: folder, status ("done", "reused" or the failure), wall time [s].
+    """
+    runner = runner or [PY, "-m", "slumplab", "run"]
+
+    def one(job):
+        scene, folder = job
+        if (folder / "DONE").is_file():
+            return {"run": folder.name, "status": "reused", "wall_s": np.nan}
+        folder.parent.mkdir(parents=True, exist_ok=True)
+        log = folder.parent / f"{folder.name}.log"
+        t0 = time.perf_counter()
+        with open(log, "w") as fh:
+            rc = subprocess.run(runner + [str(scene), "--out", str(folder), "--np", "1"]
+                                + (["--force"] if folder.exists() else []),
+                                cwd=REPO, stdout=fh, stderr=subprocess.STDOUT).returncode
+        wall = time.perf_counter() - t0
+        status = "done" if rc == 0 else f"failed (exit {rc}, see {log.relative_to(REPO)})"
+        print(f"submerged_study: {folder.name}: {status} in {wall:.0f} s", flush=True)
+        return {"run": folder.name, "status": status, "wall_s": wall}
+
+    with ThreadPoolExecutor(n_parallel) as ex:
+        return list(ex.map(one, jobs))
+
+
+def pair(jobs: int) -> None:
+    recs = run_all([(SCENES / "rondon_loose.yaml", OUT / "loose"),
+                    (SCENES / "rondon_dense.yaml", OUT / "dense")], jobs)
+    bad = [r for r in recs if r["status"] not in ("done", "reused")]
+    if bad:
+        raise SystemExit(f"submerged_study: {bad}")
+
+
+def figures() -> None:
+    from analysis import submerged, submerged_maps
+    out = OUT / "figures"
+    out.mkdir(parents=True, exist_ok=True)
+    res = submerged.contrast(OUT / "loose", OUT / "dense", out)
+    for name in ("fronts_fall.png", "fronts_drain.png", "basal_pressure.png"):
+        if (out / name).is_file():
+            shutil.copyfile(out / name, FIG / f"submerged_{name}")
+    submerged_maps.maps_pair(OUT / "loose", OUT / "dense", out / "maps.png")
+    shutil.copyfile(out / "maps.png", FIG / "submerged_maps.png")
+    atomic_write_text(DATA / "submerged_contrast.json",
+                      json.dumps(json.loads((out / "contrast.json").read_text()), indent=1) + "\n")
+    print(json.dumps(res.get("checks", {}), indent=1))
+
+
+def closure() -> None:
+    out = OUT / "closure"
+    out.mkdir(parents=True, exist_ok=True)
+    tables = []
+    for case in ("loose", "dense"):
+        fields = out / f"{case}_fields.csv"
+        if not fields.is_file():
+            subprocess.run([PY, "-m", "analysis", "cg", str(OUT / case), "--width", "1.5",
+                            "--out", str(fields)], cwd=REPO, check=True)
+        tables.append(str(fields))
+    shutil.copyfile(DATA / "closure_incline_invariant.yaml", out / "closure_immersed.yaml")
+    subprocess.run([PY, "-m", "analysis.viscous", *tables, "--closure", str(out / "closure_immersed.yaml"),
+                    "--out", str(out)], cwd=REPO, check=True)
+    shutil.copyfile(out / "closure_immersed.yaml", DATA / "closure_immersed.yaml")
+    for name in ("immersed_closure.png",):
+        shutil.copyfile(out / name, FIG / f"submerged_{name}")
+    shutil.copyfile(out / "immersed_fit.json", DATA / "submerged_immersed_fit.json")
+
+
+SENSITIVITY = {
+    # label: (loose scene or None, dense scene or None, changes)
+    "phi0_0.575": (None, "rondon_dense", {"packing.volume_fraction": 0.575, "column.height": 0.045}),
+    "d_1.5mm": ("rondon_loose_d1.5", "rondon_dense_d1.5", {}),
+    "Beetstra": ("rondon_loose", "rondon_dense", {"fidelity.drag_law": "Beetstra"}),
+}
+
+
+def sensitivity(jobs: int) -> None:
+    from analysis import submerged
+    jobs_list, rows = [], []
+    folders = {}
+    for label, (lo, de, changes) in SENSITIVITY.items():
+        for case, base in (("loose", lo), ("dense", de)):
+            if base is None:
+                continue
+            scene = _variant(base, f"{label}-{case}", **changes) if changes else SCENES / f"{base}.yaml"
+            folder = OUT / "sensitivity" / f"{label}-{case}"
+            folders[(label, case)] = folder
+            jobs_list.append((scene, folder))
+    run_all(jobs_list, jobs)
+    base_obs = {c: submerged.run_observables(OUT / c) for c in ("loose", "dense")}
+    rows.append({"variant": "reference (2 mm, DiFelice)", **_row(base_obs["loose"], "loose"),
+                 **_row(base_obs["dense"], "dense")})
+    for label in SENSITIVITY:
+        r = {"variant": label}
+        for case in ("loose", "dense"):
+            f = folders.get((label, case))
+            if f is not None and (f / "DONE").is_file():
+                r.update(_row(submerged.run_observables(f), case))
+        rows.append(r)
+    table = pd.DataFrame(rows)
+    atomic_write_text(DATA / "submerged_sensitivity.csv", table.to_csv(index=False, float_format="%.4g"))
+    print(table.to_string())
+
+
+def _row(obs: dict, case: str) -> dict:
+    keys = ("phi0", "runout", "t95_over_T_fall", "stop_over_T_fall", "p_start_over_weight", "wall_time_s")
+    return {f"{case}_{k}": obs.get(k, np.nan) for k in keys}
+
+
+def coupling(jobs: int) -> None:
+    """The small dense demo at 12 DEM steps per fluid step without stabilisation (the old limit)
+    and at 12, 48 and 150 with it (150: the Courant limit)."""
+    cases = [("ref_c0_n12", 0.0, 12), ("c1_n12", 1.0, 12), ("c1_n48", 1.0, 48), ("c1_n150", 1.0, 150)]
+    jl = [(_variant("submerged_dense", f"coupling-{n}", **{"fidelity.bed_stabilisation": c,
+                                                           "fidelity.coupling_interval": k}),
+           OUT / "coupling" / n) for n, c, k in cases]
+    recs = run_all(jl, jobs)
+    ref = _series(OUT / "coupling" / cases[0][0])
+    rows = []
+    for (n, c, k), rec in zip(cases, recs):
+        s = _series(OUT / "coupling" / n)
+        summ = json.loads((OUT / "coupling" / n / "summary.json").read_text())
+        L0 = 0.04
+        front_err = float(np.sqrt(np.mean((np.interp(ref["t"], s["t"], s["front"]) - ref["front"]) ** 2)) / L0)
+        pb = _binned(s["p"])
+        pr = _binned(ref["p"])
+        rows.append({"case": n, "bed_stabilisation": c, "coupling_interval": k,
+                     "runout": summ["runout_normalized"],
+                     "front_rms_vs_ref_over_L0": front_err,
+                     "p_binned_rms_vs_ref_Pa": float(np.sqrt(np.nanmean((pb - pr) ** 2))),
+                     "p_jitter_Pa": float(np.sqrt(np.mean(np.diff(s["p"][s["p"][:, 0] > 0, 1]) ** 2))),
+                     "wall_time_s": summ["wall_time_s"]})
+    table = pd.DataFrame(rows)
+    atomic_write_text(DATA / "cfddem_coupling_interval.csv", table.to_csv(index=False, float_format="%.4g"))
+    print(table.to_string())
+
+
+def _series(run: Path) -> dict:
+    ts = pd.read_csv(run / "timeseries.csv")
+    p = np.loadtxt(run / "basal_pressure.csv", delimiter=",", skiprows=1)
+    return {"t": ts["t"].to_numpy(), "front": ts["front"].to_numpy(), "p": p}
+
+
+def _binned(p: np.ndarray, width: float = 0.05) -> np.ndarray:
+    """Mean excess pressure at the first probe in windows of ``width`` s after the gate."""
+    edges = np.arange(0.0, p[:, 0].max() + width, width)
+    idx = np.digitize(p[:, 0], edges)
+    return np.array([p[idx == i, 1].mean() if np.any(idx == i) else np.nan for i in range(1, len(edges))])
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="cfddem_cases/submerged_study.py")
+    ap.add_argument("stages", nargs="*", default=["pair", "figures", "closure"],
+                    choices=["pair", "figures", "closure", "sensitivity", "coupling"])
+    ap.add_argument("--jobs", type=int, default=2, help="runs at once (1 rank each)")
+    a = ap.parse_args(argv)
+    for stage in a.stages:
+        t0 = time.perf_counter()
+        {"pair": lambda: pair(a.jobs), "figures": figures, "closure": closure,
+         "sensitivity": lambda: sensitivity(a.jobs), "coupling": lambda: coupling(a.jobs)}[stage]()
+        print(f"submerged_study: {stage} done in {time.perf_counter() - t0:.0f} s", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
