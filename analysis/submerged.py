@@ -509,6 +509,24 @@ def _eta_exp() -> float:
     return RONDON["eta_f"]
 
 
+#: Critical (steady, I -> 0) volume fraction of the experiment's beads (Boyer et al. 2011's phi_m
+#: 0.585, Montella et al. 2021's phi_c 0.57 for Rondon's beads: validation-targets.md) and of our
+#: DEM grains (phi_max of the incline calibration, 0.5896: docs/calibration.md).  The scaled
+#: piles keep phi0 - phi_c, which is what dilatancy responds to (tan psi = K (phi - phi_eq)).
+PHI_C_EXP = 0.58
+PHI_C_DEM = 0.59
+
+
+def scaled_packing(case: str) -> dict:
+    """The packing of a scaled Rondon pile: loose by sedimentation (the loosest deposit of the
+    sediment protocol, phi0 measured: 0.56-0.57 for mu = 0.5, i.e. phi_c - 0.02 to 0.03 as in the
+    experiment's 0.55), dense at phi_c_DEM + (0.60 - phi_c_exp) = 0.61 by the dry rain."""
+    if case == "loose":
+        return {"state": "loose", "protocol": "sediment"}
+    return {"volume_fraction": round(PHI_C_DEM + RONDON_CASES["dense"]["phi0"] - PHI_C_EXP, 3),
+            "protocol": "rain"}
+
+
 def scaled_scene(case: str, d: float, keep: str = "stokes", geometry: float = 1.0,
                  thickness_d: float = 4.0, domain_length: float = 0.30, domain_height: float = 0.08,
                  end_time: float | None = None, protocol: str | None = None) -> dict:
@@ -559,7 +577,7 @@ def scaled_scene(case: str, d: float, keep: str = "stokes", geometry: float = 1.
                    "thickness": round(thickness_d * d, 9), "sidewalls": "periodic"},
         "base": {"friction": 0.5, "rough": True},
         "grains": {"diameter": d, "size_spread": 0.1, "density": RONDON["rho_s"]},
-        "packing": {"volume_fraction": RONDON_CASES[case]["phi0"], "protocol": protocol},
+        "packing": {**scaled_packing(case), "protocol": protocol},
         "fluid": {"density": RONDON["rho_f"], "viscosity": float(f"{eta:.4g}"), "name": "rondon-liquid-scaled"},
         "run": {"end_time": end, "output_interval": _OUTPUT[case], "stop_at_rest": False},
         "fidelity": {"cell_size": 3.0, "smoothing_length": 2.5, "drag_law": "DiFelice"},
@@ -596,7 +614,7 @@ def scaling_table(options: Sequence[tuple] | None = None) -> pd.DataFrame:
             raw = scaled_scene(case, d, keep, lam)
             sc = scene_from_dict(raw)
             ds = dem.dem_setup(sc)
-            H0, eta, phi0 = raw["column"]["height"], raw["fluid"]["viscosity"], raw["packing"]["volume_fraction"]
+            H0, eta, phi0 = raw["column"]["height"], raw["fluid"]["viscosity"], RONDON_CASES[case]["phi0"]
             ts = time_scales(H0, RONDON["rho_s"], RONDON["rho_f"], eta, d, phi0)
             t_end = raw["run"]["end_time"]
             gsteps = ds.n_grains * t_end / ds.dt

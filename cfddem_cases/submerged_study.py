@@ -82,8 +82,9 @@ def run_all(jobs: list[tuple[Path, Path]], n_parallel: int = 2, runner: list[str
         log = folder.parent / f"{folder.name}.log"
         t0 = time.perf_counter()
         with open(log, "w") as fh:
-            rc = subprocess.run(runner + [str(scene), "--out", str(folder), "--np", "1"]
-                                + (["--force"] if folder.exists() else []),
+            # no --force: an unfinished folder of the same scene keeps its finished stages
+            # (the packing), one of another scene is cleared by slumplab itself
+            rc = subprocess.run(runner + [str(scene), "--out", str(folder), "--np", "1"],
                                 cwd=REPO, stdout=fh, stderr=subprocess.STDOUT).returncode
         wall = time.perf_counter() - t0
         status = "done" if rc == 0 else f"failed (exit {rc}, see {log.relative_to(REPO)})"

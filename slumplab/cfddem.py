@@ -344,6 +344,7 @@ gaussianCoeffs
 }}
 epsMin            {spec.eps_min:.17g};
 bedStabilisation  {spec.bed_stabilisation:.17g};
+grainDensity      {spec.density:.17g};
 {events}forces
 {{
     pressureGradient {str(spec.pressure_gradient).lower()};
@@ -637,7 +638,7 @@ def run_scene(scene, plan, out, nprocs: int = 1, force: bool = False,
     patches.update({"ymin": Patch(side), "ymax": Patch(side)})
     probes = [(x, W / 2, 0.5 * Lz / setup.cells[2]) for x in setup.probes_x]
     spec = CaseSpec(lo=(0, 0, 0), hi=(Lx, W, Lz), cells=setup.cells, grains=np.zeros((0, 4)),
-                    rho_f=fl["density"], nu_f=fl["viscosity"] / fl["density"], patches=patches,
+                    density=s["grains"]["density"], rho_f=fl["density"], nu_f=fl["viscosity"] / fl["density"], patches=patches,
                     dt_dem=ds.dt, coupling_interval=setup.coupling_interval,
                     end_time=setup.end_time, write_interval=s["run"]["output_interval"] * 10,
                     drag=setup.drag, smoothing_length=setup.smoothing_length,

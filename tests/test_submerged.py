@@ -236,7 +236,12 @@ def test_rondon_scenes_validate_and_keep_the_dimensionless_numbers(case):
     s = sc.data
     case = case.split("_")[0]
     assert (s["column"]["length"], s["column"]["height"]) == (0.06, {"loose": 0.048, "dense": 0.042}[case])
-    assert s["packing"]["volume_fraction"] == RONDON_CASES[case]["phi0"]
+    # phi0 - phi_c kept: the loosest sedimented deposit, and the dense pile as far above phi_c
+    # as the experiment's 0.60 above its 0.58
+    if case == "loose":
+        assert s["packing"] == {"state": "loose", "protocol": "sediment"}
+    else:
+        assert s["packing"]["volume_fraction"] == pytest.approx(0.59 + RONDON_CASES[case]["phi0"] - 0.58)
     assert s["fluid"]["density"] == RONDON["rho_f"] and s["grains"]["density"] == RONDON["rho_s"]
 
 

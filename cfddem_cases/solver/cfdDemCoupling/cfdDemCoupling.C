@@ -54,6 +54,7 @@ Foam::cfdDemCoupling::cfdDemCoupling
     nDem_(dict_.get<label>("couplingInterval")),
     epsMin_(dict_.getOrDefault<scalar>("epsMin", 0.2)),
     stabilisation_(dict_.getOrDefault<scalar>("bedStabilisation", 0)),
+    grainDensity_(dict_.getOrDefault<scalar>("grainDensity", 0)),
     pressureGradient_(true),
     viscous_(true),
     buoyancy_(false),
@@ -80,6 +81,13 @@ Foam::cfdDemCoupling::cfdDemCoupling
         FatalIOErrorInFunction(dict_)
             << "forces: buoyancy is part of the pressure-gradient force"
             << " (total pressure); switch one of them off, never both on"
+            << exit(FatalIOError);
+    }
+    if (stabilisation_ > 0 && grainDensity_ <= 0)
+    {
+        FatalIOErrorInFunction(dict_)
+            << "bedStabilisation > 0 needs grainDensity > 0 (the cap of the"
+            << " implicit coefficient at m/dt_DEM)"
             << exit(FatalIOError);
     }
     if (nDem_ < 1 || epsMin_ <= 0 || epsMin_ >= 1 || stabilisation_ < 0)
@@ -452,8 +460,15 @@ void Foam::cfdDemCoupling::grainForces
         // zero at the exchange and in steady flow, it removes the lag's
         // instability above ~0.36 eps tau.  LIGGGHTS applies
         // Ksl (uf - v) with Ksl = beta + Ke, uf = (beta uf + Ke v_x)/Ksl.
+        // LIGGGHTS applies Ksl (uf - v) explicitly at every DEM step, stable
+        // for Ksl dt/m < 2: Ke is capped so that Ksl stays below m/dt
         const scalar e2 = sqr(epsGrain_[q]);
-        const scalar Ke = stabilisation_*beta_[q]*(1 - e2)/e2;
+        scalar Ke = stabilisation_*beta_[q]*(1 - e2)/e2;
+        if (Ke > 0)
+        {
+            const scalar KMax = grainDensity_*Vp/dem_->timeStep();
+            Ke = min(Ke, max(KMax - beta_[q], scalar(0)));
+        }
         if (centre[q] >= 0)
         {
             owned[q] = 1;

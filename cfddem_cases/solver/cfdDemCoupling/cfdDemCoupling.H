@@ -87,6 +87,9 @@ class cfdDemCoupling
 
         //- Bed stabilisation factor c: Ke = c beta (1 - eps^2)/eps^2 (0: off)
         const scalar stabilisation_;
+
+        //- Grain density [kg/m3] (for the cap of Ke at m/dt_DEM)
+        const scalar grainDensity_;
         bool pressureGradient_;
         bool viscous_;
         bool buoyancy_;
