@@ -785,6 +785,7 @@ def plot_basal_pressure(runs: Mapping[str, str | Path], obs: Mapping[str, dict],
                     ls=":", lw=1, label=lab + ", beyond L0")
     ax.axhline(0, color="k", lw=0.6)
     ax.set_xscale("symlog", linthresh=1.0)
+    ax.set_xlim(left=0)
     ax.set_xlabel("t / T_fall (gate opens at 0)")
     ax.set_ylabel("basal excess pore pressure / buoyant weight")
     ax.legend(fontsize=7)

@@ -227,7 +227,7 @@ def dilation_rate(fields: pd.DataFrame, method: str = "phi", phi_min: float = 0.
 
 def closure_points(fields: pd.DataFrame, eta_f: float, n_blocks: int = 5, method: str = "phi",
                    phi_min: float = 0.45, z_min: float = 0.0, gamma_min: float = 0.0,
-                   pressure: str = "p") -> pd.DataFrame:
+                   pressure: str = "p", p_min: float = 0.0) -> pd.DataFrame:
     """Closure points (J, mu, phi, tan psi) of the dense, sheared pile, labelled by time block.
 
     Parameters
@@ -247,6 +247,9 @@ def closure_points(fields: pd.DataFrame, eta_f: float, n_blocks: int = 5, method
     pressure : str
         Column of the particle pressure P: ``p`` (tr sigma / 3, the default, with the table's
         ``mu``), or e.g. ``szz`` or ``p_inplane``; then mu = ``tau`` / P.
+    p_min : float
+        Points with a particle pressure at or below this [Pa] are left out (near the free surface
+        mu = tau / P is noise over nearly nothing).
 
     Returns
     -------
@@ -278,7 +281,7 @@ def closure_points(fields: pd.DataFrame, eta_f: float, n_blocks: int = 5, method
     block_of_t = dict(zip(ts, np.arange(ts.size) * n_blocks // ts.size))
     out["block"] = out["t"].map(block_of_t).astype(int)
     ok = (np.isfinite(out["J"]) & (out["J"] > 0) & np.isfinite(out["mu"]) & np.isfinite(out["tan_psi"])
-          & (out["z"] > z_min))
+          & (out["z"] > z_min) & (out["p"] > p_min) & (np.abs(out["gamma_dot"]) > gamma_min))
     cols = ["t", "x", "z", "block", "J", "mu", "phi", "tan_psi", "div_u", "gamma_dot", "p"]
     return out.loc[ok, cols].reset_index(drop=True)
 
@@ -374,7 +377,10 @@ class MuJModel:
             starts = [[min(max(m1, 0.0), 3.0), min(max(m2 - m1, 0.0), 5.0),
                        min(max(math.log(max(j0, 1e-9)), math.log(1e-9)), math.log(10.0))]]
         else:
-            starts = [[max(float(y.min()), 0.0), max(float(np.ptp(y)), 0.01), lj0]
+            # inside the bounds: a few points near the free surface (P -> 0) can have mu >> 1
+            a0 = min(max(float(np.percentile(y, 5)), 0.0), 2.9)
+            dm0 = min(max(float(np.percentile(y, 95)) - a0, 0.01), 4.9)
+            starts = [[a0, dm0, min(max(lj0, math.log(1e-9) + 0.1), math.log(10.0) - 0.1)]
                       for lj0 in np.linspace(lo - 1.0, hi + 1.0, 5)]
         for p0 in starts:
             try:
@@ -768,6 +774,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--method", choices=("phi", "div"), default="phi")
     ap.add_argument("--phi-min", type=float, default=0.45)
     ap.add_argument("--z-min", type=float, default=0.0, help="leave out points at or below this height [m]")
+    ap.add_argument("--gamma-min", type=float, default=0.0, help="leave out points sheared at or below this [1/s]")
+    ap.add_argument("--p-min", type=float, default=0.0, help="leave out points at or below this pressure [Pa]")
     ap.add_argument("--phi-eq", choices=("phi_fit", "joint"), default="phi_fit")
     ap.add_argument("--pressure", default="p", help="particle-pressure column: p (default), szz, p_inplane")
     a = ap.parse_args(argv)
@@ -781,7 +789,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             if eta is None:
                 raise ValueError(f"{path}: no scene.yaml with a fluid next to it: give --eta")
             pts = closure_points(pd.read_csv(path), eta, n_blocks=a.blocks, method=a.method,
-                                 phi_min=a.phi_min, z_min=a.z_min, pressure=a.pressure)
+                                 phi_min=a.phi_min, z_min=a.z_min, pressure=a.pressure,
+                                 gamma_min=a.gamma_min, p_min=a.p_min)
             pts["block"] = pts["block"] + 1000 * k
             pts["source"] = str(path)
             parts.append(pts)

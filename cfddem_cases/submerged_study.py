@@ -12,8 +12,9 @@
 * ``closure``: coarse-grained fields of both runs (``python -m analysis cg``), the immersed
   closure points and the fit of mu(J), phi(J) and the dilatancy K (``python -m analysis.viscous``)
   -> runs/submerged/closure, docs/data/closure_immersed.yaml
-* ``sensitivity``: phi0 = 0.575, the 1.5 mm pair, the Beetstra drag law on the pair, each with
-  the contrast observables and the wall time -> docs/data/submerged_sensitivity.csv
+* ``sensitivity``: the 1.5 mm pair, the pair at St = 1, the Beetstra drag law on the pair, and
+  phi0 = 0.585 (the dense pile's geometry), each with the contrast observables and the wall time
+  -> docs/data/submerged_sensitivity.csv
 * ``coupling``: the bed stabilisation against the coupling interval on the small dense demo
   (cfddem_cases/scenes/submerged_dense.yaml) -> docs/data/cfddem_coupling_interval.csv
 
@@ -119,29 +120,46 @@ def figures() -> None:
 
 
 def closure() -> None:
+    """Coarse-grained fields (kernel 1.5 d: mu converged, docs/accuracy-cost.md) of both runs,
+    the closure points of the sheared dense pile, and the fit.  Points left out: the base layer
+    (z <= 2 d), the free surface (P <= 5 % of the column's buoyant weight, where mu = tau/P is
+    noise over nothing) and the unsheared (gamma_dot <= 0.3 /s: J there is the kernel's
+    velocity noise, a few mm/s over 3 mm)."""
     out = OUT / "closure"
     out.mkdir(parents=True, exist_ok=True)
     tables = []
+    d, weight = [], []
     for case in ("loose", "dense"):
-        fields = out / f"{case}_fields.csv"
+        fields = OUT / case / "cg" / "fields.csv"
         if not fields.is_file():
+            fields.parent.mkdir(parents=True, exist_ok=True)
+            # 31 frames spread over the run (the fit bootstraps over blocks of them)
+            t_end = yaml.safe_load((OUT / case / "scene.yaml").read_text())["run"]["end_time"]
+            hold = json.loads((OUT / case / "setup.json").read_text())["hold_time"]
+            times = [f"{hold + t:.6g}" for t in np.linspace(0.0, t_end, 31)]
             subprocess.run([PY, "-m", "analysis", "cg", str(OUT / case), "--width", "1.5",
-                            "--out", str(fields)], cwd=REPO, check=True)
+                            "--times", *times, "--out", str(fields)], cwd=REPO, check=True)
         tables.append(str(fields))
+        sc = yaml.safe_load((OUT / case / "scene.yaml").read_text())
+        d.append(sc["grains"]["diameter"])
+        weight.append((sc["grains"]["density"] - sc["fluid"]["density"]) * 9.81 * 0.55 * sc["column"]["height"])
     shutil.copyfile(DATA / "closure_incline_invariant.yaml", out / "closure_immersed.yaml")
     subprocess.run([PY, "-m", "analysis.viscous", *tables, "--closure", str(out / "closure_immersed.yaml"),
-                    "--out", str(out)], cwd=REPO, check=True)
+                    "--out", str(out), "--z-min", f"{2 * max(d):.6g}", "--p-min", f"{0.05 * min(weight):.6g}",
+                    "--gamma-min", "0.3"], cwd=REPO, check=True)
     shutil.copyfile(out / "closure_immersed.yaml", DATA / "closure_immersed.yaml")
-    for name in ("immersed_closure.png",):
-        shutil.copyfile(out / name, FIG / f"submerged_{name}")
+    shutil.copyfile(out / "immersed_closure.png", FIG / "submerged_immersed_closure.png")
     shutil.copyfile(out / "immersed_fit.json", DATA / "submerged_immersed_fit.json")
 
 
 SENSITIVITY = {
-    # label: (loose scene or None, dense scene or None, changes)
-    "phi0_0.575": (None, "rondon_dense", {"packing.volume_fraction": 0.575, "column.height": 0.045}),
+    # label: (loose scene or None, dense scene or None, changes); the longest runs first
     "d_1.5mm": ("rondon_loose_d1.5", "rondon_dense_d1.5", {}),
+    # St = 1 (eta 21.2 mPa s): the largest St without added mass (slumplab.physics); it brings the
+    # viscous number at the fall rate, eta / (P T_fall), to 1.75 x the experiment's (26 x for St kept)
+    "St_1": ("rondon_loose", "rondon_dense", {"fluid.viscosity": 0.0212}),
     "Beetstra": ("rondon_loose", "rondon_dense", {"fidelity.drag_law": "Beetstra"}),
+    "phi0_0.585": (None, "rondon_dense", {"packing.volume_fraction": 0.585}),
 }
 
 
@@ -169,13 +187,22 @@ def sensitivity(jobs: int) -> None:
                 r.update(_row(submerged.run_observables(f), case))
         rows.append(r)
     table = pd.DataFrame(rows)
+    # a variant without its own loose (or dense) run is compared with the reference one
+    for c in [c for c in table.columns if c.startswith(("loose_", "dense_"))]:
+        table[c] = table[c].fillna(table.loc[0, c])
+    table["runout_ratio"] = table["dense_runout"] / table["loose_runout"]
+    table["t95_ratio"] = table["dense_t95_over_T_fall"] / table["loose_t95_over_T_fall"]
+    table["signs_hold"] = (table["loose_p_start_over_weight"] > 0) & (table["dense_p_start_over_weight"] < 0)
     atomic_write_text(DATA / "submerged_sensitivity.csv", table.to_csv(index=False, float_format="%.4g"))
     print(table.to_string())
 
 
 def _row(obs: dict, case: str) -> dict:
-    keys = ("phi0", "runout", "t95_over_T_fall", "stop_over_T_fall", "p_start_over_weight", "wall_time_s")
-    return {f"{case}_{k}": obs.get(k, np.nan) for k in keys}
+    summ = json.loads((Path(obs["run"]) / "summary.json").read_text())
+    return {f"{case}_phi0": obs["phi0"], f"{case}_runout": obs["runout_normalized"],
+            f"{case}_t95_over_T_fall": obs["t95_over_T_fall"], f"{case}_stop_over_T_fall": obs["stop_over_T_fall"],
+            f"{case}_p_start_over_weight": obs.get("start_mean_under_column_Pa", np.nan) / obs["weight_Pa"],
+            f"{case}_wall_s": summ.get("wall_time_s", np.nan)}
 
 
 def coupling(jobs: int) -> None:
