@@ -345,13 +345,18 @@ class MuJModel:
     ----------
     phi_m : float
         Jamming volume fraction in the Einstein term (from :class:`PhiJModel`).
+    mu_1 : float, optional
+        Hold mu_1 at this value (e.g. the dry quasi-static friction mu_s: Boyer et al.'s mu_1 is
+        the contact friction at J -> 0) and fit (mu_2, J0) only: for data that do not reach
+        J << J0, where mu_1 and J0 trade off.
     """
 
     names = MU_J_PARAMS
 
-    def __init__(self, phi_m: float):
+    def __init__(self, phi_m: float, mu_1: float | None = None):
         _check_phi_m(phi_m)
         self.phi_m = float(phi_m)
+        self.mu_1 = None if mu_1 is None else float(mu_1)
         self.params: tuple | None = None
         self.covariance: np.ndarray | None = None
 
@@ -382,16 +387,27 @@ class MuJModel:
             dm0 = min(max(float(np.percentile(y, 95)) - a0, 0.01), 4.9)
             starts = [[a0, dm0, min(max(lj0, math.log(1e-9) + 0.1), math.log(10.0) - 0.1)]
                       for lj0 in np.linspace(lo - 1.0, hi + 1.0, 5)]
+        lo_b, hi_b = [0.0, 0.0, math.log(1e-9)], [3.0, 5.0, math.log(10.0)]
+        if self.mu_1 is not None:           # a held: fit (dm, ln J0)
+            m1 = self.mu_1
+            f3 = f
+            f = lambda x, dm, lj0: f3(x, m1, dm, lj0)  # noqa: E731
+            starts = [[min(max(p0[1] + p0[0] - m1, 0.01), 4.9), p0[2]] for p0 in starts]
+            lo_b, hi_b = lo_b[1:], hi_b[1:]
         for p0 in starts:
             try:
                 with warnings.catch_warnings():
                     warnings.simplefilter("ignore")
                     popt, pcov = curve_fit(f, J, y, p0=p0, sigma=s, absolute_sigma=s is not None,
-                                           bounds=([0.0, 0.0, math.log(1e-9)], [3.0, 5.0, math.log(10.0)]),
-                                           maxfev=20000)
+                                           bounds=(lo_b, hi_b), maxfev=20000)
             except (RuntimeError, ValueError):
                 continue
-            r = (y - f(J, *popt)) / (1.0 if s is None else s)
+            if self.mu_1 is not None:
+                popt = np.concatenate([[self.mu_1], popt])
+                pc = np.zeros((3, 3))
+                pc[1:, 1:] = pcov
+                pcov = pc
+            r = (y - (f3 if self.mu_1 is not None else f)(J, *popt)) / (1.0 if s is None else s)
             cost = float(np.dot(r, r))
             if np.all(np.isfinite(popt)) and (best is None or cost < best[0]):
                 best = (cost, popt, pcov)
@@ -511,7 +527,7 @@ class ImmersedFit:
 
 
 def _fit_all(J, mu, phi, tan_psi, phi_eq: str, in_friction: bool, names: tuple,
-             start: Sequence[float] | None = None) -> np.ndarray:
+             start: Sequence[float] | None = None, mu_1: float | None = None) -> np.ndarray:
     """One fit of the three laws; NaNs where a fit fails (``start``: see MuJModel.estimate)."""
     out = np.full(len(names), np.nan)
     pm = PhiJModel()
@@ -521,7 +537,7 @@ def _fit_all(J, mu, phi, tan_psi, phi_eq: str, in_friction: bool, names: tuple,
     dil = DilatancyModel(None if phi_eq == "joint" else phi_m)
     ok_dil = tan_psi is not None and dil.estimate(J, phi, tan_psi)
     y = mu - tan_psi if (in_friction and tan_psi is not None) else mu
-    mm = MuJModel(phi_m)
+    mm = MuJModel(phi_m, mu_1=mu_1)
     ok_mu = mm.estimate(J, y, start=start)
     vals = {"phi_m": phi_m}
     if ok_mu:
@@ -536,7 +552,8 @@ def _fit_all(J, mu, phi, tan_psi, phi_eq: str, in_friction: bool, names: tuple,
 
 
 def bootstrap_immersed(points: pd.DataFrame, n_boot: int = 500, seed: int = 0, phi_eq: str = "phi_fit",
-                       dilatancy_in_friction: bool = True, confidence: float = 0.68) -> ImmersedFit:
+                       dilatancy_in_friction: bool = True, confidence: float = 0.68,
+                       mu_1: float | None = None) -> ImmersedFit:
     """Fit mu(J), phi(J) and tan psi = K (phi - phi_eq(J)) and bootstrap over time blocks.
 
     Parameters
@@ -558,6 +575,8 @@ def bootstrap_immersed(points: pd.DataFrame, n_boot: int = 500, seed: int = 0, p
         is given.
     confidence : float
         Level of the reported percentile interval (0.68: about +- one standard deviation).
+    mu_1 : float, optional
+        Hold mu_1 at this value (see :class:`MuJModel`); its std is then 0.
 
     Returns
     -------
@@ -589,7 +608,7 @@ def bootstrap_immersed(points: pd.DataFrame, n_boot: int = 500, seed: int = 0, p
 
     def fit_rows(rows: np.ndarray, start=None) -> np.ndarray:
         return _fit_all(rows[:, 0], rows[:, 1], rows[:, 2], rows[:, 3] if has_t else None,
-                        phi_eq, dilatancy_in_friction, names, start)
+                        phi_eq, dilatancy_in_friction, names, start, mu_1)
 
     full = fit_rows(np.concatenate(groups))
     if not np.all(np.isfinite(full)):
@@ -776,6 +795,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--z-min", type=float, default=0.0, help="leave out points at or below this height [m]")
     ap.add_argument("--gamma-min", type=float, default=0.0, help="leave out points sheared at or below this [1/s]")
     ap.add_argument("--p-min", type=float, default=0.0, help="leave out points at or below this pressure [Pa]")
+    ap.add_argument("--mu-1", type=float, help="hold mu_1 at this value (e.g. the dry mu_s) and fit mu_2, J0")
     ap.add_argument("--phi-eq", choices=("phi_fit", "joint"), default="phi_fit")
     ap.add_argument("--pressure", default="p", help="particle-pressure column: p (default), szz, p_inplane")
     a = ap.parse_args(argv)
@@ -795,7 +815,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             pts["source"] = str(path)
             parts.append(pts)
         points = pd.concat(parts, ignore_index=True)
-        fit = bootstrap_immersed(points, n_boot=a.n_boot, seed=a.seed, phi_eq=a.phi_eq)
+        fit = bootstrap_immersed(points, n_boot=a.n_boot, seed=a.seed, phi_eq=a.phi_eq, mu_1=a.mu_1)
         out = Path(a.out)
         out.mkdir(parents=True, exist_ok=True)
         points.to_csv(out / "immersed_points.csv", index=False)

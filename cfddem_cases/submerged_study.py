@@ -78,7 +78,13 @@ def run_all(jobs: list[tuple[Path, Path]], n_parallel: int = 2, runner: list[str
     def one(job):
         scene, folder = job
         if (folder / "DONE").is_file():
-            return {"run": folder.name, "status": "reused", "wall_s": np.nan}
+            if _same_scene(scene, folder):
+                return {"run": folder.name, "status": "reused", "wall_s": np.nan}
+            # a finished run of an earlier version of the scene: kept aside, never overwritten
+            old = folder.with_name(f"{folder.name}.superseded-{time.strftime('%Y%m%d-%H%M%S')}")
+            folder.rename(old)
+            print(f"submerged_study: {folder.name}: the scene changed; the finished run moved to {old.name}",
+                  flush=True)
         folder.parent.mkdir(parents=True, exist_ok=True)
         log = folder.parent / f"{folder.name}.log"
         t0 = time.perf_counter()
@@ -94,6 +100,14 @@ def run_all(jobs: list[tuple[Path, Path]], n_parallel: int = 2, runner: list[str
 
     with ThreadPoolExecutor(n_parallel) as ex:
         return list(ex.map(one, jobs))
+
+
+def _same_scene(scene: Path, folder: Path) -> bool:
+    """Whether the finished run in ``folder`` is a run of the scene file ``scene``."""
+    from slumplab.rundir import OWNER, scene_hash
+    from slumplab.scene import load_scene
+    owner = folder / OWNER
+    return owner.is_file() and owner.read_text().strip() == scene_hash(load_scene(scene).to_yaml())
 
 
 def pair(jobs: int) -> None:
@@ -144,9 +158,12 @@ def closure() -> None:
         d.append(sc["grains"]["diameter"])
         weight.append((sc["grains"]["density"] - sc["fluid"]["density"]) * 9.81 * 0.55 * sc["column"]["height"])
     shutil.copyfile(DATA / "closure_incline_invariant.yaml", out / "closure_immersed.yaml")
+    # mu_1 held at the dry mu_s of the same grains (the contact friction at J -> 0): the points
+    # lie at J > 5e-4, where a free mu_1 trades off against J0 (it runs to 0)
+    mu_s = yaml.safe_load((DATA / "closure_incline_invariant.yaml").read_text())["mu_s"]["value"]
     subprocess.run([PY, "-m", "analysis.viscous", *tables, "--closure", str(out / "closure_immersed.yaml"),
                     "--out", str(out), "--z-min", f"{2 * max(d):.6g}", "--p-min", f"{0.05 * min(weight):.6g}",
-                    "--gamma-min", "0.3"], cwd=REPO, check=True)
+                    "--gamma-min", "0.3", "--mu-1", f"{mu_s:.6g}"], cwd=REPO, check=True)
     shutil.copyfile(out / "closure_immersed.yaml", DATA / "closure_immersed.yaml")
     shutil.copyfile(out / "immersed_closure.png", FIG / "submerged_immersed_closure.png")
     shutil.copyfile(out / "immersed_fit.json", DATA / "submerged_immersed_fit.json")
@@ -155,9 +172,9 @@ def closure() -> None:
 SENSITIVITY = {
     # label: (loose scene or None, dense scene or None, changes); the longest runs first
     "d_1.5mm": ("rondon_loose_d1.5", "rondon_dense_d1.5", {}),
-    # St = 1 (eta 21.2 mPa s): the largest St without added mass (slumplab.physics); it brings the
+    # St = 0.99 (eta 21.5 mPa s): about the largest St without added mass (slumplab.physics); it brings the
     # viscous number at the fall rate, eta / (P T_fall), to 1.75 x the experiment's (26 x for St kept)
-    "St_1": ("rondon_loose", "rondon_dense", {"fluid.viscosity": 0.0212}),
+    "St_1": ("rondon_loose", "rondon_dense", {"fluid.viscosity": 0.0215}),
     "Beetstra": ("rondon_loose", "rondon_dense", {"fidelity.drag_law": "Beetstra"}),
     "phi0_0.585": (None, "rondon_dense", {"packing.volume_fraction": 0.585}),
 }
@@ -190,17 +207,24 @@ def sensitivity(jobs: int) -> None:
     # a variant without its own loose (or dense) run is compared with the reference one
     for c in [c for c in table.columns if c.startswith(("loose_", "dense_"))]:
         table[c] = table[c].fillna(table.loc[0, c])
-    table["runout_ratio"] = table["dense_runout"] / table["loose_runout"]
-    table["t95_ratio"] = table["dense_t95_over_T_fall"] / table["loose_t95_over_T_fall"]
+    # dense / loose runout at 3 s (the loose runs' end); the dense runout at 3 s from its front
+    table["runout_ratio_at_3s"] = table["dense_runout_at_3s"] / table["loose_runout_at_3s"]
     table["signs_hold"] = (table["loose_p_start_over_weight"] > 0) & (table["dense_p_start_over_weight"] < 0)
     atomic_write_text(DATA / "submerged_sensitivity.csv", table.to_csv(index=False, float_format="%.4g"))
     print(table.to_string())
 
 
 def _row(obs: dict, case: str) -> dict:
+    """Observables of one run for the sensitivity table; runouts also at t = 3 s (loose) and
+    6 s (dense), the ends of the shortest runs, so that runs of different lengths compare."""
     summ = json.loads((Path(obs["run"]) / "summary.json").read_text())
-    return {f"{case}_phi0": obs["phi0"], f"{case}_runout": obs["runout_normalized"],
-            f"{case}_t95_over_T_fall": obs["t95_over_T_fall"], f"{case}_stop_over_T_fall": obs["stop_over_T_fall"],
+    f = obs["front"]
+    t, x = f["t"].to_numpy(), f["front_m"].to_numpy()
+    at = {f"{case}_runout_at_{tc:g}s": (np.interp(tc, t, x) - obs["L0"]) / obs["L0"]
+          for tc in ((3.0,) if case == "loose" else (3.0, 6.0))}
+    return {f"{case}_phi0": obs["phi0"], **at,
+            f"{case}_runout_end": obs["runout_normalized"], f"{case}_t_end_s": float(t[-1]),
+            f"{case}_t95_over_T_fall": obs["t95_over_T_fall"],
             f"{case}_p_start_over_weight": obs.get("start_mean_under_column_Pa", np.nan) / obs["weight_Pa"],
             f"{case}_wall_s": summ.get("wall_time_s", np.nan)}
 

@@ -124,6 +124,20 @@ def test_mu_fit_recovers_parameters():
     assert np.sqrt(np.diag(m.covariance)) == pytest.approx(se, rel=0.2)
 
 
+def test_mu_fit_with_mu_1_held_recovers_mu_2_and_J0_above_J0():
+    """Points only at J > J0 (as in the submerged runs): with mu_1 held at its true value the fit
+    returns mu_2 and J0 within 4 of its own standard errors, and reports mu_1 exactly."""
+    rng = np.random.default_rng(3)
+    J = 10 ** rng.uniform(np.log10(2 * P["J0"]), np.log10(50 * P["J0"]), 400)
+    mu = mu_of_J(J, P["mu_1"], P["mu_2"], P["J0"], P["phi_m"]) + rng.normal(0, 0.01, J.size)
+    m = MuJModel(P["phi_m"], mu_1=P["mu_1"])
+    assert m.estimate(J, mu)
+    assert m.params[0] == P["mu_1"] and m.covariance[0, 0] == 0
+    se = np.sqrt(np.diag(m.covariance))
+    assert abs(m.params[1] - P["mu_2"]) < N_SIGMA * se[1]
+    assert abs(m.params[2] - P["J0"]) < N_SIGMA * se[2]
+
+
 @pytest.mark.parametrize("phi_m", [P["phi_m"], None])
 def test_dilatancy_fit_recovers_K(phi_m):
     d = synthetic()
