@@ -263,9 +263,9 @@ def _series(run: Path) -> dict:
     return {"t": ts["t"].to_numpy(), "front": ts["front"].to_numpy(), "p": p}
 
 
-def _binned(p: np.ndarray, width: float = 0.05) -> np.ndarray:
-    """Mean excess pressure at the first probe in windows of ``width`` s after the gate."""
-    edges = np.arange(0.0, p[:, 0].max() + width, width)
+def _binned(p: np.ndarray, width: float = 0.05, end: float = 0.6) -> np.ndarray:
+    """Mean excess pressure at the first probe in windows of ``width`` s from the gate to ``end``."""
+    edges = np.arange(0.0, end + 1e-9, width)
     idx = np.digitize(p[:, 0], edges)
     return np.array([p[idx == i, 1].mean() if np.any(idx == i) else np.nan for i in range(1, len(edges))])
 
