@@ -15,6 +15,7 @@
 * ``sensitivity``: the 1.5 mm pair, the pair at St = 1, the Beetstra drag law on the pair, and
   phi0 = 0.585 (the dense pile's geometry), each with the contrast observables and the wall time
   -> docs/data/submerged_sensitivity.csv
+* ``tables``: the markdown tables of docs/submerged.md from the files above
 * ``coupling``: the bed stabilisation against the coupling interval on the small dense demo
   (cfddem_cases/scenes/submerged_dense.yaml) -> docs/data/cfddem_coupling_interval.csv
 
@@ -110,6 +111,22 @@ def _same_scene(scene: Path, folder: Path) -> bool:
     return owner.is_file() and owner.read_text().strip() == scene_hash(load_scene(scene).to_yaml())
 
 
+def _reuse_preparation(source: Path, scene: Path, folder: Path) -> None:
+    """Start the run folder of ``scene`` with the finished packing of the run ``source``: the
+    engine reuses a finished ``prep/`` of its own folder (``slumplab.dem.prepare_column``)."""
+    from slumplab.rundir import OWNER, scene_hash
+    from slumplab.scene import load_scene
+    if not (source / "prep" / "prep_done.json").is_file():
+        raise SystemExit(f"submerged_study: {folder.name} needs the finished packing of {source}")
+    if folder.exists():
+        shutil.rmtree(folder)            # unfinished (the caller checked DONE)
+    folder.mkdir(parents=True)
+    atomic_write_text(folder / OWNER, scene_hash(load_scene(scene).to_yaml()) + "\n")
+    shutil.copytree(source / "prep", folder / "prep")
+    for name in ("prepared.restart", "prepared.dump"):
+        shutil.copyfile(source / name, folder / name)
+
+
 def pair(jobs: int) -> None:
     recs = run_all([(SCENES / "rondon_loose.yaml", OUT / "loose"),
                     (SCENES / "rondon_dense.yaml", OUT / "dense")], jobs)
@@ -174,7 +191,9 @@ SENSITIVITY = {
     "d_1.5mm": ("rondon_loose_d1.5", "rondon_dense_d1.5", {}),
     # St = 0.99 (eta 21.5 mPa s): about the largest St without added mass (slumplab.physics); it brings the
     # viscous number at the fall rate, eta / (P T_fall), to 1.75 x the experiment's (26 x for St kept)
-    "St_1": ("rondon_loose", "rondon_dense", {"fluid.viscosity": 0.0215}),
+    # (the piles of the main pair, prepared in the main liquid: only the collapse liquid changes)
+    "St_1": ("rondon_loose", "rondon_dense", {"fluid.viscosity": 0.0215, "prep_from": "pair",
+                                               "run.end_time": {"loose": 3.0, "dense": 6.0}}),
     "Beetstra": ("rondon_loose", "rondon_dense", {"fidelity.drag_law": "Beetstra"}),
     "phi0_0.585": (None, "rondon_dense", {"packing.volume_fraction": 0.585}),
 }
@@ -188,8 +207,12 @@ def sensitivity(jobs: int) -> None:
         for case, base in (("loose", lo), ("dense", de)):
             if base is None:
                 continue
-            scene = _variant(base, f"{label}-{case}", **changes) if changes else SCENES / f"{base}.yaml"
+            # a value given per case ({"loose": .., "dense": ..}) is that case's
+            ch = {k: (v[case] if isinstance(v, dict) else v) for k, v in changes.items() if k != "prep_from"}
+            scene = _variant(base, f"{label}-{case}", **ch) if ch else SCENES / f"{base}.yaml"
             folder = OUT / "sensitivity" / f"{label}-{case}"
+            if changes.get("prep_from") == "pair" and not (folder / "DONE").is_file():
+                _reuse_preparation(OUT / case, scene, folder)
             folders[(label, case)] = folder
             jobs_list.append((scene, folder))
     run_all(jobs_list, jobs)
@@ -270,16 +293,91 @@ def _binned(p: np.ndarray, width: float = 0.05, end: float = 0.6) -> np.ndarray:
     return np.array([p[idx == i, 1].mean() if np.any(idx == i) else np.nan for i in range(1, len(edges))])
 
 
+def tables() -> None:
+    """Markdown tables of the contrast, the closure fit and the sensitivity (docs/submerged.md)."""
+    c = json.loads((DATA / "submerged_contrast.json").read_text())
+    lo, de, da = c["loose"], c["dense"], c["data"]
+    fl = {k: pd.read_csv(OUT / k / "timeseries.csv") for k in ("loose", "dense")}
+
+    def at(case, t):
+        f = fl[case]
+        return (np.interp(t, f["t"], f["front"]) - c[case]["L0"]) / c[case]["L0"]
+
+    def speed(case):
+        f = fl[case]
+        t, x = f["t"].to_numpy(), f["front"].to_numpy()
+        return 1e3 * (x[-1] - np.interp(t[-1] - 1.0, t, x))
+
+    from analysis.submerged import rondon_front
+    exp = {k: rondon_front(k) for k in ("loose", "dense")}
+
+    def at_exp(case, t):
+        df = exp[case]
+        return (np.interp(t, df["t"], df["front_m"]) - df.attrs["L0"]) / df.attrs["L0"]
+
+    def exp_at(t):
+        return f"{at_exp('loose', t):.2f} / {at_exp('dense', t):.2f} (ratio {at_exp('dense', t) / at_exp('loose', t):.2f})"
+
+    rows = [("phi0 (measured)", f"{lo['phi0']:.3f}", f"{de['phi0']:.3f}", "", "0.55 / 0.60"),
+            ("runout at 1 s", f"{at('loose', 1):.3f}", f"{at('dense', 1):.3f}",
+             f"{at('dense', 1) / at('loose', 1):.2f}", exp_at(1.0)),
+            ("runout at 3 s", f"{at('loose', 3):.3f}", f"{at('dense', 3):.3f}",
+             f"{at('dense', 3) / at('loose', 3):.2f}", exp_at(3.0)),
+            ("final runout (L∞ − L0)/L0", f"{lo['runout_normalized']:.3f}", f"{de['runout_normalized']:.3f}",
+             f"{c['checks']['runout_ratio']:.2f}", f"{da['loose']['runout_normalized']:.2f} / "
+             f"{da['dense']['runout_normalized']:.2f} (ratio {c['checks']['data_runout_ratio']:.2f})"),
+            ("time to 0.95 L∞", f"{lo['t95_s']:.2f} s = {lo['t95_over_T_fall']:.0f} T_fall",
+             f"{de['t95_s']:.2f} s = {de['t95_over_T_fall']:.0f} T_fall", f"{c['checks']['t95_ratio']:.2f}",
+             f"ratio {c['checks']['data_t95_ratio']:.2f}"),
+            ("front within 1 % of L∞", f"{lo['stop_s']:.2f} s", f"{de['stop_s']:.2f} s",
+             f"{c['checks']['stop_ratio']:.2f}", f"ratio {c['checks']['data_stop_ratio']:.2f} (lower bound)"),
+            ("front speed over the last 1 s [mm/s]", f"{speed('loose'):.2f}", f"{speed('dense'):.2f}", "", ""),
+            ("basal excess pressure, first 10 %, under the column / buoyant weight",
+             f"{lo['start_mean_under_column_Pa'] / lo['weight_Pa']:+.3f}",
+             f"{de['start_mean_under_column_Pa'] / de['weight_Pa']:+.3f}", "", "+ / − (abstract)")]
+    out = ["| | loose | dense | dense / loose | data (loose / dense) |", "|---|---|---|---|---|"]
+    out += [f"| {a} | {b} | {d} | {e} | {f} |" for a, b, d, e, f in rows]
+    checks = c["checks"]
+    out.append("")
+    out.append("Checks (`analysis.submerged.contrast`): loose runs further **%s**, loose faster **%s**, "
+               "dense stops more than twice later **%s**, signs + / − **%s**." % tuple(
+                   "yes" if checks[k] else "no" for k in ("loose_runs_further", "loose_faster",
+                                                          "dense_stops_later", "signs")))
+    print("\n".join(out) + "\n")
+    fit = json.loads((DATA / "submerged_immersed_fit.json").read_text())
+    lines = ["| parameter | fit | bootstrap std | 68 % interval | Boyer et al. 2011 / Pailha et al. 2008 |",
+             "|---|---|---|---|---|"]
+    ref = {"mu_1": "0.32 (held here at the dry μs)", "mu_2": "0.7", "J0": "0.005", "phi_m": "0.585", "K": "≈ 4"}
+    for k in ("mu_1", "mu_2", "J0", "phi_m", "K"):
+        v = fit[k]
+        lines.append(f"| {k} | {v['value']:.4g} | {v['std']:.2g} | [{v['ci'][0]:.4g}, {v['ci'][1]:.4g}] | {ref[k]} |")
+    lines.append(f"\n{fit['n_points']} points in {fit['n_blocks']} time blocks, J from {fit['J_range'][0]:.2g} "
+                 f"to {fit['J_range'][1]:.2g}; {fit['n_boot']} resamples ({fit['n_failed']} failed).")
+    print("\n".join(lines) + "\n")
+    t = pd.read_csv(DATA / "submerged_sensitivity.csv")
+    cols = [("variant", "{}"), ("loose_phi0", "{:.3f}"), ("dense_phi0", "{:.3f}"), ("loose_runout_at_3s", "{:.3f}"),
+            ("dense_runout_at_3s", "{:.3f}"), ("dense_runout_at_6s", "{:.3f}"), ("runout_ratio_at_3s", "{:.2f}"),
+            ("loose_p_start_over_weight", "{:+.3f}"), ("dense_p_start_over_weight", "{:+.3f}"),
+            ("loose_wall_s", "{:.0f}"), ("dense_wall_s", "{:.0f}")]
+    head = ["variant", "φ0 loose", "φ0 dense", "runout loose at 3 s", "runout dense at 3 s", "dense at 6 s",
+            "dense/loose at 3 s", "p_e/W loose", "p_e/W dense", "wall loose [s]", "wall dense [s]"]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for _, r in t.iterrows():
+        lines.append("| " + " | ".join(f.format(r[c]) if c in r and pd.notna(r[c]) else "–" for c, f in cols) + " |")
+    print("\n".join(lines))
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="cfddem_cases/submerged_study.py")
     ap.add_argument("stages", nargs="*", default=["pair", "figures", "closure"],
-                    choices=["pair", "figures", "closure", "sensitivity", "coupling"])
+                    choices=["pair", "figures", "closure", "sensitivity", "coupling", "tables"])
     ap.add_argument("--jobs", type=int, default=2, help="runs at once (1 rank each)")
     a = ap.parse_args(argv)
     for stage in a.stages:
         t0 = time.perf_counter()
         {"pair": lambda: pair(a.jobs), "figures": figures, "closure": closure,
-         "sensitivity": lambda: sensitivity(a.jobs), "coupling": lambda: coupling(a.jobs)}[stage]()
+         "sensitivity": lambda: sensitivity(a.jobs), "coupling": lambda: coupling(a.jobs),
+         "tables": tables}[stage]()
         print(f"submerged_study: {stage} done in {time.perf_counter() - t0:.0f} s", flush=True)
     return 0
 
