@@ -143,7 +143,8 @@ def figures() -> None:
     for name in ("fronts_fall.png", "fronts_drain.png", "basal_pressure.png"):
         if (out / name).is_file():
             shutil.copyfile(out / name, FIG / f"submerged_{name}")
-    submerged_maps.maps_pair(OUT / "loose", OUT / "dense", out / "maps.png")
+    # early, middle and late (nearest written fluid times: every 10 output intervals)
+    submerged_maps.maps_pair(OUT / "loose", OUT / "dense", out / "maps.png", times=(0.4, 1.0, 3.0, 12.0))
     shutil.copyfile(out / "maps.png", FIG / "submerged_maps.png")
     atomic_write_text(DATA / "submerged_contrast.json",
                       json.dumps(json.loads((out / "contrast.json").read_text()), indent=1) + "\n")
@@ -186,6 +187,9 @@ def closure() -> None:
     shutil.copyfile(out / "immersed_fit.json", DATA / "submerged_immersed_fit.json")
 
 
+# the sensitivity runs are 3 s (loose) and 6 s (dense) long, compared at those times
+_SHORT = {"run.end_time": {"loose": 3.0, "dense": 6.0}, "run.output_interval": {"loose": 0.02, "dense": 0.05}}
+
 SENSITIVITY = {
     # label: (loose scene or None, dense scene or None, changes); the longest runs first
     "d_1.5mm": ("rondon_loose_d1.5", "rondon_dense_d1.5", {}),
@@ -194,8 +198,8 @@ SENSITIVITY = {
     # (the piles of the main pair, prepared in the main liquid: only the collapse liquid changes)
     "St_1": ("rondon_loose", "rondon_dense", {"fluid.viscosity": 0.0215, "prep_from": "pair",
                                                "run.end_time": {"loose": 3.0, "dense": 6.0}}),
-    "Beetstra": ("rondon_loose", "rondon_dense", {"fidelity.drag_law": "Beetstra"}),
-    "phi0_0.585": (None, "rondon_dense", {"packing.volume_fraction": 0.585}),
+    "Beetstra": ("rondon_loose", "rondon_dense", {"fidelity.drag_law": "Beetstra", **_SHORT}),
+    "phi0_0.585": (None, "rondon_dense", {"packing.volume_fraction": 0.585, **_SHORT}),
 }
 
 
