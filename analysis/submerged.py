@@ -631,6 +631,12 @@ def scaling_table(options: Sequence[tuple] | None = None) -> pd.DataFrame:
 
 
 # ---- run folders: one run's observables and the loose/dense contrast ----------------------------------
+#: The creep stopping criterion of :func:`run_observables`: front speed below 1 % of L0 per second
+#: (0.6 mm/s for Rondon's 6 cm column: a tenth of a grain per second), over a 2 s window.
+CREEP_SPEED = 0.01
+CREEP_WINDOW = 2.0
+
+
 def run_observables(run: str | Path, tol: float = 0.01, start_fraction: float = 0.1,
                     noise: float | None = None) -> dict:
     """Observables of a finished submerged run folder.
@@ -680,7 +686,15 @@ def run_observables(run: str | Path, tol: float = 0.01, start_fraction: float = 
            "rho_f": fl["density"], "eta_f": fl["viscosity"], "T_fall": ts["T_fall"], "T_drain": ts["T_drain"],
            "runout_m": final_front(f), "runout_normalized": (final_front(f) - L0) / L0,
            "t95_s": time_to_fraction(t, f, 0.95), "stop_s": t_stop}
-    for k in ("t95_s", "stop_s"):
+    # the creep criterion: the front speed (slope over CREEP_WINDOW) stays below CREEP_SPEED x L0;
+    # a pile still faster at the end of the record has only a lower bound, the record's end
+    t_creep = stopping_time(t, f, method="creep", v_creep=CREEP_SPEED * L0, window=CREEP_WINDOW)
+    # time to 95 % of the runout (L - L0 against L_inf - L0): the duration measure that a slow
+    # grain-scale creep at the toe does not move much
+    out["t95_runout_s"] = time_to_fraction(t, f - L0, 0.95)
+    out["still_creeping"] = bool(not np.isfinite(t_creep))
+    out["stop_creep_s"] = float(t[-1]) if out["still_creeping"] else t_creep
+    for k in ("t95_s", "t95_runout_s", "stop_s", "stop_creep_s"):
         out[k.replace("_s", "_over_T_fall")] = out[k] / ts["T_fall"]
         out[k.replace("_s", "_over_T_drain")] = out[k] / ts["T_drain"]
     weight = (rho_s - fl["density"]) * G * phi0 * H0
@@ -725,16 +739,24 @@ def contrast(loose_run: str | Path, dense_run: str | Path, out: str | Path | Non
         t, f = df["t"].to_numpy(), df["front_m"].to_numpy()
         L0 = df.attrs["L0"]
         data[case] = {"runout_normalized": (final_front(f) - L0) / L0, "t95_s": time_to_fraction(t, f, 0.95),
-                      "stop_s": stopping_time(t, f)}
+                      "t95_runout_s": time_to_fraction(t, f - L0, 0.95), "stop_s": stopping_time(t, f)}
     lo, de = obs["loose"], obs["dense"]
     checks = {"runout_ratio": de["runout_normalized"] / lo["runout_normalized"],
               "t95_ratio": de["t95_s"] / lo["t95_s"], "stop_ratio": de["stop_s"] / lo["stop_s"],
+              # creep criterion; a lower bound when the dense pile still creeps at its end
+              "stop_creep_ratio": de["stop_creep_s"] / lo["stop_creep_s"],
+              "stop_creep_ratio_is_lower_bound": bool(de["still_creeping"]),
               "data_runout_ratio": data["dense"]["runout_normalized"] / data["loose"]["runout_normalized"],
               "data_t95_ratio": data["dense"]["t95_s"] / data["loose"]["t95_s"],
-              "data_stop_ratio": data["dense"]["stop_s"] / data["loose"]["stop_s"]}
+              "data_stop_ratio": data["dense"]["stop_s"] / data["loose"]["stop_s"],
+              "t95_runout_ratio": de["t95_runout_s"] / lo["t95_runout_s"],
+              "data_t95_runout_ratio": data["dense"]["t95_runout_s"] / data["loose"]["t95_runout_s"]}
     checks["loose_runs_further"] = bool(checks["runout_ratio"] < 1)
     checks["loose_faster"] = bool(checks["t95_ratio"] > 1)
-    checks["dense_stops_later"] = bool(checks["stop_ratio"] > 2)        # "several times longer"
+    # "several times longer": the time to 95 % of the runout more than doubles (the data: 2.4).
+    # The 1 % band around the last front and the creep speed are reported too, but both are
+    # fooled by grain-scale creep at the toe that outlasts either record.
+    checks["dense_stops_later"] = bool(checks["t95_runout_ratio"] > 2)
     signs = (lo.get("start_sign_under_column"), de.get("start_sign_under_column"))
     checks["signs"] = bool(signs == (1, -1))
     checks["all"] = all(checks[k] for k in ("loose_runs_further", "loose_faster", "dense_stops_later", "signs"))

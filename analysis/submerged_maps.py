@@ -59,6 +59,7 @@ def run_fields(run: str | Path, times: Sequence[float] | None = None, n_times: i
         chosen = [written[i] for i in idx]
     else:
         chosen = [min(written, key=lambda tp: abs(tp[0] - t)) for t in times]
+        chosen = [c for k, c in enumerate(chosen) if c[1] not in [q for _, q in chosen[:k]]]
     rho_f = scene["fluid"]["density"]
     phis, ps = [], []
     for _, folder in chosen:

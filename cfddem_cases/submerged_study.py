@@ -146,8 +146,8 @@ def figures() -> None:
     # early, middle and late (nearest written fluid times: every 10 output intervals)
     submerged_maps.maps_pair(OUT / "loose", OUT / "dense", out / "maps.png", times=(0.4, 1.0, 3.0, 12.0))
     shutil.copyfile(out / "maps.png", FIG / "submerged_maps.png")
-    atomic_write_text(DATA / "submerged_contrast.json",
-                      json.dumps(json.loads((out / "contrast.json").read_text()), indent=1) + "\n")
+    text = json.dumps(json.loads((out / "contrast.json").read_text()), indent=1) + "\n"
+    atomic_write_text(DATA / "submerged_contrast.json", text.replace(str(REPO) + "/", ""))
     print(json.dumps(res.get("checks", {}), indent=1))
 
 
@@ -165,10 +165,13 @@ def closure() -> None:
         fields = OUT / case / "cg" / "fields.csv"
         if not fields.is_file():
             fields.parent.mkdir(parents=True, exist_ok=True)
-            # 31 frames spread over the run (the fit bootstraps over blocks of them)
-            t_end = yaml.safe_load((OUT / case / "scene.yaml").read_text())["run"]["end_time"]
+            # 31 frames over the flowing part, gate to 0.95 L_inf (the fit bootstraps over blocks
+            # of them; a pile at rest gives no closure points)
+            from analysis.submerged import run_observables
+            obs = run_observables(OUT / case)
+            t_flow = obs["t95_s"] if np.isfinite(obs["t95_s"]) else float(obs["front"]["t"].iloc[-1])
             hold = json.loads((OUT / case / "setup.json").read_text())["hold_time"]
-            times = [f"{hold + t:.6g}" for t in np.linspace(0.0, t_end, 31)]
+            times = [f"{hold + t:.6g}" for t in np.linspace(0.0, t_flow, 31)]
             subprocess.run([PY, "-m", "analysis", "cg", str(OUT / case), "--width", "1.5",
                             "--times", *times, "--out", str(fields)], cwd=REPO, check=True)
         tables.append(str(fields))
@@ -252,8 +255,17 @@ def _row(obs: dict, case: str) -> dict:
     return {f"{case}_phi0": obs["phi0"], **at,
             f"{case}_runout_end": obs["runout_normalized"], f"{case}_t_end_s": float(t[-1]),
             f"{case}_t95_over_T_fall": obs["t95_over_T_fall"],
-            f"{case}_p_start_over_weight": obs.get("start_mean_under_column_Pa", np.nan) / obs["weight_Pa"],
+            f"{case}_p_start_over_weight": _p_early(Path(obs["run"]), obs),
             f"{case}_wall_s": summ.get("wall_time_s", np.nan)}
+
+
+def _p_early(run: Path, obs: dict, t1: float = 0.3) -> float:
+    """Mean basal excess pressure under the initial column over the first ``t1`` s after the
+    gate (about 3 T_fall; the same window for runs of any length), over the buoyant weight."""
+    from analysis.submerged import read_basal_pressure
+    t, p, xs = read_basal_pressure(run / "basal_pressure.csv")
+    sel = (t > 0) & (t <= t1)
+    return float(p[sel][:, np.asarray(xs) < obs["L0"]].mean() / obs["weight_Pa"])
 
 
 def coupling(jobs: int) -> None:
@@ -333,8 +345,18 @@ def tables() -> None:
             ("time to 0.95 L∞", f"{lo['t95_s']:.2f} s = {lo['t95_over_T_fall']:.0f} T_fall",
              f"{de['t95_s']:.2f} s = {de['t95_over_T_fall']:.0f} T_fall", f"{c['checks']['t95_ratio']:.2f}",
              f"ratio {c['checks']['data_t95_ratio']:.2f}"),
+            ("time to 95 % of the runout (L − L0)", f"{lo['t95_runout_s']:.2f} s = {lo['t95_runout_over_T_fall']:.0f} T_fall",
+             f"{de['t95_runout_s']:.2f} s = {de['t95_runout_over_T_fall']:.0f} T_fall",
+             f"{c['checks']['t95_runout_ratio']:.2f}", f"{da['loose']['t95_runout_s']:.2f} s / "
+             f"{da['dense']['t95_runout_s']:.2f} s (ratio {c['checks']['data_t95_runout_ratio']:.2f})"),
             ("front within 1 % of L∞", f"{lo['stop_s']:.2f} s", f"{de['stop_s']:.2f} s",
              f"{c['checks']['stop_ratio']:.2f}", f"ratio {c['checks']['data_stop_ratio']:.2f} (lower bound)"),
+            ("stop: front speed below 0.01 L0/s over 2 s",
+             f"{lo['stop_creep_s']:.2f} s" + (" (still creeping)" if lo["still_creeping"] else ""),
+             f"{'> ' if de['still_creeping'] else ''}{de['stop_creep_s']:.2f} s"
+             + (" (still creeping at the end)" if de["still_creeping"] else ""),
+             f"{'> ' if c['checks']['stop_creep_ratio_is_lower_bound'] else ''}{c['checks']['stop_creep_ratio']:.2f}",
+             "30–40 s for dense piles (seed paper)"),
             ("front speed over the last 1 s [mm/s]", f"{speed('loose'):.2f}", f"{speed('dense'):.2f}", "", ""),
             ("basal excess pressure, first 10 %, under the column / buoyant weight",
              f"{lo['start_mean_under_column_Pa'] / lo['weight_Pa']:+.3f}",
@@ -344,7 +366,7 @@ def tables() -> None:
     checks = c["checks"]
     out.append("")
     out.append("Checks (`analysis.submerged.contrast`): loose runs further **%s**, loose faster **%s**, "
-               "dense stops more than twice later **%s**, signs + / − **%s**." % tuple(
+               "dense takes more than twice as long to 95 %% of its runout **%s**, signs + / − **%s**." % tuple(
                    "yes" if checks[k] else "no" for k in ("loose_runs_further", "loose_faster",
                                                           "dense_stops_later", "signs")))
     print("\n".join(out) + "\n")
@@ -364,7 +386,7 @@ def tables() -> None:
             ("loose_p_start_over_weight", "{:+.3f}"), ("dense_p_start_over_weight", "{:+.3f}"),
             ("loose_wall_s", "{:.0f}"), ("dense_wall_s", "{:.0f}")]
     head = ["variant", "φ0 loose", "φ0 dense", "runout loose at 3 s", "runout dense at 3 s", "dense at 6 s",
-            "dense/loose at 3 s", "p_e/W loose", "p_e/W dense", "wall loose [s]", "wall dense [s]"]
+            "dense/loose at 3 s", "p_e/W loose, 0–0.3 s", "p_e/W dense, 0–0.3 s", "wall loose [s]", "wall dense [s]"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for _, r in t.iterrows():
         lines.append("| " + " | ".join(f.format(r[c]) if c in r and pd.notna(r[c]) else "–" for c, f in cols) + " |")
