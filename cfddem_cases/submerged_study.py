@@ -294,6 +294,39 @@ def coupling(jobs: int) -> None:
     table = pd.DataFrame(rows)
     atomic_write_text(DATA / "cfddem_coupling_interval.csv", table.to_csv(index=False, float_format="%.4g"))
     print(table.to_string())
+    coupling_rondon(jobs)
+
+
+def coupling_rondon(jobs: int) -> None:
+    """The main pair's loose pile (its packing reused) for 0.6 s at 10 and at 140 (the Courant
+    limit) DEM steps per fluid step, both stabilised, against the unstabilised run at its limit
+    of 1 step: the stabilisation's added inertia where K_e is at its cap."""
+    # reference: no stabilisation at its limit (1 DEM step per fluid step for this liquid)
+    cases = [("rondon_n1_unstabilised", 1), ("rondon_n10", 10), ("rondon_n140", 140)]
+    jl = []
+    for name, n in cases:
+        scene = _variant("rondon_loose", f"coupling-{name}", **{"fidelity.coupling_interval": n,
+                                                                "run.end_time": 0.6, "run.output_interval": 0.02,
+                                                                "fidelity.bed_stabilisation": 0.0 if n == 1 else 1.0})
+        folder = OUT / "coupling" / name
+        if not (folder / "DONE").is_file():
+            _reuse_preparation(OUT / "loose", scene, folder)
+        jl.append((scene, folder))
+    run_all(jl, jobs)
+    rows = []
+    for (name, n), (_, folder) in zip(cases, jl):
+        s = _series(folder)
+        summ = json.loads((folder / "summary.json").read_text())
+        sel = lambda a, b: (s["p"][:, 0] > a) & (s["p"][:, 0] <= b)  # noqa: E731
+        w = summ["basal_pressure"]["buoyant_column_weight_Pa"]
+        rows.append({"case": name, "coupling_interval": n,
+                     "front_advance_0.6s_mm": 1e3 * (np.interp(0.6, s["t"], s["front"]) - s["front"][0]),
+                     "p1_mean_0_0.1s_over_W": float(s["p"][sel(0, 0.1), 1].mean() / w),
+                     "p1_mean_0.3_0.6s_over_W": float(s["p"][sel(0.3, 0.6), 1].mean() / w),
+                     "wall_time_s": summ["wall_time_s"]})
+    table = pd.DataFrame(rows)
+    atomic_write_text(DATA / "cfddem_coupling_rondon.csv", table.to_csv(index=False, float_format="%.4g"))
+    print(table.to_string())
 
 
 def _series(run: Path) -> dict:
