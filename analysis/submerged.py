@@ -529,7 +529,8 @@ def scaled_packing(case: str) -> dict:
 
 def scaled_scene(case: str, d: float, keep: str = "stokes", geometry: float = 1.0,
                  thickness_d: float = 4.0, domain_length: float = 0.30, domain_height: float = 0.08,
-                 end_time: float | None = None, protocol: str | None = None) -> dict:
+                 end_time: float | None = None, protocol: str | None = None,
+                 coupling_interval: int | None = None) -> dict:
     """A Rondon scene (as a raw mapping for ``slumplab.scene.scene_from_dict``) scaled to grains d.
 
     Parameters
@@ -550,6 +551,8 @@ def scaled_scene(case: str, d: float, keep: str = "stokes", geometry: float = 1.
         Packing protocol (default: ``sediment`` for the loose pile, as in the experiment, and
         ``rain`` for the dense one, whose friction-controlled dry deposit stands in for the
         experiment's compaction).
+    coupling_interval : int, optional
+        DEM steps per fluid step (default: the engine's, the Courant limit).
 
     Returns
     -------
@@ -580,7 +583,8 @@ def scaled_scene(case: str, d: float, keep: str = "stokes", geometry: float = 1.
         "packing": {**scaled_packing(case), "protocol": protocol},
         "fluid": {"density": RONDON["rho_f"], "viscosity": float(f"{eta:.4g}"), "name": "rondon-liquid-scaled"},
         "run": {"end_time": end, "output_interval": _OUTPUT[case] * (2 if end > 6 else 1), "stop_at_rest": False},
-        "fidelity": {"cell_size": 3.0, "smoothing_length": 2.5, "drag_law": "DiFelice"},
+        "fidelity": {"cell_size": 3.0, "smoothing_length": 2.5, "drag_law": "DiFelice",
+                     **({} if coupling_interval is None else {"coupling_interval": int(coupling_interval)})},
     }
 
 

@@ -53,17 +53,18 @@ def _scene(name: str) -> dict:
     return yaml.safe_load((SCENES / f"{name}.yaml").read_text())
 
 
-def _variant(base: str, name: str, **changes) -> Path:
-    """Write the scene ``base`` with dotted-key ``changes`` to runs/submerged/scenes/NAME.yaml."""
+def _variant(base: str, label: str, **changes) -> Path:
+    """Write the scene ``base`` with dotted-key ``changes`` to runs/submerged/scenes/LABEL.yaml
+    (named LABEL unless ``changes`` sets ``name``)."""
     d = _scene(base)
-    d["name"] = name
+    d["name"] = label
     for dotted, v in changes.items():
         node = d
         *head, last = dotted.split(".")
         for k in head:
             node = node[k]
         node[last] = v
-    path = OUT / "scenes" / f"{name}.yaml"
+    path = OUT / "scenes" / f"{label}.yaml"
     path.parent.mkdir(parents=True, exist_ok=True)
     atomic_write_text(path, yaml.safe_dump(d, sort_keys=False))
     return path
@@ -193,16 +194,22 @@ def closure() -> None:
 # the sensitivity runs are 3 s (loose) and 6 s (dense) long, compared at those times
 _SHORT = {"run.end_time": {"loose": 3.0, "dense": 6.0}, "run.output_interval": {"loose": 0.02, "dense": 0.05}}
 
+# the sensitivity runs take the engine's default fluid step, the Courant limit (140-150 DEM
+# steps), not the main pair's 12: they are compared with the pair at that step ("courant")
+_CFL = {"fidelity.coupling_interval": None}
+
 SENSITIVITY = {
     # label: (loose scene or None, dense scene or None, changes); the longest runs first
+    # (the main pair's scenes at that step, names kept: the pair as first run)
+    "courant": ("rondon_loose", "rondon_dense", {**_CFL, "name": {"loose": "rondon-loose", "dense": "rondon-dense"}}),
     "d_1.5mm": ("rondon_loose_d1.5", "rondon_dense_d1.5", {}),
     # St = 0.99 (eta 21.5 mPa s): about the largest St without added mass (slumplab.physics); it brings the
     # viscous number at the fall rate, eta / (P T_fall), to 1.75 x the experiment's (26 x for St kept)
     # (the piles of the main pair, prepared in the main liquid: only the collapse liquid changes)
-    "St_1": ("rondon_loose", "rondon_dense", {"fluid.viscosity": 0.0215, "prep_from": "pair",
+    "St_1": ("rondon_loose", "rondon_dense", {"fluid.viscosity": 0.0215, "prep_from": "pair", **_CFL,
                                                "run.end_time": {"loose": 3.0, "dense": 6.0}}),
-    "Beetstra": ("rondon_loose", "rondon_dense", {"fidelity.drag_law": "Beetstra", **_SHORT}),
-    "phi0_0.585": (None, "rondon_dense", {"packing.volume_fraction": 0.585, **_SHORT}),
+    "Beetstra": ("rondon_loose", "rondon_dense", {"fidelity.drag_law": "Beetstra", **_SHORT, **_CFL}),
+    "phi0_0.585": (None, "rondon_dense", {"packing.volume_fraction": 0.585, **_SHORT, **_CFL}),
 }
 
 
@@ -224,7 +231,7 @@ def sensitivity(jobs: int) -> None:
             jobs_list.append((scene, folder))
     run_all(jobs_list, jobs)
     base_obs = {c: submerged.run_observables(OUT / c) for c in ("loose", "dense")}
-    rows.append({"variant": "reference (2 mm, DiFelice)", **_row(base_obs["loose"], "loose"),
+    rows.append({"variant": "main pair (2 mm, DiFelice, 12 DEM steps per fluid step)", **_row(base_obs["loose"], "loose"),
                  **_row(base_obs["dense"], "dense")})
     for label in SENSITIVITY:
         r = {"variant": label}
@@ -234,9 +241,11 @@ def sensitivity(jobs: int) -> None:
                 r.update(_row(submerged.run_observables(f), case))
         rows.append(r)
     table = pd.DataFrame(rows)
-    # a variant without its own loose (or dense) run is compared with the reference one
+    # a variant without its own loose (or dense) run takes that of the pair at the same fluid
+    # step ("courant")
+    ref = table.index[table["variant"] == "courant"][0] if (table["variant"] == "courant").any() else 0
     for c in [c for c in table.columns if c.startswith(("loose_", "dense_"))]:
-        table[c] = table[c].fillna(table.loc[0, c])
+        table[c] = table[c].fillna(table.loc[ref, c])
     # dense / loose runout at 3 s (the loose runs' end); the dense runout at 3 s from its front
     table["runout_ratio_at_3s"] = table["dense_runout_at_3s"] / table["loose_runout_at_3s"]
     table["signs_hold"] = (table["loose_p_start_over_weight"] > 0) & (table["dense_p_start_over_weight"] < 0)

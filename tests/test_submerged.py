@@ -252,10 +252,10 @@ def test_scene_files_are_the_scaled_scenes_of_the_doc():
     from slumplab.scene import load_scene, scene_from_dict
 
     folder = Path(__file__).resolve().parents[1] / "cfddem_cases" / "scenes"
-    for suffix, d, ends in (("", 2e-3, (12.0, 20.0)), ("_d1.5", 1.5e-3, (3.0, 6.0))):
+    for suffix, d, ends, n in (("", 2e-3, (12.0, 20.0), 12), ("_d1.5", 1.5e-3, (3.0, 6.0), None)):
         for case, end in zip(("loose", "dense"), ends):
             got = load_scene(folder / f"rondon_{case}{suffix}.yaml").data
-            want = scene_from_dict(scaled_scene(case, d, end_time=end)).data
+            want = scene_from_dict(scaled_scene(case, d, end_time=end, coupling_interval=n)).data
             for key in ("column", "domain", "grains", "packing", "fluid", "run", "fidelity", "base"):
                 assert got[key] == want[key], (case, d, key)
             # loose by sedimentation, dense by the dry rain (docs/submerged.md, section 4)
