@@ -349,14 +349,19 @@ class MuJModel:
         Hold mu_1 at this value (e.g. the dry quasi-static friction mu_s: Boyer et al.'s mu_1 is
         the contact friction at J -> 0) and fit (mu_2, J0) only: for data that do not reach
         J << J0, where mu_1 and J0 trade off.
+    contact_only : bool
+        The data are the contact stress ratio alone (a coarse-grained contact stress, without
+        the fluid's): fit mu_c(J) = mu_1 + (mu_2 - mu_1) / (1 + J0/J) to it directly instead of
+        subtracting the hydrodynamic part J + 2.5 phi_m J^(1/2) first.
     """
 
     names = MU_J_PARAMS
 
-    def __init__(self, phi_m: float, mu_1: float | None = None):
+    def __init__(self, phi_m: float, mu_1: float | None = None, contact_only: bool = False):
         _check_phi_m(phi_m)
         self.phi_m = float(phi_m)
         self.mu_1 = None if mu_1 is None else float(mu_1)
+        self.contact_only = bool(contact_only)
         self.params: tuple | None = None
         self.covariance: np.ndarray | None = None
 
@@ -373,7 +378,7 @@ class MuJModel:
         self.params = None
         if J.size < 4 or np.ptp(np.log(J)) <= 0:
             return False
-        y = mu - J - 2.5 * self.phi_m * np.sqrt(J)
+        y = mu if self.contact_only else mu - J - 2.5 * self.phi_m * np.sqrt(J)
         f = lambda x, a, dm, lj0: a + dm * x / (x + np.exp(lj0))  # noqa: E731
         best = None
         lo, hi = float(np.log(J.min())), float(np.log(J.max()))
@@ -423,7 +428,11 @@ class MuJModel:
     def predict(self, J):
         if self.params is None:
             raise RuntimeError("MuJModel: call estimate() first")
-        return mu_of_J(J, *self.params, self.phi_m)
+        full = mu_of_J(J, *self.params, self.phi_m)
+        if self.contact_only:
+            Ja = _as_J(J)
+            return full - Ja - 2.5 * self.phi_m * np.sqrt(Ja)
+        return full
 
     def residuals(self, J, mu):
         return np.asarray(mu, dtype=float) - self.predict(J)
@@ -520,6 +529,7 @@ class ImmersedFit:
     phi_eq: str
     dilatancy_in_friction: bool
     samples: np.ndarray = field(repr=False, default=None)
+    contact_only: bool = False
 
     def to_dict(self) -> dict:
         return {k: {"value": float(v), "std": float(self.std[k]), "ci": [float(c) for c in self.ci[k]]}
@@ -527,7 +537,8 @@ class ImmersedFit:
 
 
 def _fit_all(J, mu, phi, tan_psi, phi_eq: str, in_friction: bool, names: tuple,
-             start: Sequence[float] | None = None, mu_1: float | None = None) -> np.ndarray:
+             start: Sequence[float] | None = None, mu_1: float | None = None,
+             contact_only: bool = False) -> np.ndarray:
     """One fit of the three laws; NaNs where a fit fails (``start``: see MuJModel.estimate)."""
     out = np.full(len(names), np.nan)
     pm = PhiJModel()
@@ -537,7 +548,7 @@ def _fit_all(J, mu, phi, tan_psi, phi_eq: str, in_friction: bool, names: tuple,
     dil = DilatancyModel(None if phi_eq == "joint" else phi_m)
     ok_dil = tan_psi is not None and dil.estimate(J, phi, tan_psi)
     y = mu - tan_psi if (in_friction and tan_psi is not None) else mu
-    mm = MuJModel(phi_m, mu_1=mu_1)
+    mm = MuJModel(phi_m, mu_1=mu_1, contact_only=contact_only)
     ok_mu = mm.estimate(J, y, start=start)
     vals = {"phi_m": phi_m}
     if ok_mu:
@@ -553,7 +564,7 @@ def _fit_all(J, mu, phi, tan_psi, phi_eq: str, in_friction: bool, names: tuple,
 
 def bootstrap_immersed(points: pd.DataFrame, n_boot: int = 500, seed: int = 0, phi_eq: str = "phi_fit",
                        dilatancy_in_friction: bool = True, confidence: float = 0.68,
-                       mu_1: float | None = None) -> ImmersedFit:
+                       mu_1: float | None = None, contact_only: bool = False) -> ImmersedFit:
     """Fit mu(J), phi(J) and tan psi = K (phi - phi_eq(J)) and bootstrap over time blocks.
 
     Parameters
@@ -577,6 +588,8 @@ def bootstrap_immersed(points: pd.DataFrame, n_boot: int = 500, seed: int = 0, p
         Level of the reported percentile interval (0.68: about +- one standard deviation).
     mu_1 : float, optional
         Hold mu_1 at this value (see :class:`MuJModel`); its std is then 0.
+    contact_only : bool
+        ``mu`` is the contact stress ratio only (see :class:`MuJModel`).
 
     Returns
     -------
@@ -608,7 +621,7 @@ def bootstrap_immersed(points: pd.DataFrame, n_boot: int = 500, seed: int = 0, p
 
     def fit_rows(rows: np.ndarray, start=None) -> np.ndarray:
         return _fit_all(rows[:, 0], rows[:, 1], rows[:, 2], rows[:, 3] if has_t else None,
-                        phi_eq, dilatancy_in_friction, names, start, mu_1)
+                        phi_eq, dilatancy_in_friction, names, start, mu_1, contact_only)
 
     full = fit_rows(np.concatenate(groups))
     if not np.all(np.isfinite(full)):
@@ -640,7 +653,8 @@ def bootstrap_immersed(points: pd.DataFrame, n_boot: int = 500, seed: int = 0, p
                        confidence=confidence, n_boot=n_boot, n_failed=int((~good).sum()),
                        n_points=int(sum(len(g) for g in groups)), n_blocks=int(labels.size),
                        J_range=(float(Jf.min()), float(Jf.max())), phi_eq=phi_eq,
-                       dilatancy_in_friction=bool(dilatancy_in_friction and has_t), samples=d.T)
+                       dilatancy_in_friction=bool(dilatancy_in_friction and has_t), samples=d.T,
+                       contact_only=bool(contact_only))
 
 
 # ---- closure file -----------------------------------------------------------------------------
@@ -691,6 +705,9 @@ def write_immersed_closure(path: str | Path, fit: ImmersedFit, runs: Sequence[st
             "dilating), div u_s = -(1/phi) D phi / D t"),
         "phi_eq": fit.phi_eq,
         "dilatancy_in_friction": fit.dilatancy_in_friction,
+        # True: mu_1, mu_2, J0 were fitted to the contact stress ratio alone (the fluid's share
+        # J + 2.5 phi_m J^(1/2) of the law is added to it, not subtracted from the data)
+        "contact_only": bool(getattr(fit, "contact_only", False)),
         "uncertainty": f"bootstrap over {fit.n_blocks} time blocks, {fit.n_boot} resamples "
                        f"({fit.n_failed} failed fits dropped): std and {fit.confidence:.0%} "
                        "percentile interval (ci)",
@@ -736,11 +753,15 @@ def plot_immersed(points: pd.DataFrame, fit: ImmersedFit, out: str | Path | None
     fig, ax = plt.subplots(1, 3 if has_t else 2, figsize=(15 if has_t else 10, 4.2))
     c = points["t"] if "t" in points.columns else None
     ax[0].scatter(J, y, c=c, s=3, alpha=0.5, cmap="plasma")
-    ax[0].plot(Jc, mu_of_J(Jc, p["mu_1"], p["mu_2"], p["J0"], p["phi_m"]), "k-", lw=2,
+    # with contact-only data, the contact part of the law: mu_c = mu - J - 2.5 phi_m J^(1/2)
+    def law(pm):
+        m = mu_of_J(Jc, pm["mu_1"], pm["mu_2"], pm["J0"], pm["phi_m"])
+        return m - Jc - 2.5 * pm["phi_m"] * np.sqrt(Jc) if fit.contact_only else m
+    ax[0].plot(Jc, law(p), "k-", lw=2,
                label=f"fit: mu_1 {p['mu_1']:.3f}+-{fit.std['mu_1']:.2g}, mu_2 {p['mu_2']:.3f}, J0 {p['J0']:.3g}")
-    ax[0].plot(Jc, mu_of_J(Jc, ref["mu_1"], ref["mu_2"], ref["J0"], ref["phi_m"]), "k--", lw=1,
-               label="Boyer et al. 2011" if reference is None else "reference")
-    ax[0].set_ylabel("mu - tan psi" if fit.dilatancy_in_friction else "mu")
+    ax[0].plot(Jc, law(ref), "k--", lw=1,
+               label=("Boyer et al. 2011" if reference is None else "reference") + (", contact part" if fit.contact_only else ""))
+    ax[0].set_ylabel(("mu_contact" if fit.contact_only else "mu") + (" - tan psi" if fit.dilatancy_in_friction else ""))
     ax[1].scatter(J, points["phi"], c=c, s=3, alpha=0.5, cmap="plasma")
     ax[1].plot(Jc, phi_of_J(Jc, p["phi_m"]), "k-", lw=2, label=f"fit: phi_m {p['phi_m']:.4f}+-{fit.std['phi_m']:.2g}")
     ax[1].plot(Jc, phi_of_J(Jc, ref["phi_m"]), "k--", lw=1)
@@ -796,6 +817,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--gamma-min", type=float, default=0.0, help="leave out points sheared at or below this [1/s]")
     ap.add_argument("--p-min", type=float, default=0.0, help="leave out points at or below this pressure [Pa]")
     ap.add_argument("--mu-1", type=float, help="hold mu_1 at this value (e.g. the dry mu_s) and fit mu_2, J0")
+    ap.add_argument("--contact-only", action="store_true",
+                    help="mu is the contact stress ratio alone: fit the contact part of mu(J)")
     ap.add_argument("--phi-eq", choices=("phi_fit", "joint"), default="phi_fit")
     ap.add_argument("--pressure", default="p", help="particle-pressure column: p (default), szz, p_inplane")
     a = ap.parse_args(argv)
@@ -815,7 +838,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             pts["source"] = str(path)
             parts.append(pts)
         points = pd.concat(parts, ignore_index=True)
-        fit = bootstrap_immersed(points, n_boot=a.n_boot, seed=a.seed, phi_eq=a.phi_eq, mu_1=a.mu_1)
+        fit = bootstrap_immersed(points, n_boot=a.n_boot, seed=a.seed, phi_eq=a.phi_eq, mu_1=a.mu_1,
+                                 contact_only=a.contact_only)
         out = Path(a.out)
         out.mkdir(parents=True, exist_ok=True)
         points.to_csv(out / "immersed_points.csv", index=False)

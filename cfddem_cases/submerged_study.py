@@ -185,7 +185,7 @@ def closure() -> None:
     mu_s = yaml.safe_load((DATA / "closure_incline_invariant.yaml").read_text())["mu_s"]["value"]
     subprocess.run([PY, "-m", "analysis.viscous", *tables, "--closure", str(out / "closure_immersed.yaml"),
                     "--out", str(out), "--z-min", f"{2 * max(d):.6g}", "--p-min", f"{0.05 * min(weight):.6g}",
-                    "--gamma-min", "0.3", "--mu-1", f"{mu_s:.6g}"], cwd=REPO, check=True)
+                    "--gamma-min", "0.3", "--mu-1", f"{mu_s:.6g}", "--contact-only"], cwd=REPO, check=True)
     shutil.copyfile(out / "closure_immersed.yaml", DATA / "closure_immersed.yaml")
     shutil.copyfile(out / "immersed_closure.png", FIG / "submerged_immersed_closure.png")
     shutil.copyfile(out / "immersed_fit.json", DATA / "submerged_immersed_fit.json")
@@ -311,7 +311,7 @@ def coupling_rondon(jobs: int) -> None:
     limit) DEM steps per fluid step, both stabilised, against the unstabilised run at its limit
     of 1 step: the stabilisation's added inertia where K_e is at its cap."""
     # reference: no stabilisation at its limit (1 DEM step per fluid step for this liquid)
-    cases = [("rondon_n1_unstabilised", 1), ("rondon_n10", 10), ("rondon_n140", 140)]
+    cases = [("rondon_n1_unstabilised", 1), ("rondon_n10", 10), ("rondon_n12", 12), ("rondon_n140", 140)]
     jl = []
     for name, n in cases:
         scene = _variant("rondon_loose", f"coupling-{name}", **{"fidelity.coupling_interval": n,
@@ -398,7 +398,7 @@ def tables() -> None:
              f"{'> ' if de['still_creeping'] else ''}{de['stop_creep_s']:.2f} s"
              + (" (still creeping at the end)" if de["still_creeping"] else ""),
              f"{'> ' if c['checks']['stop_creep_ratio_is_lower_bound'] else ''}{c['checks']['stop_creep_ratio']:.2f}",
-             "30–40 s for dense piles (seed paper)"),
+             "dense data still creeping at 10 s"),
             ("front speed over the last 1 s [mm/s]", f"{speed('loose'):.2f}", f"{speed('dense'):.2f}", "", ""),
             ("basal excess pressure, first 10 %, under the column / buoyant weight",
              f"{lo['start_mean_under_column_Pa'] / lo['weight_Pa']:+.3f}",

@@ -138,6 +138,22 @@ def test_mu_fit_with_mu_1_held_recovers_mu_2_and_J0_above_J0():
     assert abs(m.params[2] - P["J0"]) < N_SIGMA * se[2]
 
 
+def test_contact_only_fit_does_not_subtract_the_fluid_share():
+    """Contact-stress data mu_c(J) (no J + 2.5 phi_m J^(1/2) in them): the contact-only fit
+    recovers mu_2 and J0; the default fit, which subtracts the fluid share, returns a mu_2 lower
+    by about that share (here 2.5 phi_m J^(1/2) ~ 0.1 at J ~ 10 J0)."""
+    rng = np.random.default_rng(5)
+    J = 10 ** rng.uniform(np.log10(P["J0"] / 3), np.log10(30 * P["J0"]), 600)
+    mu_c = P["mu_1"] + (P["mu_2"] - P["mu_1"]) * J / (J + P["J0"]) + rng.normal(0, 0.005, J.size)
+    m = MuJModel(P["phi_m"], mu_1=P["mu_1"], contact_only=True)
+    assert m.estimate(J, mu_c)
+    se = np.sqrt(np.diag(m.covariance))
+    assert abs(m.params[1] - P["mu_2"]) < N_SIGMA * se[1] and abs(m.params[2] - P["J0"]) < N_SIGMA * se[2]
+    assert np.allclose(m.predict(J), P["mu_1"] + (m.params[1] - P["mu_1"]) * J / (J + m.params[2]))
+    wrong = MuJModel(P["phi_m"], mu_1=P["mu_1"])
+    assert wrong.estimate(J, mu_c) and wrong.params[1] < P["mu_2"] - 0.05
+
+
 @pytest.mark.parametrize("phi_m", [P["phi_m"], None])
 def test_dilatancy_fit_recovers_K(phi_m):
     d = synthetic()
