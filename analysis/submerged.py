@@ -757,10 +757,10 @@ def contrast(loose_run: str | Path, dense_run: str | Path, out: str | Path | Non
               "data_t95_runout_ratio": data["dense"]["t95_runout_s"] / data["loose"]["t95_runout_s"]}
     checks["loose_runs_further"] = bool(checks["runout_ratio"] < 1)
     checks["loose_faster"] = bool(checks["t95_ratio"] > 1)
-    # "several times longer": the time to 95 % of the runout more than doubles (the data: 2.4).
-    # The 1 % band around the last front and the creep speed are reported too, but both are
-    # fooled by grain-scale creep at the toe that outlasts either record.
-    checks["dense_stops_later"] = bool(checks["t95_runout_ratio"] > 2)
+    # "several times longer to stop": the creep criterion (front speed below 1 % of L0 per
+    # second) more than doubles; a loose pile still creeping at its end cannot be judged. The 1 %
+    # band around the last front and the times to 95 % are reported beside it.
+    checks["dense_stops_later"] = bool(checks["stop_creep_ratio"] > 2 and not lo["still_creeping"])
     signs = (lo.get("start_sign_under_column"), de.get("start_sign_under_column"))
     checks["signs"] = bool(signs == (1, -1))
     checks["all"] = all(checks[k] for k in ("loose_runs_further", "loose_faster", "dense_stops_later", "signs"))
@@ -804,12 +804,23 @@ def plot_basal_pressure(runs: Mapping[str, str | Path], obs: Mapping[str, dict],
         keep = t >= 0
         under = xs < o["L0"]
         lab = f"{case} (phi0 {o['phi0']:.3f})"
-        ax.plot(t[keep] / o["T_fall"], p[keep][:, under].mean(axis=1) / o["weight_Pa"], color=colour,
-                label=lab + ", under the column")
+        # each fluid step's pressure carries the grain-scale rearrangements (the liquid is
+        # incompressible); the curves are running means over T_fall / 2, the raw series faint
+        tk = t[keep]
+        n_win = max(1, int(round(0.5 * o["T_fall"] / max(np.median(np.diff(tk)), 1e-12))))
+
+        def smooth(y):
+            return pd.Series(y).rolling(n_win, center=True, min_periods=1).mean().to_numpy()
+
+        raw = p[keep][:, under].mean(axis=1) / o["weight_Pa"]
+        ax.plot(tk / o["T_fall"], raw, color=colour, lw=0.3, alpha=0.25)
+        ax.plot(tk / o["T_fall"], smooth(raw), color=colour, lw=1.8,
+                label=lab + ", under the column (running mean over T_fall/2)")
         if (~under).any():
-            ax.plot(t[keep] / o["T_fall"], p[keep][:, ~under].mean(axis=1) / o["weight_Pa"], color=colour,
+            ax.plot(tk / o["T_fall"], smooth(p[keep][:, ~under].mean(axis=1) / o["weight_Pa"]), color=colour,
                     ls=":", lw=1, label=lab + ", beyond L0")
     ax.axhline(0, color="k", lw=0.6)
+    ax.set_ylim(-0.8, 1.0)
     ax.set_xscale("symlog", linthresh=1.0)
     ax.set_xlim(left=0)
     ax.set_xlabel("t / T_fall (gate opens at 0)")

@@ -408,7 +408,7 @@ def tables() -> None:
     checks = c["checks"]
     out.append("")
     out.append("Checks (`analysis.submerged.contrast`): loose runs further **%s**, loose faster **%s**, "
-               "dense takes more than twice as long to 95 %% of its runout **%s**, signs + / − **%s**." % tuple(
+               "dense stops more than twice later (creep criterion) **%s**, signs + / − **%s**." % tuple(
                    "yes" if checks[k] else "no" for k in ("loose_runs_further", "loose_faster",
                                                           "dense_stops_later", "signs")))
     print("\n".join(out) + "\n")

@@ -78,40 +78,41 @@ immersed:
     - 0.347109
     - 0.347109
   mu_2:
-    value: 0.4037449896411399
-    std: 0.22145683013350825
+    value: 0.5750523313179842
+    std: 0.018816992985547683
     ci:
-    - 0.3973043313741447
-    - 0.41793026266336203
+    - 0.5563751032661151
+    - 0.5862027405448429
   J0:
-    value: 0.0006095029143689204
-    std: 0.034731763277280225
+    value: 0.0020531951038464673
+    std: 0.0005281640082231084
     ci:
-    - 6.951622852134081e-05
-    - 0.0014651960206037947
+    - 0.0016581368228771021
+    - 0.002393907366210659
   phi_m:
-    value: 0.5952742108561995
-    std: 0.001238087175949524
+    value: 0.5940894871128769
+    std: 0.0015920979870756072
     ci:
-    - 0.5941733168251813
-    - 0.5961928602431195
+    - 0.5928064923595631
+    - 0.5950200735452552
   K:
-    value: 0.6757942821347014
-    std: 0.8027311662571133
+    value: 0.6491873910885033
+    std: 0.5950403955728301
     ci:
-    - -0.1469221279988904
-    - 1.3332960710372415
+    - 0.11156659735280922
+    - 1.2431465217508966
   definitions: J = eta_f gamma_dot / P with P the particle (contact + kinetic) pressure
     of the coarse-grained stress; mu = |tau| / P; tan psi = div u_s / gamma_dot (positive
     when dilating), div u_s = -(1/phi) D phi / D t
   phi_eq: phi_fit
   dilatancy_in_friction: true
+  contact_only: true
   uncertainty: 'bootstrap over 8 time blocks, 500 resamples (0 failed fits dropped):
     std and 68% percentile interval (ci)'
-  n_points: 5786
+  n_points: 5300
   J_range:
-  - 0.00048186367490130294
-  - 0.015645319510712637
+  - 0.0003829823484988893
+  - 0.016551142441874486
   runs:
   - /work/main/runs/submerged/loose/cg
   - /work/main/runs/submerged/dense/cg
