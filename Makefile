@@ -101,7 +101,7 @@ cg-study: setup
 submerged: solvers
 	$(PY) cfddem_cases/submerged_study.py pair figures closure --jobs $(JOBS)
 
-## Submerged sensitivity (phi0, grain size, drag law) and the coupling-interval study of the bed stabilisation
+## Submerged sensitivity (phi0, grain size, Stokes number, drag law) and the coupling-interval checks of the bed stabilisation
 submerged-study: submerged
 	$(PY) cfddem_cases/submerged_study.py coupling sensitivity --jobs $(JOBS)
 
