@@ -175,7 +175,7 @@ def closure() -> None:
             times = [f"{hold + t:.6g}" for t in np.linspace(0.0, t_flow, 31)]
             subprocess.run([PY, "-m", "analysis", "cg", str(OUT / case), "--width", "1.5",
                             "--times", *times, "--out", str(fields)], cwd=REPO, check=True)
-        tables.append(str(fields))
+        tables.append(str(fields.relative_to(REPO)))   # relative: the closure file names them
         sc = yaml.safe_load((OUT / case / "scene.yaml").read_text())
         d.append(sc["grains"]["diameter"])
         weight.append((sc["grains"]["density"] - sc["fluid"]["density"]) * 9.81 * 0.55 * sc["column"]["height"])

@@ -114,5 +114,5 @@ immersed:
   - 0.0003829823484988893
   - 0.016551142441874486
   runs:
-  - /work/main/runs/submerged/loose/cg
-  - /work/main/runs/submerged/dense/cg
+  - runs/submerged/loose/cg
+  - runs/submerged/dense/cg
