@@ -40,6 +40,7 @@ import yaml
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
+from slumplab.batch import set_dotted  # noqa: E402
 from slumplab.rundir import atomic_write_text  # noqa: E402
 
 OUT = REPO / "runs" / "submerged"
@@ -59,11 +60,7 @@ def _variant(base: str, label: str, **changes) -> Path:
     d = _scene(base)
     d["name"] = label
     for dotted, v in changes.items():
-        node = d
-        *head, last = dotted.split(".")
-        for k in head:
-            node = node[k]
-        node[last] = v
+        set_dotted(d, dotted, v)
     path = OUT / "scenes" / f"{label}.yaml"
     path.parent.mkdir(parents=True, exist_ok=True)
     atomic_write_text(path, yaml.safe_dump(d, sort_keys=False))

@@ -33,7 +33,8 @@ from .scene import SceneError, load_scene, parse_yaml, scene_from_dict
 __all__ = ["expand_batch", "run_batch", "report", "sized_for_aspect"]
 
 
-def _set(d: dict, dotted: str, value) -> None:
+def set_dotted(d: dict, dotted: str, value) -> None:
+    """Set ``d[a][b][c] = value`` for ``dotted = "a.b.c"``, creating mappings on the way."""
     keys = dotted.split(".")
     for k in keys[:-1]:
         d = d.setdefault(k, {})
@@ -108,13 +109,13 @@ def expand_batch(spec_path: Path) -> tuple[dict, dict]:
             for k, v in value.items():
                 data = sized_for_aspect(data, v) if k == "aspect_ratio" else data
                 if k != "aspect_ratio":
-                    _set(data, k, v)
+                    set_dotted(data, k, v)
         elif key == "aspect_ratio":
             name = _label("a", value)
             data = sized_for_aspect(data, float(value))
         else:
             name = _label(key, value)
-            _set(data, key, value)
+            set_dotted(data, key, value)
         data["name"] = spec["name"]
         try:
             checked = scene_from_dict(data).data

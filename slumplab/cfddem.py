@@ -551,7 +551,7 @@ def collapse_setup(scene) -> CollapseSetup:
     n_cfl = max(1, int(0.5 * c / u_ref / ds.dt))
     # With the bed stabilisation on (fidelity.bed_stabilisation > 0, the default) the bed limit
     # is lifted and only the Courant limit stays; measured in docs/accuracy-cost.md
-    stab = float(f.get("bed_stabilisation", 0.0))
+    stab = float(f["bed_stabilisation"])
     n_bed = max_coupling_interval(ds.dt, d, rho_s, fl["density"], fl["viscosity"])
     n_max = n_cfl if stab > 0 else min(n_bed, n_cfl)
     n = f["coupling_interval"] if f["coupling_interval"] is not None else n_max

@@ -198,31 +198,36 @@ def test_bootstrap_covers_the_true_parameters():
         assert np.median(zs) < 1.2, (k, zs)          # not grossly too wide either (median |z| ~ 0.67)
 
 
-def test_fit_cli_writes_the_closure(tmp_path):
-    """``python -m analysis fit`` on four synthetic finished incline run folders."""
-    from analysis.__main__ import main
-    rng = np.random.default_rng(7)
+
+def _fake_incline_runs(tmp_path, rng, row, extra_summary=None) -> list:
+    """Finished incline run folders at 4 angles: 5 time blocks x 3 heights of ``row(I)`` (I
+    scattered 2 % about the angle's I), their profile, a summary and DONE."""
     runs = []
-    z = np.array([0.010, 0.012, 0.014])
-    for k, (angle, I_run) in enumerate(((21, 0.05), (23, 0.12), (25, 0.25), (27, 0.45))):
+    for angle, I_run in ((21, 0.05), (23, 0.12), (25, 0.25), (27, 0.45)):
         folder = tmp_path / f"angle_deg_{angle}"
         folder.mkdir()
-        rows = []
-        for b in range(5):
-            for zz in z:
-                I = I_run * (1 + 0.02 * rng.standard_normal())
-                rows.append({"block": b, "z": zz, "I": I, "mu": mu_of_I(I, *TRUE_MU) + 0.005 * rng.standard_normal(),
-                             "phi": phi_of_I(I, *TRUE_PHI) + 0.002 * rng.standard_normal()})
+        rows = [{"block": b, "z": zz, **row(I_run * (1 + 0.02 * rng.standard_normal()))}
+                for b in range(5) for zz in (0.010, 0.012, 0.014)]
         blocks = pd.DataFrame(rows)
         blocks.to_csv(folder / "incline_blocks.csv", index=False)
         blocks.groupby("z", as_index=False).mean().to_csv(folder / "incline_profiles.csv", index=False)
         summary = {"geometry": "incline", "angle_deg": angle, "tan_theta": math.tan(math.radians(angle)),
                    "grain_diameter_m": 0.002, "bulk_z_m": [0.0095, 0.0145], "mu_bulk": 0.5,
-                   "mu_error": 0.0, "I_bulk": I_run, "phi_bulk": 0.58, "steady": True,
-                   "bagnold": {"r2": 0.99}}
+                   "mu_error": 0.0, "I_bulk": I_run, "phi_bulk": 0.58, "steady": True, **(extra_summary or {})}
         (folder / "summary.json").write_text(json.dumps(summary))
         (folder / "DONE").write_text("{}")
         runs.append(str(folder))
+    return runs
+
+def test_fit_cli_writes_the_closure(tmp_path):
+    """``python -m analysis fit`` on four synthetic finished incline run folders."""
+    from analysis.__main__ import main
+    rng = np.random.default_rng(7)
+    def row(I):
+        return {"I": I, "mu": mu_of_I(I, *TRUE_MU) + 0.005 * rng.standard_normal(),
+                "phi": phi_of_I(I, *TRUE_PHI) + 0.002 * rng.standard_normal()}
+
+    runs = _fake_incline_runs(tmp_path, rng, row, {"bagnold": {"r2": 0.99}})
     out = tmp_path / "closure.yaml"
     assert main(["fit", *runs, "--out", str(out), "--n-boot", "50"]) == 0
     doc = yaml.safe_load(out.read_text())
@@ -240,26 +245,12 @@ def test_fit_cli_invariant_form(tmp_path):
     from analysis.__main__ import main
     rng = np.random.default_rng(11)
     inv_mu = (TRUE_MU[0] * 1.07, TRUE_MU[1] * 1.07, TRUE_MU[2])   # a 7 % normal-stress shift
-    runs = []
-    for angle, I_run in ((21, 0.05), (23, 0.12), (25, 0.25), (27, 0.45)):
-        folder = tmp_path / f"angle_deg_{angle}"
-        folder.mkdir()
-        rows = []
-        for b in range(5):
-            for zz in (0.010, 0.012, 0.014):
-                I = I_run * (1 + 0.02 * rng.standard_normal())
-                rows.append({"block": b, "z": zz, "I": 0.5 * I, "mu": 0.1, "I_inv": I,
-                             "mu_inv": mu_of_I(I, *inv_mu) + 0.005 * rng.standard_normal(),
-                             "phi": phi_of_I(I, *TRUE_PHI) + 0.002 * rng.standard_normal()})
-        blocks = pd.DataFrame(rows)
-        blocks.to_csv(folder / "incline_blocks.csv", index=False)
-        blocks.groupby("z", as_index=False).mean().to_csv(folder / "incline_profiles.csv", index=False)
-        summary = {"geometry": "incline", "angle_deg": angle, "tan_theta": math.tan(math.radians(angle)),
-                   "grain_diameter_m": 0.002, "bulk_z_m": [0.0095, 0.0145], "mu_bulk": 0.5,
-                   "mu_error": 0.0, "I_bulk": I_run, "phi_bulk": 0.58, "steady": True}
-        (folder / "summary.json").write_text(json.dumps(summary))
-        (folder / "DONE").write_text("{}")
-        runs.append(str(folder))
+    def row(I):
+        return {"I": 0.5 * I, "mu": 0.1, "I_inv": I,
+                "mu_inv": mu_of_I(I, *inv_mu) + 0.005 * rng.standard_normal(),
+                "phi": phi_of_I(I, *TRUE_PHI) + 0.002 * rng.standard_normal()}
+
+    runs = _fake_incline_runs(tmp_path, rng, row)
     out = tmp_path / "closure_inv.yaml"
     assert main(["fit", *runs, "--invariant", "--out", str(out), "--n-boot", "50"]) == 0
     doc = yaml.safe_load(out.read_text())

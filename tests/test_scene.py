@@ -12,6 +12,7 @@ import pytest
 import yaml
 
 from conftest import DEFAULT_SCENE
+from slumplab.batch import set_dotted
 from slumplab.cli import main
 from slumplab.scene import DEFAULTS, SceneError, load_scene, scene_from_dict
 
@@ -86,11 +87,7 @@ def test_grains_across_length_sets_the_diameter(raw_scene):
 # ------------------------------------------------------------------------------ invalid scenes
 def _set(path, value):
     def mutate(raw):
-        node = raw
-        *parents, last = path.split(".")
-        for p in parents:
-            node = node.setdefault(p, {})
-        node[last] = value
+        set_dotted(raw, path, value)
     return mutate
 
 

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from slumplab import cfddem
+from slumplab.batch import set_dotted
 from slumplab.scene import parse_yaml, scene_from_dict
 
 @pytest.fixture(scope="module")
@@ -19,11 +20,7 @@ def solver():
 def _tiny(**changes) -> dict:
     raw = parse_yaml((cfddem.REPO / "cfddem_cases" / "scenes" / "tiny_submerged.yaml").read_text())
     for dotted, v in changes.items():
-        node = raw
-        *head, last = dotted.split(".")
-        for k in head:
-            node = node.setdefault(k, {})
-        node[last] = v
+        set_dotted(raw, dotted, v)
     return raw
 
 
