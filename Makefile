@@ -19,7 +19,7 @@ CONTINUUM_OUT   := $(if $(filter command line environment,$(origin OUT)),$(OUT),
 # ---- COMMANDS ----
 ## Install everything (Debian packages, OpenFOAM headers + wmake, .venv); seconds when done already
 setup: $(SETUP_STAMP)
-$(SETUP_STAMP): tools/setup.sh tools/setup_openfoam.sh requirements.txt
+$(SETUP_STAMP): tools/setup.sh tools/setup_openfoam.sh requirements.txt pyproject.toml
 	bash tools/setup.sh
 	@mkdir -p $(@D) && touch $@
 

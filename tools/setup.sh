@@ -24,12 +24,14 @@ bash "$root/tools/setup_openfoam.sh"
 
 # ---- 3. Python virtual environment ----
 stamp=.venv/.requirements.sha
-want=$(sha256sum requirements.txt | cut -d' ' -f1)
+want=$(cat requirements.txt pyproject.toml | sha256sum | cut -d' ' -f1)
 if [ ! -x .venv/bin/python ] || [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
   echo "setup: creating .venv"
   python3 -m venv .venv
   .venv/bin/pip install -q --upgrade pip
   .venv/bin/pip install -q -r requirements.txt
+  # our packages (slumpcore, slumplab, analysis, studies), editable: no sys.path edits anywhere
+  .venv/bin/pip install -q --no-deps -e .
   echo "$want" > "$stamp"
 fi
 echo "setup: ready (LIGGGHTS $(command -v liggghts), $(mpirun --version 2>/dev/null | head -n1))"

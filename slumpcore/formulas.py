@@ -1,0 +1,71 @@
+"""Physics formulas shared by the planner, the engines, the analysis and the studies (SI units).
+
+Each is defined here once; the callers import it.  Sources are given per function.
+"""
+from __future__ import annotations
+
+import math
+
+from .constants import G
+
+__all__ = ["schiller_naumann_drag", "terminal_velocity", "stokes_settling_speed",
+           "carman_kozeny_permeability", "ergun_gradient", "stokes_number", "fall_time",
+           "drain_time"]
+
+
+def schiller_naumann_drag(d: float, u: float, rho_f: float, eta: float) -> float:
+    """Drag force [N] on a sphere of diameter ``d`` moving at ``u`` through still fluid.
+
+    C_D = 24/Re (1 + 0.15 Re^0.687) (Schiller & Naumann 1933) up to Re = 1000, where it meets
+    Newton's C_D = 0.44 to 0.5 %; Newton's constant beyond.
+    """
+    re = rho_f * u * d / eta
+    cd = 24.0 / re * (1.0 + 0.15 * re**0.687) if re < 1000 else 0.44
+    return 0.5 * cd * rho_f * u * u * math.pi * d * d / 4.0
+
+
+def terminal_velocity(d: float, rho_s: float, rho_f: float, eta: float, g: float = G) -> float:
+    """Settling velocity [m/s] of one sphere: Schiller-Naumann drag = buoyant weight (bisection)."""
+    w = math.pi / 6 * d**3 * (rho_s - rho_f) * g
+    lo, hi = 0.0, 1e3
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if schiller_naumann_drag(d, mid, rho_f, eta) < w else (lo, mid)
+    return 0.5 * (lo + hi)
+
+
+def stokes_settling_speed(d: float, rho_s: float, rho_f: float, eta: float, g: float = G) -> float:
+    """Stokes settling speed V_St = (rho_s - rho_f) g d^2 / (18 eta) [m/s] (Re << 1)."""
+    return (rho_s - rho_f) * g * d * d / (18.0 * eta)
+
+
+def carman_kozeny_permeability(d: float, phi: float) -> float:
+    """Permeability k = d^2 eps^3 / (180 (1 - eps)^2) [m^2] of a bed of spheres at volume
+    fraction ``phi`` (eps = 1 - phi; Carman 1937)."""
+    eps = 1.0 - phi
+    return d * d * eps**3 / (180.0 * (1.0 - eps) ** 2)
+
+
+def ergun_gradient(eps: float, us: float, d: float, rho_f: float, eta: float) -> float:
+    """Ergun (1952) frictional pressure gradient -dP/dz [Pa/m] at superficial velocity ``us``."""
+    return (150 * eta * (1 - eps) ** 2 * us / (eps**3 * d * d)
+            + 1.75 * rho_f * (1 - eps) * us * us / (eps**3 * d))
+
+
+def stokes_number(d: float, rho_s: float, rho_f: float, eta: float, g: float = G) -> float:
+    """St = sqrt(rho_s (rho_s - rho_f) g d^3) / (18 sqrt(2) eta) of Courrech du Pont, Gondret,
+    Perrin & Rabaud (2003, PRL 90 044301): grain inertia over viscous drag in an avalanche."""
+    return math.sqrt(rho_s * (rho_s - rho_f) * g * d**3) / (18.0 * math.sqrt(2.0) * eta)
+
+
+def fall_time(H: float, g: float = G) -> float:
+    """Free-fall time scale sqrt(H / g) [s] of a column of height ``H`` (pass the reduced
+    gravity g (rho_s - rho_f) / rho_s for the buoyant fall)."""
+    return math.sqrt(H / g)
+
+
+def drain_time(eta: float, H: float, k: float, rho_s: float, rho_f: float, g: float = G) -> float:
+    """Darcy drainage time eta H / (k (rho_s - rho_f) g) [s]: the time the pore fluid needs to
+    leave a pile of height ``H`` and permeability ``k`` under the grains' buoyant weight
+    (Iverson 1997; Rondon et al. 2011)."""
+    return eta * H / (k * (rho_s - rho_f) * g)
