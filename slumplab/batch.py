@@ -27,7 +27,11 @@ from pathlib import Path
 
 import yaml
 
-from .rundir import atomic_write_text, is_finished
+from slumpcore import G
+
+from slumpcore import atomic_write_text
+
+from .rundir import is_finished
 from .scene import SceneError, load_scene, parse_yaml, scene_from_dict
 
 __all__ = ["expand_batch", "run_batch", "report", "sized_for_aspect"]
@@ -68,7 +72,7 @@ def sized_for_aspect(data: dict, a: float) -> dict:
     runout = max(1.8 * a, 1.2 * a, 2.3 * a ** (2 / 3), 1.9 * a ** (2 / 3)) if a > 0 else 1.0
     d["domain"]["length"] = round(L0 * (1 + 1.3 * runout) + 0.01, 4)
     d["domain"]["height"] = round(H0 + 0.02, 4)
-    t = 12 * math.sqrt(H0 / 9.81) + L0 * runout / math.sqrt(9.81 * H0)
+    t = 12 * math.sqrt(H0 / G) + L0 * runout / math.sqrt(G * H0)
     d["run"]["end_time"] = round(max(t, 0.5), 2)
     return d
 

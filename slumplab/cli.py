@@ -1,4 +1,4 @@
-"""Command line: ``python -m slumplab {validate,plan,run,batch,report,accuracy}``.
+"""Command line: ``python -m slumplab {validate,plan,run,batch,report}``.
 
 Every user error (bad scene, finished run folder, unreachable packing, missing engine) prints one
 line ``slumplab: error: ...`` and exits with status 2, without a traceback.
@@ -27,7 +27,7 @@ def _cmd_validate(a) -> int:
 
 
 def _cmd_plan(a) -> int:
-    from .physics import plan_physics
+    from .plan import plan_physics
     print(json.dumps(plan_physics(load_scene(a.scene)).to_dict(), indent=2))
     return 0
 
@@ -72,15 +72,18 @@ def main(argv: list[str] | None = None) -> int:
             b.add_argument("--np", type=int, default=1, help="MPI ranks per run (default 1)")
         b.set_defaults(fn=fn)
     a = p.parse_args(argv)
-    from .dem import LiggghtsError, PackingError
+    import matplotlib
+    matplotlib.use("Agg")          # the one place the command line chooses the plotting backend
+    from .backends.liggghts import LiggghtsError
+    from .backends.openfoam import FoamError
+    from .engines import EngineRefused
     from .rundir import RunFolderError
-    from .run import EngineUnavailable
     try:
         return a.fn(a)
-    except (SceneError, RunFolderError, PackingError, EngineUnavailable) as exc:
+    except (SceneError, RunFolderError, EngineRefused) as exc:
         print(f"slumplab: error: {exc}", file=sys.stderr)
         return EXIT_USER
-    except LiggghtsError as exc:
+    except (LiggghtsError, FoamError) as exc:
         print(f"slumplab: error: {exc}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:

@@ -2,7 +2,7 @@
 
 Replays the collapse of the run folder RUN from its prepared restart up to the step nearest to T
 (seconds after the gate opened) and dumps that step and the next two at full precision into
-DIR/post (``slumplab.dem.replay_burst``), then prints the coarse-grained momentum balance there
+DIR/post (``slumplab.engines.dem.replay_burst``), then prints the coarse-grained momentum balance there
 (``analysis.balance.balance_table``) and writes it to DIR/momentum_balance.csv.
 """
 from __future__ import annotations
@@ -15,7 +15,7 @@ import yaml
 
 from analysis.balance import balance_table
 
-from .dem import replay_burst
+from .engines.dem import replay_burst
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -25,6 +25,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", required=True, help="folder for the replay")
     ap.add_argument("--widths", type=float, nargs="+", default=[1.0, 1.5, 2.0])
     args = ap.parse_args(argv)
+    import matplotlib
+    matplotlib.use("Agg")
     run = Path(args.run)
     setup = json.loads((run / "setup.json").read_text())
     scene = yaml.safe_load((run / "scene.yaml").read_text())

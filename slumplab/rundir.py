@@ -8,15 +8,12 @@ unfinished folder keeps the stages that had finished, if the scene is unchanged.
 from __future__ import annotations
 
 import hashlib
-import json
-import os
 import shutil
-import tempfile
 from pathlib import Path
-from typing import Any
 
-__all__ = ["RunFolderError", "open_run_folder", "atomic_write_text", "atomic_write_json",
-           "is_finished", "scene_hash", "DONE", "OWNER"]
+from slumpcore import atomic_write_text
+
+__all__ = ["RunFolderError", "open_run_folder", "is_finished", "scene_hash", "DONE", "OWNER"]
 
 DONE = "DONE"
 OWNER = ".slumplab-run"
@@ -24,35 +21,6 @@ OWNER = ".slumplab-run"
 
 class RunFolderError(RuntimeError):
     """The output folder cannot be used (finished already, or not a slumplab run folder)."""
-
-
-def atomic_write_text(path: str | Path, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file and a rename (never half-written)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name + ".", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
-def atomic_write_json(path: str | Path, obj: Any) -> None:
-    atomic_write_text(path, json.dumps(obj, indent=2, sort_keys=False, default=_json_default) + "\n")
-
-
-def _json_default(o: Any) -> Any:
-    if hasattr(o, "item"):
-        return o.item()
-    if isinstance(o, Path):
-        return str(o)
-    raise TypeError(f"not JSON serialisable: {type(o).__name__}")
 
 
 def scene_hash(scene_yaml: str) -> str:

@@ -16,6 +16,8 @@ from typing import Any, Mapping
 
 import yaml
 
+from slumpcore import FLUIDS
+
 __all__ = ["Scene", "SceneError", "load_scene", "parse_yaml", "scene_from_dict", "FLUIDS", "EFFECTS", "DEFAULTS",
            "INCLINE_DEFAULTS", "GEOMETRIES", "INCLINE_ANGLE_WINDOW", "CONTINUUM_DEFAULTS"]
 
@@ -28,11 +30,6 @@ class SceneError(ValueError):
         super().__init__(f"scene key '{key}' = {value!r} is invalid: {valid}")
 
 
-#: Named fluids at 20 °C: density [kg/m^3], dynamic viscosity [Pa s].
-FLUIDS: dict[str, dict[str, float]] = {
-    "air": {"density": 1.204, "viscosity": 1.81e-5},
-    "water": {"density": 998.2, "viscosity": 1.002e-3},
-}
 
 #: Effects a scene may force in (true) or out (false) under ``physics:``.
 EFFECTS = (

@@ -1,4 +1,4 @@
-"""The one place that decides which physics a scene needs.
+"""The plan: the one place that decides which physics a scene needs.
 
 From the scene's grains and fluid we form the dimensionless numbers that say how much the fluid
 matters for a collapsing column, choose the engine (dry DEM, CFD-DEM, continuum) and the effects,
@@ -31,11 +31,12 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from .scene import Scene
+from slumpcore import (G, carman_kozeny_permeability, drain_time, fall_time, schiller_naumann_drag,
+                       stokes_number, terminal_velocity)
 
-__all__ = ["Plan", "plan_physics", "dimensionless_numbers", "G"]
+from .scene import Scene, SceneError
 
-G = 9.81
+__all__ = ["Plan", "plan_physics", "dimensionless_numbers"]
 _NEGLIGIBLE = 0.03         # a force below 3 % of the grain weight is left out
 _FLIGHT = 0.1              # drag on grains in flight, relative to their weight
 _PHI_REF = 0.58            # packing used for the permeability estimate
@@ -58,6 +59,9 @@ class Plan:
         Effect -> one-sentence reason (for included and excluded effects alike), plus ``engine``.
     numbers : dict
         The dimensionless numbers the decision rests on.
+    closure : dict
+        The granular closure of a continuum run (``mu_s``, ``mu_2``, ``I0``, ``phi_max`` when
+        known, ``source``); empty for the grain engines.
     """
 
     engine: str
@@ -65,31 +69,15 @@ class Plan:
     excluded: list = field(default_factory=list)
     reasons: dict = field(default_factory=dict)
     numbers: dict = field(default_factory=dict)
+    closure: dict = field(default_factory=dict)
 
     def includes(self, effect: str) -> bool:
         return effect in self.effects
 
     def to_dict(self) -> dict:
         return {"engine": self.engine, "physics": list(self.effects), "excluded": list(self.excluded),
-                "physics_reasons": dict(self.reasons), "numbers": dict(self.numbers)}
-
-
-def _schiller_naumann_drag(d: float, u: float, rho_f: float, eta: float) -> float:
-    """Drag force [N] on a sphere at speed u (Schiller & Naumann 1933 up to Re = 1000, where it
-    meets Newton's C_D = 0.44 to 0.5 %; Newton beyond)."""
-    re = rho_f * u * d / eta
-    cd = 24.0 / re * (1.0 + 0.15 * re**0.687) if re < 1000 else 0.44
-    return 0.5 * cd * rho_f * u * u * math.pi * d * d / 4.0
-
-
-def _terminal_velocity(d: float, rho_s: float, rho_f: float, eta: float) -> float:
-    """Settling velocity [m/s] of one sphere from drag = buoyant weight (bisection on u)."""
-    w = math.pi / 6 * d**3 * (rho_s - rho_f) * G
-    lo, hi = 0.0, 1e3
-    for _ in range(200):
-        mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if _schiller_naumann_drag(d, mid, rho_f, eta) < w else (lo, mid)
-    return 0.5 * (lo + hi)
+                "physics_reasons": dict(self.reasons), "numbers": dict(self.numbers),
+                **({"closure": dict(self.closure)} if self.closure else {})}
 
 
 def dimensionless_numbers(scene: Scene) -> dict:
@@ -110,15 +98,14 @@ def dimensionless_numbers(scene: Scene) -> dict:
     rho_f, eta = fl["density"], fl["viscosity"]
     h0 = scene.height_scale           # H0 of a column, the flowing depth of an incline
     drho = rho_s - rho_f
-    st = math.sqrt(rho_s * drho * G * d**3) / (18.0 * math.sqrt(2.0) * eta)
+    st = stokes_number(d, rho_s, rho_f, eta)
     r = math.sqrt(rho_s / rho_f)
-    eps = 1.0 - _PHI_REF
-    k = d * d * eps**3 / (180.0 * (1.0 - eps) ** 2)
-    t_drain = eta * h0 / (k * drho * G)
-    t_fall = math.sqrt(h0 / G)
+    k = carman_kozeny_permeability(d, _PHI_REF)
+    t_drain = drain_time(eta, h0, k, rho_s, rho_f)
+    t_fall = fall_time(h0)
     u = math.sqrt(G * h0)
     weight = math.pi / 6 * d**3 * drho * G
-    vt = _terminal_velocity(d, rho_s, rho_f, eta)
+    vt = terminal_velocity(d, rho_s, rho_f, eta)
     if st > 1 and r > 1:
         regime = "free-fall"
     elif st > 1:
@@ -129,7 +116,7 @@ def dimensionless_numbers(scene: Scene) -> dict:
         "fluid": fl["name"], "stokes": st, "density_ratio_r": r, "buoyancy_ratio": rho_f / rho_s,
         "added_mass_ratio": rho_f / (2 * rho_s), "drain_to_fall_time": t_drain / t_fall,
         "pore_pressure_ratio": t_drain / t_fall * _DPHI / _PHI_REF,
-        "drag_to_weight": _schiller_naumann_drag(d, u, rho_f, eta) / weight,
+        "drag_to_weight": schiller_naumann_drag(d, u, rho_f, eta) / weight,
         "terminal_velocity": vt, "reynolds_settling": rho_f * vt * d / eta, "regime": regime,
     }
 
@@ -237,5 +224,35 @@ def plan_physics(scene: Scene) -> Plan:
                 if e in inc:
                     exc[e] = f"dropped: engine dem has no fluid ({inc.pop(e)})"
             why += " (fluid effects that the regime calls for are dropped; see excluded)"
+    closure = continuum_closure(scene) if engine == "continuum" else {}
     reasons = {"engine": why, **inc, **exc}
-    return Plan(engine=engine, effects=list(inc), excluded=list(exc), reasons=reasons, numbers=n)
+    if closure:
+        reasons["rheology"] = f"mu(I) closure from {closure['source']}"
+    return Plan(engine=engine, effects=list(inc), excluded=list(exc), reasons=reasons, numbers=n,
+                closure=closure)
+
+
+#: Jop, Forterre & Pouliquen 2006 glass beads: used when neither the scene nor a closure says
+JOP_2006 = {"mu_s": 0.382, "mu_2": 0.643, "I0": 0.279}
+
+
+def continuum_closure(scene: Scene) -> dict:
+    """The mu(I) closure of a continuum run: ``continuum.mu_s/mu_2/I0`` when the scene gives
+    them, else its ``continuum.closure`` file (read by :func:`analysis.closures.read_closure`),
+    else the glass beads of Jop et al. 2006, which the reason then says."""
+    from analysis.closures import read_closure
+
+    c = scene.data.get("continuum", {})
+    if c.get("mu_s") is not None:
+        return {**{k: float(c[k]) for k in ("mu_s", "mu_2", "I0")},
+                "source": "scene continuum.mu_s/mu_2/I0"}
+    if c.get("closure") is not None:
+        try:
+            vals = read_closure(c["closure"], require=("mu_s", "mu_2", "I0"))
+        except ValueError as exc:
+            raise SceneError("continuum.closure", c["closure"], str(exc)) from None
+        out = {k: float(vals[k]) for k in ("mu_s", "mu_2", "I0")}
+        if vals.get("phi_max") is not None:
+            out["phi_max"] = float(vals["phi_max"])
+        return {**out, "source": f"closure {c['closure']}"}
+    return {**JOP_2006, "source": "Jop et al. 2006 glass beads (no closure given)"}

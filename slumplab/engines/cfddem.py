@@ -1,0 +1,202 @@
+"""The CFD-DEM collapse engine: a submerged column collapse with ``slumpCfdDemFoam``.
+
+The column is prepared by the DEM column protocol (:mod:`.column`: the same packing protocols and
+volume-fraction search), then ``cfd/`` holds the coupled case (:mod:`slumplab.backends.cfddem_case`):
+the fluid box is the scene's domain (periodic or walled sides as the scene says, walls at back,
+end and base, an open top at p = hydrostatic), cells of ``fidelity.cell_size`` d, and LIGGGHTS
+reads the prepared column (``cfddem_cases/templates/in.collapse_coupled``), holds the gate,
+removes it (``in.release``), and the solver runs ``run.end_time``.
+"""
+from __future__ import annotations
+
+import math
+import shutil
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from slumpcore import G
+
+from ..backends.cfddem_case import CaseSpec, Patch, run_case, write_case
+from ..plan import Plan
+from ..scene import Scene
+from . import EngineRecord, EngineRefused
+from .column import DemSetup, Measure, column_params, dem_setup, prepare_column, run_materials
+
+__all__ = ["NAME", "GEOMETRY", "EFFECTS", "CollapseSetup", "setup", "describe", "run",
+           "bed_relaxation_time", "max_coupling_interval"]
+
+NAME = "cfddem"
+GEOMETRY = "collapse"
+#: plan effects this engine implements (added mass and lift are not modelled)
+EFFECTS = ("gravity", "hertz_mindlin_contacts", "base_friction", "rough_base", "rolling_resistance",
+           "sidewall_friction", "fluid_drag", "buoyancy", "pressure_gradient", "pore_pressure")
+
+
+def bed_relaxation_time(d: float, rho_s: float, rho_f: float, mu: float, phi: float = 0.64) -> float:
+    """Momentum relaxation time m / beta [s] of a grain in a bed of volume fraction ``phi``.
+
+    beta is the Ergun drag coefficient per grain at zero slip (Gidaspow's dense branch),
+    V (150 phi mu / (eps d^2)): the densest bed gives the shortest time.  ``rho_f`` is unused
+    at zero slip and kept for the signature's sake.
+    """
+    eps = 1.0 - phi
+    beta = math.pi / 6 * d**3 * 150.0 * phi * mu / (eps * d * d)
+    return rho_s * math.pi / 6 * d**3 / beta
+
+
+def max_coupling_interval(dt_dem: float, d: float, rho_s: float, rho_f: float, mu: float) -> int:
+    """Largest number of DEM steps per fluid step we allow: eps tau of the densest bed
+    (phi = 0.64, eps = 0.36, tau = bed_relaxation_time).
+
+    The drag is implicit on both sides, but the pressure-gradient force on the grains is explicit,
+    held over the fluid step: when a dense bed moves through the fluid, d(eps)/dt makes the pore
+    pressure that resists it, a collective drag of about beta / eps per grain that lags one fluid
+    step.  Explicit Euler on dv/dt = -v / (eps tau) is stable below 2 eps tau; we allow eps tau.
+    (A dense 1400-grain collapse at tau grew an oscillation and lost grains; at tau / 2 it did not.)
+    """
+    eps = 1.0 - 0.64
+    return max(1, int(eps * bed_relaxation_time(d, rho_s, rho_f, mu) / dt_dem))
+
+
+@dataclass(frozen=True)
+class CollapseSetup:
+    """Numbers of a coupled collapse derived from the scene (SI units)."""
+
+    dem: DemSetup             # the column's DEM numbers
+    cell_size: float          # fluid cell size requested [m]
+    cells: tuple              # cells per axis
+    smoothing_length: float   # [m]
+    coupling_interval: int    # DEM steps per fluid step
+    max_coupling_interval: int
+    bed_stabilisation: float  # c of the deferred implicit bed drag (0: off)
+    fluid_dt: float           # [s]
+    drag: str
+    forces: dict              # solver switches: pressureGradient, viscous, buoyancy
+    probes_x: tuple           # basal probe positions [m]
+    hold_time: float          # the column stands in the fluid behind the gate this long [s]
+    end_time: float           # fluid end time: hold_time + run.end_time [s]
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def setup(scene: Scene, plan: Plan) -> CollapseSetup:
+    """Check that ``scene`` can run coupled and derive its numbers; raise before any folder exists."""
+    if scene.geometry != GEOMETRY:
+        raise EngineRefused("engine cfddem runs column collapses only (geometry: collapse)")
+    fl = scene.fluid
+    if fl is None:
+        raise EngineRefused("engine cfddem needs a fluid (fluid: none given)")
+    ds = dem_setup(scene)
+    s = scene.data
+    f = s["fidelity"]
+    d = ds.d_mean
+    rho_s = s["grains"]["density"]
+    # two limits on the fluid step: the dense bed's explicit pressure coupling
+    # (max_coupling_interval) and a fluid Courant number of 0.5 at the free-fall speed
+    # sqrt(2 g H0) of the column
+    c = f["cell_size"] * d
+    u_ref = math.sqrt(2 * G * s["column"]["height"])
+    n_cfl = max(1, int(0.5 * c / u_ref / ds.dt))
+    # With the bed stabilisation on (fidelity.bed_stabilisation > 0, the default) the bed limit
+    # is lifted and only the Courant limit stays; measured in docs/accuracy-cost.md
+    stab = float(f["bed_stabilisation"])
+    n_bed = max_coupling_interval(ds.dt, d, rho_s, fl["density"], fl["viscosity"])
+    n_max = n_cfl if stab > 0 else min(n_bed, n_cfl)
+    n = f["coupling_interval"] if f["coupling_interval"] is not None else n_max
+    if n > n_max:
+        why = ("a Courant number of 0.5 at sqrt(2 g H0)" if stab > 0 else
+               f"0.36 x the bed relaxation time "
+               f"{bed_relaxation_time(d, rho_s, fl['density'], fl['viscosity']):.3g} s (no "
+               f"fidelity.bed_stabilisation) or a Courant number of 0.5 at sqrt(2 g H0)")
+        raise EngineRefused(f"fidelity.coupling_interval = {n} exceeds the limit {n_max} DEM steps: "
+                            f"the fluid step would exceed {why}")
+    Lx, W, Lz = s["domain"]["length"], s["domain"]["thickness"], s["domain"]["height"]
+    cells = tuple(max(1, int(round(L / c))) for L in (Lx, W, Lz))
+    L0 = s["column"]["length"]
+    probes = tuple(x for x in (0.25 * L0, 0.5 * L0, 0.75 * L0, 1.5 * L0, 2.5 * L0) if x < Lx)
+    forces = {"pressureGradient": plan.includes("pressure_gradient"),
+              "viscous": plan.includes("fluid_drag"),
+              "buoyancy": plan.includes("buoyancy") and not plan.includes("pressure_gradient")}
+    # behind the gate the fluid settles around the column (the contacts were relaxed to the
+    # buoyant load beforehand: in.collapse_coupled) for twice the grain-scale time sqrt(d/g), at
+    # least 20 fluid steps
+    dt_f = n * ds.dt
+    hold = dt_f * max(20, math.ceil(2 * math.sqrt(d / G) / dt_f))
+    return CollapseSetup(dem=ds, cell_size=c, cells=cells,
+                         smoothing_length=f["smoothing_length"] * d, coupling_interval=int(n),
+                         max_coupling_interval=n_max, bed_stabilisation=stab, fluid_dt=dt_f,
+                         drag=f["drag_law"], forces=forces, probes_x=probes, hold_time=hold,
+                         end_time=hold + s["run"]["end_time"])
+
+
+def describe(scene: Scene, setup: CollapseSetup, nprocs: int) -> str:
+    ds = setup.dem
+    return (f"  {ds.n_grains} grains, d = {ds.d_mean:.4g} m, DEM dt = {ds.dt:.3g} s, fluid dt = "
+            f"{setup.fluid_dt:.3g} s ({setup.coupling_interval} DEM steps, limit "
+            f"{setup.max_coupling_interval}), cells {setup.cells}, drag {setup.drag}, {nprocs} rank(s)")
+
+
+def case_spec(scene: Scene, plan: Plan, setup: CollapseSetup, nprocs: int) -> CaseSpec:
+    """The coupled case of a collapse: the scene's box, and the prepared column on the DEM side."""
+    s = scene.data
+    fl = scene.fluid
+    ds = setup.dem
+    W, Lx, Lz = s["domain"]["thickness"], s["domain"]["length"], s["domain"]["height"]
+    side = "cyclic" if s["domain"]["sidewalls"] == "periodic" else "wall"
+    patches = {"xmin": Patch("wall"), "xmax": Patch("wall"), "zmin": Patch("wall"),
+               "zmax": Patch("outlet"), "ymin": Patch(side), "ymax": Patch(side)}
+    probes = [(x, W / 2, 0.5 * Lz / setup.cells[2]) for x in setup.probes_x]
+    buoyant = setup.forces["pressureGradient"] or setup.forces["buoyancy"]
+    g_hold = G * (1 - fl["density"] / s["grains"]["density"]) if buoyant else G
+    params = column_params(scene, plan, ds, {"hold_steps": ds.nout, "nprocs": nprocs,
+                                             "restart_in": "../prepared.restart", "g_hold": g_hold})
+    return CaseSpec(
+        lo=(0, 0, 0), hi=(Lx, W, Lz), cells=setup.cells, grains=np.zeros((0, 4)),   # the column comes from the prepared restart
+        density=s["grains"]["density"], rho_f=fl["density"], nu_f=fl["viscosity"] / fl["density"],
+        patches=patches, dt_dem=ds.dt, coupling_interval=setup.coupling_interval,
+        end_time=setup.end_time, write_interval=s["run"]["output_interval"] * 10,
+        drag=setup.drag, smoothing_length=setup.smoothing_length,
+        bed_stabilisation=setup.bed_stabilisation, pressure_gradient=setup.forces["pressureGradient"],
+        viscous=setup.forces["viscous"], buoyancy=setup.forces["buoyancy"],
+        foam_decomposition=(nprocs, 1, 1), probes=probes,
+        dem_events=[(setup.hold_time, "include in.release")],
+        liggghts_input="in.collapse_coupled",
+        dem_files={"materials_run.liggghts": run_materials(scene, plan, ds), "params.liggghts": params},
+        dem_templates=("in.collapse_coupled", "in.release"))
+
+
+def run(folder: Path, scene: Scene, plan: Plan, setup: CollapseSetup, nprocs: int,
+        log: Callable[[str], None], measure: Measure) -> EngineRecord:
+    """Prepare the column, write ``cfd/`` and run the coupled solver."""
+    ds = setup.dem
+    prep = prepare_column(folder, scene, plan, ds, nprocs, log, measure)
+    case = folder / "cfd"
+    if case.exists():
+        shutil.rmtree(case)
+    write_case(case, case_spec(scene, plan, setup, nprocs))
+    log(f"  coupled: {setup.hold_time:.3g} s behind the gate, then {scene.data['run']['end_time']:g} s "
+        f"of collapse; {int(round(setup.end_time / setup.fluid_dt))} fluid steps")
+    wall = run_case(case, nprocs=nprocs, timeout=48 * 3600)
+    fl = scene.fluid
+    return EngineRecord(
+        output="grains", raw=case / "post",
+        timing={"preparation_time_s": prep["wall_time_s"], "coupled_time_s": wall,
+                "solver_time_s": prep["wall_time_s"] + wall},
+        values={"dt": ds.dt, "d": ds.d_mean, "first_step": 0, "ke_rest_J": ds.ke_rest,
+                "front_margin_m": 2 * ds.d_mean, "preparation": prep, "case": case,
+                "hold_time": setup.hold_time, "probes_x": setup.probes_x, "rho_f": fl["density"]},
+        summary={
+            "force_terms": {"drag": setup.drag if plan.includes("fluid_drag") else None,
+                            "pressure_gradient_with_buoyancy": setup.forces["pressureGradient"],
+                            "explicit_buoyancy": setup.forces["buoyancy"],
+                            "fluid_stress_divergence": setup.forces["viscous"],
+                            "added_mass": False, "lift": False,
+                            "formulation": "set II (Zhou et al. 2010), PISO, d(eps)/dt in continuity, "
+                                           "semi-implicit drag (fluid), implicit drag (grains)"},
+            "timestep_s": ds.dt, "fluid_timestep_s": setup.fluid_dt, "hold_time_s": setup.hold_time,
+            "coupling_interval": setup.coupling_interval, "cells": list(setup.cells)})
+

@@ -1,0 +1,338 @@
+"""The LIGGGHTS column: grain classes, derived numbers and the packing preparation.
+
+Shared by the dry collapse (:mod:`slumplab.engines.dem`) and the CFD-DEM collapse
+(:mod:`slumplab.engines.cfddem`), which both start from a column prepared here.
+
+``in.prepare`` (dem_cases/templates) inserts the grains behind the gate and settles them.  The
+packing is set by the *preparation friction* q in [0, 1] (grain, base and wall friction q, rolling
+friction 0.3 q while settling): q = 0 rains frictionless grains into a dense packing, q = 1 very
+frictional, rolling-resistant grains into a loose one.  For ``packing: {volume_fraction: phi}``
+we search q by regula falsi until the measured bulk volume fraction is within
+``fidelity.packing_tolerance``, or stop with an error naming the reachable range.  The
+measurement itself is the analysis package's (``analysis.packing.measure_prepared_column``); the
+pipeline hands it in as ``measure``.
+
+Time step: ``fidelity.timestep_factor`` times the smaller of the Rayleigh time of the smallest
+grain, t_R = pi r sqrt(rho/G) / (0.1631 nu + 0.8766), and the Hertz contact time at the
+free-fall impact speed sqrt(2 g H0), t_H = 2.87 (m*^2 / (R* E*^2 v))^(1/5).
+"""
+from __future__ import annotations
+
+import json
+import math
+import shutil
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from slumpcore import G, atomic_write_json, atomic_write_text, stokes_settling_speed
+
+from ..backends.liggghts import grain_templates, index_variables, material_tables, run_liggghts
+from ..plan import Plan
+from ..scene import Scene
+from . import EngineRefused
+
+__all__ = ["DemSetup", "dem_setup", "prepare_column", "PackingError", "processor_grid",
+           "column_params", "run_materials", "grain_file", "sedimentation", "TEMPLATES",
+           "Measure", "contact_times", "grain_classes", "primes_from", "REST"]
+
+TEMPLATES = Path(__file__).resolve().parents[2] / "dem_cases" / "templates"
+_NOMINAL_PHI = {"loose": 0.56, "dense": 0.61}
+_N_CLASSES = 5
+REST = 1e-4             # rest: mean kinetic energy per grain below this fraction of m g d
+PHI_INSERT = 0.25      # volume fraction of the random cloud the grains are inserted in
+_TRIM_MARGIN = 1.15     # insert 15 % more grains than H0 holds at the nominal packing, then trim to H0
+_TYPES = "1 grains, 2 base, 3 walls, 4 gate"
+
+#: measure(dump, scene, setup) -> {"volume_fraction", "height_m", "n_grains"} of a prepared column
+Measure = Callable[[Path, Scene, "DemSetup"], dict]
+
+
+class PackingError(EngineRefused):
+    """The requested initial volume fraction cannot be reached by the preparation protocol."""
+
+
+@dataclass(frozen=True)
+class DemSetup:
+    """Numbers derived from the scene for the LIGGGHTS inputs (SI units)."""
+
+    diameters: tuple
+    d_mean: float
+    v_mean: float
+    m_mean: float
+    n_grains: int
+    phi_nominal: float
+    young_modulus: float
+    rayleigh_time: float
+    hertz_time: float
+    dt: float
+    nout: int
+    end_steps: int
+    min_steps: int
+    ke_rest: float
+    z_insert_top: float
+    box_top: float
+    skin: float
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def _is_prime(n: int) -> bool:
+    if n < 2:
+        return False
+    return all(n % p for p in range(2, int(math.isqrt(n)) + 1))
+
+
+def primes_from(seed: int, count: int) -> list[int]:
+    out, n = [], max(seed, 10007)
+    while len(out) < count:
+        if _is_prime(n):
+            out.append(n)
+            n += 1000
+        n += 1
+    return out
+
+
+def grain_classes(scene: Scene) -> tuple[tuple, float]:
+    """Diameter classes (equal numbers, uniform within d(1 +- spread)) and their mean volume."""
+    d, spread = scene.diameter, scene.data["grains"]["size_spread"]
+    if spread > 0:
+        diams = tuple(d * (1 + spread * (2 * k / (_N_CLASSES - 1) - 1)) for k in range(_N_CLASSES))
+    else:
+        diams = (d,)
+    return diams, float(np.mean([math.pi / 6 * di**3 for di in diams]))
+
+
+def contact_times(scene: Scene, diams: tuple, v_impact: float) -> tuple[float, float]:
+    """Rayleigh time and Hertz contact time at ``v_impact`` of the smallest grain [s]."""
+    g = scene.data["grains"]
+    rho, nu, E = g["density"], g["poisson_ratio"], scene.young_modulus
+    r_min = min(diams) / 2
+    m_min = rho * 4 / 3 * math.pi * r_min**3
+    t_r = math.pi * r_min * math.sqrt(rho / (E / (2 * (1 + nu)))) / (0.1631 * nu + 0.8766)
+    e_star = E / (2 * (1 - nu * nu))
+    t_h = 2.87 * ((m_min / 2) ** 2 / ((r_min / 2) * e_star**2 * v_impact)) ** 0.2
+    return t_r, t_h
+
+
+def dem_setup(scene: Scene) -> DemSetup:
+    """Derive grain classes, grain count, time step and run lengths from the scene."""
+    s = scene.data
+    col = s["column"]
+    d, rho = scene.diameter, s["grains"]["density"]
+    diams, v_mean = grain_classes(scene)
+    L0, H0, W = col["length"], col["height"], s["domain"]["thickness"]
+    p = s["packing"]
+    phi = p["volume_fraction"] if "volume_fraction" in p else _NOMINAL_PHI[p["state"]]
+    n = int(round(phi * L0 * H0 * W / v_mean))
+    E = scene.young_modulus
+    t_r, t_h = contact_times(scene, diams, math.sqrt(2 * G * H0))
+    dt = s["fidelity"]["timestep_factor"] * min(t_r, t_h)
+    nout = max(int(round(s["run"]["output_interval"] / dt)), 1)
+    end_steps = int(math.ceil(s["run"]["end_time"] / dt / nout)) * nout
+    min_steps = min(int(3 * math.sqrt(H0 / G) / dt), end_steps)
+    m_mean = rho * v_mean
+    z_top = max(diams) + _TRIM_MARGIN * n * v_mean / (PHI_INSERT * L0 * W)
+    return DemSetup(diameters=diams, d_mean=d, v_mean=v_mean, m_mean=m_mean, n_grains=n,
+                    phi_nominal=phi, young_modulus=E, rayleigh_time=t_r, hertz_time=t_h, dt=dt,
+                    nout=nout, end_steps=end_steps, min_steps=min_steps,
+                    ke_rest=REST * n * m_mean * G * d, z_insert_top=z_top,
+                    box_top=max(s["domain"]["height"], z_top + max(diams)), skin=0.5 * max(diams))
+
+
+
+# ---- input files -----------------------------------------------------------------------------
+def materials(scene: Scene, setup, mu_grain: float, mu_base: float, mu_wall: float,
+              rolling: float) -> str:
+    """Material tables for types 1 grains, 2 base, 3 walls, 4 gate (frictionless, like a smooth gate)."""
+    g = scene.data["grains"]
+    fr = [[mu_grain, mu_base, mu_wall, 0.0], [mu_base, 0.0, 0.0, 0.0],
+          [mu_wall, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0]]
+    roll = [[rolling, rolling, rolling, 0.0], [rolling, 0, 0, 0], [rolling, 0, 0, 0], [0, 0, 0, 0]]
+    return material_tables(setup.young_modulus, g["poisson_ratio"], g["restitution"], fr,
+                           roll if rolling > 0 else None, _TYPES)
+
+
+def run_materials(scene: Scene, plan: Plan, setup) -> str:
+    """The material tables of the run itself (the scene's friction, side walls as planned)."""
+    s = scene.data
+    walled = plan.includes("sidewall_friction")
+    rolling = s["grains"]["rolling_friction"] if plan.includes("rolling_resistance") else 0.0
+    return materials(scene, setup, s["grains"]["friction"], s["base"]["friction"],
+                     s["domain"]["sidewall_friction"] if walled else 0.0, rolling)
+
+
+def grain_file(scene: Scene, setup) -> str:
+    """``grains.liggghts``: the particle templates of the diameter classes."""
+    seeds = primes_from(scene.data["seed"] + 1, len(setup.diameters) + 2)
+    return grain_templates(setup.diameters, scene.data["grains"]["density"], seeds)
+
+
+def processor_grid(nprocs: int) -> str:
+    """MPI grid "px 1 pz" for ``nprocs`` ranks: z first (up to 4 layers), then x.
+
+    This LIGGGHTS build has no load balancing, so the grid is fixed for a run.  Cutting the x axis
+    alone leaves every grain of the column on the first rank until it has spread; cutting z,
+    with a box top that shrink-wraps the grains, splits the column and, later, the deposit.
+    """
+    pz = max(f for f in range(1, min(nprocs, 4) + 1) if nprocs % f == 0)
+    return f"{nprocs // pz} 1 {pz}"
+
+
+def column_params(scene: Scene, plan: Plan, setup: DemSetup, extra: dict) -> str:
+    """``params.liggghts`` of ``in.prepare`` and ``in.collapse``: the column's index variables,
+    plus ``extra`` (stage-specific; ``nprocs`` sets the processor grid)."""
+    s = scene.data
+    extra = dict(extra)
+    rolling_run = "rolling_friction cdt" if plan.includes("rolling_resistance") else '""'
+    v = {
+        "L0": s["column"]["length"], "Lx": s["domain"]["length"], "W": s["domain"]["thickness"],
+        "Ltop": setup.box_top, "ybc": "p" if s["domain"]["sidewalls"] == "periodic" else "f",
+        "sidewalls": int(plan.includes("sidewall_friction") or s["domain"]["sidewalls"] == "frictional"),
+        "rough": int(s["base"]["rough"]), "d": setup.d_mean, "rho": s["grains"]["density"],
+        "skin": setup.skin, "dt": setup.dt, "seed": primes_from(s["seed"], 1)[0],
+        "N": int(round(_TRIM_MARGIN * setup.n_grains)), "H0": s["column"]["height"],
+        "zins_lo": max(setup.diameters) * (1.5 if s["base"]["rough"] else 0.5),
+        "zins_hi": setup.z_insert_top, "chunk": setup.nout, "nout": setup.nout,
+        "ke_rest": setup.ke_rest, "end_steps": setup.end_steps, "min_steps": setup.min_steps,
+        "stop_at_rest": int(s["run"]["stop_at_rest"]), "rolling_run": rolling_run,
+        "pgrid": processor_grid(extra.pop("nprocs", 1)),
+        **extra,
+    }
+    return index_variables(v, "parameters written by slumplab for this run")
+
+
+# ---- the preparation ---------------------------------------------------------------------------
+def sedimentation(scene: Scene, setup: DemSetup) -> dict:
+    """Drag and gravity of the ``sediment`` protocol: grains settle under their buoyant weight
+    m g (1 - rho_f/rho_s) against the linear drag gamma v of the scene's liquid.
+
+    gamma is set by the Stokes settling speed V_St = (rho_s - rho_f) g d^2 / (18 eta) of the mean
+    grain: a grain lands with the kinetic energy m V_St^2 / 2, a few thousandths of m g' d for
+    the scaled Rondon liquids (no rebound; a grain rained through air lands with about
+    H0/d m g d), which is what makes the deposit loose.  Hindered settling (the cloud is
+    dilute) and the pore pressure of the forming deposit are left out.
+    """
+    fl = scene.fluid
+    rho_s, rho_f, eta = scene.data["grains"]["density"], fl["density"], fl["viscosity"]
+    g_b = G * (1.0 - rho_f / rho_s)
+    v = stokes_settling_speed(setup.d_mean, rho_s, rho_f, eta)
+    return {"g_buoyant": g_b, "speed": v, "gamma": setup.m_mean * g_b / v}
+
+
+def _prepare_once(folder: Path, scene: Scene, plan: Plan, setup: DemSetup, q: float,
+                  nprocs: int, measure: Measure) -> tuple[dict, float]:
+    folder.mkdir(parents=True, exist_ok=True)
+    s = scene.data
+    mu_prep = q * 1.0
+    rolling_prep = 0.3 * q
+    atomic_write_text(folder / "grains.liggghts", grain_file(scene, setup))
+    atomic_write_text(folder / "materials_prep.liggghts",
+                      materials(scene, setup, mu_prep, mu_prep, mu_prep, rolling_prep))
+    atomic_write_text(folder / "materials_run.liggghts", run_materials(scene, plan, setup))
+    settle_time = 10 * math.sqrt(2 * setup.z_insert_top / G) + 0.5
+    extra = {"nprocs": nprocs, "relax_steps": setup.nout,
+             "rolling_prep": "rolling_friction cdt" if rolling_prep > 0 else '""'}
+    if s["packing"].get("protocol") == "sediment":
+        sed = sedimentation(scene, setup)
+        extra.update(g_prep=sed["g_buoyant"], g_relax=sed["g_buoyant"], gamma_prep=sed["gamma"])
+        settle_time = 5 * setup.z_insert_top / sed["speed"] + 0.5
+    extra["max_steps"] = int(settle_time / setup.dt)
+    atomic_write_text(folder / "params.liggghts", column_params(scene, plan, setup, extra))
+    shutil.copyfile(TEMPLATES / "in.prepare", folder / "in.prepare")
+    wall = run_liggghts(folder, "in.prepare", nprocs, "log.prepare")
+    try:
+        m = measure(folder / "prepared.dump", scene, setup)
+    except ValueError as exc:
+        raise PackingError(str(exc)) from None
+    m["q"] = q
+    m["protocol"] = s["packing"].get("protocol", "rain")
+    return m, wall
+
+
+def prepare_column(run: Path, scene: Scene, plan: Plan, setup: DemSetup, nprocs: int,
+                   log: Callable[[str], None], measure: Measure) -> dict:
+    """Prepare the column in ``run/prep`` and return the accepted measurement (module doc).
+
+    A finished preparation (``prep/prep_done.json``) is reused.  The prepared restart and dump
+    are copied to ``run/prepared.restart`` and ``run/prepared.dump``.
+    """
+    prep = run / "prep"
+    done = prep / "prep_done.json"
+    if done.is_file():
+        res = json.loads(done.read_text())
+        log(f"  packing: reusing finished preparation (phi = {res['volume_fraction']:.4f})")
+        return res
+    p = scene.data["packing"]
+    tol = scene.data["fidelity"]["packing_tolerance"]
+    tries: list[dict] = []
+    wall = 0.0
+
+    def attempt(q: float) -> dict:
+        nonlocal wall
+        k = len(tries)
+        log(f"  packing: try {k + 1}, preparation friction q = {q:.3f} ...")
+        m, w = _prepare_once(prep / f"try{k + 1}", scene, plan, setup, q, nprocs, measure)
+        wall += w
+        m["folder"] = f"try{k + 1}"
+        tries.append(m)
+        log(f"  packing: try {k + 1}: phi = {m['volume_fraction']:.4f}, height = {m['height_m']:.4g} m "
+            f"({w:.0f} s)")
+        return m
+
+    if "state" in p:
+        best = attempt(0.0 if p["state"] == "dense" else 1.0)
+    else:
+        best = _search_packing(attempt, p["volume_fraction"], tol)
+    src = prep / best["folder"]
+    for name in ("prepared.restart", "prepared.dump"):
+        shutil.copyfile(src / name, run / name)
+    result = {**best, "tries": tries, "wall_time_s": wall}
+    atomic_write_json(done, result)
+    return result
+
+
+def _search_packing(attempt: Callable[[float], dict], target: float, tol: float) -> dict:
+    """Find the preparation friction q whose packing is within ``tol`` of ``target``.
+
+    phi(q) decreases with q.  Regula falsi on the bracket [q_dense, q_loose]; the ends start as the
+    prior (q=0: 0.65, q=1: 0.59, measured for the default slab) and are replaced by measurements,
+    and an end that is still a prior after two misses is measured, so an unreachable target is
+    reported with the measured limit of the protocol.
+    """
+    dense, loose = (0.0, 0.65, False), (1.0, 0.59, False)        # (q, phi, measured)
+    q = 1.0 if target < 0.62 else 0.0
+    tries: list[dict] = []
+    for _ in range(7):
+        m = attempt(q)
+        tries.append(m)
+        phi = m["volume_fraction"]
+        if abs(phi - target) <= tol:
+            return m
+        if q == 1.0 and phi > target:
+            raise PackingError(
+                f"packing.volume_fraction = {target:g} cannot be reached: the loosest preparation "
+                f"(friction 1, rolling friction 0.3 while settling) gives {phi:.3f}; valid here: "
+                f"[{phi - tol:.3f}, 0.64]")
+        if q == 0.0 and phi < target:
+            raise PackingError(
+                f"packing.volume_fraction = {target:g} cannot be reached: the densest preparation "
+                f"(frictionless settling) gives {phi:.3f}; valid here: [0.50, {phi + tol:.3f}]")
+        if phi > target:
+            dense = (q, phi, True)
+        else:
+            loose = (q, phi, True)
+        misses = len(tries)
+        if not loose[2] and misses >= 2:
+            q = 1.0
+        elif not dense[2] and misses >= 2:
+            q = 0.0
+        else:
+            w = (dense[1] - target) / (dense[1] - loose[1])
+            q = dense[0] + (loose[0] - dense[0]) * min(max(w, 0.1), 0.9)
+    best = min(tries, key=lambda t: abs(t["volume_fraction"] - target))
+    raise PackingError(f"packing.volume_fraction = {target:g} not reached within {tol:g} after "
+                       f"{len(tries)} preparations (closest {best['volume_fraction']:.4f})")

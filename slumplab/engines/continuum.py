@@ -1,0 +1,358 @@
+"""The continuum engine: the μ(I) free-surface solver ``slumpMuIFoam`` (continuum_reference/solver).
+
+A collapse scene with ``engine: continuum`` runs here: the OpenFOAM case is written from the
+scene's column and domain (a 2-D x-z mesh of square cells, ``continuum.cells_across_length``
+across L0); the granular phase takes μs, μ2, I0 from the plan (the scene's ``continuum:`` block,
+its closure file or the Jop et al. 2006 glass beads: :func:`slumplab.plan.plan_physics` decides)
+and its bulk density φ ρs from the scene's packing or the closure's φmax.  The raw output is the
+case's phase fraction; the pipeline turns it into the observables of a DEM run.
+
+The same case writers build the steady inclined-plane check (:func:`write_incline_case`).
+"""
+from __future__ import annotations
+
+import math
+import shutil
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Callable
+
+from slumpcore import G
+
+from ..backends import openfoam as of
+from ..plan import Plan
+from ..scene import CONTINUUM_DEFAULTS, Scene
+from . import EngineRecord, EngineRefused
+
+__all__ = ["NAME", "GEOMETRY", "EFFECTS", "Rheology", "REGULARISATIONS", "ContinuumSetup", "setup",
+           "describe", "run", "continuum_options", "write_incline_case", "write_collapse_case",
+           "run_solver", "solver_path", "SOLVER"]
+
+NAME = "continuum"
+GEOMETRY = "collapse"
+#: plan effects this engine implements: contacts are represented by the μ(I) rheology, the
+#: rough base by a no-slip wall; no fluid coupling, side walls or rolling resistance
+EFFECTS = ("gravity", "hertz_mindlin_contacts", "base_friction", "rough_base")
+SOLVER = "slumpMuIFoam"
+
+#: scene ``continuum.regularisation`` -> the solver's run-time selected rheology model
+REGULARISATIONS = {"lagree": "capFloorMuI", "barker-gray": "partialRegularisationMuI",
+                   "none": "plainMuI"}
+
+#: Largest Courant number of a collapse run (the VOF advection is explicit).
+MAX_COURANT = 0.2
+#: PIMPLE outer correctors of a collapse run (the viscosity is updated in each; see
+#: :func:`write_collapse_case`).
+N_OUTER = 3
+#: PISO pressure correctors of a collapse run: with the viscosity cap the momentum matrix is
+#: dominated by its viscous off-diagonal, and with 3 a pressure-velocity mode grew on 1 mm cells
+#: (a = 2, 40 cells across L0) once most of the pile was at the cap.
+N_CORR = 6
+
+
+def solver_path() -> Path:
+    """The solver built by ``tools/build_solvers.sh`` (``make solvers``)."""
+    return of.solver_path(SOLVER)
+
+
+@dataclass(frozen=True)
+class Rheology:
+    """Granular phase of ``slumpMuIFoam``.
+
+    Attributes
+    ----------
+    mu_s, mu_2, I0 : float
+        mu(I) = mu_s + (mu_2 - mu_s) / (1 + I0 / I).
+    d : float
+        Grain diameter [m].
+    rho_s : float
+        Grain density [kg/m^3]; the phase has the bulk density ``phi * rho_s``.
+    phi : float
+        Bulk solid volume fraction [-].
+    regularisation : str
+        ``lagree`` (cap and floor), ``barker-gray`` (partial regularisation + the same clipping) or
+        ``none``.
+    eta_max : float
+        Viscosity cap [Pa s].
+    eta_min_coeff : float
+        Floor = eta_min_coeff * phi rho_s d sqrt(g d) (Lagree et al. 2011).
+    source : str
+        Where mu_s, mu_2, I0 came from.
+    """
+
+    mu_s: float
+    mu_2: float
+    I0: float
+    d: float
+    rho_s: float
+    phi: float
+    regularisation: str = "lagree"
+    eta_max: float = 1e4
+    eta_min_coeff: float = 1.0
+    source: str = ""
+
+    @property
+    def rho_bulk(self) -> float:
+        return self.phi * self.rho_s
+
+
+# ---- OpenFOAM case -----------------------------------------------------------------------------
+_SLAB_SIDES = {"bottom": "zmin", "top": "zmax", "left": "xmin", "right": "xmax"}
+
+
+def _block_mesh(case: Path, lx: float, lz: float, nx: int, nz: int, thickness: float,
+                patches: dict[str, dict]) -> None:
+    """A one-block x-z mesh, one cell thick in y (``frontAndBack`` empty)."""
+    full = {name: {**p, "sides": [_SLAB_SIDES[s] for s in p["sides"]]} for name, p in patches.items()}
+    full["frontAndBack"] = {"type": "empty", "sides": ["ymax", "ymin"]}
+    of.write_foam_file(case / "system" / "blockMeshDict", "dictionary", "blockMeshDict",
+                       of.box_mesh_dict((0, 0, 0), (lx, thickness, lz), (nx, 1, nz), full))
+
+
+def _field(case: Path, name: str, cls: str, dims: str, internal: str, bcs: dict[str, dict]) -> None:
+    of.write_foam_file(case / "0" / name, cls, name, {
+        "dimensions": of.Raw(dims), "internalField": of.Raw(internal),
+        "boundaryField": {**bcs, "frontAndBack": {"type": "empty"}}})
+
+
+def _common_system(case: Path, end_time: float, write_interval: float, max_co: float,
+                   max_dt: float, n_outer: int = 1, n_corr: int = 3) -> None:
+    of.write_foam_file(case / "system" / "controlDict", "dictionary", "controlDict", {
+        "application": SOLVER, "startFrom": "startTime", "startTime": 0, "stopAt": "endTime",
+        "endTime": float(end_time), "deltaT": float(min(1e-5, max_dt)),
+        "writeControl": "adjustableRunTime", "writeInterval": float(write_interval), "purgeWrite": 0,
+        "writeFormat": "ascii", "writePrecision": 8, "writeCompression": "off",
+        "timeFormat": "general", "timePrecision": 8, "runTimeModifiable": False,
+        "adjustTimeStep": "yes", "maxCo": float(max_co), "maxDeltaT": float(max_dt)})
+    of.write_foam_file(case / "system" / "fvSchemes", "dictionary", "fvSchemes", {
+        "ddtSchemes": {"default": "Euler"}, "gradSchemes": {"default": "Gauss linear"},
+        "divSchemes": {"default": "none", "div(rhoPhi,U)": "Gauss linearUpwind grad(U)",
+                       "div(phi,alpha)": "Gauss vanLeer", "div(phirb,alpha)": "Gauss linear",
+                       of.Raw("div((muEff*dev2(T(grad(U)))))"): "Gauss linear"},
+        "laplacianSchemes": {"default": "Gauss linear corrected"},
+        "interpolationSchemes": {"default": "linear"}, "snGradSchemes": {"default": "corrected"}})
+    of.write_foam_file(case / "system" / "fvSolution", "dictionary", "fvSolution", {
+        "solvers": {
+            "alpha.granular": {"cAlpha": 1, "nLimiterIter": 5},
+            "p_rgh": {"solver": "PCG", "preconditioner": "DIC", "tolerance": 1e-8, "relTol": 0.01},
+            "p_rghFinal": {of.Raw("$p_rgh"): None, "relTol": 0},
+            of.Raw('"(U|UFinal)"'): {"solver": "PBiCGStab", "preconditioner": "DILU",
+                                     "tolerance": 1e-9, "relTol": 0}},
+        "PIMPLE": {"momentumPredictor": "yes", "nOuterCorrectors": int(n_outer),
+                   "nCorrectors": int(n_corr), "nNonOrthogonalCorrectors": 0, "pRefCell": 0,
+                   "pRefValue": 0},
+        "relaxationFactors": {"equations": {of.Raw('".*"'): 1}}})
+
+
+def _granular_properties(case: Path, rh: Rheology, fluid: dict | None,
+                         body_acceleration=(0.0, 0.0, 0.0), transpose_stress: bool = True) -> None:
+    rho_a, mu_a = (fluid["density"], fluid["viscosity"]) if fluid else (1e-3, 1e-8)
+    of.write_foam_file(case / "constant" / "granularProperties", "dictionary", "granularProperties", {
+        "rhoS": float(rh.rho_s),                 # grain density [kg/m3]
+        "phiS": float(rh.phi),                   # bulk solid fraction: phase density phiS rhoS
+        "d": float(rh.d),                        # grain diameter [m]
+        "rhoAmbient": float(rho_a), "muAmbient": float(mu_a),
+        "bodyAcceleration": tuple(float(x) for x in body_acceleration), "uMaxAllowed": 100,
+        "transposeStress": "on" if transpose_stress else "off",
+        "rheology": {"model": REGULARISATIONS[rh.regularisation], "muS": float(rh.mu_s),
+                     "mu2": float(rh.mu_2), "I0": float(rh.I0), "etaMax": float(rh.eta_max),
+                     "etaMinCoeff": float(rh.eta_min_coeff)}})
+
+
+def _gravity(case: Path, g, h_ref: float) -> None:
+    of.write_foam_file(case / "constant" / "g", "uniformDimensionedVectorField", "g",
+                       {"dimensions": of.Raw("[0 1 -2 0 0 0 0]"), "value": tuple(float(x) for x in g)})
+    of.write_foam_file(case / "constant" / "hRef", "uniformDimensionedScalarField", "hRef",
+                       {"dimensions": of.Raw("[0 1 0 0 0 0 0]"), "value": float(h_ref)})
+
+
+def write_incline_case(case: str | Path, rh: Rheology, angle_deg: float, depth: float, n_cells: int,
+                       end_time: float, write_interval: float | None = None,
+                       max_co: float = 0.5, max_dt: float | None = None) -> Path:
+    """Steady flow down a rough incline: a periodic column one cell long, all granular.
+
+    x (down-slope) is cyclic, the base (z = 0) no-slip, the surface (z = depth) stress-free with
+    p = 0.  Gravity is split: its slope-normal part g cos(theta) goes through p_rgh, its
+    down-slope part g sin(theta) is the solver's ``bodyAcceleration`` (periodic in x).
+    ``max_dt`` (default end_time / 200): the viscosity is lagged by one step, so a flow starting
+    from rest at the cap speeds up by about tan(theta)/mu per step; near mu_s it needs many steps.
+    """
+    case = Path(case)
+    if case.exists():
+        shutil.rmtree(case)
+    th = math.radians(angle_deg)
+    dz = depth / n_cells
+    _block_mesh(case, 4 * dz, depth, 1, n_cells, dz,
+                {"inlet": {"type": "cyclic", "neighbourPatch": "outlet", "sides": ["left"]},
+                 "outlet": {"type": "cyclic", "neighbourPatch": "inlet", "sides": ["right"]},
+                 "base": {"type": "wall", "sides": ["bottom"]},
+                 "surface": {"type": "patch", "sides": ["top"]}})
+    cyc = {"inlet": {"type": "cyclic"}, "outlet": {"type": "cyclic"}}
+    _field(case, "U", "volVectorField", "[0 1 -1 0 0 0 0]", "uniform (0 0 0)",
+           {**cyc, "base": {"type": "noSlip"}, "surface": {"type": "slip"}})
+    _field(case, "p_rgh", "volScalarField", "[1 -1 -2 0 0 0 0]", "uniform 0",
+           {**cyc, "base": {"type": "fixedFluxPressure"},
+            "surface": {"type": "fixedValue", "value": of.Raw("uniform 0")}})
+    _field(case, "alpha.granular", "volScalarField", "[0 0 0 0 0 0 0]", "uniform 1",
+           {**cyc, "base": {"type": "zeroGradient"}, "surface": {"type": "zeroGradient"}})
+    _gravity(case, (0.0, 0.0, -G * math.cos(th)), depth)
+    _granular_properties(case, rh, None, body_acceleration=(G * math.sin(th), 0.0, 0.0))
+    # 6 pressure correctors: with the cap the momentum matrix is dominated by its viscous
+    # off-diagonal and 3 let a pressure-velocity mode grow on fine meshes (80 cells over 10 d)
+    _common_system(case, end_time, write_interval or end_time / 10, max_co,
+                   max_dt=max_dt or end_time / 200, n_corr=6)
+    return case
+
+
+def write_collapse_case(case: str | Path, rh: Rheology, L0: float, H0: float, Lx: float, Lz: float,
+                        cells_across: int, fluid: dict | None, end_time: float,
+                        write_interval: float, max_co: float = 0.2, back_wall: str = "slip",
+                        n_outer: int = N_OUTER, n_corr: int = N_CORR) -> Path:
+    """A 2-D column collapse: granular block [0, L0] x [0, H0] at rest, gate removed at t = 0.
+
+    Square cells of L0 / ``cells_across``; the base is no-slip (the rough base of the DEM runs),
+    the back wall (x = 0) slip (``back_wall: slip``, a mirror plane) or no-slip, the end wall
+    no-slip, the top an open atmosphere at p = 0.  ``n_outer`` PIMPLE outer correctors update the
+    mu(I) viscosity within each step (at a = 2, 10 cells across: runout 3.38, 3.28, 3.169, 3.169
+    with 1, 2, 3, 4, so 3 by default).
+    """
+    case = Path(case)
+    if case.exists():
+        shutil.rmtree(case)
+    dx = L0 / cells_across
+    nx, nz = int(round(Lx / dx)), int(math.ceil(Lz / dx - 1e-9))
+    _block_mesh(case, nx * dx, nz * dx, nx, nz, dx,
+                {"base": {"type": "wall", "sides": ["bottom"]},
+                 "backWall": {"type": "wall", "sides": ["left"]},
+                 "endWall": {"type": "wall", "sides": ["right"]},
+                 "atmosphere": {"type": "patch", "sides": ["top"]}})
+    zero = of.Raw("uniform 0")
+    back = {"type": "slip"} if back_wall == "slip" else {"type": "noSlip"}
+    _field(case, "U", "volVectorField", "[0 1 -1 0 0 0 0]", "uniform (0 0 0)",
+           {"base": {"type": "noSlip"}, "backWall": back, "endWall": {"type": "noSlip"},
+            "atmosphere": {"type": "pressureInletOutletVelocity", "value": of.Raw("uniform (0 0 0)")}})
+    ffp = {"type": "fixedFluxPressure", "value": zero}
+    _field(case, "p_rgh", "volScalarField", "[1 -1 -2 0 0 0 0]", "uniform 0",
+           {"base": ffp, "backWall": ffp, "endWall": ffp,
+            "atmosphere": {"type": "totalPressure", "p0": zero, "value": zero}})
+    zg = {"type": "zeroGradient"}
+    _field(case, "alpha.granular", "volScalarField", "[0 0 0 0 0 0 0]", "uniform 0",
+           {"base": zg, "backWall": zg, "endWall": zg,
+            "atmosphere": {"type": "inletOutlet", "inletValue": zero, "value": zero}})
+    box_hi = of.value((float(L0 - 1e-9 * L0), 1.0, float(H0 - 1e-9 * H0)))
+    of.write_foam_file(case / "system" / "setFieldsDict", "dictionary", "setFieldsDict", {
+        "defaultFieldValues": of.Raw("( volScalarFieldValue alpha.granular 0 )"),
+        "regions": of.Raw("(\n    boxToCell\n    {\n        box (-1 -1 -1) " + box_hi + ";\n"
+                          "        fieldValues ( volScalarFieldValue alpha.granular 1 );\n    }\n)")})
+    _gravity(case, (0.0, 0.0, -G), nz * dx)
+    _granular_properties(case, rh, fluid)
+    _common_system(case, end_time, write_interval, max_co, max_dt=write_interval / 2,
+                   n_outer=n_outer, n_corr=n_corr)
+    return case
+
+
+def run_solver(case: str | Path, log_name: str = "log.slumpMuIFoam", timeout: float | None = None,
+               pre: tuple[str, ...] = ("blockMesh",), nprocs: int = 1) -> tuple[int, str, float]:
+    """The ``pre`` tools, then ``slumpMuIFoam`` in ``case`` (reconstructed after a parallel run).
+
+    Returns
+    -------
+    (int, str, float)
+        The solver's exit status, its log text and its wall time [s].
+    """
+    return of.run_application(case, SOLVER, nprocs=nprocs, pre=pre, timeout=timeout,
+                              reconstruct=True, log_name=log_name, check=False)
+
+
+# ---- the engine ------------------------------------------------------------------------------
+def continuum_options(scene: Scene) -> dict:
+    """The scene's ``continuum:`` block with its defaults (a scene may leave it out)."""
+    return {**CONTINUUM_DEFAULTS, **scene.data.get("continuum", {})}
+
+
+@dataclass(frozen=True)
+class ContinuumSetup:
+    """Numbers of a continuum collapse derived from the scene and the plan's closure."""
+
+    rheology: Rheology
+    rho_bulk: float
+    cells_across_length: int
+    cell_size_m: float
+    cell_size_d: float
+    n_cells: int
+    nx: int
+    nz: int
+    back_wall: str
+    max_courant: float
+    outer_correctors: int
+    pressure_correctors: int
+    solver: str
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def setup(scene: Scene, plan: Plan) -> ContinuumSetup:
+    """The granular phase and the mesh (raises before any folder exists).
+
+    φ (bulk density φ ρs): ``packing.volume_fraction`` when the scene gives one, else the
+    closure's φmax (the dense limit of φ(I)), else 0.60.  The cap is ``eta_max_factor`` x
+    φ ρs sqrt(g H0) H0, the viscosity scale of a flow of depth H0 (μ p / γ̇ with p ~ ρ g H0
+    and γ̇ ~ sqrt(g / H0)).
+    """
+    if scene.geometry != GEOMETRY:
+        raise EngineRefused("engine continuum runs collapse scenes (geometry: collapse)")
+    if not solver_path().is_file():
+        raise EngineRefused(f"{solver_path()} is missing: run `make solvers`")
+    s = scene.data
+    c = continuum_options(scene)
+    mu = plan.closure
+    phi = s["packing"].get("volume_fraction") or mu.get("phi_max") or 0.60
+    rho_s = float(s["grains"]["density"])
+    H0 = float(s["column"]["height"])
+    eta_max = float(c["eta_max_factor"]) * phi * rho_s * math.sqrt(G * H0) * H0
+    rh = Rheology(mu_s=mu["mu_s"], mu_2=mu["mu_2"], I0=mu["I0"], d=scene.diameter, rho_s=rho_s,
+                  phi=float(phi), regularisation=c["regularisation"], eta_max=eta_max,
+                  source=mu["source"])
+    n = int(c["cells_across_length"])
+    dx = float(s["column"]["length"]) / n
+    nx = int(round(float(s["domain"]["length"]) / dx))
+    nz = int(math.ceil(float(s["domain"]["height"]) / dx - 1e-9))
+    return ContinuumSetup(rheology=rh, rho_bulk=rh.rho_bulk, cells_across_length=n, cell_size_m=dx,
+                          cell_size_d=dx / rh.d, n_cells=nx * nz, nx=nx, nz=nz,
+                          back_wall=c["back_wall"], max_courant=MAX_COURANT,
+                          outer_correctors=N_OUTER, pressure_correctors=N_CORR,
+                          solver=str(solver_path()))
+
+
+def describe(scene: Scene, setup: ContinuumSetup, nprocs: int) -> str:
+    rh = setup.rheology
+    return (f"  {SOLVER}, {setup.nx} x {setup.nz} cells of {setup.cell_size_m:.3g} m "
+            f"({setup.cells_across_length} across L0), mu_s {rh.mu_s:.4g}, mu_2 {rh.mu_2:.4g}, "
+            f"I0 {rh.I0:.4g} ({rh.source}), regularisation {rh.regularisation}, {nprocs} rank(s)")
+
+
+def run(folder: Path, scene: Scene, plan: Plan, setup: ContinuumSetup, nprocs: int,
+        log: Callable[[str], None], measure=None) -> EngineRecord:
+    """Write ``case/`` and run ``slumpMuIFoam`` (blockMesh, setFields, the solver)."""
+    s = scene.data
+    rh = setup.rheology
+    case = write_collapse_case(folder / "case", rh, float(s["column"]["length"]),
+                               float(s["column"]["height"]), float(s["domain"]["length"]),
+                               float(s["domain"]["height"]), setup.cells_across_length,
+                               scene.fluid, end_time=float(s["run"]["end_time"]),
+                               write_interval=float(s["run"]["output_interval"]),
+                               max_co=MAX_COURANT, back_wall=setup.back_wall)
+    rc, text, solver_time = run_solver(case, pre=("blockMesh", "setFields"), nprocs=nprocs)
+    if rc != 0:
+        fatal = text[text.find("FOAM FATAL"):][:600] if "FOAM FATAL" in text else text[-600:]
+        raise of.FoamError(f"{SOLVER} failed (exit {rc}) in {case}: {fatal.strip()}")
+    return EngineRecord(
+        output="foam", raw=case,
+        timing={"solver_time_s": solver_time},
+        values={"d": rh.d, "rho_bulk": rh.rho_bulk, "phi": rh.phi, "ke_rest_J": None,
+                "rheology": asdict(rh),
+                "front_margin_m": 2 * setup.cell_size_m, "front_threshold": rh.d / (4 * rh.phi),
+                "solver_log": text},
+        summary={"n_cells": setup.n_cells, "cells_across_length": setup.cells_across_length,
+                 "cell_size_m": setup.cell_size_m})
