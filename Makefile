@@ -1,5 +1,5 @@
 # slumplab: granular column collapse in air and water.  `make` alone lists the targets.
-.PHONY: help setup solvers run test cg cg-study dem-batch accuracy-dem benchmark-dem calibrate calibrate-small clean-runs continuum continuum-study
+.PHONY: help setup solvers run test test-unit cg cg-study dem-batch accuracy-dem benchmark-dem calibrate calibrate-small clean-runs continuum continuum-study
 .DEFAULT_GOAL := help
 
 # ---- GLOBALS ----
@@ -31,9 +31,13 @@ solvers: setup
 run: solvers
 	$(PY) -m slumplab run $(SCENE) --out $(OUT) --np $(NP) $(FORCE_FLAG)
 
-## Run the test suite (tiny particle counts; builds what it needs)
+## Run the test suite: unit tests (seconds, no solver) and integration tests (tiny LIGGGHTS and OpenFOAM runs)
 test: solvers
-	$(PY) -m pytest -q tests
+	$(PY) -m pytest -q tests/unit tests/integration
+
+## Run the unit tests only (seconds; no solver is run)
+test-unit: setup
+	$(PY) -m pytest -q tests/unit
 
 ## Aspect-ratio sweep a = 0.5 ... 8 of the dry collapse, JOBS runs at once, resumable; then the table
 dem-batch: setup

@@ -58,7 +58,10 @@ DEFAULTS: dict[str, Any] = {
                  # bed stabilisation c (deferred implicit bed drag; 0: off, the fluid step then
                  # limited to 0.36 of the bed relaxation time)
                  "cell_size": 3.0, "smoothing_length": 2.5, "coupling_interval": None,
-                 "drag_law": "DiFelice", "bed_stabilisation": 1.0},
+                 "drag_law": "DiFelice", "bed_stabilisation": 1.0,
+                 # continuum (engine continuum): square cells across L0, and the viscosity cap in
+                 # units of the flow's viscosity scale phi rho_s sqrt(g H0) H0
+                 "cells_across_length": 20, "eta_max_factor": 1000.0},
     "physics": {},
 }
 
@@ -91,15 +94,15 @@ INCLINE_DEFAULTS: dict[str, Any] = {
 INCLINE_ANGLE_WINDOW = (20.0, 30.0)
 
 #: Defaults of the optional ``continuum:`` block of a collapse scene (the mu(I) continuum engine,
-#: slumplab/continuum.py).  The block is stored only when the scene gives it, so scenes without it
+#: slumplab/engines/continuum.py).  The block is stored only when the scene gives it, so scenes without it
 #: keep their YAML (and run-folder hash).  mu_s, mu_2, I0: all three, or none (then ``closure``, a
 #: fit file of ``python -m analysis fit``, or else the Jop et al. 2006 glass beads);
 #: ``regularisation``: lagree (viscosity cap and floor) | barker-gray (partial, Barker & Gray
-#: 2017) | none; ``cells_across_length``: square cells across L0; ``eta_max_factor``: the cap in
-#: units of the flow's viscosity scale phi rho_s sqrt(g H0) H0; ``back_wall``: slip | noslip.
+#: 2017) | none; ``back_wall``: slip | noslip.  Its numerical knobs are fidelity keys like every
+#: engine's: ``fidelity.cells_across_length`` and ``fidelity.eta_max_factor``.
 CONTINUUM_DEFAULTS: dict[str, Any] = {
     "closure": None, "mu_s": None, "mu_2": None, "I0": None, "regularisation": "lagree",
-    "cells_across_length": 20, "eta_max_factor": 1000.0, "back_wall": "slip",
+    "back_wall": "slip",
 }
 CONTINUUM_REGULARISATIONS = ("lagree", "barker-gray", "none")
 
@@ -299,7 +302,7 @@ def scene_from_dict(raw: Mapping) -> Scene:
     if d["fidelity"]["grains_across_length"] is not None:
         n = _num(d, "fidelity.grains_across_length", 5, 1000, lo_open=False, integer=True)
         dg = L0 / n
-    _check_cfddem_fidelity(d)
+    _check_engine_fidelity(d)
 
     # scale checks that need d
     assert dg is not None
@@ -330,12 +333,13 @@ def _check_continuum(c: Any) -> dict:
     """The optional ``continuum:`` block (see :data:`CONTINUUM_DEFAULTS`)."""
     if not isinstance(c, Mapping):
         raise SceneError("continuum", c, "a mapping (see CONTINUUM_DEFAULTS in slumplab/scene.py)")
+    for moved in ("cells_across_length", "eta_max_factor"):
+        if moved in c:
+            raise SceneError("continuum." + moved, c[moved], f"a fidelity key now: set fidelity.{moved}")
     out = _merge(CONTINUUM_DEFAULTS, c, "continuum.")
     w = {"continuum": out}
     _choice(out["regularisation"], "continuum.regularisation", CONTINUUM_REGULARISATIONS)
     _choice(out["back_wall"], "continuum.back_wall", ("slip", "noslip"))
-    _num(w, "continuum.cells_across_length", 4, 400, lo_open=False, integer=True)
-    _num(w, "continuum.eta_max_factor", 10.0, 1e7, lo_open=False)
     given = [k for k in ("mu_s", "mu_2", "I0") if out[k] is not None]
     if given and len(given) < 3:
         missing = sorted({"mu_s", "mu_2", "I0"} - set(given))[0]
@@ -362,8 +366,8 @@ PACKING_PROTOCOLS = ("rain", "sediment")
 DRAG_LAWS = ("DiFelice", "Beetstra", "Gidaspow")
 
 
-def _check_cfddem_fidelity(d: dict) -> None:
-    """CFD-DEM fidelity keys: cells of 2-20 d (the void fraction needs cells of about 3 d or
+def _check_engine_fidelity(d: dict) -> None:
+    """The engines' fidelity keys.  CFD-DEM: cells of 2-20 d (the void fraction needs cells of about 3 d or
     more; 2 d is the stress-tested minimum), smoothing 1-10 d, coupling interval >= 1 DEM step
     (its upper limit depends on the grains and fluid: slumplab.cfddem.max_coupling_interval)."""
     _num(d, "fidelity.cell_size", 2.0, 20.0, lo_open=False)
@@ -371,6 +375,8 @@ def _check_cfddem_fidelity(d: dict) -> None:
     if d["fidelity"]["coupling_interval"] is not None:
         _num(d, "fidelity.coupling_interval", 1, 100000, lo_open=False, integer=True)
     _choice(d["fidelity"]["drag_law"], "fidelity.drag_law", DRAG_LAWS)
+    _num(d, "fidelity.cells_across_length", 4, 400, lo_open=False, integer=True)
+    _num(d, "fidelity.eta_max_factor", 10.0, 1e7, lo_open=False)
     # c < 1 under-stabilises the 1D bed mode (stable only for c > (G - beta) / (2 beta)); c > 4
     # only adds lag
     _num(d, "fidelity.bed_stabilisation", 0.0, 4.0, lo_open=False)

@@ -10,4 +10,5 @@ grains: {diameter: 0.002, size_spread: 0.1, density: 2500, young_modulus: 5.0e6,
 packing: {volume_fraction: 0.60}
 fluid: air
 run: {end_time: 1.0, output_interval: 0.01}
-continuum: {closure: docs/data/closure_incline.yaml, regularisation: lagree, cells_across_length: 20}
+fidelity: {cells_across_length: 20}
+continuum: {closure: docs/data/closure_incline.yaml, regularisation: lagree}

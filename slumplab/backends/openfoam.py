@@ -24,7 +24,7 @@ from typing import Mapping, Sequence
 from .mpi import mpi_env, mpi_prefix
 
 __all__ = ["FoamError", "Raw", "Quoted", "word", "value", "dictionary", "foam_file", "write_foam_file",
-           "box_mesh_dict", "decompose_par_dict", "solver_path", "foam_run", "run_application",
+           "box_mesh_dict", "decompose_par_dict", "solver_path", "foam_run", "run_application", "build_solvers",
            "REPO", "FOAM_ENV"]
 
 REPO = Path(__file__).resolve().parents[2]
@@ -204,3 +204,13 @@ def run_application(case: str | Path, solver: str, nprocs: int = 1, pre: Sequenc
     if reconstruct and nprocs > 1 and rc == 0:
         foam_run(["reconstructPar", "-withZero"], case, "log.reconstructPar")
     return rc, out, wall
+
+
+def build_solvers(timeout: float = 3600) -> Path:
+    """Build our OpenFOAM applications with ``tools/build_solvers.sh`` (wmake, incremental) and
+    return the folder of the executables."""
+    proc = subprocess.run(["bash", str(REPO / "tools" / "build_solvers.sh")], cwd=REPO, env=mpi_env(),
+                          stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=timeout)
+    if proc.returncode != 0:
+        raise FoamError(f"tools/build_solvers.sh failed:\n{proc.stdout[-6000:]}")
+    return SOLVER_BIN

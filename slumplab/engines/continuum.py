@@ -1,7 +1,7 @@
 """The continuum engine: the μ(I) free-surface solver ``slumpMuIFoam`` (continuum_reference/solver).
 
 A collapse scene with ``engine: continuum`` runs here: the OpenFOAM case is written from the
-scene's column and domain (a 2-D x-z mesh of square cells, ``continuum.cells_across_length``
+scene's column and domain (a 2-D x-z mesh of square cells, ``fidelity.cells_across_length``
 across L0); the granular phase takes μs, μ2, I0 from the plan (the scene's ``continuum:`` block,
 its closure file or the Jop et al. 2006 glass beads: :func:`slumplab.plan.plan_physics` decides)
 and its bulk density φ ρs from the scene's packing or the closure's φmax.  The raw output is the
@@ -296,7 +296,7 @@ def setup(scene: Scene, plan: Plan) -> ContinuumSetup:
     """The granular phase and the mesh (raises before any folder exists).
 
     φ (bulk density φ ρs): ``packing.volume_fraction`` when the scene gives one, else the
-    closure's φmax (the dense limit of φ(I)), else 0.60.  The cap is ``eta_max_factor`` x
+    closure's φmax (the dense limit of φ(I)), else 0.60.  The cap is ``fidelity.eta_max_factor`` x
     φ ρs sqrt(g H0) H0, the viscosity scale of a flow of depth H0 (μ p / γ̇ with p ~ ρ g H0
     and γ̇ ~ sqrt(g / H0)).
     """
@@ -310,11 +310,11 @@ def setup(scene: Scene, plan: Plan) -> ContinuumSetup:
     phi = s["packing"].get("volume_fraction") or mu.get("phi_max") or 0.60
     rho_s = float(s["grains"]["density"])
     H0 = float(s["column"]["height"])
-    eta_max = float(c["eta_max_factor"]) * phi * rho_s * math.sqrt(G * H0) * H0
+    eta_max = float(s["fidelity"]["eta_max_factor"]) * phi * rho_s * math.sqrt(G * H0) * H0
     rh = Rheology(mu_s=mu["mu_s"], mu_2=mu["mu_2"], I0=mu["I0"], d=scene.diameter, rho_s=rho_s,
                   phi=float(phi), regularisation=c["regularisation"], eta_max=eta_max,
                   source=mu["source"])
-    n = int(c["cells_across_length"])
+    n = int(s["fidelity"]["cells_across_length"])
     dx = float(s["column"]["length"]) / n
     nx = int(round(float(s["domain"]["length"]) / dx))
     nz = int(math.ceil(float(s["domain"]["height"]) / dx - 1e-9))

@@ -23,10 +23,13 @@ import numpy as np
 import pytest
 
 from analysis.io import dump_files, read_frame
-from slumplab import cfddem
-from slumplab.cfddem import CaseSpec, Patch
+from analysis.cfddem import CouplingLog, read_coupling_log
+from slumplab.backends import openfoam
+from slumplab.backends.cfddem_case import CaseSpec, Patch, random_grains, run_case, write_case
+from slumplab.engines.cfddem import max_coupling_interval
 
-MARKER = cfddem.REPO / "build" / "openfoam-src" / ".slumplab-setup-done"
+REPO = openfoam.REPO
+MARKER = REPO / "build" / "openfoam-src" / ".slumplab-setup-done"
 D = 1e-3                # grain diameter [m]
 RHO_S, RHO_F, NU_F = 2500.0, 1000.0, 1e-6
 PERIODIC_XY = {k: Patch("cyclic") for k in ("xmin", "xmax", "ymin", "ymax")}
@@ -39,7 +42,7 @@ def solver():
     for tool in ("blockMesh", "decomposePar", "mpirun"):
         if shutil.which(tool) is None:
             pytest.fail(f"`{tool}` not on PATH: run `make setup`", pytrace=False)
-    return cfddem.build_solver()
+    return openfoam.build_solvers() / "slumpCfdDemFoam"
 
 
 def test_solver_builds_and_links_liggghts(solver):
@@ -54,7 +57,7 @@ def _settling_spec(n_grains: int = 100, decomposition=(1, 1, 1), dem_grid="* * *
     """Grains settling in water in a periodic slab, cells of 3 d."""
     rng = np.random.default_rng(7)
     lo, hi = (0.0, 0.0, 0.0), (12 * D, 6 * D, 24 * D)
-    grains = cfddem.random_grains(n_grains, (0, 0, 6 * D), (12 * D, 6 * D, 20 * D), D, rng)
+    grains = random_grains(n_grains, (0, 0, 6 * D), (12 * D, 6 * D, 20 * D), D, rng)
     vel = np.zeros((n_grains, 3))
     if crossing:
         # grain 1 sits just left of the fluid's processor boundary (x = 6 d) and moves across
@@ -87,7 +90,7 @@ def _terminal_velocity() -> float:
     return 0.5 * (lo + hi)
 
 
-def _check_conservation(log: cfddem.CouplingLog, n_grains: int) -> None:
+def _check_conservation(log: CouplingLog, n_grains: int) -> None:
     assert len(log) > 5
     assert np.all(log["nonFinite"] == 0), "NaN or Inf in the fluid or the grains"
     assert np.all(log["epsMin"] > 0) and np.all(log["epsMax"] <= 1.0)
@@ -109,7 +112,7 @@ def _check_conservation(log: cfddem.CouplingLog, n_grains: int) -> None:
     assert np.all(pg <= 1e-8 * scale + 1e-30)
 
 
-def _check_buoyancy_at_start(log: cfddem.CouplingLog) -> None:
+def _check_buoyancy_at_start(log: CouplingLog) -> None:
     # fluid at rest, p = hydrostatic: the explicit force is buoyancy only, rho_f g sum V_p, upward
     expl = log.vec("explGrains")[0]
     buoy = RHO_F * 9.81 * log["volGrains"][0]
@@ -119,9 +122,9 @@ def _check_buoyancy_at_start(log: cfddem.CouplingLog) -> None:
 
 def test_coupled_serial(solver, tmp_path):
     spec = _settling_spec()
-    case = cfddem.write_case(tmp_path / "serial", spec)
-    cfddem.run_case(case, nprocs=1, timeout=120)
-    log = cfddem.read_coupling_log(case)
+    case = write_case(tmp_path / "serial", spec)
+    run_case(case, nprocs=1, timeout=120)
+    log = read_coupling_log(case)
     _check_conservation(log, len(spec.grains))
     _check_buoyancy_at_start(log)
     # the grains settle: mean vertical velocity negative, bounded by a lone grain's
@@ -134,9 +137,9 @@ def test_coupled_serial(solver, tmp_path):
 def test_coupled_two_ranks_grain_crosses_both_boundaries(solver, tmp_path):
     # fluid split along x, LIGGGHTS along z: the two decompositions differ
     spec = _settling_spec(decomposition=(2, 1, 1), dem_grid="1 1 2", crossing=True)
-    case = cfddem.write_case(tmp_path / "parallel", spec)
-    cfddem.run_case(case, nprocs=2, timeout=120)
-    log = cfddem.read_coupling_log(case)
+    case = write_case(tmp_path / "parallel", spec)
+    run_case(case, nprocs=2, timeout=120)
+    log = read_coupling_log(case)
     _check_conservation(log, len(spec.grains))
     _check_buoyancy_at_start(log)
     frames = [read_frame(f).data.set_index("id") for f in dump_files(case / "post")]
@@ -149,7 +152,7 @@ def test_coupled_two_ranks_grain_crosses_both_boundaries(solver, tmp_path):
 
 def test_dense_bed_at_coupling_limit_is_stable(solver, tmp_path):
     """phi = 0.62 (an fcc lattice with gaps, which compacts under gravity), cells of 2 d, the
-    largest coupling interval the scene allows (cfddem.max_coupling_interval)."""
+    largest coupling interval the scene allows (slumplab.engines.cfddem.max_coupling_interval)."""
     a = D * (0.7405 / 0.62) ** (1 / 3)          # fcc nearest-neighbour distance for phi = 0.62
     cube = a * math.sqrt(2)                     # fcc cube edge
     nx, ny, nz = 3, 2, 6                        # 4 grains per cube: 144 grains
@@ -160,16 +163,16 @@ def test_dense_bed_at_coupling_limit_is_stable(solver, tmp_path):
     lx, ly = nx * cube, ny * cube
     lz = 2 * D * math.ceil((nz * cube + 4 * D) / (2 * D))
     dt = 1e-5
-    n_couple = cfddem.max_coupling_interval(dt, D, RHO_S, RHO_F, NU_F * RHO_F)
+    n_couple = max_coupling_interval(dt, D, RHO_S, RHO_F, NU_F * RHO_F)
     spec = CaseSpec(lo=(0, 0, 0), hi=(lx, ly, lz),
                     cells=(round(lx / (2 * D)) or 1, round(ly / (2 * D)) or 1, round(lz / (2 * D))),
                     grains=grains, density=RHO_S, rho_f=RHO_F, nu_f=NU_F,
                     patches=dict(PERIODIC_XY), dt_dem=dt, coupling_interval=n_couple,
                     end_time=12 * n_couple * dt, smoothing_length=2.5 * D, drag="Gidaspow",
                     dump_interval=n_couple * dt)
-    case = cfddem.write_case(tmp_path / "dense", spec)
-    cfddem.run_case(case, nprocs=1, timeout=120)
-    log = cfddem.read_coupling_log(case)
+    case = write_case(tmp_path / "dense", spec)
+    run_case(case, nprocs=1, timeout=120)
+    log = read_coupling_log(case)
     assert np.all(log["nonFinite"] == 0)
     assert np.all(log["nGrains"] == len(grains))
     assert np.all(log["epsMin"] > 0) and np.all(log["epsMax"] <= 1.0)
@@ -193,7 +196,7 @@ def test_engine_runs_a_submerged_collapse(solver, tmp_path):
     from slumplab.run import run_scene
     from slumplab.scene import load_scene
 
-    scene = load_scene(cfddem.REPO / "cfddem_cases" / "scenes" / "tiny_submerged.yaml")
+    scene = load_scene(REPO / "cfddem_cases" / "scenes" / "tiny_submerged.yaml")
     out = tmp_path / "run"
     summary = run_scene(scene, out, nprocs=1, log=lambda *_: None)
     assert (out / "DONE").is_file()
@@ -220,12 +223,13 @@ def test_engine_runs_a_submerged_collapse(solver, tmp_path):
 def test_engine_refuses_effects_it_does_not_model(tmp_path):
     """2 mm glass in water needs added mass (rho_f/(2 rho_s) = 0.2, St > 1): refused before any
     folder is written, with the plan's reason."""
-    from slumplab.run import EngineUnavailable, run_scene
+    from slumplab.engines import EngineRefused
+    from slumplab.run import run_scene
     from slumplab.scene import parse_yaml, scene_from_dict
 
-    raw = parse_yaml((cfddem.REPO / "cfddem_cases" / "scenes" / "tiny_submerged.yaml").read_text())
+    raw = parse_yaml((REPO / "cfddem_cases" / "scenes" / "tiny_submerged.yaml").read_text())
     raw["fluid"] = "water"
     out = tmp_path / "run"
-    with pytest.raises(EngineUnavailable, match="added_mass"):
+    with pytest.raises(EngineRefused, match="added_mass"):
         run_scene(scene_from_dict(raw), out, log=lambda *_: None)
     assert not out.exists()

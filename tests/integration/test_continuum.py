@@ -16,20 +16,20 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import re
-import subprocess
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from analysis import foam
-from slumplab import continuum as cont
-from slumplab.physics import plan_physics
+from analysis import closures, foam
+from slumpcore import G
+from slumplab.backends import openfoam
+from slumplab.engines import continuum as cont
+from slumplab.run import run_scene
 from slumplab.scene import scene_from_dict
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 MARKER = REPO / "build" / "openfoam-src" / ".slumplab-setup-done"
 CLOSURE = REPO / "docs" / "data" / "closure_incline.yaml"
 
@@ -39,20 +39,26 @@ def solver() -> Path:
     """Build slumpMuIFoam (incremental: seconds when it is up to date)."""
     if not MARKER.is_file():
         pytest.fail("OpenFOAM build setup missing: run `make setup`", pytrace=False)
-    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
-    p = subprocess.run(["bash", str(REPO / "tools" / "build_solvers.sh")], cwd=REPO, env=env,
-                       stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=1800)
-    assert p.returncode == 0, p.stdout[-4000:]
+    openfoam.build_solvers(timeout=1800)
     assert cont.solver_path().is_file()
     return cont.solver_path()
 
 
 def _closure_rheology(regularisation: str = "lagree", **mu) -> cont.Rheology:
-    c = cont.read_closure(CLOSURE)
+    c = dict(closures.read_closure(CLOSURE, require=("mu_s", "mu_2", "I0")))
     c.update(mu)
     return cont.Rheology(mu_s=c["mu_s"], mu_2=c["mu_2"], I0=c["I0"], d=0.002, rho_s=2500.0,
                          phi=c.get("phi_max", 0.6), regularisation=regularisation, eta_max=1e5,
                          source="test")
+
+
+def _laws(rh: cont.Rheology) -> dict:
+    """The mu(I) coefficients and grains of ``rh`` as keyword arguments of analysis.closures."""
+    return {"mu_s": rh.mu_s, "mu_2": rh.mu_2, "I0": rh.I0}
+
+
+def _grains(rh: cont.Rheology) -> dict:
+    return {**_laws(rh), "d": rh.d, "phi": rh.phi}
 
 
 def _write_times(log: str) -> list[str]:
@@ -75,17 +81,17 @@ def test_incline_reaches_the_bagnold_profile(solver, tmp_path, angle_deg, regula
     u = U[:, 0]
     # steady: the surface speed changed by less than 0.1 % over the last 0.5 s
     assert abs(u[-1] - U_before[-1, 0]) < 1e-3 * abs(u[-1])
-    u_exact = cont.bagnold_profile(z, h, angle_deg, rh)
-    u_surf = float(cont.bagnold_profile(h, h, angle_deg, rh))
+    u_exact = closures.bagnold_profile(z, h, angle_deg, **_grains(rh))
+    u_surf = float(closures.bagnold_profile(h, h, angle_deg, **_grains(rh)))
     assert np.max(np.abs(u - u_exact)) < 0.02 * u_surf, (u, u_exact)
     q = float(np.sum(u) * h / n)        # midpoint rule on uniform cells
-    assert q == pytest.approx(cont.bagnold_flux(h, angle_deg, rh), rel=0.02)
+    assert q == pytest.approx(closures.bagnold_flux(h, angle_deg, **_grains(rh)), rel=0.02)
     # the bulk sits at I(tan theta) and p = phi rho_s g cos(theta) (h - z)
     _, I = foam.column_profile(case, "I")
     bulk = (z > 0.2 * h) & (z < 0.8 * h)
-    assert np.allclose(I[bulk], rh.I_of_mu(math.tan(math.radians(angle_deg))), rtol=0.02)
+    assert np.allclose(I[bulk], closures.I_of_mu(math.tan(math.radians(angle_deg)), **_laws(rh)), rtol=0.02)
     _, p = foam.column_profile(case, "pGranular")
-    p_exact = rh.rho_bulk * cont.G * math.cos(math.radians(angle_deg)) * (h - z)
+    p_exact = rh.rho_bulk * G * math.cos(math.radians(angle_deg)) * (h - z)
     assert np.allclose(p, p_exact, rtol=1e-3)
 
 
@@ -109,7 +115,7 @@ def test_warning_when_I_leaves_the_window(solver, tmp_path):
     rh = _closure_rheology()
     runs = {}
     for name, I_target, t_end in (("inside", 0.14, 4.0), ("below", 0.004, 3.0)):
-        angle = math.degrees(math.atan(rh.mu(I_target)))
+        angle = math.degrees(math.atan(closures.mu_of_I(I_target, **_laws(rh))))
         # the lagged viscosity lets a flow near mu_s speed up by ~tan(theta)/mu per step from
         # the cap: small steps
         case = cont.write_incline_case(tmp_path / name, rh, angle, 0.02, 20, end_time=t_end,
@@ -157,7 +163,8 @@ def _tiny_scene(**continuum) -> dict:
         "domain": {"length": 0.12, "height": 0.05, "thickness": 0.005},
         "grains": {"diameter": 0.001}, "packing": {"volume_fraction": 0.6}, "fluid": "air",
         "run": {"end_time": 0.6, "output_interval": 0.02},
-        "continuum": {"closure": str(CLOSURE), "cells_across_length": 8, **continuum},
+        "fidelity": {"cells_across_length": 8},
+        "continuum": {"closure": str(CLOSURE), **continuum},
     }
 
 
@@ -166,7 +173,7 @@ def tiny_run(solver, tmp_path_factory) -> tuple[Path, dict]:
     """The tiny a = 2 collapse through the engine, serial (shared by two tests)."""
     scene = scene_from_dict(_tiny_scene())
     out = tmp_path_factory.mktemp("continuum") / "run"
-    return out, cont.run_scene(scene, plan_physics(scene), out, log=lambda *_: None)
+    return out, run_scene(scene, out, log=lambda *_: None)
 
 
 def test_tiny_collapse_end_to_end(tiny_run):
@@ -204,8 +211,7 @@ def test_tiny_collapse_on_two_ranks_matches_serial(solver, tmp_path):
     raw = _tiny_scene()
     raw["run"] = {"end_time": 0.15, "output_interval": 0.05}
     scene = scene_from_dict(raw)
-    out = {n: cont.run_scene(scene, plan_physics(scene), tmp_path / f"np{n}", nprocs=n,
-                             log=lambda *_: None) for n in (1, 2)}
+    out = {n: run_scene(scene, tmp_path / f"np{n}", nprocs=n, log=lambda *_: None) for n in (1, 2)}
     assert out[2]["mpi_ranks"] == 2
     # the same discrete problem: only the order of the sums differs between 1 and 2 ranks
     for key in ("runout_m", "final_height_m"):
@@ -241,8 +247,8 @@ def test_scene_continuum_block_is_checked():
         scene_from_dict(_tiny_scene(regularisation="magic"))
     with pytest.raises(SceneError, match="continuum.I0"):
         scene_from_dict({**_tiny_scene(), "continuum": {"mu_s": 0.3, "mu_2": 0.6}})
-    with pytest.raises(SceneError, match="continuum.cells_across_length"):
-        scene_from_dict(_tiny_scene(cells_across_length=2))
+    with pytest.raises(SceneError, match="fidelity.cells_across_length"):
+        scene_from_dict({**_tiny_scene(), "fidelity": {"cells_across_length": 2}})
     # a scene without the block is stored as before (no continuum key)
     plain = {k: v for k, v in _tiny_scene().items() if k not in ("continuum", "engine")}
     assert "continuum" not in scene_from_dict(plain).data

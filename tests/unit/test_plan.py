@@ -9,7 +9,7 @@ import math
 
 import pytest
 
-from slumplab.physics import dimensionless_numbers, plan_physics
+from slumplab.plan import dimensionless_numbers, plan_physics
 from slumplab.scene import EFFECTS, scene_from_dict
 
 G = 9.81

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pytest
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 CASE = REPO / "tests" / "data" / "foam_smoke_case"
 MARKER = REPO / "build" / "openfoam-src" / ".slumplab-setup-done"
 FOAM_ENV = REPO / "tools" / "foam_env.sh"

@@ -17,7 +17,7 @@ from slumplab.cli import main
 from slumplab.run import run_scene
 from slumplab.scene import parse_yaml, scene_from_dict
 
-DATA = Path(__file__).parent / "data"
+DATA = Path(__file__).resolve().parents[1] / "data"
 
 
 def tiny(**changes) -> dict:

@@ -3,7 +3,8 @@ from __future__ import annotations
 
 import pytest
 
-from slumplab.rundir import (DONE, OWNER, RunFolderError, atomic_write_text, is_finished,
+from slumpcore import atomic_write_text
+from slumplab.rundir import (DONE, OWNER, RunFolderError, is_finished,
                              open_run_folder, scene_hash)
 
 SCENE_A = "name: a\ncolumn: {length: 0.04, height: 0.08}\n"

@@ -20,10 +20,10 @@ import pytest
 import yaml
 
 from analysis.fit import MuIModel, PhiIModel, bootstrap_fit, mu_of_I, phi_of_I
-from slumplab.physics import plan_physics
+from slumplab.plan import plan_physics
 from slumplab.scene import SceneError, parse_yaml, scene_from_dict
 
-DATA = Path(__file__).parent / "data"
+DATA = Path(__file__).resolve().parents[1] / "data"
 TRUE_MU = (0.38, 0.64, 0.28)       # mu_s, mu_2, I0 (Jop et al. 2006 glass beads)
 TRUE_PHI = (0.60, 0.20)            # phi_max, b
 
@@ -86,7 +86,7 @@ def test_bad_incline_keys_are_named(dotted, value, key, fragment):
 
 
 def test_random_base_is_dense_and_without_holes():
-    from slumplab.dem import random_base
+    from slumplab.engines.incline import random_base
     d, L, W = 1.0, 20.0, 4.0
     pts = random_base(L, W, d, seed=15485917)
     assert 0.85 < len(pts) / (L * W) < 1.2                  # about one grain per d^2

@@ -33,11 +33,11 @@ from analysis.io import iter_frames
 from analysis.stress import (damping_forces, dumped_model_forces, grain_resultants,
                              has_exact_inputs, pair_point_virial, read_materials, run_timestep,
                              step_kind, virial_point_stress)
-from slumplab.dem import replay_burst
+from slumplab.engines.dem import replay_burst
 from slumplab.run import run_scene
 from slumplab.scene import parse_yaml, scene_from_dict
 
-DATA = Path(__file__).parent / "data"
+DATA = Path(__file__).resolve().parents[1] / "data"
 G = np.array([0.0, 0.0, -9.81])
 
 

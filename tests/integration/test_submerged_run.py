@@ -8,17 +8,19 @@ import json
 import numpy as np
 import pytest
 
-from slumplab import cfddem
+from slumpcore import G
+from slumplab.backends import openfoam
 from slumplab.batch import set_dotted
+from slumplab.engines import cfddem, column
 from slumplab.scene import parse_yaml, scene_from_dict
 
 @pytest.fixture(scope="module")
 def solver():
-    return cfddem.build_solver()
+    return openfoam.build_solvers() / "slumpCfdDemFoam"
 
 
 def _tiny(**changes) -> dict:
-    raw = parse_yaml((cfddem.REPO / "cfddem_cases" / "scenes" / "tiny_submerged.yaml").read_text())
+    raw = parse_yaml((openfoam.REPO / "cfddem_cases" / "scenes" / "tiny_submerged.yaml").read_text())
     for dotted, v in changes.items():
         set_dotted(raw, dotted, v)
     return raw
@@ -29,15 +31,16 @@ def test_sedimented_pile_is_looser_than_the_rained_one(tmp_path):
     thousandth of the energy of grains rained through air, and keep a looser packing: with the
     same settling friction (q = 1) the deposit is at least 0.01 looser (Rondon's piles: 0.55 by
     sedimentation, 0.58-0.60 by other means; the loosest dry rain of our slabs gives 0.57-0.59)."""
-    from slumplab import dem
-    from slumplab.physics import plan_physics
+    from slumplab.plan import plan_physics
+    from slumplab.run import measure_column
 
     phis = {}
     for protocol in ("rain", "sediment"):
         sc = scene_from_dict(_tiny(**{"packing": {"state": "loose", "protocol": protocol}}))
-        ds = dem.dem_setup(sc)
+        ds = column.dem_setup(sc)
         assert ds.n_grains <= 300
-        res = dem.prepare_column(tmp_path / protocol, sc, plan_physics(sc), ds, 1, log=lambda *_: None)
+        res = column.prepare_column(tmp_path / protocol, sc, plan_physics(sc), ds, 1,
+                                    lambda *_: None, measure_column)
         assert res["protocol"] == protocol
         phis[protocol] = res["volume_fraction"]
     assert phis["sediment"] < phis["rain"] - 0.01, phis
@@ -46,14 +49,13 @@ def test_sedimented_pile_is_looser_than_the_rained_one(tmp_path):
 def test_sedimentation_speed_is_the_stokes_speed():
     """gamma = m g' / V_St: the drag of the protocol balances the buoyant weight at the Stokes
     settling speed of the scene's liquid."""
-    from slumplab import dem
     sc = scene_from_dict(_tiny(**{"packing": {"state": "loose", "protocol": "sediment"}}))
-    ds = dem.dem_setup(sc)
-    sed = dem.sedimentation(sc, ds)
+    ds = column.dem_setup(sc)
+    sed = column.sedimentation(sc, ds)
     rho_s, fl = sc.data["grains"]["density"], sc.fluid
-    v_st = (rho_s - fl["density"]) * 9.81 * ds.d_mean ** 2 / (18 * fl["viscosity"])
+    v_st = (rho_s - fl["density"]) * G * ds.d_mean ** 2 / (18 * fl["viscosity"])
     assert sed["speed"] == pytest.approx(v_st, rel=1e-12)
-    assert sed["gamma"] * v_st == pytest.approx(ds.m_mean * 9.81 * (1 - fl["density"] / rho_s), rel=1e-6)
+    assert sed["gamma"] * v_st == pytest.approx(ds.m_mean * G * (1 - fl["density"] / rho_s), rel=1e-6)
 
 
 def test_sediment_in_air_is_refused():
@@ -68,13 +70,14 @@ def test_tiny_sedimented_collapse_at_four_times_the_unstabilised_limit(solver, t
     fraction inside [epsMin, 1], the exchange balanced, and the column behind the gate in nearly
     hydrostatic liquid: a loose deposit still consolidating under its buoyant weight can only push
     liquid out (excess >= 0, to 1 % noise), and by far less than that weight (< 10 %)."""
+    from slumplab.plan import plan_physics
     from slumplab.run import run_scene
 
     probe = scene_from_dict(_tiny(**{"fidelity.bed_stabilisation": 0.0}))
-    n_old = cfddem.collapse_setup(probe).max_coupling_interval
+    n_old = cfddem.setup(probe, plan_physics(probe)).max_coupling_interval
     sc = scene_from_dict(_tiny(**{"packing": {"state": "loose", "protocol": "sediment"},
                                   "fidelity.coupling_interval": 4 * n_old}))
-    setup = cfddem.collapse_setup(sc)
+    setup = cfddem.setup(sc, plan_physics(sc))
     assert setup.coupling_interval == 4 * n_old and setup.bed_stabilisation == 1.0
     out = tmp_path / "run"
     summary = run_scene(sc, out, nprocs=1, log=lambda *_: None)

@@ -11,8 +11,8 @@ from pathlib import Path
 
 import yaml
 
-DATA = Path(__file__).parent / "data"
-ROOT = Path(__file__).resolve().parent.parent
+DATA = Path(__file__).resolve().parents[1] / "data"
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def _spec(tmp_path: Path) -> Path:
