@@ -12,7 +12,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-__all__ = ["accuracy_table", "plot_accuracy"]
+from ._figures import save_figure
+
+__all__ = ["accuracy_table", "plot_accuracy", "save_accuracy_figure"]
 
 
 def _value(label: str) -> float:
@@ -66,15 +68,34 @@ def _seed_scatter(recs: list[dict]) -> list[dict]:
              "wall_time_s": float(np.mean([r["wall_time_s"] for r in recs])), "cost_ratio": float("nan")}]
 
 
-def plot_accuracy(table: pd.DataFrame, out: str | Path) -> Path:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+def plot_accuracy(table: pd.DataFrame, axes=None):
+    """Relative error of runout and final height against wall time [s], one panel per knob, with
+    the reference cost and the seed scatter (the noise floor) marked.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        :func:`accuracy_table`.
+    axes : sequence of matplotlib Axes, optional
+        One per knob other than ``seed`` (default: a new figure, 4.2 in wide per knob).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     noise = table[table["knob"] == "seed"]
     table = table[table["knob"] != "seed"]
     knobs = list(dict.fromkeys(table["knob"]))
-    fig, axes = plt.subplots(1, len(knobs), figsize=(4.2 * len(knobs), 3.6), squeeze=False)
-    for ax, knob in zip(axes[0], knobs):
+    if axes is None:
+        import matplotlib.pyplot as plt
+        fig, grid = plt.subplots(1, len(knobs), figsize=(4.2 * len(knobs), 3.6), squeeze=False)
+        axes = grid[0]
+    else:
+        axes = list(np.ravel(axes))
+        if len(axes) != len(knobs):
+            raise ValueError(f"plot_accuracy needs {len(knobs)} axes (got {len(axes)})")
+        fig = axes[0].figure
+    for ax, knob in zip(axes, knobs):
         t = table[(table["knob"] == knob) & ~table["reference"]].sort_values("wall_time_s")
         floor = 1e-4
         ax.loglog(t["wall_time_s"], np.maximum(t["runout_error"], floor), "o-", label="runout L_inf")
@@ -92,8 +113,9 @@ def plot_accuracy(table: pd.DataFrame, out: str | Path) -> Path:
                        label="seed scatter of H_inf (1 sd)")
         ax.set_title(knob, fontsize=9); ax.set_xlabel("wall time [s]"); ax.set_ylabel("relative error")
         ax.grid(alpha=0.3, which="both"); ax.legend(fontsize=7)
-    fig.tight_layout()
-    out = Path(out)
-    fig.savefig(out, dpi=120)
-    plt.close(fig)
-    return out
+    return fig
+
+
+def save_accuracy_figure(table: pd.DataFrame, path: str | Path) -> Path:
+    """:func:`plot_accuracy` saved to ``path`` (PNG) and closed; returns ``path``."""
+    return save_figure(lambda: plot_accuracy(table), path, dpi=120)

@@ -30,6 +30,8 @@ from typing import Callable, Sequence
 import numpy as np
 import pandas as pd
 
+from slumpcore import G
+
 from .cg import CoarseGrainer
 from .contacts import ContactFrame
 from .stress import Materials, applied_contacts, damping_point_stress, has_exact_inputs
@@ -76,7 +78,7 @@ def _div(t: np.ndarray, gx: np.ndarray, gz: np.ndarray) -> np.ndarray:
 
 def momentum_residual(grains: Sequence[pd.DataFrame], contacts: Sequence[ContactFrame],
                       dt: float, make_cg: Callable[[], CoarseGrainer],
-                      gravity: Sequence[float] = (0.0, 0.0, -9.81),
+                      gravity: Sequence[float] = (0.0, 0.0, -G),
                       damping: bool | str = True,
                       materials: Materials | None = None) -> BalanceResult:
     """Momentum balance at the middle of three consecutive steps.

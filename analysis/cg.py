@@ -67,7 +67,6 @@ from __future__ import annotations
 
 import numpy as np
 from scipy import sparse
-from scipy.spatial import cKDTree
 
 from . import _kernels
 
@@ -201,9 +200,6 @@ class CoarseGrainer:
         self.n_quad = int(n_quad)
         self.phi_min = float(phi_min)
         self.diameter_param = diameter
-        gx, gz = np.meshgrid(self.grid_x, self.grid_z, indexing="ij")
-        self._gpts = np.column_stack([gx.ravel(), gz.ravel()])
-        self._gtree = None
         self._ax = _Axis(self.grid_x)
         self._az = _Axis(self.grid_z)
         self._res: dict = {}
@@ -211,44 +207,6 @@ class CoarseGrainer:
     @property
     def shape(self) -> tuple[int, int]:
         return (self.grid_x.size, self.grid_z.size)
-
-    # ------------------------------------------------------------------ neighbour search
-    # The KD-tree helpers (_tree, _chunks, _pairs, _csr) are no longer used by compute(); they are
-    # kept because analysis.incline._smooth calls them (``smooth`` below does the same sum faster).
-    def _tree(self) -> cKDTree:
-        if self._gtree is None:
-            self._gtree = cKDTree(self._gpts)
-        return self._gtree
-
-    def _chunks(self, n: int, radius: float):
-        """Slices of at most ~_MAX_PAIRS expected grid-point pairs each."""
-        def across(g):   # grid points within a diameter 2 radius along one axis (bound)
-            if g.size < 2 or np.ptp(g) == 0:
-                return float(g.size)
-            return min(float(g.size), 2.0 * radius / (np.ptp(g) / (g.size - 1)) + 1.0)
-        per = across(self.grid_x) * across(self.grid_z)
-        step = int(max(1, min(n, _MAX_PAIRS / per)))
-        for a in range(0, n, step):
-            yield slice(a, min(n, a + step))
-
-    def _pairs(self, pts: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray]:
-        """Indices (grid point, point) of all pairs closer than ``radius`` in the (x, z) plane."""
-        if pts.shape[0] == 0:
-            return np.empty(0, np.intp), np.empty(0, np.intp)
-        sdm = self._tree().sparse_distance_matrix(cKDTree(pts), radius, output_type="ndarray")
-        return sdm["i"].astype(np.intp), sdm["j"].astype(np.intp)
-
-    def _csr(self, gi: np.ndarray, pj: np.ndarray, n: int, *datas: np.ndarray):
-        """CSR matrices (grid x points) sharing the sparsity pattern of the unique pairs."""
-        ng = self._gpts.shape[0]
-        order = sparse.coo_matrix((np.arange(gi.size, dtype=float), (gi, pj)), shape=(ng, n)).tocsr()
-        perm = order.data.astype(np.intp)
-        out = []
-        for d in datas:
-            m = order.copy()
-            m.data = d[perm]
-            out.append(m)
-        return out
 
     # ------------------------------------------------------------------ compute
     def compute(self, positions, velocities, masses, radii, contacts=None, density=None,

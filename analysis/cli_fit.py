@@ -17,27 +17,29 @@ reach the steady criterion are left out (and named) unless ``--include-unsteady`
 form of a tensorial mu(I) model such as the continuum solver's, instead of the plane's
 ``-sigma_xz / sigma_zz``.
 
-The closure YAML holds ``mu_s, mu_2, I0, phi_max, b`` (each ``{value, std}``), the runs used with
-their angle, bulk mu, tan(theta), I and phi, and how the fit was made; the plots
-(``mu_of_I.png``, ``phi_of_I.png``) go next to it unless ``--plots`` names another folder.
+The closure YAML (``analysis.closures``, kind ``dry``) holds ``mu_s, mu_2, I0, phi_max, b`` (each
+``{value, std}``), the runs used with their angle, bulk mu, tan(theta), I and phi, and how the fit
+was made; the plots (``mu_of_I.png``, ``phi_of_I.png``: :func:`plot_fit`) go next to it unless
+``--plots`` names another folder.
 """
 from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 import time
 from pathlib import Path
+from typing import Sequence
 
 import numpy as np
 import pandas as pd
-import yaml
 
-from .fit import bootstrap_fit, mu_of_I, phi_of_I
-from .incline import InclineProfiles, bulk_mask, bulk_points, incline_profiles
+from ._figures import new_axes, save_figure
+from .closures import mu_of_I, phi_of_I, write_closure
+from .fit import BootstrapResult, bootstrap_fit
+from .incline import InclineProfiles, bulk_points, incline_profiles
 
-__all__ = ["main", "build_parser", "load_run"]
+__all__ = ["main", "build_parser", "load_run", "plot_fit", "dry_closure_entry"]
 
 
 class CLIError(Exception):
@@ -82,32 +84,67 @@ def load_run(folder: Path, recompute: bool = False, n_blocks: int = 5) -> tuple[
     return InclineProfiles(profile=prof, blocks=blocks, info=info), summary
 
 
-def _plots(runs: list[dict], res, out: Path) -> list[Path]:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    files = []
+def plot_fit(runs: Sequence[dict], res: BootstrapResult, key: str = "mu", ax=None):
+    """The block-mean (I, mu) or (I, phi) points of each run against the fitted law.
+
+    Parameters
+    ----------
+    runs : sequence of dict
+        Per run: ``I``, ``mu``, ``phi`` (arrays of shape (n_blocks, n_depths), as from
+        ``analysis.incline.bulk_points``), ``angle_deg`` and ``tan_theta``.
+    res : BootstrapResult
+        The fit (:func:`analysis.fit.bootstrap_fit`).
+    key : {"mu", "phi"}
+    ax : matplotlib.axes.Axes, optional
+        Default: a new 5.5 x 4 in figure.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    if key not in ("mu", "phi"):
+        raise ValueError(f"key must be 'mu' or 'phi' (got {key!r})")
+    model, params, ylabel = ((mu_of_I, res.mu_params, "mu = tau / P") if key == "mu"
+                             else (phi_of_I, res.phi_params, "phi"))
+    ax = new_axes(ax, (5.5, 4))
     Imax = max(float(np.nanmax(r["I"])) for r in runs) * 1.3
     grid = np.linspace(1e-4, Imax, 200)
-    for key, model, params, ylabel, fname in (
-            ("mu", mu_of_I, res.mu_params, "mu = tau / P", "mu_of_I.png"),
-            ("phi", phi_of_I, res.phi_params, "phi", "phi_of_I.png")):
-        fig, ax = plt.subplots(figsize=(5.5, 4))
-        for r in runs:
-            I = np.nanmean(r["I"], axis=0)
-            y = np.nanmean(r[key], axis=0)
-            ax.plot(I, y, "o", ms=4, label=f"{r['angle_deg']:g} deg")
-            if key == "mu":
-                ax.axhline(r["tan_theta"], color="0.8", lw=0.6, zorder=0)
-        lab = ", ".join(f"{k} = {v:.3g}" for k, v in params.items())
-        ax.plot(grid, model(grid, *params.values()), "k-", lw=1, label=lab)
-        ax.set_xlabel("I"); ax.set_ylabel(ylabel); ax.legend(fontsize=7)
-        ax.set_xlim(0, Imax)
-        fig.tight_layout()
-        files.append(out / fname)
-        fig.savefig(files[-1], dpi=110)
-        plt.close(fig)
-    return files
+    for r in runs:
+        I = np.nanmean(r["I"], axis=0)
+        y = np.nanmean(r[key], axis=0)
+        ax.plot(I, y, "o", ms=4, label=f"{r['angle_deg']:g} deg")
+        if key == "mu":
+            ax.axhline(r["tan_theta"], color="0.8", lw=0.6, zorder=0)
+    lab = ", ".join(f"{k} = {v:.3g}" for k, v in params.items())
+    ax.plot(grid, model(grid, *params.values()), "k-", lw=1, label=lab)
+    ax.set_xlabel("I"); ax.set_ylabel(ylabel); ax.legend(fontsize=7)
+    ax.set_xlim(0, Imax)
+    return ax
+
+
+def _plots(runs: list[dict], res: BootstrapResult, out: Path) -> list[Path]:
+    return [save_figure(lambda: plot_fit(runs, res, key), out / fname)
+            for key, fname in (("mu", "mu_of_I.png"), ("phi", "phi_of_I.png"))]
+
+
+def dry_closure_entry(res: BootstrapResult, used: Sequence[dict], skipped: Sequence[dict],
+                      invariant: bool) -> dict:
+    """The dry closure of a fit, in the order of the closure file (``analysis.closures``)."""
+    return {
+        "closure": "mu(I) = mu_s + (mu_2 - mu_s) / (1 + I0 / I); phi(I) = phi_max - b I",
+        **res.to_dict(),
+        "definitions": (("mu = sqrt(J2) / p, p = tr(sigma) / 3 (invariant form), " if invariant
+                         else "mu = -sigma_xz / sigma_zz, P = sigma_zz, ")
+                        + "I = gamma_dot d / sqrt(P / rho_s), "
+                        "gamma_dot = du/dz of the time- and x-averaged coarse-grained profile "
+                        "(Gaussian kernel, w = 1 d); bulk = 4 d from base and surface"),
+        "stress_form": "invariant" if invariant else "plane",
+        "uncertainty": f"standard deviation over {res.n_boot} bootstrap resamplings of the time "
+                       f"blocks of each run ({res.n_failed} failed fits dropped)",
+        "runs": list(used),
+        "runs_left_out": list(skipped),
+        "angles_deg": sorted(u["angle_deg"] for u in used),
+    }
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -142,23 +179,7 @@ def main(argv: list[str] | None = None) -> int:
         out.parent.mkdir(parents=True, exist_ok=True)
         plots = Path(a.plots) if a.plots else out.parent
         plots.mkdir(parents=True, exist_ok=True)
-        doc = {
-            "closure": "mu(I) = mu_s + (mu_2 - mu_s) / (1 + I0 / I); phi(I) = phi_max - b I",
-            **res.to_dict(),
-            "definitions": (("mu = sqrt(J2) / p, p = tr(sigma) / 3 (invariant form), " if a.invariant
-                             else "mu = -sigma_xz / sigma_zz, P = sigma_zz, ")
-                            + "I = gamma_dot d / sqrt(P / rho_s), "
-                            "gamma_dot = du/dz of the time- and x-averaged coarse-grained profile "
-                            "(Gaussian kernel, w = 1 d); bulk = 4 d from base and surface"),
-            "stress_form": "invariant" if a.invariant else "plane",
-            "uncertainty": f"standard deviation over {res.n_boot} bootstrap resamplings of the time "
-                           f"blocks of each run ({res.n_failed} failed fits dropped)",
-            "runs": used,
-            "runs_left_out": skipped,
-            "angles_deg": sorted(u["angle_deg"] for u in used),
-        }
-        from slumplab.rundir import atomic_write_text
-        atomic_write_text(out, yaml.safe_dump(doc, sort_keys=False))
+        write_closure(out, "dry", dry_closure_entry(res, used, skipped, a.invariant))
         files = _plots(runs, res, plots)
         for k, v in res.to_dict().items():
             print(f"  {k:8s} = {v['value']:.4g} +- {v['std']:.2g}")
@@ -171,4 +192,6 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    from analysis.__main__ import use_batch_backend  # the command line picks the backend
+    use_batch_backend()
+    raise SystemExit(main())

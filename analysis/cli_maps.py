@@ -9,12 +9,14 @@ Usage::
 ``FIELDS.csv`` is the output of ``python -m analysis cg`` (columns t x z phi gamma_dot mu I p ...).
 Writes into DIR (default: the folder of FIELDS.csv):
 
-* ``maps.png``: phi, I, mu and gamma_dot on the x-z plane at up to four times (rows), with the
-  grid points where plain mu(I) is ill posed (Barker et al. 2015, ``analysis.wellposed``) hatched;
-* ``closure_points.png``: the (I, mu) and (I, phi) points of the dense flowing pile (phi above
-  ``--phi-dense``, more than ``--base-clearance`` grain diameters above the base, finite I > 0)
-  coloured by time, against mu(I) and phi(I) of the closure file, with the
-  ill-posed I ranges shaded;
+* ``maps.png`` (:func:`plot_field_maps`): phi, I, mu and gamma_dot on the x-z plane at up to four
+  times (rows), with the grid points where plain mu(I) is ill posed (Barker et al. 2015,
+  ``analysis.wellposed``) hatched;
+* ``closure_points.png`` (:func:`plot_closure_points`): the (I, mu) and (I, phi) points of the
+  dense flowing pile (phi above ``--phi-dense``, more than ``--base-clearance`` grain diameters
+  above the base, finite I > 0) coloured by time, against mu(I) and phi(I) of the closure file
+  (its dry closure: mu_s, mu_2, I0, phi_max, b; ``analysis.closures``), with the ill-posed I
+  ranges shaded;
 * ``closure_points.json``: the window, the number of dense points, the share of them outside the
   window (below and above) and the median |mu - mu(I)| / mu(I).
 """
@@ -28,10 +30,13 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .fit import mu_of_I, phi_of_I
+from slumpcore import atomic_write_text
+
+from ._figures import save_figure
+from .closures import DRY_PARAMS, mu_of_I, phi_of_I, read_closure
 from .wellposed import is_well_posed, well_posed_window
 
-__all__ = ["main", "build_parser", "dense_points", "read_closure"]
+__all__ = ["main", "build_parser", "dense_points", "plot_field_maps", "plot_closure_points"]
 
 _DEFAULT_CLOSURE = Path(__file__).resolve().parents[1] / "docs" / "data" / "closure_incline.yaml"
 
@@ -56,19 +61,6 @@ def build_parser() -> argparse.ArgumentParser:
     return ap
 
 
-def read_closure(path: str | Path) -> dict:
-    """``{mu_s, mu_2, I0, phi_max, b}`` (values) from a closure YAML of ``analysis fit``."""
-    import yaml
-    raw = yaml.safe_load(Path(path).read_text())
-    out = {}
-    for k in ("mu_s", "mu_2", "I0", "phi_max", "b"):
-        v = raw.get(k)
-        if v is None:
-            raise ValueError(f"{path}: closure key {k!r} missing")
-        out[k] = float(v["value"] if isinstance(v, dict) else v)
-    return out
-
-
 def dense_points(df: pd.DataFrame, phi_dense: float, z_min: float) -> pd.DataFrame:
     """Grid points of the dense, flowing pile: phi > phi_dense, z > z_min, finite I > 0 and mu."""
     m = (df["phi"] > phi_dense) & (df["z"] > z_min) & np.isfinite(df["I"]) & (df["I"] > 0) \
@@ -85,18 +77,39 @@ def _pick_times(ts: np.ndarray, times) -> list[float]:
     return [float(ts[i]) for i in idx]
 
 
-def _maps(df: pd.DataFrame, times: list[float], cl: dict, window, out: Path) -> Path:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+def plot_field_maps(df: pd.DataFrame, times: list[float], cl: dict, window, axes=None):
+    """phi, I, mu and gamma_dot on the x-z plane, one row per time, ill-posed points hatched.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        Fields of ``python -m analysis cg`` (``t x z phi I mu gamma_dot``; lengths in m, t in s).
+    times : list of float
+        Times of ``df["t"]`` to map (rows).
+    cl : dict
+        Dry closure (``mu_s, mu_2, I0``).
+    window : (float, float)
+        The well-posed I window (:func:`analysis.wellposed.well_posed_window`).
+    axes : numpy.ndarray of Axes, shape (len(times), 4), optional
+        Default: a new figure, 16 in wide, sharing x and y.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     from matplotlib.colors import LogNorm
 
     fields = (("phi", "volume fraction $\\phi$", None, (0.3, 0.65)),
               ("I", "inertial number $I$", "log", (1e-3, 1.0)),
               ("mu", "$\\mu = |\\tau|/P$", None, (0.0, 1.0)),
               ("gamma_dot", "$\\dot\\gamma$ [1/s]", "log", None))
-    fig, axes = plt.subplots(len(times), 4, figsize=(16, 2.2 * len(times) + 0.8), squeeze=False,
-                             sharex=True, sharey=True)
+    if axes is None:
+        import matplotlib.pyplot as plt
+        fig, axes = plt.subplots(len(times), 4, figsize=(16, 2.2 * len(times) + 0.8), squeeze=False,
+                                 sharex=True, sharey=True)
+    else:
+        axes = np.asarray(axes, dtype=object).reshape(len(times), 4)
+        fig = axes[0, 0].figure
     xmax = df.loc[df["phi"] > 0.1, "x"].max()
     zmax = df.loc[df["phi"] > 0.1, "z"].max()
     for r, t in enumerate(times):
@@ -134,19 +147,23 @@ def _maps(df: pd.DataFrame, times: list[float], cl: dict, window, out: Path) -> 
                 ax.set_xlabel("x [m]")
     fig.suptitle(f"coarse-grained collapse; mu(I) well posed for {window[0]:.3g} < I < "
                  f"{window[1]:.3g} (Barker et al. 2015)", fontsize=10)
-    fig.tight_layout()
-    path = out / "maps.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return fig
 
 
-def _points(pts: pd.DataFrame, cl: dict, window, out: Path, title: str) -> Path:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+def plot_closure_points(pts: pd.DataFrame, cl: dict, window, title: str = "", axes=None):
+    """The (I, mu) and (I, phi) points of ``pts`` coloured by t, against mu(I) and phi(I) of the
+    dry closure ``cl`` (``mu_s, mu_2, I0, phi_max, b``), the ill-posed ranges of I shaded.
 
-    fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
+    ``axes``: two Axes (default: a new 11 x 4.2 in figure).  Returns the Figure.
+    """
+    if axes is None:
+        import matplotlib.pyplot as plt
+        fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
+    else:
+        ax = list(axes)
+        if len(ax) != 2:
+            raise ValueError(f"plot_closure_points needs 2 axes (got {len(ax)})")
+        fig = ax[0].figure
     Ic = np.logspace(-4, 0.5, 300)
     for a in ax:
         a.axvspan(1e-4, window[0], color="0.85", zorder=0)
@@ -169,10 +186,7 @@ def _points(pts: pd.DataFrame, cl: dict, window, out: Path, title: str) -> Path:
     ax[1].legend(fontsize=8, loc="lower left")
     fig.colorbar(sc, ax=ax, label="t [s]", fraction=0.03)
     fig.suptitle(title + " (grey: mu(I) ill posed)", fontsize=10)
-    path = out / "closure_points.png"
-    fig.savefig(path, dpi=110, bbox_inches="tight")
-    plt.close(fig)
-    return path
+    return fig
 
 
 def _diameter(fields: Path, given: float | None) -> float:
@@ -192,16 +206,17 @@ def run(args) -> dict:
     out = Path(args.out) if args.out else fields.parent
     out.mkdir(parents=True, exist_ok=True)
     df = pd.read_csv(fields)
-    cl = read_closure(args.closure)
+    cl = read_closure(args.closure, require=DRY_PARAMS, kind="dry")
     window = well_posed_window(cl["mu_s"], cl["mu_2"], cl["I0"])
     ts = np.unique(df["t"].to_numpy())
     times = _pick_times(ts, args.times)
     d = _diameter(fields, args.diameter)
     pts = dense_points(df, args.phi_dense, args.base_clearance * d)
-    _maps(df, times, cl, window, out)
+    save_figure(lambda: plot_field_maps(df, times, cl, window), out / "maps.png")
     run_name = fields.parent.parent.name if fields.parent.name == "cg" else fields.parent.name
-    _points(pts, cl, window, out, title=f"{run_name}: dense pile points (phi > "
-                                        f"{args.phi_dense:g}, z > {args.base_clearance:g} d)")
+    title = f"{run_name}: dense pile points (phi > {args.phi_dense:g}, z > {args.base_clearance:g} d)"
+    save_figure(lambda: plot_closure_points(pts, cl, window, title), out / "closure_points.png",
+                tight=False, bbox_inches="tight")
     I = pts["I"].to_numpy()
     mu_pred = mu_of_I(I, cl["mu_s"], cl["mu_2"], cl["I0"])
     inside = (I > window[0]) & (I < window[1])
@@ -218,7 +233,7 @@ def run(args) -> dict:
         "median_phi_deviation": float(np.median(pts["phi"] - phi_of_I(I, cl["phi_max"], cl["b"])))
         if len(I) else float("nan"),
     }
-    (out / "closure_points.json").write_text(json.dumps(res, indent=2) + "\n")
+    atomic_write_text(out / "closure_points.json", json.dumps(res, indent=2) + "\n")
     return res
 
 

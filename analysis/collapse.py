@@ -10,10 +10,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from .fronts import time_to_fraction
 from .io import dump_files, iter_frames
 from .profile import front_position, height_profile, wall_height
 
-__all__ = ["CollapseHistory", "collapse_history", "final_observables", "time_to_fraction"]
+__all__ = ["CollapseHistory", "collapse_history", "final_observables"]
 
 
 @dataclass
@@ -46,9 +47,21 @@ def collapse_history(post: str | Path, dt: float, d: float, thickness: float,
     d : float
         Mean grain diameter [m] (bin width of the front detection).
     thickness : float
-        Slab thickness [m].
+        Slab thickness W [m].
     x_max : float, optional
         Extent of the height profiles [m].
+    first_step : int
+        Step of the gate removal (t = 0).
+
+    Returns
+    -------
+    CollapseHistory
+        Frames sorted by t.
+
+    Raises
+    ------
+    ValueError
+        If ``post`` holds no grain dump.
     """
     rows, profiles = [], {}
     for path in dump_files(post):
@@ -69,22 +82,23 @@ def collapse_history(post: str | Path, dt: float, d: float, thickness: float,
     return CollapseHistory(pd.DataFrame(rows).sort_values("t", ignore_index=True), profiles)
 
 
-def time_to_fraction(t: np.ndarray, front: np.ndarray, fraction: float = 0.95) -> float:
-    """First time at which ``front`` reaches ``fraction`` of its final value (NaN if never)."""
-    target = fraction * front[-1]
-    hit = np.nonzero(front >= target)[0]
-    return float(t[hit[0]]) if hit.size else float("nan")
-
-
 def final_observables(hist: CollapseHistory, L0: float) -> dict:
-    """Runout, final height and duration from a :class:`CollapseHistory`.
+    """Runout, final height and duration from a :class:`CollapseHistory` (any engine's).
+
+    Parameters
+    ----------
+    hist : CollapseHistory
+        The series (``t`` [s], ``front`` [m]) and the height profile of every frame.
+    L0 : float
+        Initial column length [m].
 
     Returns
     -------
     dict
-        ``runout_m`` (L_inf, front from the back wall), ``runout_normalized`` ((L_inf - L0)/L0),
-        ``final_height_m`` (H_inf, highest point of the deposit), ``final_height_normalized``
-        (H_inf/L0), ``duration_s`` (first time the front reaches 0.95 L_inf).
+        ``runout_m`` (L_inf, front from the back wall, its last value), ``runout_normalized``
+        ((L_inf - L0)/L0), ``final_height_m`` (H_inf, highest point of the last profile),
+        ``final_height_normalized`` (H_inf/L0), ``duration_s`` (the first time the front reaches
+        0.95 L_inf, interpolated between frames: :func:`analysis.fronts.time_to_fraction`).
     """
     s = hist.series
     t_last = float(s["t"].iloc[-1])
@@ -93,4 +107,4 @@ def final_observables(hist: CollapseHistory, L0: float) -> dict:
     H_inf = float(np.max(h))
     return {"runout_m": L_inf, "runout_normalized": (L_inf - L0) / L0, "final_height_m": H_inf,
             "final_height_normalized": H_inf / L0,
-            "duration_s": time_to_fraction(s["t"].to_numpy(), s["front"].to_numpy())}
+            "duration_s": time_to_fraction(s["t"].to_numpy(), s["front"].to_numpy(), 0.95)}

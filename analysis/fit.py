@@ -1,6 +1,7 @@
 """Fits of the mu(I) and phi(I) closures, with uncertainties from a bootstrap over time blocks.
 
-Models (Jop, Forterre & Pouliquen 2006; GDR MiDi 2004; Pouliquen et al. 2006)::
+Models (Jop, Forterre & Pouliquen 2006; GDR MiDi 2004; Pouliquen et al. 2006; the laws of
+:mod:`analysis.closures`)::
 
     mu(I)  = mu_s + (mu_2 - mu_s) / (1 + I0 / I)
     phi(I) = phi_max - b I
@@ -8,7 +9,8 @@ Models (Jop, Forterre & Pouliquen 2006; GDR MiDi 2004; Pouliquen et al. 2006)::
 :class:`MuIModel` and :class:`PhiIModel` follow scikit-image's model interface: ``model.estimate(I,
 y)`` fits by least squares (``scipy.optimize.curve_fit``) and returns True on success,
 ``model.params`` holds the parameters (a tuple, None before a successful fit), ``model.predict(I)``
-and ``model.residuals(I, y)`` evaluate it.  mu(I) is fitted in the parameters (mu_s, mu_2 - mu_s,
+and ``model.residuals(I, y)`` evaluate it.  That interface is :class:`LawModel`, shared with the
+immersed models of :mod:`analysis.viscous`.  mu(I) is fitted in the parameters (mu_s, mu_2 - mu_s,
 I0) with mu_s >= 0, mu_2 >= mu_s and I0 > 0 as bounds, so a fit never returns mu_2 < mu_s.
 
 Uncertainty: the frames of one run are correlated in time, so they are grouped into consecutive
@@ -27,22 +29,45 @@ from typing import Sequence
 import numpy as np
 from scipy.optimize import curve_fit
 
-__all__ = ["mu_of_I", "phi_of_I", "MuIModel", "PhiIModel", "bootstrap_fit", "BootstrapResult",
-           "MU_PARAMS", "PHI_PARAMS"]
+from .closures import MU_PARAMS, PHI_PARAMS, mu_of_I, phi_of_I
 
-MU_PARAMS = ("mu_s", "mu_2", "I0")
-PHI_PARAMS = ("phi_max", "b")
+__all__ = ["LawModel", "MuIModel", "PhiIModel", "bootstrap_fit", "BootstrapResult"]
 
 
-def mu_of_I(I, mu_s: float, mu_2: float, I0: float):
-    """mu(I) = mu_s + (mu_2 - mu_s) / (1 + I0 / I)  (Jop et al. 2006)."""
-    I = np.asarray(I, dtype=float)
-    return mu_s + (mu_2 - mu_s) * I / (I + I0)
+class LawModel:
+    """The model interface of the closure fits (scikit-image's): ``estimate``, ``params``,
+    ``covariance``, ``predict``, ``residuals``.
 
+    A subclass sets ``names`` (the parameters, in the order of ``params``), implements
+    ``estimate(*inputs, y) -> bool`` (setting ``params`` and ``covariance`` on success, ``params``
+    None otherwise) and ``_evaluate(*inputs)`` (the law at ``params``).
+    """
 
-def phi_of_I(I, phi_max: float, b: float):
-    """phi(I) = phi_max - b I."""
-    return phi_max - b * np.asarray(I, dtype=float)
+    names: tuple = ()
+
+    def __init__(self):
+        self.params: tuple | None = None
+        self.covariance: np.ndarray | None = None
+
+    def _evaluate(self, *inputs):
+        raise NotImplementedError
+
+    def predict(self, *inputs):
+        """The fitted law at ``inputs`` (e.g. I; for the dilatancy law J and phi).
+
+        Raises
+        ------
+        RuntimeError
+            Before a successful ``estimate``.
+        """
+        if self.params is None:
+            raise RuntimeError(f"{type(self).__name__}: call estimate() first")
+        return self._evaluate(*inputs)
+
+    def residuals(self, *inputs_and_y):
+        """``y - predict(*inputs)``: the last argument is the data, the others the inputs."""
+        *inputs, y = inputs_and_y
+        return np.asarray(y, dtype=float) - self.predict(*inputs)
 
 
 def _clean(I, y, sigma=None):
@@ -59,14 +84,10 @@ def _clean(I, y, sigma=None):
     return I[ok], y[ok], s
 
 
-class MuIModel:
+class MuIModel(LawModel):
     """mu(I) = mu_s + (mu_2 - mu_s) / (1 + I0 / I); ``params = (mu_s, mu_2, I0)``."""
 
     names = MU_PARAMS
-
-    def __init__(self):
-        self.params: tuple | None = None
-        self.covariance: np.ndarray | None = None
 
     def estimate(self, I, mu, sigma=None) -> bool:
         """Least-squares fit; True on success (``params`` set), False otherwise (``params`` None)."""
@@ -92,25 +113,17 @@ class MuIModel:
         self.covariance = jac @ pcov @ jac.T
         return True
 
-    def predict(self, I):
-        if self.params is None:
-            raise RuntimeError("MuIModel: call estimate() first")
+    def _evaluate(self, I):
         return mu_of_I(I, *self.params)
 
-    def residuals(self, I, mu):
-        return np.asarray(mu, dtype=float) - self.predict(I)
 
-
-class PhiIModel:
+class PhiIModel(LawModel):
     """phi(I) = phi_max - b I; ``params = (phi_max, b)``."""
 
     names = PHI_PARAMS
 
-    def __init__(self):
-        self.params: tuple | None = None
-        self.covariance: np.ndarray | None = None
-
     def estimate(self, I, phi, sigma=None) -> bool:
+        """Least-squares fit; True on success (``params`` set), False otherwise (``params`` None)."""
         I, phi, s = _clean(I, phi, sigma)
         self.params = None
         if I.size < 2 or np.ptp(I) <= 0:
@@ -125,13 +138,8 @@ class PhiIModel:
         self.covariance = pcov
         return True
 
-    def predict(self, I):
-        if self.params is None:
-            raise RuntimeError("PhiIModel: call estimate() first")
+    def _evaluate(self, I):
         return phi_of_I(I, *self.params)
-
-    def residuals(self, I, phi):
-        return np.asarray(phi, dtype=float) - self.predict(I)
 
 
 @dataclass

@@ -2,7 +2,8 @@
 
 The solver writes ASCII fields; at its first time it also writes ``C`` (cell centres) and ``V``
 (cell volumes).  Everything here reads those files, so the continuum engine does not post-process.
-The collapse observables follow :mod:`analysis.collapse` (same keys, same definitions): the front
+The collapse observables follow :mod:`analysis.collapse` (same keys, same definitions, and
+``final_observables`` is :func:`analysis.collapse.final_observables` itself): the front
 is the farthest x of the connected deposit, the height at x the depth-integrated granular
 fraction (so a diffuse interface counts as the solid it holds).
 """
@@ -14,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .collapse import CollapseHistory, time_to_fraction
+from .collapse import CollapseHistory, final_observables
 
 __all__ = ["read_field", "time_dirs", "read_centres", "column_profile", "height_profile",
            "front_position", "collapse_history", "solver_log_values", "final_observables"]
@@ -163,17 +164,6 @@ def collapse_history(case: str | Path, rho_bulk: float, thickness: float,
     if not rows:
         raise ValueError(f"no alpha.granular in the time folders of {case}")
     return CollapseHistory(pd.DataFrame(rows).sort_values("t", ignore_index=True), profiles)
-
-
-def final_observables(hist: CollapseHistory, L0: float) -> dict:
-    """Runout, final height and duration (the keys of :func:`analysis.collapse.final_observables`)."""
-    s = hist.series
-    _, h = hist.profiles[float(s["t"].iloc[-1])]
-    L_inf = float(s["front"].iloc[-1])
-    H_inf = float(np.max(h))
-    return {"runout_m": L_inf, "runout_normalized": (L_inf - L0) / L0, "final_height_m": H_inf,
-            "final_height_normalized": H_inf / L0,
-            "duration_s": time_to_fraction(s["t"].to_numpy(), s["front"].to_numpy())}
 
 
 def solver_log_values(log_text: str) -> dict:

@@ -45,15 +45,17 @@ import numpy as np
 import pandas as pd
 import yaml
 
+from slumpcore import G
+
+from ._figures import save_figure
 from .cg import CoarseGrainer
 from .contacts import iter_contact_frames
 from .io import dump_files, iter_frames
 
 __all__ = ["InclineProfiles", "incline_profiles", "bagnold_fit", "profile_columns", "bulk_mask", "bulk_points",
-           "plot_incline", "read_flow",
+           "plot_incline_profiles", "plot_incline_flow", "save_incline_figures", "read_flow",
            "derive_profile"]
 
-G = 9.81
 _ADDITIVE = ("rho", "phi", "px", "sxx", "syy", "szz", "sxz", "sxy", "syz", "szx", "p_kinetic",
              "szz_pairdump", "sxz_pairdump")
 _VIRIAL = ("c_sa[1]", "c_sa[2]", "c_sa[3]", "c_sa[4]", "c_sa[5]", "c_sa[6]")   # xx yy zz xy xz yz
@@ -351,24 +353,35 @@ def bulk_points(prof: InclineProfiles, spacing_d: float = 1.0, invariant: bool =
     return out
 
 
-def _plt():
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    return plt
+def plot_incline_profiles(prof: InclineProfiles, axes=None, title: str = ""):
+    """Depth profiles of a steady incline run: phi, u (with the Bagnold fit), gamma_dot, P and
+    tau, mu, I against (z - z_base) / d, the bulk shaded.
 
+    Parameters
+    ----------
+    prof : InclineProfiles
+        From :func:`incline_profiles` (or read back from a run folder).
+    axes : sequence of 6 matplotlib Axes sharing y, optional
+        Default: a new 16 x 4.2 in figure of 6 panels.
+    title : str
+        Prefix of the figure title.
 
-def plot_incline(prof: InclineProfiles, out: str | Path, flow: pd.DataFrame | None = None,
-                 title: str = "") -> list[Path]:
-    """``incline_profiles.png`` (phi, u with the Bagnold fit, gamma_dot, P and tau, mu, I against
-    depth) and, given the flow time series, ``incline_flow.png``.  Returns the files written."""
-    plt = _plt()
-    out = Path(out)
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    if axes is None:
+        import matplotlib.pyplot as plt
+        fig, ax = plt.subplots(1, 6, figsize=(16, 4.2), sharey=True)
+    else:
+        ax = list(axes)
+        if len(ax) != 6:
+            raise ValueError(f"plot_incline_profiles needs 6 axes (got {len(ax)})")
+        fig = ax[0].figure
     p, info = prof.profile, prof.info
     d, zb = info["d"], info["z_base"]
     zeta = p["zeta_d"].to_numpy()
     m = p["phi"].to_numpy() > 0.05
-    fig, ax = plt.subplots(1, 6, figsize=(16, 4.2), sharey=True)
     ax[0].plot(p["phi"][m], zeta[m]); ax[0].set_xlabel("phi")
     ax[1].plot(p["u"][m], zeta[m], label="CG")
     bag = info["bagnold"]
@@ -391,21 +404,37 @@ def plot_incline(prof: InclineProfiles, out: str | Path, flow: pd.DataFrame | No
     fig.suptitle(f"{title}  theta = {info['angle_deg']:g} deg: bulk mu = {info['mu_bulk']:.4f}, "
                  f"tan theta = {info['tan_theta']:.4f} ({100 * info['mu_error']:+.1f} %), "
                  f"I = {info['I_bulk']:.3f}, phi = {info['phi_bulk']:.3f}  (grey: bulk)")
-    fig.tight_layout()
-    files = [out / "incline_profiles.png"]
-    fig.savefig(files[0], dpi=110)
-    plt.close(fig)
-    if flow is not None and len(flow):
+    return fig
+
+
+def plot_incline_flow(flow: pd.DataFrame, axes=None, title: str = ""):
+    """Mean down-slope velocity [m/s] and kinetic energy [J] against the time after the tilt [s]
+    (the table of :func:`read_flow`); ``axes``: two Axes (default: a new 9 x 3.5 in figure).
+    Returns the Figure."""
+    if axes is None:
+        import matplotlib.pyplot as plt
         fig, ax = plt.subplots(1, 2, figsize=(9, 3.5))
-        ax[0].plot(flow["t"], flow["vx_mean"]); ax[0].set_xlabel("t after tilt [s]")
-        ax[0].set_ylabel("mean down-slope velocity [m/s]")
-        ax[1].semilogy(flow["t"], flow["ke_trans"]); ax[1].set_xlabel("t after tilt [s]")
-        ax[1].set_ylabel("kinetic energy [J]")
-        fig.suptitle(title)
-        fig.tight_layout()
-        files.append(out / "incline_flow.png")
-        fig.savefig(files[-1], dpi=110)
-        plt.close(fig)
+    else:
+        ax = list(axes)
+        if len(ax) != 2:
+            raise ValueError(f"plot_incline_flow needs 2 axes (got {len(ax)})")
+        fig = ax[0].figure
+    ax[0].plot(flow["t"], flow["vx_mean"]); ax[0].set_xlabel("t after tilt [s]")
+    ax[0].set_ylabel("mean down-slope velocity [m/s]")
+    ax[1].semilogy(flow["t"], flow["ke_trans"]); ax[1].set_xlabel("t after tilt [s]")
+    ax[1].set_ylabel("kinetic energy [J]")
+    fig.suptitle(title)
+    return fig
+
+
+def save_incline_figures(prof: InclineProfiles, folder: str | Path, flow: pd.DataFrame | None = None,
+                         title: str = "") -> list[Path]:
+    """Write ``incline_profiles.png`` and, given a non-empty flow table, ``incline_flow.png``
+    into ``folder`` (a run folder); the figures are closed.  Returns the files written."""
+    folder = Path(folder)
+    files = [save_figure(lambda: plot_incline_profiles(prof, title=title), folder / "incline_profiles.png")]
+    if flow is not None and len(flow):
+        files.append(save_figure(lambda: plot_incline_flow(flow, title=title), folder / "incline_flow.png"))
     return files
 
 

@@ -1,4 +1,4 @@
-"""Readers for LIGGGHTS text output.  They know file formats, nothing about physics.
+"""Readers for LIGGGHTS text output and run folders.  They know file formats, nothing about physics.
 
 A LIGGGHTS ``dump custom`` file holds one or more frames::
 
@@ -7,6 +7,10 @@ A LIGGGHTS ``dump custom`` file holds one or more frames::
 
 ``dump local`` files have the same layout with ``NUMBER OF <LABEL>`` and ``<LABEL> <cols>``.
 Frames are yielded one by one so that a long run never has to fit in memory.
+
+A run folder's ``scene.yaml`` (the validated scene, defaults filled in, as the pipeline wrote it)
+is read as a plain mapping (:func:`read_scene`); :func:`scene_fluid` and :func:`scene_diameter`
+give the two derived values the analysis needs, by the scene format's rules.
 """
 from __future__ import annotations
 
@@ -14,12 +18,15 @@ import io
 import re
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterator
+from typing import Iterator, Mapping
 
 import numpy as np
 import pandas as pd
 
-__all__ = ["Frame", "iter_frames", "read_frame", "dump_files", "read_energy"]
+from slumpcore import FLUIDS
+
+__all__ = ["Frame", "iter_frames", "read_frame", "dump_files", "read_energy", "read_scene",
+           "scene_fluid", "scene_diameter"]
 
 
 @dataclass
@@ -91,3 +98,50 @@ def read_energy(path: str | Path) -> pd.DataFrame:
     """The energy time series written by ``in.collapse`` (columns t, atoms, ke_trans, ke_rot)."""
     return pd.read_csv(path, sep=r"\s+", comment="#", header=None,
                        names=["t", "atoms", "ke_trans", "ke_rot"])
+
+
+def read_scene(path: str | Path) -> dict:
+    """A scene file (e.g. a run folder's ``scene.yaml``) as a plain mapping, not validated.
+
+    Raises
+    ------
+    FileNotFoundError, ValueError
+        No such file; not a YAML mapping.
+    """
+    import yaml
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"{path}: no such scene file")
+    data = yaml.safe_load(path.read_text())
+    if not isinstance(data, dict):
+        raise ValueError(f"{path}: not a scene (a YAML mapping)")
+    return data
+
+
+def scene_fluid(scene: Mapping) -> dict | None:
+    """The fluid of a scene mapping: ``{'name', 'density' [kg/m^3], 'viscosity' [Pa s]}``, or
+    None for ``fluid: none`` (or no fluid key).  A named fluid takes its values from
+    :data:`slumpcore.FLUIDS`.
+
+    Raises
+    ------
+    ValueError
+        An unknown fluid name, or a fluid mapping without density or viscosity.
+    """
+    f = scene.get("fluid", "none")
+    if f is None or f == "none":
+        return None
+    if isinstance(f, str):
+        if f not in FLUIDS:
+            raise ValueError(f"unknown fluid {f!r} (known: none, {', '.join(FLUIDS)})")
+        return {"name": f, **FLUIDS[f]}
+    if not (isinstance(f, Mapping) and "density" in f and "viscosity" in f):
+        raise ValueError(f"fluid must be none, a name or a mapping with density and viscosity (got {f!r})")
+    return {"name": f.get("name", "custom"), "density": f["density"], "viscosity": f["viscosity"]}
+
+
+def scene_diameter(scene: Mapping) -> float:
+    """Mean grain diameter d [m] of a scene mapping: ``column.length /
+    fidelity.grains_across_length`` when that override is set, else ``grains.diameter``."""
+    n = (scene.get("fidelity") or {}).get("grains_across_length")
+    return scene["column"]["length"] / n if n else scene["grains"]["diameter"]

@@ -21,8 +21,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from ._figures import save_figure
+
 __all__ = ["lube2005", "lajeunesse2005", "runout_band", "final_height_lube2005",
-           "summarise_batch", "plot_aspect_sweep"]
+           "summarise_batch", "plot_aspect_sweep", "save_aspect_sweep_figure"]
 
 
 def lube2005(a):
@@ -76,15 +78,29 @@ def summarise_batch(folder: str | Path, runs: list[str]) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def plot_aspect_sweep(table: pd.DataFrame, out: str | Path) -> Path:
-    """Runout and final height against a, beside the published laws and the +-15 % band."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+def plot_aspect_sweep(table: pd.DataFrame, axes=None):
+    """Runout and final height against a, beside the published laws and the +-15 % band.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        :func:`summarise_batch` (rows with ``finished`` False are left out).
+    axes : two matplotlib Axes, optional
+        Runout and final height panels (default: a new 10 x 4 in figure).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     t = table[table["finished"]].sort_values("aspect_ratio")
     a = np.geomspace(0.3, 12, 200)
     lo, hi = runout_band(a)
-    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 4))
+    if axes is None:
+        import matplotlib.pyplot as plt
+        fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 4))
+    else:
+        ax1, ax2 = axes
+        fig = ax1.figure
     ax1.fill_between(a, lo, hi, color="0.85", label="Lube / Lajeunesse 2005, +-15 %")
     ax1.loglog(a, lube2005(a), "k--", lw=1, label="Lube et al. 2005: 1.2a, 1.9a^(2/3)")
     ax1.loglog(a, lajeunesse2005(a), "k:", lw=1, label="Lajeunesse et al. 2005: 1.8a, 2.3a^(2/3)")
@@ -95,8 +111,9 @@ def plot_aspect_sweep(table: pd.DataFrame, out: str | Path) -> Path:
     ax2.loglog(t["aspect_ratio"], t["final_height_normalized"], "s", color="C0", label="slumplab DEM")
     ax2.set_xlabel("a = H0 / L0"); ax2.set_ylabel("H_inf / L0"); ax2.legend(fontsize=7)
     ax2.grid(alpha=0.3, which="both")
-    fig.tight_layout()
-    out = Path(out)
-    fig.savefig(out, dpi=120)
-    plt.close(fig)
-    return out
+    return fig
+
+
+def save_aspect_sweep_figure(table: pd.DataFrame, path: str | Path) -> Path:
+    """:func:`plot_aspect_sweep` saved to ``path`` (PNG) and closed; returns ``path``."""
+    return save_figure(lambda: plot_aspect_sweep(table), path, dpi=120)

@@ -5,13 +5,21 @@ point placed at random in each cell of a grid of spacing ``h`` (stratified sampl
 unbiased for any arrangement, including lattices commensurate with the grid, where a plain midpoint
 grid makes every sphere's error the same sign.  The error is set by ``h`` relative to the grain size
 and not by how grains straddle the box faces, unlike counting centres.
+
+:func:`measure_prepared_column` is the measurement of a prepared column that the DEM engine's
+packing protocol accepts or retries: the bulk volume fraction and the mean height of its dump.
 """
 from __future__ import annotations
+
+from pathlib import Path
 
 import numpy as np
 from scipy.spatial import cKDTree
 
-__all__ = ["volume_fraction_in_box"]
+from .io import read_frame
+from .profile import height_profile
+
+__all__ = ["volume_fraction_in_box", "measure_prepared_column"]
 
 
 def volume_fraction_in_box(positions: np.ndarray, radii: np.ndarray, lo, hi, spacing: float,
@@ -69,3 +77,54 @@ def volume_fraction_in_box(positions: np.ndarray, radii: np.ndarray, lo, hi, spa
     r_of = np.where(ok, rad[np.minimum(idx, pos.shape[0] - 1)], 0.0)
     covered = np.any(ok & (dist < r_of), axis=1)
     return float(covered.mean())
+
+
+def measure_prepared_column(dump: str | Path, L0: float, W: float, d: float, rough: bool,
+                            periodic: bool) -> dict:
+    """Bulk volume fraction and mean height of the prepared column in a LIGGGHTS dump.
+
+    The bulk is the box one grain diameter away from the back wall (x = 0), the gate (x = L0) and
+    the base (1.5 d above it on a rough base) and 1.5 d below the mean top of the column; in a
+    periodic slab it spans the full thickness (spheres imaged across y), in a walled slab it
+    stays one diameter away from the side walls.  The top is the mean of the nonzero heights of
+    the profile on bins of 2 d over [0, L0] (:func:`analysis.profile.height_profile`).
+
+    Parameters
+    ----------
+    dump : str or Path
+        The dump of the prepared column (its first frame; grains of type 1 are the column).
+    L0 : float
+        Column length [m].
+    W : float
+        Slab thickness [m].
+    d : float
+        Mean grain diameter [m].
+    rough : bool
+        The base is a layer of frozen grains.
+    periodic : bool
+        The slab is periodic in y (no side walls).
+
+    Returns
+    -------
+    dict
+        ``volume_fraction`` [-] (:func:`volume_fraction_in_box`, sampling spacing 0.15 d),
+        ``height_m`` (the mean top [m]) and ``n_grains``.
+
+    Raises
+    ------
+    ValueError
+        If the column is too low for a bulk box at least one diameter high.
+    """
+    df = read_frame(dump).data
+    df = df[df["type"] == 1]
+    x, y, z, r = (df[c].to_numpy() for c in ("x", "y", "z", "radius"))
+    _, h = height_profile(x, z, r, 2 * d, x_max=L0)
+    h_top = float(np.mean(h[h > 0]))
+    z0 = d * (1.5 if rough else 1.0)
+    lo = [d, 0.0 if periodic else d, z0]
+    hi = [L0 - d, W if periodic else W - d, h_top - 1.5 * d]
+    if hi[2] - lo[2] < d:
+        raise ValueError(f"column too low to measure its volume fraction (top {h_top:.4g} m)")
+    phi = volume_fraction_in_box(np.column_stack([x, y, z]), r, lo, hi, spacing=0.15 * d,
+                                 periodic_y=W if periodic else None)
+    return {"volume_fraction": phi, "height_m": h_top, "n_grains": int(len(df))}

@@ -57,6 +57,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from slumpcore import G
+
 from .contacts import ContactFrame
 
 __all__ = ["VIRIAL_COLUMNS", "TORQUE_COLUMNS", "has_virial", "virial_point_stress",
@@ -452,7 +454,7 @@ def grain_resultants(ids: np.ndarray, contacts: ContactFrame, forces=None) -> np
 
 
 def step_kind(grains: pd.DataFrame, contacts: ContactFrame, materials: Materials, dt: float,
-              gravity=(0.0, 0.0, -9.81), flow_types=(1,)) -> str:
+              gravity=(0.0, 0.0, -G), flow_types=(1,)) -> str:
     """``"regular"`` or ``"setup"``: which of the two force evaluations the grains felt.
 
     LIGGGHTS recomputes the forces at the setup of every ``run`` command with the full-step

@@ -22,8 +22,8 @@ scales, both computed here (:func:`time_scales`):
   H0, rho_s and rho_f (``docs/submerged.md``).
 * ``T_drain = eta H0 / (k (rho_s - rho_f) g)``, Carman-Kozeny ``k = d^2 eps^3 / (180 (1 - eps)^2)``,
   eps = 1 - phi0: the time for the pore liquid to flow through the pile over a height H0 when
-  driven by the buoyant weight (Iverson 1997; the same definition as ``slumplab.physics``).  A dense
-  pile can only move as fast as liquid reaches its dilating pores, so its creep lasts of order
+  driven by the buoyant weight (Iverson 1997; ``slumpcore.drain_time`` with
+  ``slumpcore.carman_kozeny_permeability``).  A dense pile can only move as fast as liquid reaches its dilating pores, so its creep lasts of order
   ``T_drain dphi / phi`` (dphi ~ 0.05: 58 s for the dense experiment, against the 30-40 s reported).
   A scaled simulation does not keep T_drain / T_fall (it goes with sqrt(H0/d) at fixed Stokes
   number), so dense runs are also shown against t / T_drain.
@@ -39,27 +39,24 @@ Pore pressure
 -------------
 :func:`excess_pore_pressure`: p - p_h with the hydrostatic p_h = rho_f g (z_surface - z_probe), its
 mean over the first 10 % of the collapse (gate removal to the stopping time) and the sign of that
-mean.  :func:`stopping_time`: the time after which the front stays within 1 % of its final value
-(``method="final"``), or after which it creeps slower than a given speed (``method="creep"``).
+mean.  The stopping time, the final front and the time to a fraction of it are those of
+:mod:`analysis.fronts` (:func:`~analysis.fronts.stopping_time`: the time after which the front
+stays within 1 % of its final value, ``method="final"``, or after which it creeps slower than a
+given speed, ``method="creep"``).
 
 Run folders
 -----------
-:func:`run_observables` reads a finished submerged run (``scene.yaml``, ``summary.json``,
-``timeseries.csv``, ``basal_pressure.csv``) and :func:`contrast` puts a loose and a dense run side
-by side against the data: ``python -m analysis.submerged LOOSE_RUN DENSE_RUN [--out DIR]`` writes
-``contrast.json`` and ``fronts_fall.png``, ``fronts_drain.png`` (the planned core of ``make
-submerged``).
+:func:`run_observables` reads a finished submerged run (``scene.yaml`` as a plain mapping,
+``summary.json``, ``timeseries.csv``, ``basal_pressure.csv``) and :func:`contrast` puts a loose
+and a dense run side by side against the data: ``python -m analysis.submerged LOOSE_RUN DENSE_RUN
+[--out DIR]`` writes ``contrast.json`` and ``fronts_fall.png``, ``fronts_drain.png``,
+``basal_pressure.png`` (the core of ``make submerged``).
 
-Scaling
--------
-:func:`scaled_scene` writes a Rondon scene for other grains (keeping St or the drainage ratio, or
-shrinking the geometry) and :func:`scaling_table` gives the numbers of ``docs/submerged.md``
-(grain counts and time steps from ``slumplab.dem.dem_setup``, wall-time estimates from the measured
-LIGGGHTS rate).
+The scaled scenes and the scaling table of ``docs/submerged.md`` are study code:
+``studies.submerged_scaling``.
 """
 from __future__ import annotations
 
-import math
 import os
 import re
 from dataclasses import dataclass
@@ -69,13 +66,17 @@ from typing import Mapping, Sequence
 import numpy as np
 import pandas as pd
 
-__all__ = ["RONDON", "RONDON_CASES", "reference_dir", "read_front", "rondon_front", "time_scales",
-           "dimensionless_front", "final_front", "fraction_of_final", "time_to_fraction",
-           "stopping_time", "hydrostatic_pressure", "excess_pore_pressure", "ExcessPressure",
-           "read_basal_pressure", "plot_fronts", "scaled_scene", "scaling_table", "run_observables",
-           "contrast", "main", "G"]
+from slumpcore import (G, atomic_write_text, carman_kozeny_permeability, drain_time, fall_time,
+                       stokes_number, stokes_settling_speed)
 
-G = 9.81
+from ._figures import new_axes, save_figure
+from .fronts import final_front, stopping_time, time_to_fraction
+from .io import read_scene, scene_diameter, scene_fluid
+
+__all__ = ["RONDON", "RONDON_CASES", "reference_dir", "read_front", "rondon_front", "time_scales",
+           "dimensionless_front", "hydrostatic_pressure", "excess_pore_pressure", "ExcessPressure",
+           "read_basal_pressure", "plot_fronts", "plot_basal_pressure", "run_observables",
+           "contrast", "save_contrast_figures", "main"]
 
 #: Grains and liquid of Rondon et al. 2011 (validation-targets.md section 4) [SI].
 RONDON = {"d": 225e-6, "rho_s": 2500.0, "rho_f": 1010.0, "nu_f": 1.2e-5, "eta_f": 1.2e-5 * 1010.0}
@@ -166,6 +167,8 @@ def time_scales(H0: float, rho_s: float, rho_f: float, eta_f: float | None = Non
     eta_f, d, phi0 : float, optional
         Fluid viscosity [Pa s], grain diameter [m] and initial volume fraction: all three give
         ``T_drain`` and ``T_stokes`` as well.
+    g : float
+        Gravity [m/s^2].
 
     Returns
     -------
@@ -176,17 +179,15 @@ def time_scales(H0: float, rho_s: float, rho_f: float, eta_f: float | None = Non
     """
     if not (H0 > 0 and rho_s > rho_f >= 0):
         raise ValueError(f"need H0 > 0 and rho_s > rho_f >= 0 (got H0={H0}, rho_s={rho_s}, rho_f={rho_f})")
-    drho = rho_s - rho_f
-    gp = g * drho / rho_s
-    out = {"g_reduced": gp, "T_fall": math.sqrt(H0 / gp)}
+    gp = g * (rho_s - rho_f) / rho_s
+    out = {"g_reduced": gp, "T_fall": fall_time(H0, gp)}
     if eta_f is not None and d is not None and phi0 is not None:
         if not (eta_f > 0 and d > 0 and 0 < phi0 < 1):
             raise ValueError("need eta_f > 0, d > 0 and 0 < phi0 < 1")
-        eps = 1.0 - phi0
-        k = d * d * eps**3 / (180.0 * (1.0 - eps) ** 2)
-        v_st = drho * g * d * d / (18.0 * eta_f)
-        out.update({"permeability": k, "T_drain": eta_f * H0 / (k * drho * g), "T_stokes": H0 / v_st,
-                    "stokes": math.sqrt(rho_s * drho * g * d**3) / (18.0 * math.sqrt(2.0) * eta_f)})
+        k = carman_kozeny_permeability(d, phi0)
+        out.update({"permeability": k, "T_drain": drain_time(eta_f, H0, k, rho_s, rho_f, g),
+                    "T_stokes": H0 / stokes_settling_speed(d, rho_s, rho_f, eta_f, g),
+                    "stokes": stokes_number(d, rho_s, rho_f, eta_f, g)})
         out["drain_to_fall"] = out["T_drain"] / out["T_fall"]
     return out
 
@@ -208,95 +209,6 @@ def dimensionless_front(df: pd.DataFrame, L0: float, T: float) -> pd.DataFrame:
     L = _front_column(df)
     return pd.DataFrame({"t_star": df["t"].to_numpy(float) / T, "runout": (L - L0) / L0,
                          "L_over_L0": L / L0})
-
-
-def final_front(front) -> float:
-    """The final front L_inf: the last value (the convention of ``analysis.collapse``)."""
-    f = np.asarray(front, dtype=float)
-    if f.size == 0 or not np.isfinite(f[-1]):
-        raise ValueError("empty front series or non-finite last value")
-    return float(f[-1])
-
-
-def fraction_of_final(t, front, at: float) -> float:
-    """Front at time ``at`` (linear interpolation) over its final value."""
-    t, f = np.asarray(t, float), np.asarray(front, float)
-    if not (t[0] <= at <= t[-1]):
-        raise ValueError(f"time {at} outside the series ({t[0]} .. {t[-1]})")
-    return float(np.interp(at, t, f) / final_front(f))
-
-
-def time_to_fraction(t, front, fraction: float) -> float:
-    """First time the front reaches ``fraction`` of its final value (linear interpolation between
-    samples; the first sample if it already does; NaN never)."""
-    t, f = np.asarray(t, float), np.asarray(front, float)
-    target = fraction * final_front(f)
-    hit = np.flatnonzero(f >= target)
-    if hit.size == 0:
-        return float("nan")
-    i = int(hit[0])
-    if i == 0:
-        return float(t[0])
-    return float(t[i - 1] + (target - f[i - 1]) * (t[i] - t[i - 1]) / (f[i] - f[i - 1]))
-
-
-def stopping_time(t, front, tol: float = 0.01, method: str = "final", L0: float | None = None,
-                  v_creep: float | None = None, window: float | None = None) -> float:
-    """The time the pile takes to stop.
-
-    Parameters
-    ----------
-    t, front : array_like
-        Time [s] (after gate removal) and front position [m].
-    tol : float
-        ``method="final"``: the front is stopped once it stays within ``tol`` of its final value
-        L_inf (``tol * L_inf``; or ``tol * (L_inf - L0)``, of the runout, when ``L0`` is given).
-        The time returned is where the last excursion outside the band ends, interpolated
-        linearly between samples.
-    method : {"final", "creep"}
-        ``creep``: the pile is stopped once the front speed, a least-squares slope over ``window``
-        seconds, stays below ``v_creep`` [m/s] (both required).
-    L0 : float, optional
-        Initial column length [m] (see ``tol``).
-
-    Returns
-    -------
-    float
-        Seconds; NaN if the criterion is never met (e.g. still creeping at the end).
-    """
-    t, f = np.asarray(t, float), np.asarray(front, float)
-    if t.shape != f.shape or t.size < 2:
-        raise ValueError("t and front must be 1D series of the same length (at least 2)")
-    if method == "final":
-        L_inf = final_front(f)
-        band = tol * ((L_inf - L0) if L0 is not None else L_inf)
-        out = np.abs(f - L_inf) > band
-        if not out.any():
-            return float(t[0])
-        i = int(np.flatnonzero(out)[-1])          # last sample outside the band; i + 1 is inside
-        if i == t.size - 1:
-            return float("nan")
-        edge = L_inf - band if f[i] < L_inf else L_inf + band
-        return float(t[i] + (edge - f[i]) * (t[i + 1] - t[i]) / (f[i + 1] - f[i]))
-    if method == "creep":
-        if v_creep is None or window is None or not (v_creep > 0 and window > 0):
-            raise ValueError("method 'creep' needs v_creep > 0 [m/s] and window > 0 [s]")
-        speeds = np.full(t.size, np.nan)
-        for k in range(t.size):
-            m = (t >= t[k]) & (t <= t[k] + window)
-            if m.sum() >= 2 and t[m][-1] - t[k] >= 0.5 * window:
-                speeds[k] = np.polyfit(t[m], f[m], 1)[0]
-        fast = ~(np.abs(speeds) < v_creep)          # NaN (too close to the end) counts as unknown
-        known = np.isfinite(speeds)
-        if not known.any():
-            return float("nan")
-        last_known = int(np.flatnonzero(known)[-1])
-        fast_known = np.flatnonzero(fast[: last_known + 1])
-        if fast_known.size == 0:
-            return float(t[0])
-        j = int(fast_known[-1]) + 1
-        return float(t[j]) if j <= last_known else float("nan")
-    raise ValueError(f"method must be 'final' or 'creep' (got {method!r})")
 
 
 def hydrostatic_pressure(rho_f: float, z_surface: float, z_probe, g: float = G):
@@ -413,7 +325,7 @@ def read_basal_pressure(path: str | Path) -> tuple[np.ndarray, np.ndarray, list]
 
 def plot_fronts(sim: Mapping[str, pd.DataFrame] | pd.DataFrame | None = None, cases: Sequence[str] = ("loose", "dense"),
                 time_scale: str = "fall", sim_scales: Mapping[str, dict] | None = None,
-                ax=None, out: str | Path | None = None, folder: str | Path | None = None):
+                ax=None, folder: str | Path | None = None):
     """Simulated front curves beside the digitised data, as (L - L0)/L0 against t / T.
 
     Parameters
@@ -430,19 +342,16 @@ def plot_fronts(sim: Mapping[str, pd.DataFrame] | pd.DataFrame | None = None, ca
         ``d``, ``phi0`` (its own scene's values).  Missing: the simulation is taken to have the
         scales of the experiment whose name occurs in its label (``loose``/``dense``), else of the
         first case.
-    ax : matplotlib Axes, optional
-    out : path, optional
-        Save the figure there (PNG).
+    ax : matplotlib.axes.Axes, optional
+        Where to draw (default: a new 6.5 x 4.2 in figure).
+    folder : path, optional
+        Folder of the digitised data (default :func:`reference_dir`).
 
     Returns
     -------
-    matplotlib.figure.Figure
+    matplotlib.axes.Axes
+        Data sets first (``ax.lines[0:len(cases)]``), then the simulations.
     """
-    import matplotlib
-    if ax is None:
-        matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     if time_scale not in ("fall", "drain", "s"):
         raise ValueError(f"time_scale must be 'fall', 'drain' or 's' (got {time_scale!r})")
     if isinstance(sim, pd.DataFrame):
@@ -459,8 +368,7 @@ def plot_fronts(sim: Mapping[str, pd.DataFrame] | pd.DataFrame | None = None, ca
             raise ValueError(f"time_scale 'drain' needs eta_f, d and phi0 (got {sorted(sc)})")
         return ts[key]
 
-    fig = ax.figure if ax is not None else plt.subplots(figsize=(6.5, 4.2))[0]
-    ax = ax if ax is not None else fig.axes[0]
+    ax = new_axes(ax, (6.5, 4.2))
     colours = {"loose": "tab:red", "dense": "tab:blue"}
     exp_scales = {}
     for case in cases:
@@ -488,150 +396,7 @@ def plot_fronts(sim: Mapping[str, pd.DataFrame] | pd.DataFrame | None = None, ca
     ax.set_ylim(bottom=0)
     ax.set_xlim(left=0)
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    if out is not None:
-        fig.savefig(out, dpi=110)
-    return fig
-
-
-# ---- the scaling of docs/submerged.md -------------------------------------------------------------
-#: Grain-steps per second of LIGGGHTS on the 2-core VM with 2 ranks (docs/benchmarks.md: 3.24e6 per
-#: core) and the coupled-run overhead target of issue 4 (1.3): the rate behind the wall-time estimates.
-DEM_RATE_2CORES = 2 * 3.24e6
-COUPLING_OVERHEAD = 1.3
-#: Simulated time after the gate of the recommended 1 mm scenes [s]; other scalings scale it with
-#: T_fall (loose, fast) or T_drain (dense, creeping).
-_END_1MM = {"loose": 4.0, "dense": 20.0}
-_OUTPUT = {"loose": 0.02, "dense": 0.05}
-
-
-def _eta_exp() -> float:
-    return RONDON["eta_f"]
-
-
-#: Critical (steady, I -> 0) volume fraction of the experiment's beads (Boyer et al. 2011's phi_m
-#: 0.585, Montella et al. 2021's phi_c 0.57 for Rondon's beads: validation-targets.md) and of our
-#: DEM grains (phi_max of the incline calibration, 0.5896: docs/calibration.md).  The scaled
-#: piles keep phi0 - phi_c, which is what dilatancy responds to (tan psi = K (phi - phi_eq)).
-PHI_C_EXP = 0.58
-PHI_C_DEM = 0.59
-
-
-def scaled_packing(case: str) -> dict:
-    """The packing of a scaled Rondon pile: loose by sedimentation (the loosest deposit of the
-    sediment protocol, phi0 measured: 0.56-0.57 for mu = 0.5, i.e. phi_c - 0.02 to 0.03 as in the
-    experiment's 0.55), dense at phi_c_DEM + (0.60 - phi_c_exp) = 0.61 by the dry rain."""
-    if case == "loose":
-        return {"state": "loose", "protocol": "sediment"}
-    return {"volume_fraction": round(PHI_C_DEM + RONDON_CASES["dense"]["phi0"] - PHI_C_EXP, 3),
-            "protocol": "rain"}
-
-
-def scaled_scene(case: str, d: float, keep: str = "stokes", geometry: float = 1.0,
-                 thickness_d: float = 4.0, domain_length: float = 0.30, domain_height: float = 0.08,
-                 end_time: float | None = None, protocol: str | None = None,
-                 coupling_interval: int | None = None) -> dict:
-    """A Rondon scene (as a raw mapping for ``slumplab.scene.scene_from_dict``) scaled to grains d.
-
-    Parameters
-    ----------
-    case : {"loose", "dense"}
-    d : float
-        Mean grain diameter [m].
-    keep : {"stokes", "drainage"}
-        ``stokes``: eta = eta_exp (d/d_exp)^(3/2) keeps St (and r); ``drainage``: eta = eta_exp
-        (d/d_exp)^2 (geometry 1) keeps T_drain / T_fall instead (St falls as (d/d_exp)^(-1/2)).
-    geometry : float
-        Factor on L0, H0 and the domain (1: the experiment's tank).
-    thickness_d : float
-        Periodic slab thickness in grain diameters.
-    end_time : float, optional
-        Simulated time after the gate opens [s] (default: the scaled duration of the data).
-    protocol : {"rain", "sediment"}, optional
-        Packing protocol (default: ``sediment`` for the loose pile, as in the experiment, and
-        ``rain`` for the dense one, whose friction-controlled dry deposit stands in for the
-        experiment's compaction).
-    coupling_interval : int, optional
-        DEM steps per fluid step (default: the engine's, the Courant limit).
-
-    Returns
-    -------
-    dict
-    """
-    if case not in RONDON_CASES:
-        raise ValueError(f"case must be one of {sorted(RONDON_CASES)}")
-    if keep not in ("stokes", "drainage"):
-        raise ValueError("keep must be 'stokes' or 'drainage'")
-    s = d / RONDON["d"]
-    lam = geometry
-    # keeping T_drain / T_fall ~ eta sqrt(H0) / d^2 (k ~ d^2, T_drain ~ H0, T_fall ~ sqrt(H0))
-    eta = _eta_exp() * (s**1.5 if keep == "stokes" else s**2 / math.sqrt(lam))
-    H0 = {"loose": 0.048, "dense": 0.042}[case] * lam
-    ts_ref = time_scales({"loose": 0.048, "dense": 0.042}[case] * 1.0, RONDON["rho_s"], RONDON["rho_f"],
-                         _eta_exp() * (1e-3 / RONDON["d"]) ** 1.5, 1e-3, RONDON_CASES[case]["phi0"])
-    ts = time_scales(H0, RONDON["rho_s"], RONDON["rho_f"], eta, d, RONDON_CASES[case]["phi0"])
-    end = _END_1MM[case] * (ts["T_fall"] / ts_ref["T_fall"] if case == "loose" else ts["T_drain"] / ts_ref["T_drain"])
-    end = float(f"{end:.3g}") if end_time is None else float(end_time)
-    protocol = protocol or ("sediment" if case == "loose" else "rain")
-    return {
-        "name": f"rondon-{case}", "engine": "auto",
-        "column": {"length": round(0.06 * lam, 9), "height": round(H0, 9)},
-        "domain": {"length": round(domain_length * lam, 9), "height": round(domain_height * lam, 9),
-                   "thickness": round(thickness_d * d, 9), "sidewalls": "periodic"},
-        "base": {"friction": 0.5, "rough": True},
-        "grains": {"diameter": d, "size_spread": 0.1, "density": RONDON["rho_s"]},
-        "packing": {**scaled_packing(case), "protocol": protocol},
-        "fluid": {"density": RONDON["rho_f"], "viscosity": float(f"{eta:.4g}"), "name": "rondon-liquid-scaled"},
-        "run": {"end_time": end, "output_interval": _OUTPUT[case] * (2 if end > 6 else 1), "stop_at_rest": False},
-        "fidelity": {"cell_size": 3.0, "smoothing_length": 2.5, "drag_law": "DiFelice",
-                     **({} if coupling_interval is None else {"coupling_interval": int(coupling_interval)})},
-    }
-
-
-def scaling_table(options: Sequence[tuple] | None = None) -> pd.DataFrame:
-    """The numbers of the scaling options of ``docs/submerged.md``, one row per (option, case).
-
-    Parameters
-    ----------
-    options : sequence of (label, d, keep, geometry), optional
-        Default: the full-scale slab, 1 mm and 0.75 mm grains keeping St, 1 mm keeping the
-        drainage ratio, and the experiment's grains in a geometry shrunk to the 1 mm grain count.
-
-    Returns
-    -------
-    pandas.DataFrame
-        Per row: d, eta, L0, H0, H0/d, St, r, grains (flowing, from ``slumplab.dem.dem_setup``), base
-        grains, DEM step, T_fall, T_drain / T_fall, creep estimate T_drain dphi / phi0 (dphi 0.05),
-        simulated time, grain-steps and the wall-time estimate on the 2 free cores.
-    """
-    from slumplab import dem
-    from slumplab.scene import scene_from_dict
-
-    d0 = RONDON["d"]
-    options = options or [("full scale", d0, "stokes", 1.0), ("A: 1 mm, St kept", 1e-3, "stokes", 1.0),
-                          ("A': 0.75 mm, St kept", 0.75e-3, "stokes", 1.0),
-                          ("B: 1 mm, drainage kept", 1e-3, "drainage", 1.0),
-                          ("C: 225 um, geometry x0.225", d0, "stokes", d0 / 1e-3)]
-    rows = []
-    for label, d, keep, lam in options:
-        for case in ("loose", "dense"):
-            raw = scaled_scene(case, d, keep, lam)
-            sc = scene_from_dict(raw)
-            ds = dem.dem_setup(sc)
-            H0, eta, phi0 = raw["column"]["height"], raw["fluid"]["viscosity"], RONDON_CASES[case]["phi0"]
-            ts = time_scales(H0, RONDON["rho_s"], RONDON["rho_f"], eta, d, phi0)
-            t_end = raw["run"]["end_time"]
-            gsteps = ds.n_grains * t_end / ds.dt
-            rows.append({"option": label, "case": case, "d_mm": 1e3 * d, "eta_mPas": 1e3 * eta,
-                         "L0_cm": 100 * raw["column"]["length"], "H0_cm": 100 * H0, "H0_over_d": H0 / d,
-                         "stokes": ts["stokes"], "r": math.sqrt(RONDON["rho_s"] / RONDON["rho_f"]),
-                         "grains": ds.n_grains,
-                         "base_grains": int(raw["domain"]["length"] / d * raw["domain"]["thickness"] / d),
-                         "dt_us": 1e6 * ds.dt, "T_fall_s": ts["T_fall"], "drain_to_fall": ts["drain_to_fall"],
-                         "creep_estimate_s": ts["T_drain"] * 0.05 / phi0, "end_time_s": t_end,
-                         "grain_steps": gsteps,
-                         "wall_h_estimate": gsteps * COUPLING_OVERHEAD / DEM_RATE_2CORES / 3600})
-    return pd.DataFrame(rows)
+    return ax
 
 
 # ---- run folders: one run's observables and the loose/dense contrast ----------------------------------
@@ -648,8 +413,9 @@ def run_observables(run: str | Path, tol: float = 0.01, start_fraction: float = 
     Parameters
     ----------
     run : path
-        A run folder of the cfddem engine: ``DONE``, ``scene.yaml``, ``summary.json``,
-        ``timeseries.csv`` (``t``, ``front``) and, if the probes ran, ``basal_pressure.csv``.
+        A run folder of the cfddem engine: ``DONE``, ``scene.yaml`` (the validated scene, read as
+        a plain mapping), ``summary.json``, ``timeseries.csv`` (``t`` [s], ``front`` [m]) and, if
+        the probes ran, ``basal_pressure.csv``.
     tol : float
         Stopping criterion of :func:`stopping_time` (front within ``tol`` of L_inf).
     start_fraction : float
@@ -666,21 +432,19 @@ def run_observables(run: str | Path, tol: float = 0.01, start_fraction: float = 
         of the mean over the probes under the initial column), ``weight_Pa``.  ``front`` (DataFrame)
         for the plots.
     """
-    from slumplab.scene import load_scene
     import json
 
     run = Path(run)
     if not (run / "DONE").is_file():
         raise ValueError(f"{run}: not a finished run (no DONE)")
-    sc = load_scene(run / "scene.yaml")
+    s = read_scene(run / "scene.yaml")
     summary = json.loads((run / "summary.json").read_text())
-    s = sc.data
-    fl = sc.fluid
+    fl = scene_fluid(s)
     if fl is None:
         raise ValueError(f"{run}: a dry run (fluid none)")
     L0, H0 = s["column"]["length"], s["column"]["height"]
     phi0 = float(summary.get("initial_volume_fraction") or s["packing"].get("volume_fraction") or 0.58)
-    d = float(summary.get("grain_diameter_m") or sc.diameter)
+    d = float(summary.get("grain_diameter_m") or scene_diameter(s))
     rho_s = s["grains"]["density"]
     ts = time_scales(H0, rho_s, fl["density"], fl["viscosity"], d, phi0)
     series = pd.read_csv(run / "timeseries.csv")
@@ -767,33 +531,65 @@ def contrast(loose_run: str | Path, dense_run: str | Path, out: str | Path | Non
     res = {"loose": {k: v for k, v in lo.items() if k != "front"},
            "dense": {k: v for k, v in de.items() if k != "front"}, "data": data, "checks": checks}
     if out is not None:
-        from slumplab.rundir import atomic_write_text
         out = Path(out)
         out.mkdir(parents=True, exist_ok=True)
         atomic_write_text(out / "contrast.json", json.dumps(res, indent=2, default=float) + "\n")
-        sims = {f"CFD-DEM {c} (phi0 {obs[c]['phi0']:.3f}, d {1e3 * obs[c]['d']:.3g} mm)": obs[c]["front"]
-                for c in ("loose", "dense")}
-        scales = {lab: {k: obs[c][k] for k in ("L0", "H0", "rho_s", "rho_f", "eta_f", "d", "phi0")}
-                  for lab, c in zip(sims, ("loose", "dense"))}
-        import matplotlib.pyplot as plt
-        for ts_name in ("fall", "drain"):
-            fig = plot_fronts(sims, time_scale=ts_name, sim_scales=scales, out=out / f"fronts_{ts_name}.png",
-                              folder=folder)
-            plt.close(fig)
-        fig = plot_basal_pressure({c: (loose_run, dense_run)[i] for i, c in enumerate(("loose", "dense"))},
-                                  obs, out / "basal_pressure.png")
-        plt.close(fig)
+        save_contrast_figures(obs, {"loose": loose_run, "dense": dense_run}, out, folder)
     return res
 
 
-def plot_basal_pressure(runs: Mapping[str, str | Path], obs: Mapping[str, dict], out: str | Path | None = None):
-    """Basal excess pore pressure / buoyant weight against t / T_fall: the mean of the probes under
-    the initial column (solid) and the probes beyond it (dotted), one colour per run."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+def save_contrast_figures(obs: Mapping[str, dict], runs: Mapping[str, str | Path], out: str | Path,
+                          folder: str | Path | None = None) -> list[Path]:
+    """``fronts_fall.png``, ``fronts_drain.png`` (:func:`plot_fronts` of both runs beside the
+    data) and ``basal_pressure.png`` (:func:`plot_basal_pressure`) into ``out``; the figures are
+    closed.
 
-    fig, ax = plt.subplots(figsize=(6.4, 3.6))
+    Parameters
+    ----------
+    obs : mapping case -> dict
+        :func:`run_observables` of the ``loose`` and ``dense`` runs (with their ``front``).
+    runs : mapping case -> path
+        Their run folders.
+    out : path
+        An existing folder.
+    folder : path, optional
+        Folder of the digitised data.
+
+    Returns
+    -------
+    list of Path
+    """
+    out = Path(out)
+    sims = {f"CFD-DEM {c} (phi0 {obs[c]['phi0']:.3f}, d {1e3 * obs[c]['d']:.3g} mm)": obs[c]["front"]
+            for c in ("loose", "dense")}
+    scales = {lab: {k: obs[c][k] for k in ("L0", "H0", "rho_s", "rho_f", "eta_f", "d", "phi0")}
+              for lab, c in zip(sims, ("loose", "dense"))}
+    files = [save_figure(lambda: plot_fronts(sims, time_scale=ts_name, sim_scales=scales, folder=folder),
+                         out / f"fronts_{ts_name}.png") for ts_name in ("fall", "drain")]
+    files.append(save_figure(lambda: plot_basal_pressure({c: runs[c] for c in ("loose", "dense")}, obs),
+                             out / "basal_pressure.png", dpi=130))
+    return files
+
+
+def plot_basal_pressure(runs: Mapping[str, str | Path], obs: Mapping[str, dict], ax=None):
+    """Basal excess pore pressure / buoyant weight against t / T_fall: the mean of the probes under
+    the initial column (solid) and the probes beyond it (dotted), one colour per run.
+
+    Parameters
+    ----------
+    runs : mapping case -> path
+        Run folders (their ``basal_pressure.csv``; a run without one is left out).
+    obs : mapping case -> dict
+        :func:`run_observables` of the same runs (``L0`` [m], ``phi0``, ``T_fall`` [s],
+        ``weight_Pa``).
+    ax : matplotlib.axes.Axes, optional
+        Default: a new 6.4 x 3.6 in figure.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    ax = new_axes(ax, (6.4, 3.6))
     for (case, run), colour in zip(runs.items(), ("tab:orange", "tab:blue")):
         o = obs[case]
         path = Path(run) / "basal_pressure.csv"
@@ -826,10 +622,7 @@ def plot_basal_pressure(runs: Mapping[str, str | Path], obs: Mapping[str, dict],
     ax.set_xlabel("t / T_fall (gate opens at 0)")
     ax.set_ylabel("basal excess pore pressure / buoyant weight")
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    if out is not None:
-        fig.savefig(out, dpi=130)
-    return fig
+    return ax
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -859,4 +652,6 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
+    from analysis.__main__ import use_batch_backend  # the command line picks the backend
+    use_batch_backend()
     raise SystemExit(main())

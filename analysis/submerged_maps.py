@@ -19,9 +19,13 @@ from typing import Sequence
 
 import numpy as np
 
-from .foam import read_field, time_dirs
+from slumpcore import G
 
-__all__ = ["run_fields", "plot_maps", "maps_pair"]
+from ._figures import save_figure
+from .foam import read_field, time_dirs
+from .io import read_scene
+
+__all__ = ["run_fields", "plot_maps", "save_maps_figure", "maps_pair"]
 
 
 def run_fields(run: str | Path, times: Sequence[float] | None = None, n_times: int = 4) -> dict:
@@ -43,11 +47,9 @@ def run_fields(run: str | Path, times: Sequence[float] | None = None, n_times: i
         ``p_excess`` (arrays of shape (n_t, nz, nx); Pa), ``L0``, ``H0``, ``weight_Pa`` (the
         buoyant weight (rho_s - rho_f) g phi0 H0 of the column), ``label``.
     """
-    import yaml
-
     run = Path(run)
     setup = json.loads((run / "setup.json").read_text())
-    scene = yaml.safe_load((run / "scene.yaml").read_text())
+    scene = read_scene(run / "scene.yaml")
     nx, ny, nz = setup["cells"]
     Lx, Lz = scene["domain"]["length"], scene["domain"]["height"]
     hold = setup["hold_time"]
@@ -70,23 +72,38 @@ def run_fields(run: str | Path, times: Sequence[float] | None = None, n_times: i
     summary = json.loads((run / "summary.json").read_text()) if (run / "summary.json").is_file() else {}
     phi0 = float(summary.get("initial_volume_fraction") or 0.58)
     H0 = scene["column"]["height"]
-    weight = (scene["grains"]["density"] - rho_f) * 9.81 * phi0 * H0
+    weight = (scene["grains"]["density"] - rho_f) * G * phi0 * H0
     return {"x": (np.arange(nx) + 0.5) * Lx / nx, "z": (np.arange(nz) + 0.5) * Lz / nz,
             "t": np.array([t for t, _ in chosen]), "phi": np.array(phis), "p_excess": np.array(ps),
             "L0": scene["column"]["length"], "H0": H0, "weight_Pa": weight,
             "label": f"{scene.get('name', run.name)} (phi0 {phi0:.3f})"}
 
 
-def plot_maps(fields: Sequence[dict], out: str | Path | None = None, x_max: float | None = None):
+def plot_maps(fields: Sequence[dict], axes=None, x_max: float | None = None):
     """One row of phi maps and one of excess pore pressure / buoyant weight per run, one column
-    per time; returns the figure."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    per time.
 
+    Parameters
+    ----------
+    fields : sequence of dict
+        :func:`run_fields` of each run.
+    axes : numpy.ndarray of Axes, shape (2 * len(fields), n_t), optional
+        n_t the most times of a run; default: a new figure sharing x and y.
+    x_max : float, optional
+        Right end of the maps [m] (default: each run's domain).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     nt = max(len(f["t"]) for f in fields)
-    fig, axes = plt.subplots(2 * len(fields), nt, figsize=(3.2 * nt, 1.9 * 2 * len(fields)),
-                             squeeze=False, sharex=True, sharey=True)
+    if axes is None:
+        import matplotlib.pyplot as plt
+        fig, axes = plt.subplots(2 * len(fields), nt, figsize=(3.2 * nt, 1.9 * 2 * len(fields)),
+                                 squeeze=False, sharex=True, sharey=True)
+    else:
+        axes = np.asarray(axes, dtype=object).reshape(2 * len(fields), nt)
+        fig = axes[0, 0].figure
     for r, f in enumerate(fields):
         xm = x_max or f["x"][-1]
         zm = min(f["z"][-1], 1.6 * f["H0"])
@@ -110,18 +127,19 @@ def plot_maps(fields: Sequence[dict], out: str | Path | None = None, x_max: floa
         ax.set_xlabel("x [m]")
     for ax in axes[:, 0]:
         ax.set_ylabel("z [m]")
-    fig.tight_layout()
-    if out is not None:
-        fig.savefig(out, dpi=120)
     return fig
 
 
+def save_maps_figure(fields: Sequence[dict], path: str | Path, x_max: float | None = None) -> Path:
+    """:func:`plot_maps` saved to ``path`` (PNG) and closed; returns ``path``."""
+    return save_figure(lambda: plot_maps(fields, x_max=x_max), path, dpi=120)
+
+
 def maps_pair(loose: str | Path, dense: str | Path, out: str | Path, times: Sequence[float] | None = None):
-    """The loose and the dense run's maps on one figure (``make submerged``)."""
-    import matplotlib.pyplot as plt
+    """The loose and the dense run's maps on one figure saved to ``out`` (``make submerged``);
+    returns their :func:`run_fields`."""
     f = [run_fields(loose, times), run_fields(dense, times)]
-    fig = plot_maps(f, out, x_max=max(g["x"][-1] for g in f) * 0.75)
-    plt.close(fig)
+    save_maps_figure(f, out, x_max=max(g["x"][-1] for g in f) * 0.75)
     return f
 
 
@@ -137,9 +155,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (ValueError, FileNotFoundError) as exc:
         print(f"python -m analysis.submerged_maps: error: {exc}", file=sys.stderr)
         return 2
-    plot_maps(fields, a.out)
+    save_maps_figure(fields, a.out)
     return 0
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    from analysis.__main__ import use_batch_backend  # the command line picks the backend
+    use_batch_backend()
+    raise SystemExit(main())

@@ -46,19 +46,22 @@ pile (``phi_min``), more than one kernel width below the surface.
 
 Fits
 ----
-Models follow ``analysis.fit`` (scikit-image interface: ``estimate``, ``params``, ``predict``,
-``residuals``) and use ``scipy.optimize.curve_fit``.  :func:`bootstrap_immersed` fits all three
-laws to a table of closure points and bootstraps over time blocks with ``scipy.stats.bootstrap``:
-frames of one run are correlated, so the resampling unit is a block of consecutive frames (the
-column ``block``), not a grid point.  :func:`write_immersed_closure` adds the result to a closure
-YAML under the new key ``immersed`` (``analysis.cli_maps.read_closure`` reads only the dry keys,
-so existing readers are unaffected).
+The laws are those of :mod:`analysis.closures`.  Models follow ``analysis.fit`` (scikit-image
+interface: ``estimate``, ``params``, ``predict``, ``residuals``; the shared part is
+:class:`analysis.fit.LawModel`) and use ``scipy.optimize.curve_fit``.  :func:`bootstrap_immersed`
+fits all three laws to a table of closure points and bootstraps over time blocks with
+``scipy.stats.bootstrap``: frames of one run are correlated, so the resampling unit is a block of
+consecutive frames (the column ``block``), not a grid point.  :func:`immersed_closure_entry` is
+the result as the ``immersed`` entry of a closure file (:func:`analysis.closures.write_closure`
+with ``kind="immersed"`` adds it to a copy of the dry closure, whose keys it keeps;
+:func:`analysis.closures.read_closure` reads either).
 
 Command line: ``python -m analysis.viscous FIELDS.csv [FIELDS.csv ...] [--eta ETA] [--closure
 CLOSURE.yaml] [--out DIR] [--blocks 5] [--n-boot 500]`` makes the closure points of each fields
 table (one per run; ETA from the run folder's ``scene.yaml`` when not given), fits and bootstraps
 them together, writes ``immersed_points.csv``, ``immersed_fit.json`` and ``immersed_closure.png``
-into DIR, and with ``--closure`` adds the ``immersed`` entry to that closure file.
+into DIR, and with ``--closure`` adds the ``immersed`` entry to that closure file (which becomes
+a closure file of kind ``immersed``).
 """
 from __future__ import annotations
 
@@ -72,31 +75,23 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import curve_fit
 
-__all__ = ["viscous_number", "mu_of_J", "phi_of_J", "tan_psi_law", "tan_psi_from_rate",
-           "dilation_rate", "closure_points", "MuJModel", "PhiJModel", "DilatancyModel",
-           "bootstrap_immersed", "ImmersedFit", "write_immersed_closure", "read_immersed_closure",
-           "plot_immersed", "main", "MU_J_PARAMS", "PHI_J_PARAMS", "BOYER_2011"]
+from slumpcore import atomic_write_text
 
-MU_J_PARAMS = ("mu_1", "mu_2", "J0")
-PHI_J_PARAMS = ("phi_m",)
+from ._figures import save_figure
+from .closures import (MU_J_PARAMS, PHI_J_PARAMS, _as_J, _check_phi_m, mu_of_J, phi_of_J,
+                       tan_psi_law, write_closure)
+from .fit import LawModel
+from .io import read_scene, scene_fluid
+
+__all__ = ["viscous_number", "tan_psi_from_rate", "dilation_rate", "closure_points", "MuJModel",
+           "PhiJModel", "DilatancyModel", "bootstrap_immersed", "ImmersedFit",
+           "immersed_closure_entry", "plot_immersed", "main", "BOYER_2011"]
 
 #: Boyer et al. (2011) values for their beads (validation-targets.md, section 3: *to be checked*).
 BOYER_2011 = {"mu_1": 0.32, "mu_2": 0.7, "J0": 0.005, "phi_m": 0.585}
 
 
-# ---- the laws ---------------------------------------------------------------------------------
-def _as_J(J) -> np.ndarray:
-    J = np.asarray(J, dtype=float)
-    if np.any(J[np.isfinite(J)] < 0):
-        raise ValueError("the viscous number J must be >= 0")
-    return J
-
-
-def _check_phi_m(phi_m: float) -> None:
-    if not (0.0 < phi_m < 1.0):
-        raise ValueError(f"phi_m must lie in (0, 1) (got {phi_m})")
-
-
+# ---- definitions ---------------------------------------------------------------------------
 def viscous_number(gamma_dot, pressure, eta_f: float):
     """Viscous number J = eta_f gamma_dot / P (Boyer et al. 2011).
 
@@ -127,33 +122,6 @@ def viscous_number(gamma_dot, pressure, eta_f: float):
         raise ValueError("gamma_dot must be >= 0 (a shear-rate magnitude)")
     with np.errstate(invalid="ignore", divide="ignore"):
         return np.where(np.isfinite(p) & (p > 0), eta_f * g / np.where(p > 0, p, 1.0), np.nan)
-
-
-def mu_of_J(J, mu_1: float, mu_2: float, J0: float, phi_m: float):
-    """mu(J) = mu_1 + (mu_2 - mu_1) / (1 + J0/J) + J + 2.5 phi_m J^(1/2); mu(0) = mu_1.
-
-    Raises
-    ------
-    ValueError
-        If J < 0, J0 <= 0 or phi_m outside (0, 1).
-    """
-    J = _as_J(J)
-    if not J0 > 0:
-        raise ValueError(f"J0 must be > 0 (got {J0})")
-    _check_phi_m(phi_m)
-    return mu_1 + (mu_2 - mu_1) * J / (J + J0) + J + 2.5 * phi_m * np.sqrt(J)
-
-
-def phi_of_J(J, phi_m: float):
-    """phi(J) = phi_m / (1 + J^(1/2)); phi(0) = phi_m (the steady, 'equilibrium' phi_eq(J))."""
-    J = _as_J(J)
-    _check_phi_m(phi_m)
-    return phi_m / (1.0 + np.sqrt(J))
-
-
-def tan_psi_law(phi, J, K: float, phi_m: float):
-    """tan psi = K (phi - phi_eq(J)) (Pailha & Pouliquen 2009), phi_eq = phi_of_J."""
-    return K * (np.asarray(phi, dtype=float) - phi_of_J(J, phi_m))
 
 
 def tan_psi_from_rate(div_u, gamma_dot, gamma_min: float = 0.0):
@@ -300,14 +268,10 @@ def _clean(*arrays, positive_first: bool = True):
     return [a[ok] for a in arrs]
 
 
-class PhiJModel:
+class PhiJModel(LawModel):
     """phi(J) = phi_m / (1 + J^(1/2)); ``params = (phi_m,)`` (least squares in phi, closed form)."""
 
     names = PHI_J_PARAMS
-
-    def __init__(self):
-        self.params: tuple | None = None
-        self.covariance: np.ndarray | None = None
 
     def estimate(self, J, phi) -> bool:
         """Fit; True on success (``params`` set), False with fewer than 2 points."""
@@ -325,16 +289,11 @@ class PhiJModel:
         self.covariance = np.array([[s2 / float(np.dot(g, g))]])
         return True
 
-    def predict(self, J):
-        if self.params is None:
-            raise RuntimeError("PhiJModel: call estimate() first")
+    def _evaluate(self, J):
         return phi_of_J(J, *self.params)
 
-    def residuals(self, J, phi):
-        return np.asarray(phi, dtype=float) - self.predict(J)
 
-
-class MuJModel:
+class MuJModel(LawModel):
     """mu(J) of Boyer et al. 2011 with phi_m held fixed; ``params = (mu_1, mu_2, J0)``.
 
     The hydrodynamic part ``J + 2.5 phi_m J^(1/2)`` has no free parameter, so it is subtracted and
@@ -358,12 +317,11 @@ class MuJModel:
     names = MU_J_PARAMS
 
     def __init__(self, phi_m: float, mu_1: float | None = None, contact_only: bool = False):
+        super().__init__()
         _check_phi_m(phi_m)
         self.phi_m = float(phi_m)
         self.mu_1 = None if mu_1 is None else float(mu_1)
         self.contact_only = bool(contact_only)
-        self.params: tuple | None = None
-        self.covariance: np.ndarray | None = None
 
     def estimate(self, J, mu, sigma=None, start: Sequence[float] | None = None) -> bool:
         """Least-squares fit; True on success, False otherwise (``params`` None).
@@ -425,20 +383,15 @@ class MuJModel:
         self.covariance = jac @ best[2] @ jac.T
         return True
 
-    def predict(self, J):
-        if self.params is None:
-            raise RuntimeError("MuJModel: call estimate() first")
+    def _evaluate(self, J):
         full = mu_of_J(J, *self.params, self.phi_m)
         if self.contact_only:
             Ja = _as_J(J)
             return full - Ja - 2.5 * self.phi_m * np.sqrt(Ja)
         return full
 
-    def residuals(self, J, mu):
-        return np.asarray(mu, dtype=float) - self.predict(J)
 
-
-class DilatancyModel:
+class DilatancyModel(LawModel):
     """tan psi = K (phi - phi_m / (1 + J^(1/2))).
 
     Parameters
@@ -450,12 +403,11 @@ class DilatancyModel:
     """
 
     def __init__(self, phi_m: float | None = None):
+        super().__init__()
         if phi_m is not None:
             _check_phi_m(phi_m)
         self.phi_m = phi_m
         self.names = ("K",) if phi_m is not None else ("K", "phi_m")
-        self.params: tuple | None = None
-        self.covariance: np.ndarray | None = None
 
     def estimate(self, J, phi, tan_psi) -> bool:
         J, phi, t = _clean(J, phi, tan_psi)
@@ -492,14 +444,9 @@ class DilatancyModel:
         self.covariance = jac @ cab @ jac.T
         return True
 
-    def predict(self, J, phi):
-        if self.params is None:
-            raise RuntimeError("DilatancyModel: call estimate() first")
+    def _evaluate(self, J, phi):
         phi_m = self.phi_m if self.phi_m is not None else self.params[1]
         return tan_psi_law(phi, J, self.params[0], phi_m)
-
-    def residuals(self, J, phi, tan_psi):
-        return np.asarray(tan_psi, dtype=float) - self.predict(J, phi)
 
 
 # ---- the combined fit and its bootstrap ---------------------------------------------------------
@@ -658,22 +605,12 @@ def bootstrap_immersed(points: pd.DataFrame, n_boot: int = 500, seed: int = 0, p
 
 
 # ---- closure file -----------------------------------------------------------------------------
-_IMMERSED_KEY = "immersed"
-
-
-def write_immersed_closure(path: str | Path, fit: ImmersedFit, runs: Sequence[str] = (),
-                           definitions: str | None = None) -> Path:
-    """Add the immersed-regime closure to a closure YAML under the key ``immersed``.
-
-    An existing file (e.g. ``docs/data/closure_incline.yaml`` of ``python -m analysis fit``) keeps
-    every other key and its order, so ``analysis.cli_maps.read_closure`` reads it as before; a
-    previous ``immersed`` entry is replaced.  A missing file is created with the ``immersed`` key
-    only.  The write is atomic.
+def immersed_closure_entry(fit: ImmersedFit, runs: Sequence[str] = (),
+                           definitions: str | None = None) -> dict:
+    """The ``immersed`` entry of a closure file (:mod:`analysis.closures`) for a fit.
 
     Parameters
     ----------
-    path : str or Path
-        The closure YAML.
     fit : ImmersedFit
         From :func:`bootstrap_immersed`.
     runs : sequence of str
@@ -683,18 +620,12 @@ def write_immersed_closure(path: str | Path, fit: ImmersedFit, runs: Sequence[st
 
     Returns
     -------
-    Path
+    dict
+        ``closure`` (the formulas), each parameter as ``{value, std, ci}``, then ``definitions``,
+        ``phi_eq``, ``dilatancy_in_friction``, ``contact_only``, ``uncertainty``, ``n_points``,
+        ``J_range``, ``runs``: pass it to ``write_closure(path, "immersed", entry)``.
     """
-    import yaml
-    from slumplab.rundir import atomic_write_text
-
-    path = Path(path)
-    doc = {}
-    if path.is_file():
-        doc = yaml.safe_load(path.read_text()) or {}
-        if not isinstance(doc, dict):
-            raise ValueError(f"{path}: not a closure YAML mapping")
-    entry = {
+    return {
         "closure": "mu(J) = mu_1 + (mu_2 - mu_1) / (1 + J0 / J) + J + 2.5 phi_m J^(1/2); "
                    "phi(J) = phi_m / (1 + J^(1/2)) (Boyer et al. 2011); "
                    "tan psi = K (phi - phi_eq(J)), phi_eq = phi(J) (Pailha & Pouliquen 2009)",
@@ -715,42 +646,43 @@ def write_immersed_closure(path: str | Path, fit: ImmersedFit, runs: Sequence[st
         "J_range": [float(v) for v in fit.J_range],
         "runs": [str(r) for r in runs],
     }
-    doc[_IMMERSED_KEY] = entry
-    atomic_write_text(path, yaml.safe_dump(doc, sort_keys=False))
-    return path
-
-
-def read_immersed_closure(path: str | Path) -> dict:
-    """``{mu_1, mu_2, J0, phi_m, K}`` (values) from the ``immersed`` entry of a closure YAML."""
-    import yaml
-    raw = yaml.safe_load(Path(path).read_text()) or {}
-    imm = raw.get(_IMMERSED_KEY)
-    if not isinstance(imm, dict):
-        raise ValueError(f"{path}: no '{_IMMERSED_KEY}' closure entry")
-    out = {}
-    for k in (*MU_J_PARAMS, *PHI_J_PARAMS, "K"):
-        v = imm.get(k)
-        if v is None:
-            raise ValueError(f"{path}: immersed closure key {k!r} missing")
-        out[k] = float(v["value"] if isinstance(v, dict) else v)
-    return out
 
 
 # ---- plots and command line ---------------------------------------------------------------------------
-def plot_immersed(points: pd.DataFrame, fit: ImmersedFit, out: str | Path | None = None, reference: dict | None = None):
+def plot_immersed(points: pd.DataFrame, fit: ImmersedFit, axes=None, reference: dict | None = None):
     """(J, mu - tan psi), (J, phi) and (phi - phi_eq(J), tan psi) against the fitted laws (and,
-    dashed, ``reference``, default Boyer et al. 2011's values)."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    dashed, ``reference``, default Boyer et al. 2011's values).
 
+    Parameters
+    ----------
+    points : pandas.DataFrame
+        Closure points (:func:`closure_points`): ``J``, ``mu``, ``phi`` and optionally
+        ``tan_psi``, ``t`` [s] (the colour).
+    fit : ImmersedFit
+    axes : sequence of matplotlib Axes, optional
+        Three (two without ``tan_psi``); default: a new figure of 15 x 4.2 in (10 x 4.2).
+    reference : dict, optional
+        ``mu_1, mu_2, J0, phi_m`` of the dashed curves (default :data:`BOYER_2011`).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     ref = BOYER_2011 if reference is None else reference
     p = fit.params
     J = points["J"].to_numpy(float)
     has_t = "tan_psi" in points.columns
     y = points["mu"].to_numpy(float) - (points["tan_psi"].to_numpy(float) if fit.dilatancy_in_friction else 0.0)
     Jc = np.logspace(np.log10(max(J.min(), 1e-7)) - 0.3, np.log10(J.max()) + 0.3, 200)
-    fig, ax = plt.subplots(1, 3 if has_t else 2, figsize=(15 if has_t else 10, 4.2))
+    n_ax = 3 if has_t else 2
+    if axes is None:
+        import matplotlib.pyplot as plt
+        fig, ax = plt.subplots(1, n_ax, figsize=(15 if has_t else 10, 4.2))
+    else:
+        ax = list(axes)
+        if len(ax) != n_ax:
+            raise ValueError(f"plot_immersed needs {n_ax} axes here (got {len(ax)})")
+        fig = ax[0].figure
     c = points["t"] if "t" in points.columns else None
     ax[0].scatter(J, y, c=c, s=3, alpha=0.5, cmap="plasma")
     # with contact-only data, the contact part of the law: mu_c = mu - J - 2.5 phi_m J^(1/2)
@@ -780,17 +712,13 @@ def plot_immersed(points: pd.DataFrame, fit: ImmersedFit, out: str | Path | None
         ax[2].set_xlabel("phi - phi_eq(J)")
         ax[2].set_ylabel("tan psi = div u_s / gamma_dot")
         ax[2].legend(fontsize=7)
-    fig.tight_layout()
-    if out is not None:
-        fig.savefig(out, dpi=110)
     return fig
 
 
 def _eta_of(fields: Path) -> float | None:
     for folder in (fields.parent, fields.parent.parent):
         if (folder / "scene.yaml").is_file():
-            from slumplab.scene import load_scene
-            fl = load_scene(folder / "scene.yaml").fluid
+            fl = scene_fluid(read_scene(folder / "scene.yaml"))
             return None if fl is None else float(fl["viscosity"])
     return None
 
@@ -843,14 +771,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         out = Path(a.out)
         out.mkdir(parents=True, exist_ok=True)
         points.to_csv(out / "immersed_points.csv", index=False)
-        (out / "immersed_fit.json").write_text(json.dumps(
+        atomic_write_text(out / "immersed_fit.json", json.dumps(
             {**fit.to_dict(), "n_points": fit.n_points, "n_blocks": fit.n_blocks, "J_range": list(fit.J_range),
              "n_boot": fit.n_boot, "n_failed": fit.n_failed, "phi_eq": fit.phi_eq,
              "fields": list(a.fields)}, indent=2) + "\n")
-        import matplotlib.pyplot as plt
-        plt.close(plot_immersed(points, fit, out / "immersed_closure.png"))
+        save_figure(lambda: plot_immersed(points, fit), out / "immersed_closure.png")
         if a.closure:
-            write_immersed_closure(a.closure, fit, runs=[str(Path(f).parent) for f in a.fields])
+            write_closure(a.closure, "immersed",
+                          immersed_closure_entry(fit, runs=[str(Path(f).parent) for f in a.fields]))
     except (ValueError, FileNotFoundError, KeyError) as exc:
         print(f"python -m analysis.viscous: error: {exc}", file=sys.stderr)
         return 2
@@ -862,4 +790,6 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
+    from analysis.__main__ import use_batch_backend  # the command line picks the backend
+    use_batch_backend()
     raise SystemExit(main())

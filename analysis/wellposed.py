@@ -17,6 +17,8 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import brentq
 
+from .closures import mu_of_I
+
 __all__ = ["barker_criterion", "well_posed_window", "is_well_posed"]
 
 
@@ -35,7 +37,7 @@ def barker_criterion(I, mu_s: float, mu_2: float, I0: float):
     numpy.ndarray or float
     """
     I = np.asarray(I, dtype=float)
-    mu = mu_s + (mu_2 - mu_s) * I / (I + I0)
+    mu = mu_of_I(I, mu_s, mu_2, I0)
     nu = (mu_2 - mu_s) * I * I0 / (I + I0) ** 2 / mu
     return 4.0 * nu ** 2 - 4.0 * nu + mu ** 2 * (1.0 - 0.5 * nu) ** 2
 

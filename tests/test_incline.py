@@ -3,29 +3,24 @@
 * validation of the new keys: each bad value is refused by name, with its valid range;
 * a tiny LIGGGHTS incline (about 330 grains, 10 d deep) end to end: no grain lost, the frozen base
   does not move, the layer flows *down* the slope (+x, the direction of the tilted gravity) and
-  accelerates after the tilt, and the velocity grows from the base to the surface;
-* the fits recover known parameters from exact data, and the bootstrap over time blocks covers
-  the true parameters of noisy synthetic data at the advertised rate.
+  accelerates after the tilt, and the velocity grows from the base to the surface.
+
+The mu(I), phi(I) fits and ``python -m analysis fit`` are tested in ``tests/unit/test_fit.py``.
 """
 from __future__ import annotations
 
 import copy
-import json
 import math
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
-import yaml
 
-from analysis.fit import MuIModel, PhiIModel, bootstrap_fit, mu_of_I, phi_of_I
 from slumplab.physics import plan_physics
 from slumplab.scene import SceneError, parse_yaml, scene_from_dict
 
 DATA = Path(__file__).parent / "data"
-TRUE_MU = (0.38, 0.64, 0.28)       # mu_s, mu_2, I0 (Jop et al. 2006 glass beads)
-TRUE_PHI = (0.60, 0.20)            # phi_max, b
 
 
 def tiny_raw() -> dict:
@@ -147,117 +142,3 @@ def test_tiny_incline_flows_down_the_slope(tiny_run):
     assert 8 < summary["flow_depth_d"] < 13
     for png in ("incline_profiles.png", "incline_flow.png"):
         assert (out / png).stat().st_size > 1000
-
-
-# ----------------------------------------------------------------------------- fits
-def test_fits_recover_known_parameters():
-    I = np.geomspace(0.01, 1.0, 25)
-    m = MuIModel()
-    assert m.estimate(I, mu_of_I(I, *TRUE_MU))
-    assert np.allclose(m.params, TRUE_MU, rtol=1e-6)
-    assert np.allclose(m.residuals(I, mu_of_I(I, *TRUE_MU)), 0.0, atol=1e-9)
-    p = PhiIModel()
-    assert p.estimate(I, phi_of_I(I, *TRUE_PHI))
-    assert np.allclose(p.params, TRUE_PHI, rtol=1e-9)
-    assert np.allclose(p.predict([0.0, 1.0]), [0.60, 0.40])
-
-
-def test_fit_refuses_too_little_data():
-    m = MuIModel()
-    assert not m.estimate([0.1, 0.2], [0.4, 0.45]) and m.params is None
-    with pytest.raises(RuntimeError):
-        m.predict([0.1])
-
-
-def _synthetic_runs(rng, n_blocks=8, n_depths=3, noise_mu=0.01, noise_phi=0.004):
-    """Block data of six 'angles' (I from 0.05 to 0.6), noise independent between blocks."""
-    runs = []
-    for I_run in (0.05, 0.1, 0.18, 0.28, 0.42, 0.6):
-        I = I_run * np.linspace(0.9, 1.1, n_depths)[None, :] * (1 + 0.03 * rng.standard_normal((n_blocks, n_depths)))
-        mu = mu_of_I(I, *TRUE_MU) + noise_mu * rng.standard_normal((n_blocks, n_depths))
-        phi = phi_of_I(I, *TRUE_PHI) + noise_phi * rng.standard_normal((n_blocks, n_depths))
-        runs.append({"I": I, "mu": mu, "phi": phi})
-    return runs
-
-
-def test_bootstrap_covers_the_true_parameters():
-    rng = np.random.default_rng(12345)
-    n_exp = 30
-    z = {k: [] for k in ("mu_s", "mu_2", "I0", "phi_max", "b")}
-    truth = dict(zip(("mu_s", "mu_2", "I0"), TRUE_MU)) | dict(zip(("phi_max", "b"), TRUE_PHI))
-    for e in range(n_exp):
-        res = bootstrap_fit(_synthetic_runs(rng), n_boot=80, seed=e)
-        assert res.n_failed < 8
-        for k, v in res.to_dict().items():
-            assert v["std"] > 0
-            z[k].append((v["value"] - truth[k]) / v["std"])
-    for k, zs in z.items():
-        zs = np.abs(np.array(zs))
-        assert np.mean(zs < 2) >= 0.8, (k, zs)      # ~95 % expected; the bootstrap may be a bit narrow
-        assert np.mean(zs < 3) >= 0.93, (k, zs)
-        assert np.median(zs) < 1.2, (k, zs)          # not grossly too wide either (median |z| ~ 0.67)
-
-
-
-def _fake_incline_runs(tmp_path, rng, row, extra_summary=None) -> list:
-    """Finished incline run folders at 4 angles: 5 time blocks x 3 heights of ``row(I)`` (I
-    scattered 2 % about the angle's I), their profile, a summary and DONE."""
-    runs = []
-    for angle, I_run in ((21, 0.05), (23, 0.12), (25, 0.25), (27, 0.45)):
-        folder = tmp_path / f"angle_deg_{angle}"
-        folder.mkdir()
-        rows = [{"block": b, "z": zz, **row(I_run * (1 + 0.02 * rng.standard_normal()))}
-                for b in range(5) for zz in (0.010, 0.012, 0.014)]
-        blocks = pd.DataFrame(rows)
-        blocks.to_csv(folder / "incline_blocks.csv", index=False)
-        blocks.groupby("z", as_index=False).mean().to_csv(folder / "incline_profiles.csv", index=False)
-        summary = {"geometry": "incline", "angle_deg": angle, "tan_theta": math.tan(math.radians(angle)),
-                   "grain_diameter_m": 0.002, "bulk_z_m": [0.0095, 0.0145], "mu_bulk": 0.5,
-                   "mu_error": 0.0, "I_bulk": I_run, "phi_bulk": 0.58, "steady": True, **(extra_summary or {})}
-        (folder / "summary.json").write_text(json.dumps(summary))
-        (folder / "DONE").write_text("{}")
-        runs.append(str(folder))
-    return runs
-
-def test_fit_cli_writes_the_closure(tmp_path):
-    """``python -m analysis fit`` on four synthetic finished incline run folders."""
-    from analysis.__main__ import main
-    rng = np.random.default_rng(7)
-    def row(I):
-        return {"I": I, "mu": mu_of_I(I, *TRUE_MU) + 0.005 * rng.standard_normal(),
-                "phi": phi_of_I(I, *TRUE_PHI) + 0.002 * rng.standard_normal()}
-
-    runs = _fake_incline_runs(tmp_path, rng, row, {"bagnold": {"r2": 0.99}})
-    out = tmp_path / "closure.yaml"
-    assert main(["fit", *runs, "--out", str(out), "--n-boot", "50"]) == 0
-    doc = yaml.safe_load(out.read_text())
-    for k, true in zip(("mu_s", "mu_2", "I0", "phi_max", "b"), TRUE_MU + TRUE_PHI):
-        assert abs(doc[k]["value"] - true) < 4 * doc[k]["std"] + 0.02 * true, (k, doc[k])
-    assert doc["angles_deg"] == [21, 23, 25, 27] and len(doc["runs"]) == 4
-    assert (tmp_path / "mu_of_I.png").stat().st_size > 1000
-    assert (tmp_path / "phi_of_I.png").stat().st_size > 1000
-    # too few runs: a clear error, exit status 2
-    assert main(["fit", *runs[:2], "--out", str(tmp_path / "c2.yaml")]) == 2
-
-
-def test_fit_cli_invariant_form(tmp_path):
-    """``--invariant`` fits the mu_inv, I_inv columns (and refuses profiles without them)."""
-    from analysis.__main__ import main
-    rng = np.random.default_rng(11)
-    inv_mu = (TRUE_MU[0] * 1.07, TRUE_MU[1] * 1.07, TRUE_MU[2])   # a 7 % normal-stress shift
-    def row(I):
-        return {"I": 0.5 * I, "mu": 0.1, "I_inv": I,
-                "mu_inv": mu_of_I(I, *inv_mu) + 0.005 * rng.standard_normal(),
-                "phi": phi_of_I(I, *TRUE_PHI) + 0.002 * rng.standard_normal()}
-
-    runs = _fake_incline_runs(tmp_path, rng, row)
-    out = tmp_path / "closure_inv.yaml"
-    assert main(["fit", *runs, "--invariant", "--out", str(out), "--n-boot", "50"]) == 0
-    doc = yaml.safe_load(out.read_text())
-    assert doc["stress_form"] == "invariant"
-    for k, true in zip(("mu_s", "mu_2", "I0"), inv_mu):
-        assert abs(doc[k]["value"] - true) < 4 * doc[k]["std"] + 0.02 * true, (k, doc[k])
-    for f in runs:    # profiles without the invariant columns: a clear error, exit status 2
-        b = pd.read_csv(Path(f) / "incline_blocks.csv").drop(columns=["mu_inv"])
-        b.to_csv(Path(f) / "incline_blocks.csv", index=False)
-    assert main(["fit", *runs, "--invariant", "--out", str(tmp_path / "c.yaml")]) == 2

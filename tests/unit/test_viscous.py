@@ -10,12 +10,25 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from analysis.cli_maps import read_closure
+from analysis.closures import DRY_PARAMS, mu_of_J, phi_of_J, read_closure, tan_psi_law, write_closure
 from analysis.viscous import (BOYER_2011, DilatancyModel, MuJModel, PhiJModel, bootstrap_immersed,
-                              closure_points, dilation_rate, mu_of_J, phi_of_J, read_immersed_closure,
-                              tan_psi_from_rate, tan_psi_law, viscous_number, write_immersed_closure)
+                              closure_points, dilation_rate, immersed_closure_entry,
+                              tan_psi_from_rate, viscous_number)
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
+
+
+def read_dry_closure(path):
+    """The dry closure as the collapse maps read it (all five parameters required)."""
+    return read_closure(path, require=DRY_PARAMS, kind="dry")
+
+
+def read_immersed_closure(path):
+    return read_closure(path, kind="immersed")
+
+
+def write_immersed_closure(path, fit, runs=()):
+    return write_closure(path, "immersed", immersed_closure_entry(fit, runs=runs))
 P = BOYER_2011
 K_TRUE = 4.0
 SIG_MU, SIG_T, DPHI = 0.01, 0.01, 0.03     # noise on mu and tan psi; phi - phi_eq ~ U(-DPHI, DPHI)
@@ -245,16 +258,17 @@ def test_writer_adds_immersed_keys_and_keeps_the_dry_reader(tmp_path):
     src = REPO / "docs" / "data" / "closure_incline.yaml"
     path = tmp_path / "closure.yaml"
     shutil.copy(src, path)
-    before = read_closure(path)
+    before = read_dry_closure(path)
     fit = bootstrap_immersed(synthetic(n_blocks=4, n_per=40), n_boot=20, seed=2)
     write_immersed_closure(path, fit, runs=["runs/rondon-loose", "runs/rondon-dense"])
-    assert read_closure(path) == before                     # the dry reader is unaffected
+    assert read_dry_closure(path) == before                 # the dry reader is unaffected
     got = read_immersed_closure(path)
     assert got["K"] == pytest.approx(fit.params["K"])
-    assert set(got) == {"mu_1", "mu_2", "J0", "phi_m", "K"}
+    assert set(got) == {"mu_1", "mu_2", "J0", "phi_m", "K", "contact_only", "source", "kind"}
     import yaml
     doc = yaml.safe_load(path.read_text())
-    assert list(doc)[0] == "closure" and list(doc)[-1] == "immersed"    # order kept, key appended
+    assert list(doc)[:3] == ["schema", "version", "kind"] and doc["kind"] == "immersed"
+    assert list(doc)[3] == "closure" and list(doc)[-1] == "immersed"    # order kept, key appended
     assert doc["immersed"]["K"]["std"] > 0 and len(doc["immersed"]["K"]["ci"]) == 2
     # writing again replaces the entry; a missing file is created
     write_immersed_closure(path, fit)
@@ -304,6 +318,6 @@ def test_command_line_fits_fields_and_writes_the_closure(tmp_path):
         assert abs(got[k] - P[k]) < N_SIGMA * s
     assert abs(got["phi_m"] - P["phi_m"]) < 0.001
     assert abs(got["K"]) < 1e-6                              # no dilation anywhere
-    assert read_closure(closure)["mu_s"] == pytest.approx(0.3345, abs=1e-4)
+    assert read_dry_closure(closure)["mu_s"] == pytest.approx(0.3345, abs=1e-4)
     # no viscosity and no scene.yaml next to the table: an error, exit 2
     assert main([str(path), "--out", str(tmp_path / "o2")]) == 2

@@ -8,7 +8,7 @@ import pandas as pd
 import pytest
 
 from analysis.cli_maps import main as maps_main
-from analysis.fit import mu_of_I, phi_of_I
+from analysis.closures import mu_of_I, phi_of_I
 from analysis.wellposed import barker_criterion, is_well_posed, well_posed_window
 
 

@@ -1,4 +1,5 @@
-"""Exact checks of the coarse-graining (analysis._kernels, analysis.cg, analysis.contacts, the CLI).
+"""Exact checks of the coarse-graining (analysis._kernels, analysis.cg, analysis.contacts, the CLI;
+the reference implementation of the sums is studies.cg_benchmark's).
 
 Units: lengths in grain diameters (d = 1) except in the CLI test, which uses SI values like a run.
 """
@@ -11,10 +12,11 @@ import sys
 import numpy as np
 import pytest
 
-from analysis import _kernels, bench_cg, cg as cgmod
+from analysis import _kernels, cg as cgmod
 from analysis.cg import CoarseGrainer
 from analysis.cli_cg import main as cli_main
 from analysis.contacts import branch_vectors, iter_contact_frames, periodic_axes
+from studies import cg_benchmark as bench_cg
 
 from conftest import REPO
 
@@ -371,8 +373,8 @@ def test_fields_are_linear_in_the_particles(random_system):
 @pytest.mark.parametrize("kernel", KERNELS)
 @pytest.mark.parametrize("grid", ("uniform", "irregular"))
 def test_fast_matches_the_reference_implementation(kernel, grid):
-    # A random frame in SI units (analysis.bench_cg.synthetic_frame) against the loop over grid
-    # points of analysis.bench_cg.reference_sums.  "irregular": a jittered, shuffled grid (the
+    # A random frame in SI units (studies.cg_benchmark.synthetic_frame) against the loop over grid
+    # points of studies.cg_benchmark.reference_sums.  "irregular": a jittered, shuffled grid (the
     # binary-search and reordering paths); grains and contacts beyond the grid and branches
     # longer than the support test the block bounds.
     rng = np.random.default_rng(21)

@@ -9,10 +9,11 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from analysis._figures import save_figure
+from analysis.fronts import final_front, fraction_of_final, stopping_time, time_to_fraction
 from analysis.submerged import (RONDON, RONDON_CASES, dimensionless_front, excess_pore_pressure,
-                                final_front, fraction_of_final, hydrostatic_pressure, plot_fronts,
-                                read_basal_pressure, read_front, reference_dir, rondon_front,
-                                stopping_time, time_scales, time_to_fraction)
+                                hydrostatic_pressure, plot_fronts, read_basal_pressure, read_front,
+                                reference_dir, rondon_front, time_scales)
 
 have_data = pytest.mark.skipif(not (reference_dir() / RONDON_CASES["loose"]["file"]).is_file(),
                                reason="../shared/reference/rondon2011 not present")
@@ -203,8 +204,8 @@ def test_plot_puts_a_simulation_beside_the_data(tmp_path, time_scale):
     scales = {"sim loose (d = 1 mm)": {"L0": 0.06, "H0": 0.048, "rho_s": 2500, "rho_f": 1010,
                                        "eta_f": 0.112, "d": 1e-3, "phi0": 0.55}}
     out = tmp_path / f"fronts_{time_scale}.png"
-    fig = plot_fronts({"sim loose (d = 1 mm)": sim}, time_scale=time_scale, sim_scales=scales, out=out)
-    ax = fig.axes[0]
+    ax = plot_fronts({"sim loose (d = 1 mm)": sim}, time_scale=time_scale, sim_scales=scales)
+    save_figure(lambda: ax, out)
     assert len(ax.lines) == 3                       # two data sets and one simulation
     assert out.is_file() and out.stat().st_size > 5000
     # the data's last point in the chosen units
@@ -224,7 +225,7 @@ def test_rondon_scenes_validate_and_keep_the_dimensionless_numbers(case):
     from slumplab.physics import plan_physics
     from slumplab.scene import load_scene
 
-    sc = load_scene(Path(__file__).resolve().parents[1] / "cfddem_cases" / "scenes" / f"rondon_{case}.yaml")
+    sc = load_scene(Path(__file__).resolve().parents[2] / "cfddem_cases" / "scenes" / f"rondon_{case}.yaml")
     plan = plan_physics(sc)
     assert plan.engine == "cfddem"
     for effect in ("fluid_drag", "pore_pressure", "pressure_gradient"):
@@ -248,10 +249,10 @@ def test_rondon_scenes_validate_and_keep_the_dimensionless_numbers(case):
 def test_scene_files_are_the_scaled_scenes_of_the_doc():
     from pathlib import Path
 
-    from analysis.submerged import scaled_scene
     from slumplab.scene import load_scene, scene_from_dict
+    from studies.submerged_scaling import scaled_scene
 
-    folder = Path(__file__).resolve().parents[1] / "cfddem_cases" / "scenes"
+    folder = Path(__file__).resolve().parents[2] / "cfddem_cases" / "scenes"
     for suffix, d, ends, n in (("", 2e-3, (12.0, 20.0), 12), ("_d1.5", 1.5e-3, (3.0, 6.0), None)):
         for case, end in zip(("loose", "dense"), ends):
             got = load_scene(folder / f"rondon_{case}{suffix}.yaml").data
@@ -263,7 +264,7 @@ def test_scene_files_are_the_scaled_scenes_of_the_doc():
 
 
 def test_scaling_table_keeps_what_it_claims():
-    from analysis.submerged import scaling_table
+    from studies.submerged_scaling import scaling_table
 
     t = scaling_table().set_index(["option", "case"])
     full, A, B, C = "full scale", "A: 1 mm, St kept", "B: 1 mm, drainage kept", "C: 225 um, geometry x0.225"
@@ -289,8 +290,8 @@ def fake_run(folder, case, L_inf, tau, t_end, p0, tau_p):
     excess pressure p0 exp(-t / tau_p) at the probes (x = 0.25, 0.5, 0.75, 1.5, 2.5 L0)."""
     import json
 
-    from analysis.submerged import scaled_scene
     from slumplab.scene import scene_from_dict
+    from studies.submerged_scaling import scaled_scene
 
     folder.mkdir(parents=True)
     sc = scene_from_dict(scaled_scene(case, 1e-3))

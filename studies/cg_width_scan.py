@@ -1,6 +1,7 @@
 """Accuracy against cost of the coarse-graining width w, on a steady plane flow and on a collapse.
 
-``python -m analysis.width_scan --incline RUN --collapse RUN [--widths 0.25 0.5 ...] --out DIR``
+``python -m studies.cg_width_scan [plane] [collapse] [figure] --incline RUN --collapse RUN
+[--widths 0.25 0.5 ...] [--times 0.1 0.2] --out DIR``
 
 * Plane (an ``geometry: incline`` run folder): for each w, the bulk mu (against tan theta), phi and
   I of ``analysis.incline.incline_profiles`` and its wall time.  In a steady, uniform flow the
@@ -11,7 +12,11 @@
   over the dense interior (phi > 0.5 at every w, z > 4 d), the RMS difference of phi and mu from the
   next wider kernel (the plateau is where it stops falling), and the wall time per frame.
 
-Writes ``width_scan_plane.csv``, ``width_scan_collapse.csv`` and ``width_scan.png`` into DIR.
+Stages (all by default): ``plane`` (needs ``--incline``) writes ``width_scan_plane.csv``,
+``collapse`` (needs ``--collapse``) ``width_scan_collapse.csv``, ``figure`` draws
+``width_scan.png`` from the tables in DIR.  ``make cg-study`` copies them to
+``docs/data/cg_width_scan_*.csv`` and ``docs/figures/cg_width_scan.png``
+(``docs/accuracy-cost.md``).
 """
 from __future__ import annotations
 
@@ -23,19 +28,23 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .cg import CoarseGrainer
-from .contacts import read_contact_frame
-from .io import dump_files, iter_frames
-from .stress import cg_contacts, read_materials, run_timestep
+from analysis._figures import save_figure
+from analysis.cg import CoarseGrainer
+from analysis.contacts import read_contact_frame
+from analysis.incline import incline_profiles
+from analysis.io import dump_files, iter_frames, read_scene
+from analysis.stress import cg_contacts, read_materials, run_timestep
+from slumpcore import atomic_write_text
 
-__all__ = ["scan_plane", "scan_collapse", "main"]
+from ._study import run_stages
+
+__all__ = ["scan_plane", "scan_collapse", "plot_width_scan", "STAGES", "main"]
 
 WIDTHS = (0.25, 0.5, 0.75, 1.0, 1.5, 2.0)
 
 
 def scan_plane(run: str | Path, widths=WIDTHS) -> pd.DataFrame:
     """Bulk mu, phi, I of a steady incline run for each kernel width (in d), with wall times."""
-    from .incline import incline_profiles
     rows = []
     for wd in widths:
         t0 = time.perf_counter()
@@ -60,10 +69,9 @@ def _frame(run: Path, t: float, dt: float):
 
 def scan_collapse(run: str | Path, times=(0.1, 0.2), widths=WIDTHS) -> pd.DataFrame:
     """Interior means, differences between neighbouring widths and cost per frame (see module)."""
-    import yaml
     run = Path(run)
     setup = json.loads((run / "setup.json").read_text())
-    scene = yaml.safe_load((run / "scene.yaml").read_text())
+    scene = read_scene(run / "scene.yaml")
     d, dt = float(setup["d_mean"]), float(setup["dt"])
     thick, rho_s = float(scene["domain"]["thickness"]), float(scene["grains"]["density"])
     rows = []
@@ -108,11 +116,21 @@ def scan_collapse(run: str | Path, times=(0.1, 0.2), widths=WIDTHS) -> pd.DataFr
     return pd.DataFrame(rows)
 
 
-def plot(plane: pd.DataFrame | None, coll: pd.DataFrame | None, path: Path) -> Path:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(1, 3, figsize=(14, 4))
+def plot_width_scan(plane: pd.DataFrame | None, coll: pd.DataFrame | None, axes=None):
+    """Deviation [%], RMS difference to the next wider kernel and wall time per frame [s]
+    against the kernel width [d], for the plane (:func:`scan_plane`) and the collapse
+    (:func:`scan_collapse`; either may be None).
+
+    ``axes``: three Axes (default: a new 14 x 4 in figure).  Returns the Figure.
+    """
+    if axes is None:
+        import matplotlib.pyplot as plt
+        fig, ax = plt.subplots(1, 3, figsize=(14, 4))
+    else:
+        ax = list(axes)
+        if len(ax) != 3:
+            raise ValueError(f"plot_width_scan needs 3 axes (got {len(ax)})")
+        fig = ax[0].figure
     if plane is not None and len(plane):
         ax[0].plot(plane["width_d"], 100 * plane["mu_error"], "o-", label="plane: bulk mu vs tan theta [%]")
         ax[0].plot(plane["width_d"], 100 * (plane["phi_bulk"] / plane["phi_bulk"].iloc[-1] - 1), "s-",
@@ -134,33 +152,54 @@ def plot(plane: pd.DataFrame | None, coll: pd.DataFrame | None, path: Path) -> P
     for a in ax:
         a.set_xlabel("kernel width w [d]")
         a.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return fig
 
 
-def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m analysis.width_scan", description=__doc__.split("\n")[0])
-    ap.add_argument("--incline", help="steady incline run folder")
-    ap.add_argument("--collapse", help="collapse run folder")
+def _options(ap: argparse.ArgumentParser) -> None:
+    ap.add_argument("--incline", help="steady incline run folder (stage plane)")
+    ap.add_argument("--collapse", help="collapse run folder (stage collapse)")
     ap.add_argument("--times", type=float, nargs="+", default=[0.1, 0.2])
     ap.add_argument("--widths", type=float, nargs="+", default=list(WIDTHS))
     ap.add_argument("--out", default="runs/width-scan")
-    args = ap.parse_args(argv)
+
+
+def _write(table: pd.DataFrame, path: Path) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(path, table.to_csv(index=False, float_format="%.6g"))
+    print(table.to_string(index=False))
+
+
+def plane(args: argparse.Namespace) -> None:
+    """Stage ``plane``: ``OUT/width_scan_plane.csv`` of the ``--incline`` run."""
+    if not args.incline:
+        print("cg_width_scan: no --incline run: stage plane skipped")
+        return
+    _write(scan_plane(args.incline, args.widths), Path(args.out) / "width_scan_plane.csv")
+
+
+def collapse(args: argparse.Namespace) -> None:
+    """Stage ``collapse``: ``OUT/width_scan_collapse.csv`` of the ``--collapse`` run."""
+    if not args.collapse:
+        print("cg_width_scan: no --collapse run: stage collapse skipped")
+        return
+    _write(scan_collapse(args.collapse, args.times, args.widths), Path(args.out) / "width_scan_collapse.csv")
+
+
+def figure(args: argparse.Namespace) -> None:
+    """Stage ``figure``: ``OUT/width_scan.png`` from the tables in OUT (either may be missing)."""
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    plane = coll = None
-    if args.incline:
-        plane = scan_plane(args.incline, args.widths)
-        plane.to_csv(out / "width_scan_plane.csv", index=False, float_format="%.6g")
-        print(plane.to_string(index=False))
-    if args.collapse:
-        coll = scan_collapse(args.collapse, args.times, args.widths)
-        coll.to_csv(out / "width_scan_collapse.csv", index=False, float_format="%.6g")
-        print(coll.to_string(index=False))
-    plot(plane, coll, out / "width_scan.png")
-    return 0
+    tables = [pd.read_csv(out / f) if (out / f).is_file() else None
+              for f in ("width_scan_plane.csv", "width_scan_collapse.csv")]
+    save_figure(lambda: plot_width_scan(*tables), out / "width_scan.png")
+    print(f"wrote {out / 'width_scan.png'}")
+
+
+STAGES = {"plane": plane, "collapse": collapse, "figure": figure}
+
+
+def main(argv: list[str] | None = None) -> int:
+    return run_stages(__doc__, STAGES, argv, add_arguments=_options)
 
 
 if __name__ == "__main__":

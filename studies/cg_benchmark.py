@@ -2,7 +2,11 @@
 
 Usage::
 
-    python -m analysis.bench_cg [--out runs/benchmark-cg] [--repeats 3] [--previous REV] [--quick]
+    python -m studies.cg_benchmark [measure] [figure] [--out runs/benchmark-cg] [--repeats 3]
+                                   [--previous REV] [--quick]
+
+Stages: ``measure`` times the cases and writes ``OUT/bench_cg.json``; ``figure`` draws
+``OUT/bench_cg.png`` from that file (both by default).
 
 The frame is synthetic, in the units of a run (d = 2 mm, rho_s = 2500 kg/m^3): N grains at random
 positions filling a layer of the slab at a volume fraction 0.6, 3 N contacts (grain i random,
@@ -24,7 +28,8 @@ evaluation (the additive sums only, less work), interleaved, so that a shared ma
 alike; the rates are the best of the repeats, in wall time and in process CPU time.  Then a
 frame at the incline's grid spacing (w) is timed the same way.  Results (rates, ratios, the
 largest difference from the reference, machine) go to ``OUT/bench_cg.json`` and the figure of
-time per frame against N to ``OUT/bench_cg.png``.
+time per frame against N to ``OUT/bench_cg.png``.  ``make benchmark-cg`` copies the figure to
+``docs/figures/bench_cg.png`` (``docs/benchmarks.md``).
 """
 from __future__ import annotations
 
@@ -40,10 +45,15 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial import cKDTree
 
-from . import _kernels
-from .cg import CoarseGrainer
+from analysis import _kernels
+from analysis._figures import new_axes, save_figure
+from analysis.cg import CoarseGrainer
+from slumpcore import atomic_write_text
 
-__all__ = ["synthetic_frame", "reference_sums", "compare", "load_previous", "main"]
+from ._study import run_stages
+
+__all__ = ["synthetic_frame", "reference_sums", "compare", "load_previous", "plot_benchmark",
+           "STAGES", "main"]
 
 D = 0.002                      # grain diameter [m]
 RHO_S = 2500.0                 # solid density [kg/m^3]
@@ -250,7 +260,7 @@ def load_previous(rev: str):
         src = subprocess.run(["git", "show", f"{rev}:analysis/cg.py"], cwd=root, check=True,
                              capture_output=True, text=True).stdout
     except (OSError, subprocess.CalledProcessError) as e:
-        print(f"bench_cg: --previous {rev}: not available ({e}); skipped", file=sys.stderr)
+        print(f"cg_benchmark: --previous {rev}: not available ({e}); skipped", file=sys.stderr)
         return None
     path = Path(tempfile.mkdtemp()) / "cg_previous.py"
     path.write_text(src)
@@ -278,13 +288,23 @@ def _machine() -> dict:
                                                             "OPENBLAS_NUM_THREADS")})
 
 
-def _figure(cases: list[dict], path: Path) -> None:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+def plot_benchmark(cases: list[dict], ax=None):
+    """Time per frame [s] (best of the repeats) against the number of grains, per implementation.
+
+    Parameters
+    ----------
+    cases : list of dict
+        The ``cases`` of ``bench_cg.json`` (those with ``scan`` are drawn).
+    ax : matplotlib.axes.Axes, optional
+        Default: a new 5.5 x 4 in figure.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    ax = new_axes(ax, (5.5, 4.0))
     scan = [c for c in cases if c.get("scan")]
     n = np.array([c["n_grains"] for c in scan])
-    fig, ax = plt.subplots(figsize=(5.5, 4.0))
     labels = {"fast": ("o-", "CoarseGrainer.compute (blocks)"),
               "previous": ("^-.", "previous compute (KD-tree pairs + CSR)"),
               "reference": ("s--", "reference (loop over grid points)")}
@@ -301,9 +321,7 @@ def _figure(cases: list[dict], path: Path) -> None:
     ax.set_title("Gaussian w = d, cut-off 3 w, 4 nodes/branch, spacing w/2; 1 core of a "
                  "shared 2-core VM", fontsize=8)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    return ax
 
 
 def _line(c: dict) -> str:
@@ -318,17 +336,17 @@ def _line(c: dict) -> str:
     return ", ".join(parts)
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Run the benchmark; write ``OUT/bench_cg.json`` and ``OUT/bench_cg.png``."""
-    ap = argparse.ArgumentParser(prog="python -m analysis.bench_cg",
-                                 description=__doc__.split("\n")[0])
+def _options(ap: argparse.ArgumentParser) -> None:
     ap.add_argument("--out", default="runs/benchmark-cg", help="output folder")
     ap.add_argument("--repeats", type=int, default=3, help="interleaved repeats per case")
     ap.add_argument("--previous", metavar="REV",
                     help="also time analysis/cg.py of this git revision (e.g. 49e1773, the "
                          "KD-tree version)")
     ap.add_argument("--quick", action="store_true", help="a small frame only (a smoke test)")
-    args = ap.parse_args(argv)
+
+
+def measure(args: argparse.Namespace) -> None:
+    """Stage ``measure``: time the cases, write ``OUT/bench_cg.json``."""
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     started = datetime.now(timezone.utc).isoformat(timespec="seconds")
@@ -350,16 +368,37 @@ def main(argv: list[str] | None = None) -> int:
         c.update(scan=False, spacing_w=1.0)
         cases.append(c)
         print(_line(c), flush=True)
-    res = dict(command="python -m analysis.bench_cg " + " ".join(sys.argv[1:] if argv is None
-                                                                   else argv),
+    res = dict(command="python -m studies.cg_benchmark " + " ".join(args.argv),
                started=started, finished=datetime.now(timezone.utc).isoformat(timespec="seconds"),
                machine=machine, kernel="gauss", width_d=1.0, cutoff_w=3.0, n_quad=4,
-               reference="analysis.bench_cg.reference_sums (loop over grid points, KD-tree "
+               reference="studies.cg_benchmark.reference_sums (loop over grid points, KD-tree "
                          "neighbours)", previous=args.previous, cases=cases)
-    (out / "bench_cg.json").write_text(json.dumps(res, indent=1))
-    _figure(cases, out / "bench_cg.png")
-    print(f"wrote {out / 'bench_cg.json'} and {out / 'bench_cg.png'}")
-    return 0
+    atomic_write_text(out / "bench_cg.json", json.dumps(res, indent=1))
+    print(f"wrote {out / 'bench_cg.json'}")
+
+
+def figure(args: argparse.Namespace) -> None:
+    """Stage ``figure``: ``OUT/bench_cg.png`` from ``OUT/bench_cg.json``."""
+    out = Path(args.out)
+    src = out / "bench_cg.json"
+    if not src.is_file():
+        raise SystemExit(f"cg_benchmark: {src} missing: run the stage measure first")
+    cases = json.loads(src.read_text())["cases"]
+    save_figure(lambda: plot_benchmark(cases), out / "bench_cg.png", dpi=120)
+    print(f"wrote {out / 'bench_cg.png'}")
+
+
+STAGES = {"measure": measure, "figure": figure}
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the stages (module docstring); ``OUT/bench_cg.json`` and ``OUT/bench_cg.png``."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+
+    def options(ap: argparse.ArgumentParser) -> None:
+        _options(ap)
+        ap.set_defaults(argv=argv)
+    return run_stages(__doc__, STAGES, argv, add_arguments=options)
 
 
 if __name__ == "__main__":
