@@ -60,7 +60,7 @@ quadrature nodes; the kernel is integrated along the branch on the block
 (``analysis._kernels.branch_stencil``) before one product with its 9 ``f_a r_b``.  The cost is
 O(N x grid points per block + N_c x n_quad x grid points per block); with w = d, cut-off 3 w,
 n_quad = 4 and a grid spacing of w/2, 50 000 grains and 150 000 contacts on a 200 x 100 grid take
-about 0.7 s of one core (``docs/benchmarks.md``, ``python -m analysis.bench_cg``).  An unsorted
+about 0.7 s of one core (``docs/benchmarks.md``, ``python -m studies.cg_benchmark``).  An unsorted
 axis is sorted internally and the fields are returned in the given order.
 """
 from __future__ import annotations

@@ -143,3 +143,50 @@ def test_box_inside_a_big_sphere_is_full():
     lo, hi = np.array([-0.2, -0.2, 0.6]), np.array([0.2, 0.2, 0.9])
     assert np.linalg.norm(hi) < big                     # every corner is inside the big sphere
     assert volume_fraction_in_box(pos, rad, lo, hi, spacing=0.02) == 1.0
+
+
+# ---- the prepared column of the DEM engine ---------------------------------------------------------
+def _column_dump(path, d=0.002, n=(10, 4, 12)):
+    """A simple cubic column of touching grains of diameter d (type 1) on a layer of base grains
+    (type 2, below z = 0), as a LIGGGHTS dump."""
+    g = np.stack(np.meshgrid(*[(np.arange(k) + 0.5) * d for k in n], indexing="ij"), -1).reshape(-1, 3)
+    base = g[g[:, 2] < d].copy()
+    base[:, 2] -= d
+    pos = np.vstack([g, base])
+    typ = np.concatenate([np.ones(len(g)), np.full(len(base), 2)])
+    with open(path, "w") as fh:
+        fh.write(f"ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n{len(pos)}\nITEM: BOX BOUNDS ff pp ff\n")
+        fh.write(f"0 {n[0] * d!r}\n0 {n[1] * d!r}\n{-d!r} {n[2] * d!r}\nITEM: ATOMS id type x y z radius\n")
+        for k, (p, t) in enumerate(zip(pos.tolist(), typ)):
+            fh.write(f"{k + 1} {int(t)} {p[0]!r} {p[1]!r} {p[2]!r} {d / 2!r}\n")
+    return n[0] * d, n[1] * d, d, len(g)
+
+
+@pytest.mark.parametrize("periodic", [True, False])
+def test_measure_prepared_column_of_a_lattice(tmp_path, periodic):
+    from analysis.packing import measure_prepared_column
+    L0, W, d, n = _column_dump(tmp_path / "prepared.dump")
+    m = measure_prepared_column(tmp_path / "prepared.dump", L0, W, d, rough=False, periodic=periodic)
+    assert set(m) == {"volume_fraction", "height_m", "n_grains"}
+    assert m["n_grains"] == n                                 # the base (type 2) is not counted
+    assert m["height_m"] == pytest.approx(12 * d, rel=1e-12)  # the top of the column
+    assert m["volume_fraction"] == pytest.approx(PHI_SC, abs=0.01)
+    with pytest.raises(ValueError, match="too low"):
+        measure_prepared_column(tmp_path / "prepared.dump", L0, W, 4 * d, rough=True, periodic=periodic)
+
+
+@pytest.mark.parametrize("rough, periodic", [(True, True), (False, False)])
+def test_measure_prepared_column_is_the_dem_engines_measurement(tmp_path, rough, periodic):
+    """The same numbers as ``slumplab.dem.measure_column``, as long as that still exists."""
+    from types import SimpleNamespace
+
+    from analysis.packing import measure_prepared_column
+    dem = pytest.importorskip("slumplab.dem")
+    if not hasattr(dem, "measure_column"):
+        pytest.skip("slumplab.dem.measure_column removed: the engine calls measure_prepared_column")
+    L0, W, d, _ = _column_dump(tmp_path / "prepared.dump", n=(9, 3, 11))
+    scene = SimpleNamespace(data={"column": {"length": L0}, "domain": {"thickness": W,
+                            "sidewalls": "periodic" if periodic else "frictional"}, "base": {"rough": rough}})
+    want = dem.measure_column(tmp_path / "prepared.dump", scene, SimpleNamespace(d_mean=d))
+    got = measure_prepared_column(tmp_path / "prepared.dump", L0, W, d, rough, periodic)
+    assert got == want
