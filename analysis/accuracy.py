@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ._figures import save_figure
+from ._figures import axes_grid, save_figure
 
 __all__ = ["accuracy_table", "plot_accuracy", "save_accuracy_figure"]
 
@@ -86,16 +86,8 @@ def plot_accuracy(table: pd.DataFrame, axes=None):
     noise = table[table["knob"] == "seed"]
     table = table[table["knob"] != "seed"]
     knobs = list(dict.fromkeys(table["knob"]))
-    if axes is None:
-        import matplotlib.pyplot as plt
-        fig, grid = plt.subplots(1, len(knobs), figsize=(4.2 * len(knobs), 3.6), squeeze=False)
-        axes = grid[0]
-    else:
-        axes = list(np.ravel(axes))
-        if len(axes) != len(knobs):
-            raise ValueError(f"plot_accuracy needs {len(knobs)} axes (got {len(axes)})")
-        fig = axes[0].figure
-    for ax, knob in zip(axes, knobs):
+    fig, grid = axes_grid(axes, 1, len(knobs), (4.2 * len(knobs), 3.6), "plot_accuracy")
+    for ax, knob in zip(grid[0], knobs):
         t = table[(table["knob"] == knob) & ~table["reference"]].sort_values("wall_time_s")
         floor = 1e-4
         ax.loglog(t["wall_time_s"], np.maximum(t["runout_error"], floor), "o-", label="runout L_inf")

@@ -94,7 +94,7 @@ def _run_params(folder: Path) -> dict:
             out["dt"] = float(js["dt"])
     scene = folder / "scene.yaml"
     if scene.is_file():
-        import yaml   # a dependency of slumplab already; only needed for run folders
+        import yaml   # only needed for run folders
         sc = yaml.safe_load(scene.read_text()) or {}
         dens = (sc.get("grains") or {}).get("density")
         thick = (sc.get("domain") or {}).get("thickness")

@@ -32,7 +32,7 @@ import pandas as pd
 
 from slumpcore import atomic_write_text
 
-from ._figures import save_figure
+from ._figures import axes_grid, save_figure
 from .closures import DRY_PARAMS, mu_of_I, phi_of_I, read_closure
 from .wellposed import is_well_posed, well_posed_window
 
@@ -103,13 +103,8 @@ def plot_field_maps(df: pd.DataFrame, times: list[float], cl: dict, window, axes
               ("I", "inertial number $I$", "log", (1e-3, 1.0)),
               ("mu", "$\\mu = |\\tau|/P$", None, (0.0, 1.0)),
               ("gamma_dot", "$\\dot\\gamma$ [1/s]", "log", None))
-    if axes is None:
-        import matplotlib.pyplot as plt
-        fig, axes = plt.subplots(len(times), 4, figsize=(16, 2.2 * len(times) + 0.8), squeeze=False,
-                                 sharex=True, sharey=True)
-    else:
-        axes = np.asarray(axes, dtype=object).reshape(len(times), 4)
-        fig = axes[0, 0].figure
+    fig, axes = axes_grid(axes, len(times), 4, (16, 2.2 * len(times) + 0.8), "plot_field_maps",
+                          sharex=True, sharey=True)
     xmax = df.loc[df["phi"] > 0.1, "x"].max()
     zmax = df.loc[df["phi"] > 0.1, "z"].max()
     for r, t in enumerate(times):
@@ -156,14 +151,8 @@ def plot_closure_points(pts: pd.DataFrame, cl: dict, window, title: str = "", ax
 
     ``axes``: two Axes (default: a new 11 x 4.2 in figure).  Returns the Figure.
     """
-    if axes is None:
-        import matplotlib.pyplot as plt
-        fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
-    else:
-        ax = list(axes)
-        if len(ax) != 2:
-            raise ValueError(f"plot_closure_points needs 2 axes (got {len(ax)})")
-        fig = ax[0].figure
+    fig, grid = axes_grid(axes, 1, 2, (11, 4.2), "plot_closure_points")
+    ax = grid[0]
     Ic = np.logspace(-4, 0.5, 300)
     for a in ax:
         a.axvspan(1e-4, window[0], color="0.85", zorder=0)

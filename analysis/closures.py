@@ -55,6 +55,8 @@ import numpy as np
 
 from slumpcore import G, atomic_write_text
 
+from .io import read_yaml_mapping
+
 __all__ = ["mu_of_I", "I_of_mu", "phi_of_I", "mu_of_J", "phi_of_J", "tan_psi_law",
            "bagnold_profile", "bagnold_flux", "read_closure", "write_closure", "SCHEMA",
            "SCHEMA_VERSION", "KINDS", "DRY_PARAMS", "IMMERSED_PARAMS", "MU_PARAMS", "PHI_PARAMS",
@@ -235,13 +237,7 @@ def bagnold_flux(h: float, angle_deg: float, mu_s: float, mu_2: float, I0: float
 
 # ---- the closure file ---------------------------------------------------------------------------
 def _load(path: Path) -> dict:
-    import yaml
-    if not path.is_file():
-        raise FileNotFoundError(f"{path}: no such closure file")
-    raw = yaml.safe_load(path.read_text())
-    if not isinstance(raw, dict):
-        raise ValueError(f"{path}: not a closure file (a YAML mapping)")
-    return raw
+    return read_yaml_mapping(path, "closure file")
 
 
 def _version_and_kind(path: Path, raw: Mapping) -> tuple[int, str]:

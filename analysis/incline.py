@@ -43,14 +43,13 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-import yaml
 
 from slumpcore import G
 
-from ._figures import save_figure
+from ._figures import axes_grid, save_figure
 from .cg import CoarseGrainer
 from .contacts import iter_contact_frames
-from .io import dump_files, iter_frames
+from .io import dump_files, iter_frames, read_scene
 
 __all__ = ["InclineProfiles", "incline_profiles", "bagnold_fit", "profile_columns", "bulk_mask", "bulk_points",
            "plot_incline_profiles", "plot_incline_flow", "save_incline_figures", "read_flow",
@@ -234,7 +233,7 @@ def _frame_fields(cg: CoarseGrainer, gdf: pd.DataFrame, cf, length: float, reach
 
 
 def _run_params(run: Path) -> dict:
-    scene = yaml.safe_load((run / "scene.yaml").read_text())
+    scene = read_scene(run / "scene.yaml")
     setup = json.loads((run / "setup.json").read_text())
     inc = scene["incline"]
     return {"angle_deg": float(inc["angle_deg"]), "length": float(inc["length"]),
@@ -370,14 +369,8 @@ def plot_incline_profiles(prof: InclineProfiles, axes=None, title: str = ""):
     -------
     matplotlib.figure.Figure
     """
-    if axes is None:
-        import matplotlib.pyplot as plt
-        fig, ax = plt.subplots(1, 6, figsize=(16, 4.2), sharey=True)
-    else:
-        ax = list(axes)
-        if len(ax) != 6:
-            raise ValueError(f"plot_incline_profiles needs 6 axes (got {len(ax)})")
-        fig = ax[0].figure
+    fig, grid = axes_grid(axes, 1, 6, (16, 4.2), "plot_incline_profiles", sharey=True)
+    ax = grid[0]
     p, info = prof.profile, prof.info
     d, zb = info["d"], info["z_base"]
     zeta = p["zeta_d"].to_numpy()
@@ -411,14 +404,8 @@ def plot_incline_flow(flow: pd.DataFrame, axes=None, title: str = ""):
     """Mean down-slope velocity [m/s] and kinetic energy [J] against the time after the tilt [s]
     (the table of :func:`read_flow`); ``axes``: two Axes (default: a new 9 x 3.5 in figure).
     Returns the Figure."""
-    if axes is None:
-        import matplotlib.pyplot as plt
-        fig, ax = plt.subplots(1, 2, figsize=(9, 3.5))
-    else:
-        ax = list(axes)
-        if len(ax) != 2:
-            raise ValueError(f"plot_incline_flow needs 2 axes (got {len(ax)})")
-        fig = ax[0].figure
+    fig, grid = axes_grid(axes, 1, 2, (9, 3.5), "plot_incline_flow")
+    ax = grid[0]
     ax[0].plot(flow["t"], flow["vx_mean"]); ax[0].set_xlabel("t after tilt [s]")
     ax[0].set_ylabel("mean down-slope velocity [m/s]")
     ax[1].semilogy(flow["t"], flow["ke_trans"]); ax[1].set_xlabel("t after tilt [s]")

@@ -26,7 +26,7 @@ import pandas as pd
 from slumpcore import FLUIDS
 
 __all__ = ["Frame", "iter_frames", "read_frame", "dump_files", "read_energy", "read_scene",
-           "scene_fluid", "scene_diameter"]
+           "read_yaml_mapping", "scene_fluid", "scene_diameter"]
 
 
 @dataclass
@@ -100,8 +100,8 @@ def read_energy(path: str | Path) -> pd.DataFrame:
                        names=["t", "atoms", "ke_trans", "ke_rot"])
 
 
-def read_scene(path: str | Path) -> dict:
-    """A scene file (e.g. a run folder's ``scene.yaml``) as a plain mapping, not validated.
+def read_yaml_mapping(path: str | Path, what: str = "YAML file") -> dict:
+    """A YAML file whose top level is a mapping, as a dict (``what`` names it in errors).
 
     Raises
     ------
@@ -111,11 +111,22 @@ def read_scene(path: str | Path) -> dict:
     import yaml
     path = Path(path)
     if not path.is_file():
-        raise FileNotFoundError(f"{path}: no such scene file")
+        raise FileNotFoundError(f"{path}: no such {what}")
     data = yaml.safe_load(path.read_text())
     if not isinstance(data, dict):
-        raise ValueError(f"{path}: not a scene (a YAML mapping)")
+        raise ValueError(f"{path}: not a {what} (a YAML mapping)")
     return data
+
+
+def read_scene(path: str | Path) -> dict:
+    """A scene file (e.g. a run folder's ``scene.yaml``) as a plain mapping, not validated.
+
+    Raises
+    ------
+    FileNotFoundError, ValueError
+        No such file; not a YAML mapping.
+    """
+    return read_yaml_mapping(path, "scene file")
 
 
 def scene_fluid(scene: Mapping) -> dict | None:

@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ._figures import save_figure
+from ._figures import axes_grid, save_figure
 
 __all__ = ["lube2005", "lajeunesse2005", "runout_band", "final_height_lube2005",
            "summarise_batch", "plot_aspect_sweep", "save_aspect_sweep_figure"]
@@ -95,12 +95,8 @@ def plot_aspect_sweep(table: pd.DataFrame, axes=None):
     t = table[table["finished"]].sort_values("aspect_ratio")
     a = np.geomspace(0.3, 12, 200)
     lo, hi = runout_band(a)
-    if axes is None:
-        import matplotlib.pyplot as plt
-        fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 4))
-    else:
-        ax1, ax2 = axes
-        fig = ax1.figure
+    fig, grid = axes_grid(axes, 1, 2, (10, 4), "plot_aspect_sweep")
+    ax1, ax2 = grid[0]
     ax1.fill_between(a, lo, hi, color="0.85", label="Lube / Lajeunesse 2005, +-15 %")
     ax1.loglog(a, lube2005(a), "k--", lw=1, label="Lube et al. 2005: 1.2a, 1.9a^(2/3)")
     ax1.loglog(a, lajeunesse2005(a), "k:", lw=1, label="Lajeunesse et al. 2005: 1.8a, 2.3a^(2/3)")

@@ -21,7 +21,7 @@ import numpy as np
 
 from slumpcore import G
 
-from ._figures import save_figure
+from ._figures import axes_grid, save_figure
 from .foam import read_field, time_dirs
 from .io import read_scene
 
@@ -97,13 +97,8 @@ def plot_maps(fields: Sequence[dict], axes=None, x_max: float | None = None):
     matplotlib.figure.Figure
     """
     nt = max(len(f["t"]) for f in fields)
-    if axes is None:
-        import matplotlib.pyplot as plt
-        fig, axes = plt.subplots(2 * len(fields), nt, figsize=(3.2 * nt, 1.9 * 2 * len(fields)),
-                                 squeeze=False, sharex=True, sharey=True)
-    else:
-        axes = np.asarray(axes, dtype=object).reshape(2 * len(fields), nt)
-        fig = axes[0, 0].figure
+    fig, axes = axes_grid(axes, 2 * len(fields), nt, (3.2 * nt, 1.9 * 2 * len(fields)), "plot_maps",
+                          sharex=True, sharey=True)
     for r, f in enumerate(fields):
         xm = x_max or f["x"][-1]
         zm = min(f["z"][-1], 1.6 * f["H0"])

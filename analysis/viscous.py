@@ -77,7 +77,7 @@ from scipy.optimize import curve_fit
 
 from slumpcore import atomic_write_text
 
-from ._figures import save_figure
+from ._figures import axes_grid, save_figure
 from .closures import (MU_J_PARAMS, PHI_J_PARAMS, _as_J, _check_phi_m, mu_of_J, phi_of_J,
                        tan_psi_law, write_closure)
 from .fit import LawModel
@@ -674,15 +674,8 @@ def plot_immersed(points: pd.DataFrame, fit: ImmersedFit, axes=None, reference: 
     has_t = "tan_psi" in points.columns
     y = points["mu"].to_numpy(float) - (points["tan_psi"].to_numpy(float) if fit.dilatancy_in_friction else 0.0)
     Jc = np.logspace(np.log10(max(J.min(), 1e-7)) - 0.3, np.log10(J.max()) + 0.3, 200)
-    n_ax = 3 if has_t else 2
-    if axes is None:
-        import matplotlib.pyplot as plt
-        fig, ax = plt.subplots(1, n_ax, figsize=(15 if has_t else 10, 4.2))
-    else:
-        ax = list(axes)
-        if len(ax) != n_ax:
-            raise ValueError(f"plot_immersed needs {n_ax} axes here (got {len(ax)})")
-        fig = ax[0].figure
+    fig, grid = axes_grid(axes, 1, 3 if has_t else 2, (15 if has_t else 10, 4.2), "plot_immersed")
+    ax = grid[0]
     c = points["t"] if "t" in points.columns else None
     ax[0].scatter(J, y, c=c, s=3, alpha=0.5, cmap="plasma")
     # with contact-only data, the contact part of the law: mu_c = mu - J - 2.5 phi_m J^(1/2)

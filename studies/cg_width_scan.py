@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from analysis._figures import save_figure
+from analysis._figures import axes_grid, save_figure
 from analysis.cg import CoarseGrainer
 from analysis.contacts import read_contact_frame
 from analysis.incline import incline_profiles
@@ -123,14 +123,8 @@ def plot_width_scan(plane: pd.DataFrame | None, coll: pd.DataFrame | None, axes=
 
     ``axes``: three Axes (default: a new 14 x 4 in figure).  Returns the Figure.
     """
-    if axes is None:
-        import matplotlib.pyplot as plt
-        fig, ax = plt.subplots(1, 3, figsize=(14, 4))
-    else:
-        ax = list(axes)
-        if len(ax) != 3:
-            raise ValueError(f"plot_width_scan needs 3 axes (got {len(ax)})")
-        fig = ax[0].figure
+    fig, grid = axes_grid(axes, 1, 3, (14, 4), "plot_width_scan")
+    ax = grid[0]
     if plane is not None and len(plane):
         ax[0].plot(plane["width_d"], 100 * plane["mu_error"], "o-", label="plane: bulk mu vs tan theta [%]")
         ax[0].plot(plane["width_d"], 100 * (plane["phi_bulk"] / plane["phi_bulk"].iloc[-1] - 1), "s-",
