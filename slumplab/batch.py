@@ -208,17 +208,17 @@ def run_batch(spec_path: Path, out: Path | None, jobs: int = 1, nprocs: int = 1)
 
 def report(spec_path: Path, out: Path | None) -> None:
     """Tabulate the finished runs of a batch (``table.csv``) and plot them against the laws."""
-    from analysis.laws import plot_aspect_sweep, summarise_batch
+    from analysis.laws import save_aspect_sweep_figure, summarise_batch
     spec, runs = expand_batch(spec_path)
     out = out or Path("runs") / spec["name"]
     table = summarise_batch(out, list(runs))
     table.to_csv(out / "table.csv", index=False)
     print(table.to_string(index=False))
     if "aspect_ratio" in spec["sweep"]:
-        plot_aspect_sweep(table, out / "runout_vs_aspect.png")
+        save_aspect_sweep_figure(table, out / "runout_vs_aspect.png")
     if spec.get("reference_values"):
-        from analysis.accuracy import accuracy_table, plot_accuracy
+        from analysis.accuracy import accuracy_table, save_accuracy_figure
         acc = accuracy_table(out, spec)
         acc.to_csv(out / "accuracy.csv", index=False)
         print(acc.to_string(index=False))
-        plot_accuracy(acc, out / "accuracy.png")
+        save_accuracy_figure(acc, out / "accuracy.png")

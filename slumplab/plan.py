@@ -248,7 +248,7 @@ def continuum_closure(scene: Scene) -> dict:
                 "source": "scene continuum.mu_s/mu_2/I0"}
     if c.get("closure") is not None:
         try:
-            vals = read_closure(c["closure"], require=("mu_s", "mu_2", "I0"))
+            vals = read_closure(c["closure"], require=("mu_s", "mu_2", "I0"), kind="dry")
         except ValueError as exc:
             raise SceneError("continuum.closure", c["closure"], str(exc)) from None
         out = {k: float(vals[k]) for k in ("mu_s", "mu_2", "I0")}

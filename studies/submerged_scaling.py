@@ -5,7 +5,7 @@ The submerged collapse of Rondon, Pouliquen & Aussillous (2011) is too costly at
 :func:`scaled_scene` writes a Rondon scene for other grains, keeping the Stokes number St (or the
 drainage ratio T_drain / T_fall), the density ratio and phi0 - phi_c, or shrinking the geometry;
 :func:`scaling_table` gives the numbers of each option (grain counts and time steps from
-``slumplab.dem.dem_setup``, wall-time estimates from the measured LIGGGHTS rate).
+``slumplab.engines.column.dem_setup``, wall-time estimates from the measured LIGGGHTS rate).
 ``cfddem_cases/scenes/rondon_*.yaml`` are its scenes (``tests``).
 
     python -m studies.submerged_scaling [table] [--out docs/data/submerged_scaling.csv]
@@ -23,7 +23,7 @@ import pandas as pd
 
 from analysis.submerged import RONDON, RONDON_CASES, time_scales
 from slumpcore import atomic_write_text
-from slumplab import dem
+from slumplab.engines import column
 from slumplab.scene import scene_from_dict
 
 from ._study import DOCS_DATA, run_stages
@@ -136,7 +136,7 @@ def scaling_table(options: Sequence[tuple] | None = None) -> pd.DataFrame:
     Returns
     -------
     pandas.DataFrame
-        Per row: d, eta, L0, H0, H0/d, St, r, grains (flowing, from ``slumplab.dem.dem_setup``), base
+        Per row: d, eta, L0, H0, H0/d, St, r, grains (flowing, from ``slumplab.engines.column.dem_setup``), base
         grains, DEM step, T_fall, T_drain / T_fall, creep estimate T_drain dphi / phi0 (dphi 0.05),
         simulated time, grain-steps and the wall-time estimate on the 2 free cores.
     """
@@ -150,7 +150,7 @@ def scaling_table(options: Sequence[tuple] | None = None) -> pd.DataFrame:
         for case in ("loose", "dense"):
             raw = scaled_scene(case, d, keep, lam)
             sc = scene_from_dict(raw)
-            ds = dem.dem_setup(sc)
+            ds = column.dem_setup(sc)
             H0, eta, phi0 = raw["column"]["height"], raw["fluid"]["viscosity"], RONDON_CASES[case]["phi0"]
             ts = time_scales(H0, RONDON["rho_s"], RONDON["rho_f"], eta, d, phi0)
             t_end = raw["run"]["end_time"]

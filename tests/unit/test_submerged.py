@@ -222,7 +222,7 @@ def test_plot_puts_a_simulation_beside_the_data(tmp_path, time_scale):
 def test_rondon_scenes_validate_and_keep_the_dimensionless_numbers(case):
     from pathlib import Path
 
-    from slumplab.physics import plan_physics
+    from slumplab.plan import plan_physics
     from slumplab.scene import load_scene
 
     sc = load_scene(Path(__file__).resolve().parents[2] / "cfddem_cases" / "scenes" / f"rondon_{case}.yaml")
