@@ -47,7 +47,7 @@ accuracy-dem: setup
 
 ## LIGGGHTS throughput at 1 and 2 MPI ranks for the default scene (docs/benchmarks.md)
 benchmark-dem: setup
-	$(PY) -m slumplab.benchmark --scene $(SCENE)
+	$(PY) -m studies.dem_benchmark --scene $(SCENE)
 
 ## Coarse-graining speed: CoarseGrainer.compute vs a reference loop, 50k grains, 200x100 grid (docs/benchmarks.md)
 .PHONY: benchmark-cg
@@ -80,12 +80,12 @@ continuum: solvers
 
 ## Continuum study: Bagnold check vs mesh, a = 2 mesh convergence, continuum vs DEM; docs/figures/continuum_*
 continuum-study: solvers
-	$(PY) continuum_reference/study.py
+	$(PY) -m studies.continuum
 
 .PHONY: validate-cfddem
 ## CFD-DEM validation ladder (single sphere, packed bed vs Ergun, hindered settling vs Richardson-Zaki)
 validate-cfddem: solvers
-	$(PY) -m slumplab.cfddem_validation
+	$(PY) -m studies.cfddem_validation
 
 ## Coarse-graining study: maps of three dry-batch collapses, kernel-width scan (plane + collapse), momentum balance
 cg-study: setup
@@ -99,11 +99,11 @@ cg-study: setup
 .PHONY: submerged submerged-study
 ## Submerged Rondon collapse: loose (sedimented) and dense piles side by side, contrast, maps, immersed closure fit
 submerged: solvers
-	$(PY) cfddem_cases/submerged_study.py pair figures closure --jobs $(JOBS)
+	$(PY) -m studies.submerged pair figures closure --jobs $(JOBS)
 
 ## Submerged sensitivity (phi0, grain size, Stokes number, drag law) and the coupling-interval checks of the bed stabilisation
 submerged-study: submerged
-	$(PY) cfddem_cases/submerged_study.py coupling sensitivity --jobs $(JOBS)
+	$(PY) -m studies.submerged coupling sensitivity --jobs $(JOBS)
 
 ## Remove all run output (runs/)
 clean-runs:

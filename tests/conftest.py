@@ -2,19 +2,14 @@
 from __future__ import annotations
 
 import copy
-import sys
 from pathlib import Path
 
 import pytest
 
+from slumplab.scene import parse_yaml
+
 REPO = Path(__file__).resolve().parents[1]
 DEFAULT_SCENE = REPO / "dem_cases" / "scenes" / "default.yaml"
-
-# make ``import slumplab`` / ``import analysis`` work however pytest is started
-if str(REPO) not in sys.path:
-    sys.path.insert(0, str(REPO))
-
-from slumplab.scene import parse_yaml  # noqa: E402  (after the path fix)
 
 
 def default_raw() -> dict:

@@ -1,6 +1,6 @@
 """The continuum reference study (``make continuum-study``): exact check, mesh convergence, DEM.
 
-    python continuum_reference/study.py [bagnold] [convergence] [convergence_bg] [dem] [hard] [figures] [tables]
+    python -m studies.continuum [bagnold] [convergence] [convergence_bg] [dem] [hard] [figures] [tables]
 
 (default: all, in that order; about 1.5 h on 2 shared cores)
 
@@ -15,34 +15,48 @@
 * ``hard``: an a = 10 column, regularised and not -> hard.csv (finished, or the solver's message)
 * ``figures``: docs/figures/continuum_*.png from those tables; ``tables``: their markdown
 
-Every collapse is a run folder under runs/continuum-study/ (finished ones are reused).
+Every collapse is a run folder under runs/continuum-study/ (finished ones are reused).  Needs the
+solver (``make solvers``).
 """
 from __future__ import annotations
 
+import argparse
 import json
 import math
-import sys
-import time
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import yaml
 
-REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO))
+from analysis import foam
+from analysis.closures import bagnold_flux, bagnold_profile, read_closure
+from slumpcore import G
+from slumplab.engines.continuum import Rheology, run_solver, write_incline_case
+from slumplab.run import run_scene
+from slumplab.scene import parse_yaml, scene_from_dict
+from studies._study import DOCS_DATA, DOCS_FIGURES, REPO, RUNS, run_stages
 
-from analysis import foam  # noqa: E402
-from slumplab import continuum as cont  # noqa: E402
-from slumplab.physics import plan_physics  # noqa: E402
-from slumplab.scene import parse_yaml, scene_from_dict  # noqa: E402
-
-OUT = REPO / "runs" / "continuum-study"
-FIG = REPO / "docs" / "figures"
+OUT = RUNS / "continuum-study"
+FIG = DOCS_FIGURES
 CLOSURE = "docs/data/closure_incline.yaml"
-DEM_SWEEP = REPO / "runs" / "dem-aspect-sweep"
+DEM_SWEEP = RUNS / "dem-aspect-sweep"
 MESHES = (10, 20, 40)
-DEM_PERIODIC = REPO / "docs" / "data" / "dem_aspect_sweep_periodic.csv"
+DEM_PERIODIC = DOCS_DATA / "dem_aspect_sweep_periodic.csv"
+
+
+def _closure() -> dict:
+    """mu_s, mu_2, I0 and phi_max of the incline closure."""
+    return read_closure(REPO / CLOSURE, require=("mu_s", "mu_2", "I0", "phi_max"))
+
+
+def _u_bagnold(z, h: float, angle: float, rh: Rheology):
+    """The Bagnold velocity profile of the rheology ``rh`` (:func:`analysis.closures.bagnold_profile`)."""
+    return bagnold_profile(z, h, angle, rh.mu_s, rh.mu_2, rh.I0, rh.d, rh.phi)
+
+
+def _q_bagnold(h: float, angle: float, rh: Rheology) -> float:
+    return bagnold_flux(h, angle, rh.mu_s, rh.mu_2, rh.I0, rh.d, rh.phi)
 
 
 def _with_periodic(d: pd.DataFrame) -> pd.DataFrame:
@@ -60,33 +74,32 @@ def _run(scene_dict: dict, name: str) -> dict:
     folder = OUT / name
     if (folder / "DONE").is_file():
         return json.loads((folder / "summary.json").read_text())
-    scene = scene_from_dict(scene_dict)
-    return cont.run_scene(scene, plan_physics(scene), folder, force=True)
+    return run_scene(scene_from_dict(scene_dict), folder, nprocs=1, force=True)
 
 
 def bagnold() -> pd.DataFrame:
     """Velocity-profile and flux error of the steady incline against Bagnold, against mesh size."""
-    rh0 = cont.read_closure(REPO / CLOSURE)
+    rh0 = _closure()
     rows = []
     for n in (5, 10, 20, 40, 80):
         for angle in (22.0, 26.0):
             h = 0.02
             # the cap rule of the collapse runs: 1000 x the viscosity scale rho sqrt(g h) h
             rho = rh0["phi_max"] * 2500.0
-            rh = cont.Rheology(mu_s=rh0["mu_s"], mu_2=rh0["mu_2"], I0=rh0["I0"], d=0.002,
+            rh = Rheology(mu_s=rh0["mu_s"], mu_2=rh0["mu_2"], I0=rh0["I0"], d=0.002,
                                rho_s=2500.0, phi=rh0["phi_max"],
-                               eta_max=1000.0 * rho * math.sqrt(9.81 * h) * h, source=CLOSURE)
-            case = cont.write_incline_case(OUT / "bagnold" / f"n{n}_a{angle:g}", rh, angle, h, n,
+                               eta_max=1000.0 * rho * math.sqrt(G * h) * h, source=CLOSURE)
+            case = write_incline_case(OUT / "bagnold" / f"n{n}_a{angle:g}", rh, angle, h, n,
                                            end_time=8.0, write_interval=1.0)
-            rc, log, wall = cont.run_solver(case)
+            rc, log, wall = run_solver(case)
             z, U = foam.column_profile(case, "U")
             u = U[:, 0]
-            ue = cont.bagnold_profile(z, h, angle, rh)
-            us = float(cont.bagnold_profile(h, h, angle, rh))
+            ue = _u_bagnold(z, h, angle, rh)
+            us = float(_u_bagnold(h, h, angle, rh))
             q = float(np.sum(u) * h / n)
             rows.append({"cells": n, "angle_deg": angle, "profile_error": float(np.max(np.abs(u - ue)) / us),
-                         "flux_error": q / cont.bagnold_flux(h, angle, rh) - 1.0,
-                         "surface_speed_error": float(u[-1] / cont.bagnold_profile(z[-1], h, angle, rh) - 1),
+                         "flux_error": q / _q_bagnold(h, angle, rh) - 1.0,
+                         "surface_speed_error": float(u[-1] / _u_bagnold(z[-1], h, angle, rh) - 1),
                          "wall_time_s": wall, "ok": rc == 0})
             print(rows[-1], flush=True)
     df = pd.DataFrame(rows)
@@ -191,15 +204,9 @@ def hard() -> pd.DataFrame:
     return df
 
 
-def _plt():
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    return plt
-
-
 def figures() -> None:
-    plt = _plt()
+    import matplotlib.pyplot as plt
+
     FIG.mkdir(parents=True, exist_ok=True)
     if (OUT / "bagnold.csv").is_file():
         b = pd.read_csv(OUT / "bagnold.csv")
@@ -212,8 +219,8 @@ def figures() -> None:
         ax.set_title("steady incline vs Bagnold"); ax.legend(fontsize=7); ax.grid(alpha=0.3, which="both")
         fig.tight_layout(); fig.savefig(FIG / "continuum_bagnold_error.png", dpi=120); plt.close(fig)
         # profile on 20 cells
-        rh0 = cont.read_closure(REPO / CLOSURE)
-        rh = cont.Rheology(mu_s=rh0["mu_s"], mu_2=rh0["mu_2"], I0=rh0["I0"], d=0.002, rho_s=2500.0,
+        rh0 = _closure()
+        rh = Rheology(mu_s=rh0["mu_s"], mu_2=rh0["mu_2"], I0=rh0["I0"], d=0.002, rho_s=2500.0,
                            phi=rh0["phi_max"])
         fig, ax = plt.subplots(figsize=(4.5, 3.6))
         for angle in (22.0, 26.0):
@@ -221,7 +228,7 @@ def figures() -> None:
             if case.is_dir():
                 z, U = foam.column_profile(case, "U")
                 zz = np.linspace(0, 0.02, 200)
-                ax.plot(cont.bagnold_profile(zz, 0.02, angle, rh), zz / 0.002, "k-", lw=0.8)
+                ax.plot(_u_bagnold(zz, 0.02, angle, rh), zz / 0.002, "k-", lw=0.8)
                 ax.plot(U[:, 0], z / 0.002, "o", ms=3, label=f"slumpMuIFoam, {angle:g} deg")
         ax.set_xlabel("u [m/s]"); ax.set_ylabel("z / d"); ax.set_title("incline: 20 cells, line: Bagnold")
         ax.legend(fontsize=7); fig.tight_layout()
@@ -279,7 +286,7 @@ def figures() -> None:
                     s = pd.read_csv(ts)
                     sc = yaml.safe_load((run / "scene.yaml").read_text())
                     L0, H0 = sc["column"]["length"], sc["column"]["height"]
-                    ax.plot(s["t"] / math.sqrt(H0 / 9.81), (s["front"] - L0) / L0, style, color=col,
+                    ax.plot(s["t"] / math.sqrt(H0 / G), (s["front"] - L0) / L0, style, color=col,
                             label=f"a = {key} {lab}")
         ax.set_xlabel("t / sqrt(H0 / g)"); ax.set_ylabel("(L(t) - L0) / L0"); ax.set_xlim(0, 8)
         ax.legend(fontsize=6, ncol=2); ax.grid(alpha=0.3)
@@ -329,10 +336,24 @@ def _dem_profile(ax, run: Path) -> None:
         print(f"no DEM profile from {run}: {exc}")
 
 
+# ---- stages -------------------------------------------------------------------------------------
+def _stage(fn):
+    """A stage of ``fn()``: the study's folder made first."""
+    def stage(args: argparse.Namespace) -> None:
+        OUT.mkdir(parents=True, exist_ok=True)
+        fn()
+    stage.__doc__ = fn.__doc__
+    return stage
+
+
+STAGES = {name: _stage(fn) for name, fn in (
+    ("bagnold", bagnold), ("convergence", convergence), ("convergence_bg", convergence_bg),
+    ("dem", dem), ("hard", hard), ("figures", figures), ("tables", tables))}
+
+
+def main(argv=None) -> int:
+    return run_stages(__doc__, STAGES, argv)
+
+
 if __name__ == "__main__":
-    OUT.mkdir(parents=True, exist_ok=True)
-    steps = sys.argv[1:] or ["bagnold", "convergence", "convergence_bg", "dem", "hard", "figures", "tables"]
-    t0 = time.perf_counter()
-    for step in steps:
-        globals()[step]()
-    print(f"continuum study: {' '.join(steps)} done in {time.perf_counter() - t0:.0f} s")
+    raise SystemExit(main())

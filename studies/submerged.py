@@ -1,8 +1,8 @@
 """The submerged Rondon collapse (issue 5): ``make submerged`` and ``make submerged-study``.
 
-    python cfddem_cases/submerged_study.py [pair] [figures] [closure] [sensitivity] [coupling] [--jobs 2]
+    python -m studies.submerged [pair] [figures] [closure] [coupling] [sensitivity] [tables] [--jobs 2]
 
-(default: ``pair figures closure``; ``make submerged-study`` adds ``sensitivity coupling``)
+(default: ``pair figures closure``; ``make submerged-study`` adds ``coupling sensitivity``)
 
 * ``pair``: the loose and the dense pile of ``cfddem_cases/scenes/rondon_{loose,dense}.yaml``
   (2 mm grains, St = 0.066), one rank each, side by side -> runs/submerged/{loose,dense}
@@ -12,19 +12,19 @@
 * ``closure``: coarse-grained fields of both runs (``python -m analysis cg``), the immersed
   closure points and the fit of mu(J), phi(J) and the dilatancy K (``python -m analysis.viscous``)
   -> runs/submerged/closure, docs/data/closure_immersed.yaml
+* ``coupling``: the bed stabilisation against the coupling interval on the small dense demo
+  (cfddem_cases/scenes/submerged_dense.yaml) -> docs/data/cfddem_coupling_interval.csv, and on
+  the main pair's loose pile -> docs/data/cfddem_coupling_rondon.csv
 * ``sensitivity``: the 1.5 mm pair, the pair at St = 1, the Beetstra drag law on the pair, and
   phi0 = 0.585 (the dense pile's geometry), each with the contrast observables and the wall time
   -> docs/data/submerged_sensitivity.csv
 * ``tables``: the markdown tables of docs/submerged.md from the files above
-* ``coupling``: the bed stabilisation against the coupling interval on the small dense demo
-  (cfddem_cases/scenes/submerged_dense.yaml) -> docs/data/cfddem_coupling_interval.csv
 
 Every run is a run folder (a finished one is reused, never overwritten); the tables are written
-atomically.  A study stage needs the runs of ``pair``.
+atomically.  A study stage needs the runs of ``pair``.  ``--jobs``: runs at once (1 rank each).
 """
 from __future__ import annotations
 
-import argparse
 import json
 import shutil
 import subprocess
@@ -37,16 +37,16 @@ import numpy as np
 import pandas as pd
 import yaml
 
-REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO))
+from slumpcore import G, atomic_write_text
+from slumplab.batch import set_dotted
+from slumplab.rundir import OWNER, scene_hash
+from slumplab.scene import load_scene
+from studies._study import DOCS_DATA, DOCS_FIGURES, REPO, RUNS, run_stages
 
-from slumplab.batch import set_dotted  # noqa: E402
-from slumplab.rundir import atomic_write_text  # noqa: E402
-
-OUT = REPO / "runs" / "submerged"
+OUT = RUNS / "submerged"
 SCENES = REPO / "cfddem_cases" / "scenes"
-FIG = REPO / "docs" / "figures"
-DATA = REPO / "docs" / "data"
+FIG = DOCS_FIGURES
+DATA = DOCS_DATA
 PY = sys.executable
 
 
@@ -82,7 +82,7 @@ def run_all(jobs: list[tuple[Path, Path]], n_parallel: int = 2, runner: list[str
             # a finished run of an earlier version of the scene: kept aside, never overwritten
             old = folder.with_name(f"{folder.name}.superseded-{time.strftime('%Y%m%d-%H%M%S')}")
             folder.rename(old)
-            print(f"submerged_study: {folder.name}: the scene changed; the finished run moved to {old.name}",
+            print(f"submerged: {folder.name}: the scene changed; the finished run moved to {old.name}",
                   flush=True)
         folder.parent.mkdir(parents=True, exist_ok=True)
         log = folder.parent / f"{folder.name}.log"
@@ -94,7 +94,7 @@ def run_all(jobs: list[tuple[Path, Path]], n_parallel: int = 2, runner: list[str
                                 cwd=REPO, stdout=fh, stderr=subprocess.STDOUT).returncode
         wall = time.perf_counter() - t0
         status = "done" if rc == 0 else f"failed (exit {rc}, see {log.relative_to(REPO)})"
-        print(f"submerged_study: {folder.name}: {status} in {wall:.0f} s", flush=True)
+        print(f"submerged: {folder.name}: {status} in {wall:.0f} s", flush=True)
         return {"run": folder.name, "status": status, "wall_s": wall}
 
     with ThreadPoolExecutor(n_parallel) as ex:
@@ -103,19 +103,15 @@ def run_all(jobs: list[tuple[Path, Path]], n_parallel: int = 2, runner: list[str
 
 def _same_scene(scene: Path, folder: Path) -> bool:
     """Whether the finished run in ``folder`` is a run of the scene file ``scene``."""
-    from slumplab.rundir import OWNER, scene_hash
-    from slumplab.scene import load_scene
     owner = folder / OWNER
     return owner.is_file() and owner.read_text().strip() == scene_hash(load_scene(scene).to_yaml())
 
 
 def _reuse_preparation(source: Path, scene: Path, folder: Path) -> None:
     """Start the run folder of ``scene`` with the finished packing of the run ``source``: the
-    engine reuses a finished ``prep/`` of its own folder (``slumplab.dem.prepare_column``)."""
-    from slumplab.rundir import OWNER, scene_hash
-    from slumplab.scene import load_scene
+    engine reuses a finished ``prep/`` of its own folder (``slumplab.engines.column.prepare_column``)."""
     if not (source / "prep" / "prep_done.json").is_file():
-        raise SystemExit(f"submerged_study: {folder.name} needs the finished packing of {source}")
+        raise SystemExit(f"submerged: {folder.name} needs the finished packing of {source}")
     if folder.exists():
         shutil.rmtree(folder)            # unfinished (the caller checked DONE)
     folder.mkdir(parents=True)
@@ -130,7 +126,7 @@ def pair(jobs: int) -> None:
                     (SCENES / "rondon_dense.yaml", OUT / "dense")], jobs)
     bad = [r for r in recs if r["status"] not in ("done", "reused")]
     if bad:
-        raise SystemExit(f"submerged_study: {bad}")
+        raise SystemExit(f"submerged: {bad}")
 
 
 def figures() -> None:
@@ -175,7 +171,7 @@ def closure() -> None:
         tables.append(str(fields.relative_to(REPO)))   # relative: the closure file names them
         sc = yaml.safe_load((OUT / case / "scene.yaml").read_text())
         d.append(sc["grains"]["diameter"])
-        weight.append((sc["grains"]["density"] - sc["fluid"]["density"]) * 9.81 * 0.55 * sc["column"]["height"])
+        weight.append((sc["grains"]["density"] - sc["fluid"]["density"]) * G * 0.55 * sc["column"]["height"])
     shutil.copyfile(DATA / "closure_incline_invariant.yaml", out / "closure_immersed.yaml")
     # mu_1 held at the dry mu_s of the same grains (the contact friction at J -> 0): the points
     # lie at J > 5e-4, where a free mu_1 trades off against J0 (it runs to 0)
@@ -200,7 +196,7 @@ SENSITIVITY = {
     # (the main pair's scenes at that step, names kept: the pair as first run)
     "courant": ("rondon_loose", "rondon_dense", {**_CFL, "name": {"loose": "rondon-loose", "dense": "rondon-dense"}}),
     "d_1.5mm": ("rondon_loose_d1.5", "rondon_dense_d1.5", {}),
-    # St = 0.99 (eta 21.5 mPa s): about the largest St without added mass (slumplab.physics); it brings the
+    # St = 0.99 (eta 21.5 mPa s): about the largest St without added mass (slumplab.plan); it brings the
     # viscous number at the fall rate, eta / (P T_fall), to 1.75 x the experiment's (26 x for St kept)
     # (the piles of the main pair, prepared in the main liquid: only the collapse liquid changes)
     "St_1": ("rondon_loose", "rondon_dense", {"fluid.viscosity": 0.0215, "prep_from": "pair", **_CFL,
@@ -432,20 +428,14 @@ def tables() -> None:
     print("\n".join(lines))
 
 
+STAGES = {"pair": lambda a: pair(a.jobs), "figures": lambda a: figures(),
+          "closure": lambda a: closure(), "coupling": lambda a: coupling(a.jobs),
+          "sensitivity": lambda a: sensitivity(a.jobs), "tables": lambda a: tables()}
+
+
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="cfddem_cases/submerged_study.py")
-    ap.add_argument("stages", nargs="*", default=["pair", "figures", "closure"],
-                    choices=["pair", "figures", "closure", "sensitivity", "coupling", "tables"])
-    ap.add_argument("--jobs", type=int, default=2, help="runs at once (1 rank each)")
-    a = ap.parse_args(argv)
-    for stage in a.stages:
-        t0 = time.perf_counter()
-        {"pair": lambda: pair(a.jobs), "figures": figures, "closure": closure,
-         "sensitivity": lambda: sensitivity(a.jobs), "coupling": lambda: coupling(a.jobs),
-         "tables": tables}[stage]()
-        print(f"submerged_study: {stage} done in {time.perf_counter() - t0:.0f} s", flush=True)
-    return 0
+    return run_stages(__doc__, STAGES, argv, default=["pair", "figures", "closure"])
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    raise SystemExit(main())

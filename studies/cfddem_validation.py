@@ -13,9 +13,22 @@ Cases (docs/validation-cfddem.md):
    (1954), U = U_i eps^n, n = 4.65 at low Re, exponent within 10 % (Di Felice at phi = 0.05-0.2;
    Gidaspow at phi = 0.03-0.15, its Wen-Yu branch: below eps = 0.8 it switches to Ergun).
 
-Writes ``cfddem_cases/validation/validation.json`` (a list of records: case, measured, reference,
-relative_error, tolerance, passed, plus case details) and figures into ``docs/figures/``; the runs go
-to ``build/cfddem_validation/`` (ignored).
+    python -m studies.cfddem_validation [ladder] [figures] [accuracy] [submerged] [--quick] [--runs RUN ...]
+
+(default: ``ladder``)
+
+* ``ladder``: the three rungs and the volume and momentum bookkeeping of every exchange ->
+  ``cfddem_cases/validation/validation.json`` (a list of records: case, measured, reference,
+  relative_error, tolerance, passed, plus case details) and the figures
+  ``docs/figures/cfddem_{single_sphere,packed_bed,hindered_settling}.png``; exits 1 when a
+  record is out of tolerance.  ``--quick``: Gidaspow only (skips the other drag models)
+* ``figures``: the same figures redrawn from validation.json (its time series are the short ones)
+* ``accuracy``: cell size, smoothing length and coupling interval against error and wall time ->
+  ``cfddem_cases/validation/accuracy_cost.json`` (and a markdown table on the screen)
+* ``submerged``: basal pressure and front of finished submerged collapse runs (``--runs``) ->
+  ``docs/figures/cfddem_submerged_collapse.png``
+
+The cases are written afresh under ``runs/cfddem_validation/``.  Needs the solver (``make solvers``).
 """
 from __future__ import annotations
 
@@ -28,37 +41,18 @@ from pathlib import Path
 
 import numpy as np
 
+from analysis.cfddem import read_coupling_log
 from analysis.io import dump_files, read_frame
+from slumpcore import ergun_gradient, stokes_settling_speed, terminal_velocity
+from slumplab.backends.cfddem_case import (CaseSpec, Patch, lattice_grains, random_grains, run_case,
+                                           write_case)
+from studies._study import DOCS_FIGURES, REPO, RUNS, run_stages
 
-from . import cfddem
-from .cfddem import CaseSpec, Patch
-
-REPO = cfddem.REPO
 OUT_JSON = REPO / "cfddem_cases" / "validation" / "validation.json"
-FIGURES = REPO / "docs" / "figures"
-WORK = REPO / "build" / "cfddem_validation"
-G = 9.81
+ACCURACY_JSON = OUT_JSON.parent / "accuracy_cost.json"
+FIGURES = DOCS_FIGURES
+WORK = RUNS / "cfddem_validation"
 PERIODIC_XY = {k: Patch("cyclic") for k in ("xmin", "xmax", "ymin", "ymax")}
-
-
-def schiller_naumann_terminal(d: float, rho_s: float, rho_f: float, mu: float) -> float:
-    """Terminal velocity [m/s] of a sphere with C_D = 24/Re (1 + 0.15 Re^0.687) (bisection)."""
-    w = math.pi / 6 * d**3 * (rho_s - rho_f) * G
-
-    def drag(u: float) -> float:
-        return 3 * math.pi * mu * d * u * (1 + 0.15 * (rho_f * u * d / mu) ** 0.687)
-
-    lo, hi = 0.0, 100.0
-    for _ in range(200):
-        mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if drag(mid) < w else (lo, mid)
-    return 0.5 * (lo + hi)
-
-
-def ergun_gradient(eps: float, us: float, d: float, rho_f: float, mu: float) -> float:
-    """Ergun (1952) frictional pressure gradient -dP/dz [Pa/m] at superficial velocity ``us``."""
-    return (150 * mu * (1 - eps) ** 2 * us / (eps**3 * d * d)
-            + 1.75 * rho_f * (1 - eps) * us * us / (eps**3 * d))
 
 
 def _record(case: str, measured: float, reference: float, tolerance: float | None, **extra) -> dict:
@@ -83,8 +77,8 @@ def single_sphere(name: str, d: float, rho_s: float, rho_f: float, mu: float, t_
                     patches=dict(PERIODIC_XY), dt_dem=dt_dem, coupling_interval=20,
                     end_time=t_end, smoothing_length=sigma_d * d, drag=drag,
                     dump_interval=t_end / 100)
-    case = cfddem.write_case(_fresh(WORK / name), spec)
-    wall = cfddem.run_case(case, nprocs=1)
+    case = write_case(_fresh(WORK / name), spec)
+    wall = run_case(case, nprocs=1)
     t, vz = [], []
     for f in dump_files(case / "post"):
         fr = read_frame(f)
@@ -94,8 +88,8 @@ def single_sphere(name: str, d: float, rho_s: float, rho_f: float, mu: float, t_
     tail = t >= 0.8 * t[-1]
     u = float(vz[tail].mean())
     drift = float((vz[tail].max() - vz[tail].min()) / u)
-    ut_sn = schiller_naumann_terminal(d, rho_s, rho_f, mu)
-    ut_st = (rho_s - rho_f) * G * d * d / (18 * mu)
+    ut_sn = terminal_velocity(d, rho_s, rho_f, mu)
+    ut_st = stokes_settling_speed(d, rho_s, rho_f, mu)
     ref = ut_st if reference == "Stokes" else ut_sn
     re = rho_f * u * d / mu
     log(f"  {name}: U = {u:.5g} m/s (Re = {re:.3g}), {reference} {ref:.5g} m/s, "
@@ -116,7 +110,7 @@ def packed_bed(name: str, us: float, drag: str = "Gidaspow", d: float = 1e-3, rh
     L = (nx * dx, nx * dx, nz * dx)
     z_bed = (4 * dx, 16 * dx)
     a = L[0] / 10                                   # bcc cube edge 1.2 d: 10 cubes across
-    corners = cfddem.lattice_grains((0, 0, z_bed[0]), (L[0], L[1], z_bed[1]), d, a)
+    corners = lattice_grains((0, 0, z_bed[0]), (L[0], L[1], z_bed[1]), d, a)
     centres = corners.copy()
     centres[:, :3] += a / 2
     centres = centres[centres[:, 2] < z_bed[1]]
@@ -132,8 +126,8 @@ def packed_bed(name: str, us: float, drag: str = "Gidaspow", d: float = 1e-3, rh
                     rho_f=rho_f, nu_f=mu / rho_f, g=0.0, patches=patches, dt_dem=dt_dem,
                     coupling_interval=50, end_time=0.02, smoothing_length=2.5 * d, drag=drag,
                     integrate=False, write_interval=0.02)
-    case = cfddem.write_case(_fresh(WORK / name), spec)
-    wall = cfddem.run_case(case, nprocs=1)
+    case = write_case(_fresh(WORK / name), spec)
+    wall = run_case(case, nprocs=1)
     p = _read_internal_scalar(case / _last_time(case) / "p")
     eps = _read_internal_scalar(case / _last_time(case) / "voidfraction")
     zc = (np.arange(nz) + 0.5) * dx
@@ -199,8 +193,8 @@ def hindered_settling(name: str, phi: float, drag: str, d: float = 1e-3, rho_s: 
     n = tuple(int(round(k / cell_d)) for k in (12, 12, 48))
     L = tuple(np.array(n) * dx)
     n_grains = int(round(phi * L[0] * L[1] * L[2] / (math.pi / 6 * d**3)))
-    grains = cfddem.random_grains(n_grains, (0, 0, 0), L, d, rng)
-    ut = (rho_s - rho_f) * G * d * d / (18 * mu)
+    grains = random_grains(n_grains, (0, 0, 0), L, d, rng)
+    ut = stokes_settling_speed(d, rho_s, rho_f, mu)
     tau = rho_s * d * d / (18 * mu)
     dt_dem = 4e-5
     t_end = 0.3
@@ -209,8 +203,8 @@ def hindered_settling(name: str, phi: float, drag: str, d: float = 1e-3, rho_s: 
                     coupling_interval=interval, end_time=t_end, smoothing_length=sigma_d * d,
                     drag=drag, young_modulus=5e5,
                     dump_interval=0.01)
-    case = cfddem.write_case(_fresh(WORK / name), spec)
-    wall = cfddem.run_case(case, nprocs=1)
+    case = write_case(_fresh(WORK / name), spec)
+    wall = run_case(case, nprocs=1)
     vs, phis = [], []
     for f in dump_files(case / "post"):
         fr = read_frame(f)
@@ -271,7 +265,7 @@ def conservation(cases: list[Path]) -> list[dict]:
     momentum taken from the fluid (relative to the drag's scale), as maxima over all exchanges."""
     vol, mom = 0.0, 0.0
     for case in cases:
-        c = cfddem.read_coupling_log(case)
+        c = read_coupling_log(case)
         vol = max(vol, float(np.max(np.abs(c["volGrains"] + c["volFluid"] - c["volCells"])
                                     / c["volCells"])))
         rows = c["dragScale"] > 0
@@ -289,7 +283,6 @@ def run_all(quick: bool = False, log=print) -> list[dict]:
     """Run the ladder, return the records (also written to validation.json)."""
     WORK.mkdir(parents=True, exist_ok=True)
     t_start = time.time()
-    cfddem.build_solver()
     records: list[dict] = []
     log("slumplab validate-cfddem: single sphere")
     records.append(single_sphere("stokes", d=1e-3, rho_s=2500, rho_f=1000, mu=1.0, t_end=2.0,
@@ -325,8 +318,6 @@ def run_all(quick: bool = False, log=print) -> list[dict]:
 
 def plot(records: list[dict]) -> list[Path]:
     """Figures of the ladder into docs/figures/."""
-    import matplotlib
-    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     FIGURES.mkdir(parents=True, exist_ok=True)
@@ -400,8 +391,6 @@ def plot(records: list[dict]) -> list[Path]:
 def plot_submerged(runs: list[Path]) -> Path:
     """Basal excess pore pressure (under the column, x = L0/4) and front position of submerged
     collapse runs (engine cfddem), for docs/figures/cfddem_submerged_collapse.png."""
-    import matplotlib
-    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     import pandas as pd
 
@@ -446,40 +435,59 @@ def _slim(records: list[dict]) -> list[dict]:
     return slim
 
 
-def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m slumplab.cfddem_validation", description=__doc__.split("\n")[0])
-    ap.add_argument("--quick", action="store_true", help="Gidaspow only (skip the other drag models)")
-    ap.add_argument("--plot-only", action="store_true", help="redraw the figures from validation.json")
-    ap.add_argument("--submerged", nargs="+", metavar="RUN",
-                    help="plot basal pressure and front of finished submerged collapse runs")
-    ap.add_argument("--accuracy", action="store_true",
-                    help="cell size, smoothing and coupling interval against error and wall time")
-    args = ap.parse_args(argv)
-    if args.accuracy:
-        rows = accuracy_cost()
-        out = OUT_JSON.parent / "accuracy_cost.json"
-        out.write_text(json.dumps(rows, indent=1) + "\n")
-        for r in rows:
-            print(f"| {r['knob']} | {r['setting']} | {100 * r['error']:+.2f} % | {r['wall_time_s']:.1f} s |")
-        return 0
-    if args.submerged:
-        print(plot_submerged([Path(r) for r in args.submerged]).relative_to(REPO))
-        return 0
-    if args.plot_only:
-        figs = plot(json.loads(OUT_JSON.read_text()))
-        print("slumplab validate-cfddem: " + ", ".join(str(f.relative_to(REPO)) for f in figs))
-        return 0
+def _rel(path: Path) -> str:
+    return str(Path(path).resolve().relative_to(REPO))
+
+
+# ---- stages -------------------------------------------------------------------------------------
+def ladder(args: argparse.Namespace) -> None:
+    """Run the ladder, write validation.json and the figures; exit 1 when out of tolerance."""
     t0 = time.perf_counter()
     records = run_all(quick=args.quick)
     OUT_JSON.parent.mkdir(parents=True, exist_ok=True)
     OUT_JSON.write_text(json.dumps(_slim(records), indent=1) + "\n")
     figs = plot(records)
     failed = [r["case"] for r in records if r["passed"] is False]
-    print(f"slumplab validate-cfddem: {len(records)} records -> {OUT_JSON.relative_to(REPO)}; figures "
-          + ", ".join(str(f.relative_to(REPO)) for f in figs)
+    print(f"slumplab validate-cfddem: {len(records)} records -> {_rel(OUT_JSON)}; figures "
+          + ", ".join(_rel(f) for f in figs)
           + f"; {time.perf_counter() - t0:.0f} s; " + ("all within tolerance" if not failed else
                                                        "OUT OF TOLERANCE: " + ", ".join(failed)))
-    return 1 if failed else 0
+    if failed:
+        raise SystemExit(1)
+
+
+def figures(args: argparse.Namespace) -> None:
+    """Redraw the figures from validation.json."""
+    figs = plot(json.loads(OUT_JSON.read_text()))
+    print("slumplab validate-cfddem: " + ", ".join(_rel(f) for f in figs))
+
+
+def accuracy(args: argparse.Namespace) -> None:
+    """Cell size, smoothing length and coupling interval against error and wall time."""
+    rows = accuracy_cost()
+    ACCURACY_JSON.write_text(json.dumps(rows, indent=1) + "\n")
+    for r in rows:
+        print(f"| {r['knob']} | {r['setting']} | {100 * r['error']:+.2f} % | {r['wall_time_s']:.1f} s |")
+
+
+def submerged(args: argparse.Namespace) -> None:
+    """Basal pressure and front of the finished submerged collapse runs of ``--runs``."""
+    if not args.runs:
+        raise SystemExit("cfddem_validation: stage submerged needs --runs RUN [RUN ...]")
+    print(_rel(plot_submerged([Path(r) for r in args.runs])))
+
+
+STAGES = {"ladder": ladder, "figures": figures, "accuracy": accuracy, "submerged": submerged}
+
+
+def _arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--quick", action="store_true", help="ladder: Gidaspow only (skip the other drag models)")
+    p.add_argument("--runs", nargs="+", metavar="RUN", default=[],
+                   help="submerged: finished submerged collapse run folders (engine cfddem)")
+
+
+def main(argv=None) -> int:
+    return run_stages(__doc__, STAGES, argv, add_arguments=_arguments, default=["ladder"])
 
 
 if __name__ == "__main__":
