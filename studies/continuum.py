@@ -117,17 +117,22 @@ def observed_order(f: list[float], r: float = 2.0) -> tuple[float, float]:
     return p, f3 + d2 / (r**p - 1.0)
 
 
+def convergence_scene(base: dict, reg: str, n: int) -> dict:
+    """The default column in a domain cut to what it needs (runout ~ 0.17 m), until the front has
+    reached 95 % of its runout (~0.3 s): the 40-cell mesh is affordable."""
+    sc = dict(base, name=f"conv-{reg}-n{n}", domain=dict(base["domain"], length=0.22, height=0.085),
+              run=dict(base["run"], end_time=0.45))
+    sc["continuum"] = dict(base["continuum"], regularisation=reg, cells_across_length=n)
+    return sc
+
+
 def convergence(regs=("lagree",)) -> pd.DataFrame:
+    """The default scene's a = 2 collapse on the meshes of ``MESHES``, for each regularisation."""
     base = parse_yaml((REPO / "continuum_reference" / "scenes" / "default.yaml").read_text())
     rows = []
     for reg in regs:
         for n in MESHES:
-            # the default column in a domain cut to what it needs (runout ~ 0.17 m), until the
-            # front has reached 95 % of its runout (~0.3 s): the 40-cell mesh is affordable
-            sc = dict(base, name=f"conv-{reg}-n{n}", domain=dict(base["domain"], length=0.22, height=0.085),
-                      run=dict(base["run"], end_time=0.45))
-            sc["continuum"] = dict(base["continuum"], regularisation=reg, cells_across_length=n)
-            s = _run(sc, f"conv-{reg}-n{n}")
+            s = _run(convergence_scene(base, reg, n), f"conv-{reg}-n{n}")
             rows.append({"regularisation": reg, "cells_across_length": n, "cell_size_d": 20 / n,
                          "n_cells": s["n_cells"], "runout_normalized": s["runout_normalized"],
                          "final_height_normalized": s["final_height_normalized"],
@@ -155,17 +160,26 @@ def convergence_bg() -> pd.DataFrame:
     return convergence(("barker-gray",))
 
 
+def dem_scene(dem_scene_dict: dict, a: str, phi0: float, n: int) -> dict:
+    """The DEM sweep's scene of aspect ratio ``a`` for the continuum engine: same column and
+    domain, the DEM run's measured phi0, ``n`` cells across L0, mu(I) from ``CLOSURE``."""
+    sc = dict(dem_scene_dict)
+    sc.update(name=f"continuum-a_{a}", engine="continuum",
+              packing={"volume_fraction": round(float(phi0), 4)})
+    sc["fidelity"] = {k: v for k, v in sc["fidelity"].items()}
+    sc["run"] = dict(sc["run"], end_time=max(1.0, float(sc["run"]["end_time"])))
+    sc["continuum"] = {"closure": CLOSURE, "cells_across_length": n}
+    return sc
+
+
 def dem(aspects=("0.5", "1", "2", "3.33", "6.26"), n: int = 10) -> pd.DataFrame:
+    """The dry DEM batch's columns rerun by the continuum engine."""
     rows = []
     for a in aspects:
         dem_run = DEM_SWEEP / f"a_{a}"
         s_dem = json.loads((dem_run / "summary.json").read_text())
-        sc = parse_yaml((DEM_SWEEP / "scenes" / f"a_{a}.yaml").read_text())
-        sc.update(name=f"continuum-a_{a}", engine="continuum",
-                  packing={"volume_fraction": round(float(s_dem["initial_volume_fraction"]), 4)})
-        sc["fidelity"] = {k: v for k, v in sc["fidelity"].items()}
-        sc["run"] = dict(sc["run"], end_time=max(1.0, float(sc["run"]["end_time"])))
-        sc["continuum"] = {"closure": CLOSURE, "cells_across_length": n}
+        sc = dem_scene(parse_yaml((DEM_SWEEP / "scenes" / f"a_{a}.yaml").read_text()), a,
+                       s_dem["initial_volume_fraction"], n)
         s = _run(sc, f"dem-a_{a}")
         rows.append({"aspect_ratio": float(a), "continuum_runout": s["runout_normalized"],
                      "dem_runout": s_dem["runout_normalized"],
@@ -180,18 +194,22 @@ def dem(aspects=("0.5", "1", "2", "3.33", "6.26"), n: int = 10) -> pd.DataFrame:
     return df
 
 
+def hard_scene(reg: str) -> dict:
+    """The a = 10 column (L0 = 2 cm, d = 1 mm, 5 cells across L0) with regularisation ``reg``."""
+    return {"name": f"hard-a10-{reg}", "engine": "continuum",
+            "column": {"length": 0.02, "height": 0.2},
+            "domain": {"length": 0.38, "height": 0.21, "thickness": 0.01},
+            "grains": {"diameter": 0.001}, "packing": {"volume_fraction": 0.6}, "fluid": "air",
+            "run": {"end_time": 1.2, "output_interval": 0.02},
+            "continuum": {"closure": CLOSURE, "cells_across_length": 5, "regularisation": reg}}
+
+
 def hard() -> pd.DataFrame:
     """a = 10 (issue 6, item 5): a tall column with long creeping regions, regularised and not."""
     rows = []
     for reg in ("lagree", "none"):
-        sc = {"name": f"hard-a10-{reg}", "engine": "continuum",
-              "column": {"length": 0.02, "height": 0.2},
-              "domain": {"length": 0.38, "height": 0.21, "thickness": 0.01},
-              "grains": {"diameter": 0.001}, "packing": {"volume_fraction": 0.6}, "fluid": "air",
-              "run": {"end_time": 1.2, "output_interval": 0.02},
-              "continuum": {"closure": CLOSURE, "cells_across_length": 5, "regularisation": reg}}
         try:
-            s = _run(sc, f"hard-a10-{reg}")
+            s = _run(hard_scene(reg), f"hard-a10-{reg}")
             rows.append({"regularisation": reg, "finished": True, "runout_normalized": s["runout_normalized"],
                          "final_height_normalized": s["final_height_normalized"],
                          "front_reached_end_wall": s["front_reached_end_wall"],
