@@ -122,7 +122,8 @@ def convergence_scene(base: dict, reg: str, n: int) -> dict:
     reached 95 % of its runout (~0.3 s): the 40-cell mesh is affordable."""
     sc = dict(base, name=f"conv-{reg}-n{n}", domain=dict(base["domain"], length=0.22, height=0.085),
               run=dict(base["run"], end_time=0.45))
-    sc["continuum"] = dict(base["continuum"], regularisation=reg, cells_across_length=n)
+    sc["continuum"] = dict(base["continuum"], regularisation=reg)
+    sc["fidelity"] = dict(base.get("fidelity", {}), cells_across_length=n)
     return sc
 
 
@@ -166,9 +167,9 @@ def dem_scene(dem_scene_dict: dict, a: str, phi0: float, n: int) -> dict:
     sc = dict(dem_scene_dict)
     sc.update(name=f"continuum-a_{a}", engine="continuum",
               packing={"volume_fraction": round(float(phi0), 4)})
-    sc["fidelity"] = {k: v for k, v in sc["fidelity"].items()}
+    sc["fidelity"] = dict(sc.get("fidelity", {}), cells_across_length=n)
     sc["run"] = dict(sc["run"], end_time=max(1.0, float(sc["run"]["end_time"])))
-    sc["continuum"] = {"closure": CLOSURE, "cells_across_length": n}
+    sc["continuum"] = {"closure": CLOSURE}
     return sc
 
 
@@ -200,8 +201,8 @@ def hard_scene(reg: str) -> dict:
             "column": {"length": 0.02, "height": 0.2},
             "domain": {"length": 0.38, "height": 0.21, "thickness": 0.01},
             "grains": {"diameter": 0.001}, "packing": {"volume_fraction": 0.6}, "fluid": "air",
-            "run": {"end_time": 1.2, "output_interval": 0.02},
-            "continuum": {"closure": CLOSURE, "cells_across_length": 5, "regularisation": reg}}
+            "run": {"end_time": 1.2, "output_interval": 0.02}, "fidelity": {"cells_across_length": 5},
+            "continuum": {"closure": CLOSURE, "regularisation": reg}}
 
 
 def hard() -> pd.DataFrame:
