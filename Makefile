@@ -52,7 +52,7 @@ benchmark-dem: setup
 ## Coarse-graining speed: CoarseGrainer.compute vs a reference loop, 50k grains, 200x100 grid (docs/benchmarks.md)
 .PHONY: benchmark-cg
 benchmark-cg: setup
-	OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 $(PY) -m analysis.bench_cg --out runs/benchmark-cg --previous 49e1773
+	OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 $(PY) -m studies.cg_benchmark --out runs/benchmark-cg --previous 49e1773
 
 ## mu(I), phi(I) from steady flows down a rough incline at 4 angles (JOBS at once, 1 rank each), then the fit
 calibrate: setup
@@ -93,7 +93,7 @@ cg-study: setup
 	$(PY) -m slumplab batch dem_cases/batches/cg_incline.yaml --np 1
 	$(PY) -m slumplab batch dem_cases/batches/cg_balance.yaml --np $(NP)
 	for a in 0.5 2 4; do $(MAKE) --no-print-directory cg RUN=runs/dem-cg-collapse/a_$$a; done
-	$(PY) -m analysis.width_scan --incline runs/cg-incline/angle_deg_24 --collapse runs/dem-cg-collapse/a_2 --out runs/cg-study
+	$(PY) -m studies.cg_width_scan --incline runs/cg-incline/angle_deg_24 --collapse runs/dem-cg-collapse/a_2 --out runs/cg-study
 	$(PY) -m slumplab.replay runs/cg-balance/a_2 --time 0.1 --out runs/cg-study/replay
 
 .PHONY: submerged submerged-study
