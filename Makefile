@@ -51,12 +51,12 @@ accuracy-dem: setup
 
 ## LIGGGHTS throughput at 1 and 2 MPI ranks for the default scene (docs/benchmarks.md)
 benchmark-dem: setup
-	$(PY) -m slumplab.benchmark --scene $(SCENE)
+	$(PY) -m studies.dem_benchmark --scene $(SCENE)
 
 ## Coarse-graining speed: CoarseGrainer.compute vs a reference loop, 50k grains, 200x100 grid (docs/benchmarks.md)
 .PHONY: benchmark-cg
 benchmark-cg: setup
-	OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 $(PY) -m analysis.bench_cg --out runs/benchmark-cg --previous 49e1773
+	OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 $(PY) -m studies.cg_benchmark --out runs/benchmark-cg --previous 49e1773
 
 ## mu(I), phi(I) from steady flows down a rough incline at 4 angles (JOBS at once, 1 rank each), then the fit
 calibrate: setup
@@ -84,12 +84,12 @@ continuum: solvers
 
 ## Continuum study: Bagnold check vs mesh, a = 2 mesh convergence, continuum vs DEM; docs/figures/continuum_*
 continuum-study: solvers
-	$(PY) continuum_reference/study.py
+	$(PY) -m studies.continuum
 
 .PHONY: validate-cfddem
 ## CFD-DEM validation ladder (single sphere, packed bed vs Ergun, hindered settling vs Richardson-Zaki)
 validate-cfddem: solvers
-	$(PY) -m slumplab.cfddem_validation
+	$(PY) -m studies.cfddem_validation
 
 ## Coarse-graining study: maps of three dry-batch collapses, kernel-width scan (plane + collapse), momentum balance
 cg-study: setup
@@ -97,17 +97,17 @@ cg-study: setup
 	$(PY) -m slumplab batch dem_cases/batches/cg_incline.yaml --np 1
 	$(PY) -m slumplab batch dem_cases/batches/cg_balance.yaml --np $(NP)
 	for a in 0.5 2 4; do $(MAKE) --no-print-directory cg RUN=runs/dem-cg-collapse/a_$$a; done
-	$(PY) -m analysis.width_scan --incline runs/cg-incline/angle_deg_24 --collapse runs/dem-cg-collapse/a_2 --out runs/cg-study
+	$(PY) -m studies.cg_width_scan --incline runs/cg-incline/angle_deg_24 --collapse runs/dem-cg-collapse/a_2 --out runs/cg-study
 	$(PY) -m slumplab.replay runs/cg-balance/a_2 --time 0.1 --out runs/cg-study/replay
 
 .PHONY: submerged submerged-study
 ## Submerged Rondon collapse: loose (sedimented) and dense piles side by side, contrast, maps, immersed closure fit
 submerged: solvers
-	$(PY) cfddem_cases/submerged_study.py pair figures closure --jobs $(JOBS)
+	$(PY) -m studies.submerged pair figures closure --jobs $(JOBS)
 
 ## Submerged sensitivity (phi0, grain size, Stokes number, drag law) and the coupling-interval checks of the bed stabilisation
 submerged-study: submerged
-	$(PY) cfddem_cases/submerged_study.py coupling sensitivity --jobs $(JOBS)
+	$(PY) -m studies.submerged coupling sensitivity --jobs $(JOBS)
 
 ## Remove all run output (runs/)
 clean-runs:
