@@ -2,8 +2,12 @@
 
 * ``analysis`` never imports ``slumplab``; it selects no matplotlib backend (only its command
   line, ``analysis/__main__.py``, does) and has no literal g (``slumpcore.G``);
+* the engines (``slumplab/engines``) import neither ``slumplab.run`` (the pipeline calls them, never
+  the other way) nor ``analysis`` (they do not post-process; the pipeline hands them the one
+  measurement they need); the backends import no engine, pipeline or analysis; ``slumpcore``
+  imports nothing of ours;
 * no tracked Python file manipulates ``sys.path`` (the packages are installed, editable, by
-  ``pyproject.toml``).  Expected to fail until the remaining path hacks are removed.
+  ``pyproject.toml``).
 """
 from __future__ import annotations
 
@@ -56,6 +60,61 @@ def test_analysis_selects_no_backend_and_has_no_literal_g(path):
     assert not bad, bad
 
 
+ENGINES = sorted((REPO / "slumplab" / "engines").glob("*.py"))
+BACKENDS = sorted((REPO / "slumplab" / "backends").glob("*.py"))
+CORE = sorted((REPO / "slumpcore").glob("*.py"))
+
+
+def _relative_imports(path: Path, tree: ast.AST) -> list[tuple[int, str]]:
+    """Relative imports of ``path`` resolved to absolute module names."""
+    pkg = path.relative_to(REPO).with_suffix("").parts[:-1]
+    out = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom) and node.level > 0:
+            base = list(pkg[:len(pkg) - node.level + 1])
+            out.append((node.lineno, ".".join(base + ([node.module] if node.module else []))))
+    return out
+
+
+def _all_imports(path: Path) -> list[tuple[int, str]]:
+    tree = ast.parse(path.read_text(), str(path))
+    return _imports(tree) + _relative_imports(path, tree)
+
+
+def test_the_layers_are_found():
+    assert {p.stem for p in ENGINES} >= {"dem", "incline", "cfddem", "continuum"}
+    assert {p.stem for p in BACKENDS} >= {"liggghts", "openfoam", "mpi"} and CORE
+
+
+def test_the_relative_import_resolution():
+    path = REPO / "slumplab" / "engines" / "dem.py"
+    tree = ast.parse("from ..run import run_scene\nfrom . import EngineRecord\nfrom .column import x\n")
+    assert [m for _, m in _relative_imports(path, tree)] == ["slumplab.run", "slumplab.engines",
+                                                             "slumplab.engines.column"]
+
+
+@pytest.mark.parametrize("path", ENGINES, ids=lambda p: str(p.relative_to(REPO)))
+def test_engines_import_neither_the_pipeline_nor_analysis(path):
+    bad = [f"{path.name}:{line} imports {name}" for line, name in _all_imports(path)
+           if name in ("slumplab.run", "analysis") or name.startswith(("slumplab.run.", "analysis."))]
+    assert not bad, bad
+
+
+@pytest.mark.parametrize("path", BACKENDS, ids=lambda p: str(p.relative_to(REPO)))
+def test_backends_import_no_engine_pipeline_or_analysis(path):
+    bad = [f"{path.name}:{line} imports {name}" for line, name in _all_imports(path)
+           if name.startswith(("slumplab.engines", "slumplab.run", "slumplab.plan", "analysis"))]
+    assert not bad, bad
+
+
+@pytest.mark.parametrize("path", CORE, ids=lambda p: str(p.relative_to(REPO)))
+def test_slumpcore_imports_nothing_of_ours(path):
+    ours = ("slumplab", "analysis", "studies")
+    bad = [f"{path.name}:{line} imports {name}" for line, name in _all_imports(path)
+           if name.split(".")[0] in ours]
+    assert not bad, bad
+
+
 def _sys_path_edits(tree: ast.AST) -> list[int]:
     def is_sys_path(n) -> bool:
         return (isinstance(n, ast.Attribute) and n.attr == "path" and isinstance(n.value, ast.Name)
@@ -89,8 +148,6 @@ def test_the_sys_path_check_sees_every_form():
     assert _sys_path_edits(ast.parse(src)) == [2, 3, 4, 5, 6]
 
 
-@pytest.mark.xfail(strict=False, reason="sys.path hacks remain in cfddem_cases/, continuum_reference/ "
-                                        "and tests/conftest.py until the lead removes them (issue 11)")
 def test_no_tracked_file_manipulates_sys_path():
     bad = []
     for path in _tracked_python_files():
