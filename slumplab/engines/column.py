@@ -34,7 +34,7 @@ from ..plan import Plan
 from ..scene import Scene
 from . import EngineRefused
 
-__all__ = ["DemSetup", "dem_setup", "prepare_column", "PackingError", "processor_grid",
+__all__ = ["GrainSetup", "DemSetup", "dem_setup", "prepare_column", "PackingError", "processor_grid",
            "column_params", "run_materials", "grain_file", "sedimentation", "TEMPLATES",
            "Measure", "contact_times", "grain_classes", "primes_from", "REST"]
 
@@ -55,8 +55,9 @@ class PackingError(EngineRefused):
 
 
 @dataclass(frozen=True)
-class DemSetup:
-    """Numbers derived from the scene for the LIGGGHTS inputs (SI units)."""
+class GrainSetup:
+    """Numbers every LIGGGHTS setup derives from a scene (SI units): grain classes, masses,
+    grain count, contact times and time step, dump interval, rest energy, insertion box."""
 
     diameters: tuple
     d_mean: float
@@ -69,8 +70,6 @@ class DemSetup:
     hertz_time: float
     dt: float
     nout: int
-    end_steps: int
-    min_steps: int
     ke_rest: float
     z_insert_top: float
     box_top: float
@@ -78,6 +77,14 @@ class DemSetup:
 
     def to_dict(self) -> dict:
         return asdict(self)
+
+
+@dataclass(frozen=True)
+class DemSetup(GrainSetup):
+    """A column collapse: the steps after the gate removal, at most and before a rest check."""
+
+    end_steps: int
+    min_steps: int
 
 
 def _is_prime(n: int) -> bool:

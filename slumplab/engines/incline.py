@@ -12,7 +12,7 @@ import math
 import re
 import shutil
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
@@ -24,8 +24,8 @@ from ..backends.liggghts import index_variables, run_liggghts
 from ..plan import Plan
 from ..scene import Scene
 from . import EngineRecord, EngineRefused
-from .column import (PHI_INSERT, REST, TEMPLATES, contact_times, grain_classes, grain_file, materials,
-                     primes_from)
+from .column import (PHI_INSERT, REST, TEMPLATES, GrainSetup, contact_times, grain_classes, grain_file,
+                     materials, primes_from)
 
 __all__ = ["NAME", "GEOMETRY", "EFFECTS", "InclineSetup", "incline_setup", "setup", "describe",
            "run", "random_base", "INCLINE_PHI"]
@@ -50,38 +50,20 @@ _CHUNK_FALL = 4.0           # steadiness check every _CHUNK_FALL sqrt(h/g) (on t
 
 
 @dataclass(frozen=True)
-class InclineSetup:
-    """Numbers derived from an incline scene for ``in.incline`` (SI units)."""
+class InclineSetup(GrainSetup):
+    """An incline: the frozen base, the step counts of settling, flow and sampling, gravity."""
 
-    diameters: tuple
-    d_mean: float
-    v_mean: float
-    m_mean: float
-    n_grains: int
     n_base: int
-    phi_nominal: float
-    young_modulus: float
-    rayleigh_time: float
-    hertz_time: float
-    dt: float
-    nout: int
     chunk: int
     settle_steps: int
     max_flow_steps: int
     sample_steps: int
-    ke_rest: float
     z_base_top: float
     z_insert_lo: float
-    z_insert_top: float
-    box_top: float
-    skin: float
     angle_deg: float
     gx: float
     gz: float
     seed_base: int
-
-    def to_dict(self) -> dict:
-        return asdict(self)
 
 
 def random_base(length: float, width: float, d: float, seed: int, zspan: float = _BASE_ZSPAN,
