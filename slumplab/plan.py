@@ -41,6 +41,7 @@ _NEGLIGIBLE = 0.03         # a force below 3 % of the grain weight is left out
 _FLIGHT = 0.1              # drag on grains in flight, relative to their weight
 _PHI_REF = 0.58            # packing used for the permeability estimate
 _DPHI = 0.05               # volume-fraction change of a dilating/compacting pile (Rondon et al. 2011)
+_FLUID_ENGINES = ("cfddem",)   # the engines that carry a fluid
 
 
 @dataclass(frozen=True)
@@ -219,10 +220,16 @@ def plan_physics(scene: Scene) -> Plan:
     else:
         engine = requested
         why = f"requested by scene engine: {requested}"
-        if requested == "dem" and fluid_needed:
+        # dry DEM asked for: the fluid effects are dropped and said so (a dry reference of a
+        # submerged case is a legitimate run); the continuum drops them only in a gas, whose
+        # effects are weak: in a liquid they stay in the plan and the engine refuses them
+        # (slumplab.engines.check_effects), since a single phase without its pore liquid gets
+        # even the contact pressure at rest wrong
+        in_gas = n.get("fluid") == "none" or n["buoyancy_ratio"] <= _NEGLIGIBLE
+        if fluid_needed and (requested == "dem" or (requested not in _FLUID_ENGINES and in_gas)):
             for e in fluid_terms:
                 if e in inc:
-                    exc[e] = f"dropped: engine dem has no fluid ({inc.pop(e)})"
+                    exc[e] = f"dropped: engine {requested} has no fluid ({inc.pop(e)})"
             why += " (fluid effects that the regime calls for are dropped; see excluded)"
     closure = continuum_closure(scene) if engine == "continuum" else {}
     reasons = {"engine": why, **inc, **exc}

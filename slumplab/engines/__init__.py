@@ -78,6 +78,9 @@ def check_effects(engine: ModuleType, plan) -> None:
     missing = [e for e in plan.effects if e not in engine.EFFECTS]
     if missing:
         e = missing[0]
+        others = [n for n, mod in ENGINES.items() if n not in (engine.NAME, "incline")
+                  and e in importlib.import_module(mod).EFFECTS]
+        way = f"engine: {' or '.join(others)}" if others else "no engine models it yet"
         raise EngineRefused(
             f"the plan includes {e} ({plan.reasons.get(e, '')}), which engine {engine.NAME} does not "
-            f"model; set physics.{e}: false to leave it out, or choose another engine")
+            f"model: set physics.{e}: false to leave it out, or use {way}")
