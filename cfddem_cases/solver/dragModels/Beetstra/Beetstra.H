@@ -12,6 +12,15 @@ Description
            *(1/eps + 3 eps phi + 8.4 Re^-0.343)/(1 + 10^(3 phi) Re^-(1+4 phi)/2),
         phi = 1 - eps, Re = eps rho |u_r| d/mu;  beta = 3 pi mu d eps F.
 
+Usage
+    In constant/couplingProperties (the model has no coefficients):
+    \verbatim
+    dragModel       Beetstra;
+    \endverbatim
+
+See also
+    Foam::dragModel
+
 SourceFiles
     Beetstra.C
 
@@ -49,6 +58,7 @@ public:
 
     // Member Functions
 
+        //- Drag coefficient beta [kg/s]
         virtual scalar beta
         (
             const scalar eps,

@@ -12,6 +12,15 @@ Description
     Written as beta = (pi/8) mu d eps^(1-chi) (0.63 sqrt(Re) + 4.8)^2, which
     stays finite at zero slip (the Stokes limit, beta = 2.88 pi mu d eps^(1-chi)).
 
+Usage
+    In constant/couplingProperties (the model has no coefficients):
+    \verbatim
+    dragModel       DiFelice;
+    \endverbatim
+
+See also
+    Foam::dragModel
+
 SourceFiles
     DiFelice.C
 
@@ -49,6 +58,7 @@ public:
 
     // Member Functions
 
+        //- Drag coefficient beta [kg/s]
         virtual scalar beta
         (
             const scalar eps,

@@ -13,6 +13,15 @@ Description
     per grain beta = K V_p/phi.  For a single grain (eps = 1) this is the
     Schiller-Naumann drag; in a fixed bed it gives the Ergun pressure drop.
 
+Usage
+    In constant/couplingProperties (the model has no coefficients):
+    \verbatim
+    dragModel       Gidaspow;
+    \endverbatim
+
+See also
+    Foam::dragModel
+
 SourceFiles
     Gidaspow.C
 
@@ -50,6 +59,7 @@ public:
 
     // Member Functions
 
+        //- Drag coefficient beta [kg/s]
         virtual scalar beta
         (
             const scalar eps,

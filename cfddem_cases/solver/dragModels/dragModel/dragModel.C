@@ -17,33 +17,8 @@ namespace Foam
 
 Foam::dragModel::dragModel(const dictionary& dict, const word& type)
 :
-    coeffs_(dict.subOrEmptyDict(type + "Coeffs"))
+    coeffs_(dict.optionalSubDict(type + "Coeffs"))
 {}
-
-
-// * * * * * * * * * * * * * * * * Selectors * * * * * * * * * * * * * * * //
-
-Foam::autoPtr<Foam::dragModel> Foam::dragModel::New(const dictionary& dict)
-{
-    const word modelType(dict.get<word>("dragModel"));
-
-    Info<< "Selecting drag model " << modelType << endl;
-
-    auto cstrIter = dictionaryConstructorTablePtr_->cfind(modelType);
-
-    if (!cstrIter.found())
-    {
-        FatalIOErrorInLookup
-        (
-            dict,
-            "dragModel",
-            modelType,
-            *dictionaryConstructorTablePtr_
-        ) << exit(FatalIOError);
-    }
-
-    return autoPtr<dragModel>(cstrIter()(dict));
-}
 
 
 // ************************************************************************* //

@@ -15,11 +15,25 @@ Description
     velocity, eps the void fraction there.  beta is what LIGGGHTS receives as
     Ksl (couple/cfd/force/implicit) and what the fluid treats implicitly.
 
-    Selected at run time by the keyword dragModel of couplingProperties;
-    coefficients in the sub-dictionary <model>Coeffs.
+Usage
+    In constant/couplingProperties:
+    \verbatim
+    dragModel       DiFelice;
+    \endverbatim
+
+    \table
+        Property       | Description                    | Required | Default
+        dragModel      | DiFelice, Beetstra or Gidaspow | yes      |
+    \endtable
+
+See also
+    Foam::dragModels::DiFelice
+    Foam::dragModels::Beetstra
+    Foam::dragModels::Gidaspow
 
 SourceFiles
     dragModel.C
+    dragModelNew.C
 
 \*---------------------------------------------------------------------------*/
 
@@ -63,13 +77,19 @@ public:
 
     // Constructors
 
-        //- Construct from the coupling dictionary
+        //- Construct from the coupling dictionary and the model's type name
         dragModel(const dictionary& dict, const word& type);
+
+        //- No copy construct
+        dragModel(const dragModel&) = delete;
+
+        //- No copy assignment
+        void operator=(const dragModel&) = delete;
 
 
     // Selectors
 
-        //- Select by the keyword dragModel of dict
+        //- Select the model named by the keyword dragModel of dict
         static autoPtr<dragModel> New(const dictionary& dict);
 
 

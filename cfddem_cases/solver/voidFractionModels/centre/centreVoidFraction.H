@@ -8,6 +8,15 @@ Description
     The whole grain volume in the cell that holds its centre (the classic
     "centre" model; needs cells much larger than the grains).
 
+Usage
+    In constant/couplingProperties (the model has no coefficients):
+    \verbatim
+    voidFractionModel centre;
+    \endverbatim
+
+See also
+    Foam::voidFractionModel
+
 SourceFiles
     centreVoidFraction.C
 
@@ -27,11 +36,12 @@ class centre
 :
     public voidFractionModel
 {
-
-
 protected:
 
-    virtual void kernel
+    // Protected Member Functions
+
+        //- Weight one on the cell holding the centre
+        virtual void kernel
     (
         const point& x,
         const scalar r,
@@ -48,6 +58,7 @@ public:
 
     // Constructors
 
+        //- Construct from the coupling dictionary and the mesh
         centre(const dictionary& dict, const fvMesh& mesh);
 
 

@@ -14,7 +14,25 @@ Description
     from cell to cell changes eps smoothly and dense packings keep eps well
     above zero even in cells of 2 d.
 
-    gaussianCoeffs { smoothingLength 5e-3; cutOff 3; }
+Usage
+    In constant/couplingProperties:
+    \verbatim
+    voidFractionModel gaussian;
+    gaussianCoeffs
+    {
+        smoothingLength 5e-3;
+        cutOff          3;
+    }
+    \endverbatim
+
+    \table
+        Property        | Description                     | Required | Default
+        smoothingLength | standard deviation [m]          | yes      |
+        cutOff          | kernel radius / smoothingLength | no       | 3
+    \endtable
+
+See also
+    Foam::voidFractionModel
 
 SourceFiles
     gaussianVoidFraction.C
@@ -52,7 +70,10 @@ class gaussian
 
 protected:
 
-    virtual void kernel
+    // Protected Member Functions
+
+        //- Gaussian weights at the cell centres within the cut-off
+        virtual void kernel
     (
         const point& x,
         const scalar r,
@@ -69,6 +90,7 @@ public:
 
     // Constructors
 
+        //- Construct from the coupling dictionary and the mesh
         gaussian(const dictionary& dict, const fvMesh& mesh);
 
 

@@ -26,7 +26,7 @@ Foam::voidFractionModel::voidFractionModel
 )
 :
     mesh_(mesh),
-    coeffs_(dict.subOrEmptyDict(type + "Coeffs")),
+    coeffs_(dict.optionalSubDict(type + "Coeffs")),
     origin_(Zero),
     delta_(Zero),
     n_(Zero),
@@ -105,35 +105,6 @@ Foam::voidFractionModel::voidFractionModel
 
     Info<< "voidFractionModel: grid " << n_ << " of cells " << delta_
         << ", periodic " << periodic_ << endl;
-}
-
-
-// * * * * * * * * * * * * * * * * Selectors * * * * * * * * * * * * * * * //
-
-Foam::autoPtr<Foam::voidFractionModel> Foam::voidFractionModel::New
-(
-    const dictionary& dict,
-    const fvMesh& mesh
-)
-{
-    const word modelType(dict.get<word>("voidFractionModel"));
-
-    Info<< "Selecting void fraction model " << modelType << endl;
-
-    auto cstrIter = dictionaryConstructorTablePtr_->cfind(modelType);
-
-    if (!cstrIter.found())
-    {
-        FatalIOErrorInLookup
-        (
-            dict,
-            "voidFractionModel",
-            modelType,
-            *dictionaryConstructorTablePtr_
-        ) << exit(FatalIOError);
-    }
-
-    return autoPtr<voidFractionModel>(cstrIter()(dict, mesh));
 }
 
 

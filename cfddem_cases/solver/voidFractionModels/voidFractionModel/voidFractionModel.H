@@ -24,8 +24,30 @@ Description
     kernel that reaches cells of another processor is normalised identically
     everywhere; each processor keeps the weights of its own cells.
 
+Usage
+    In constant/couplingProperties:
+    \verbatim
+    voidFractionModel gaussian;
+    gaussianCoeffs
+    {
+        smoothingLength 5e-3;
+        cutOff          3;
+    }
+    \endverbatim
+
+    \table
+        Property          | Description               | Required | Default
+        voidFractionModel | gaussian or centre        | yes      |
+        \<type\>Coeffs    | the model's coefficients  | model's  |
+    \endtable
+
+See also
+    Foam::voidFractionModels::gaussian
+    Foam::voidFractionModels::centre
+
 SourceFiles
     voidFractionModel.C
+    voidFractionModelNew.C
 
 \*---------------------------------------------------------------------------*/
 
@@ -48,6 +70,7 @@ protected:
 
     // Protected data
 
+        //- The fluid mesh
         const fvMesh& mesh_;
 
         //- The model's coefficients
@@ -122,6 +145,8 @@ public:
 
     // Constructors
 
+        //- Construct from the coupling dictionary, the mesh and the model's
+        //- type name; finds the grid of the mesh
         voidFractionModel
         (
             const dictionary& dict,
@@ -129,10 +154,16 @@ public:
             const word& type
         );
 
+        //- No copy construct
+        voidFractionModel(const voidFractionModel&) = delete;
+
+        //- No copy assignment
+        void operator=(const voidFractionModel&) = delete;
+
 
     // Selectors
 
-        //- Select by the keyword voidFractionModel of dict
+        //- Select the model named by the keyword voidFractionModel of dict
         static autoPtr<voidFractionModel> New
         (
             const dictionary& dict,
@@ -149,10 +180,19 @@ public:
         //- Weights of all grains (global arrays, rows of radius 0 are absent)
         void update(const double* const* x, const double* const* r, label n);
 
+        //- Start of each grain's entries in cells and weights (n + 1)
         const labelList& offsets() const { return offsets_; }
+
+        //- Local cells reached by the grains' kernels
         const labelUList& cells() const { return cells_; }
+
+        //- Normalised kernel weights of those cells
         const scalarUList& weights() const { return weights_; }
+
+        //- Local cell holding each grain's centre, or -1
         const labelList& centreCell() const { return centreCell_; }
+
+        //- Cell size of the grid
         const vector& delta() const { return delta_; }
 };
 
