@@ -332,6 +332,17 @@ value           (0 0 {-spec.g:.17g});
     if len(spec.dem_events):
         events = "demEvents\n(\n" + "".join(
             f'    {{ time {t:.17g}; command "{c}"; }}\n' for t, c in spec.dem_events) + ");\n"
+    # the solver's coupling-force models (constant/couplingProperties forceModels)
+    force_models = [name for name, on in (("pressureGradient", spec.pressure_gradient),
+                                          ("viscousStress", spec.viscous),
+                                          ("buoyancy", spec.buoyancy),
+                                          ("bedStabilisation", spec.bed_stabilisation != 0)) if on]
+    stabilisation = ""
+    if spec.bed_stabilisation != 0:
+        stabilisation = ("bedStabilisationCoeffs\n{\n"
+                         f"    coefficient     {spec.bed_stabilisation:.17g};\n"
+                         f"    grainDensity    {spec.density:.17g};\n}}\n")
+    models = "".join(f"    {name}\n" for name in force_models)
     (case / "constant" / "couplingProperties").write_text(_foam("dictionary", "couplingProperties", f"""
 liggghtsInput     in.coupled;
 couplingInterval  {int(spec.coupling_interval)};
@@ -343,15 +354,10 @@ gaussianCoeffs
     cutOff          {spec.cut_off:.17g};
 }}
 epsMin            {spec.eps_min:.17g};
-bedStabilisation  {spec.bed_stabilisation:.17g};
-grainDensity      {spec.density:.17g};
-{events}forces
-{{
-    pressureGradient {str(spec.pressure_gradient).lower()};
-    viscous          {str(spec.viscous).lower()};
-    buoyancy         {str(spec.buoyancy).lower()};
-}}
-"""))
+forceModels
+(
+{models});
+{stabilisation}{events}"""))
     ub = "\n".join(f"    {name} {{ {_boundary_u(spec.patch(name))} }}" for name, _, _ in _SIDES)
     pb = "\n".join(f"    {name} {{ {_boundary_p(spec.patch(name))} }}" for name, _, _ in _SIDES)
     (case / "0" / "U").write_text(_foam("volVectorField", "U", f"""

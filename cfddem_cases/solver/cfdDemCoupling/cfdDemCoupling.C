@@ -53,11 +53,7 @@ Foam::cfdDemCoupling::cfdDemCoupling
     g_(g),
     nDem_(dict_.get<label>("couplingInterval")),
     epsMin_(dict_.getOrDefault<scalar>("epsMin", 0.2)),
-    stabilisation_(dict_.getOrDefault<scalar>("bedStabilisation", 0)),
-    grainDensity_(dict_.getOrDefault<scalar>("grainDensity", 0)),
-    pressureGradient_(true),
-    viscous_(true),
-    buoyancy_(false),
+    forces_(),
     nRows_(0),
     beta_(),
     epsGrain_(),
@@ -72,95 +68,12 @@ Foam::cfdDemCoupling::cfdDemCoupling
     tFluid_(0),
     log_()
 {
-    const dictionary& forces = dict_.subOrEmptyDict("forces");
-    pressureGradient_ = forces.getOrDefault<bool>("pressureGradient", true);
-    viscous_ = forces.getOrDefault<bool>("viscous", true);
-    buoyancy_ = forces.getOrDefault<bool>("buoyancy", false);
-    if (pressureGradient_ && buoyancy_)
-    {
-        FatalIOErrorInFunction(dict_)
-            << "forces: buoyancy is part of the pressure-gradient force"
-            << " (total pressure); switch one of them off, never both on"
-            << exit(FatalIOError);
-    }
-    if (stabilisation_ > 0 && grainDensity_ <= 0)
-    {
-        FatalIOErrorInFunction(dict_)
-            << "bedStabilisation > 0 needs grainDensity > 0 (the cap of the"
-            << " implicit coefficient at m/dt_DEM)"
-            << exit(FatalIOError);
-    }
-    if (nDem_ < 1 || epsMin_ <= 0 || epsMin_ >= 1 || stabilisation_ < 0)
-    {
-        FatalIOErrorInFunction(dict_)
-            << "couplingInterval must be >= 1, epsMin in (0, 1) and"
-            << " bedStabilisation >= 0"
-            << exit(FatalIOError);
-    }
-
-    if (dict_.found("demEvents"))
-    {
-        const List<dictionary> events(dict_.lookup("demEvents"));
-        eventTimes_.setSize(events.size());
-        eventCommands_.setSize(events.size());
-        eventDone_.setSize(events.size(), false);
-        forAll(events, i)
-        {
-            eventTimes_[i] = events[i].get<scalar>("time");
-            eventCommands_[i] = events[i].get<string>("command");
-        }
-    }
-
-    // A serial OpenFOAM run does not initialise MPI; LIGGGHTS needs it
-    int up = 0;
-    MPI_Initialized(&up);
-    if (!up)
-    {
-        MPI_Init(nullptr, nullptr);
-        ownMpi_ = true;
-    }
-    MPI_Comm_dup(MPI_COMM_WORLD, &demComm_);
-    MPI_Comm_dup(MPI_COMM_WORLD, &cplComm_);
-
-    const fileName input
-    (
-        mesh.time().globalPath()/dict_.getOrDefault<word>("liggghtsInput", "in.liggghts")
-    );
-    // LIGGGHTS reads files relative to the working directory: run in the
-    // case folder (the application checks)
-    Info<< "Creating LIGGGHTS from " << input << endl;
-    dem_.reset
-    (
-        new liggghtsWrapper
-        (
-            demComm_,
-            input,
-            mesh.time().globalPath()/"log.liggghts"
-        )
-    );
-
-    const scalar dtDem = dem_->timeStep();
-    Info<< "LIGGGHTS: " << dem_->nGrains() << " grains, DEM time step "
-        << dtDem << " s, " << nDem_ << " DEM steps per fluid step" << nl
-        << "Forces on grains: drag (implicit Ksl)"
-        << (pressureGradient_ ? ", pressure gradient (total p: buoyancy)" : "")
-        << (viscous_ ? ", div(tau)" : "")
-        << (buoyancy_ ? ", explicit buoyancy" : "") << endl;
-
-    if (Pstream::master())
-    {
-        mkDir(mesh.time().globalPath()/"postProcessing");
-        log_.reset(new OFstream(mesh.time().globalPath()/"postProcessing"/"coupling.dat"));
-        log_() << "# time nGrains nPresent nOwned epsMin epsMax nClipped"
-            << " volGrains volSolidCells volFluid volCells"
-            << " dragGrains_x dragGrains_y dragGrains_z"
-            << " takenFluid_x takenFluid_y takenFluid_z dragScale"
-            << " explGrains_x explGrains_y explGrains_z"
-            << " pgradGrains_x pgradGrains_y pgradGrains_z"
-            << " pgradCells_x pgradCells_y pgradCells_z"
-            << " nonFinite" << nl;
-        log_().precision(17);
-    }
+    checkSettings();
+    selectForceModels();
+    readDemEvents();
+    startMpi();
+    createDem();
+    openLog();
 }
 
 
@@ -179,6 +92,142 @@ Foam::cfdDemCoupling::~cfdDemCoupling()
 
 
 // * * * * * * * * * * * * * * Private Member Functions  * * * * * * * * * * //
+
+void Foam::cfdDemCoupling::checkSettings() const
+{
+    if (nDem_ < 1 || epsMin_ <= 0 || epsMin_ >= 1)
+    {
+        FatalIOErrorInFunction(dict_)
+            << "couplingInterval must be >= 1 and epsMin in (0, 1); got "
+            << nDem_ << " and " << epsMin_
+            << exit(FatalIOError);
+    }
+
+    // Entries of the earlier format would be ignored without a word
+    for (const char* key : {"forces", "bedStabilisation"})
+    {
+        if (dict_.found(key, keyType::LITERAL))
+        {
+            FatalIOErrorInFunction(dict_)
+                << "entry " << key << " is no longer read: list the forces"
+                << " in forceModels (e.g. forceModels (pressureGradient"
+                << " viscousStress bedStabilisation);) with their"
+                << " coefficients in <model>Coeffs"
+                << exit(FatalIOError);
+        }
+    }
+}
+
+
+void Foam::cfdDemCoupling::selectForceModels()
+{
+    const wordList names(dict_.get<wordList>("forceModels"));
+
+    forces_.setSize(names.size());
+    label nBuoyant = 0;
+    forAll(names, i)
+    {
+        if (names.find(names[i]) != i)
+        {
+            FatalIOErrorInFunction(dict_)
+                << "forceModels lists " << names[i] << " twice"
+                << exit(FatalIOError);
+        }
+        forces_.set(i, couplingForce::New(names[i], dict_, rho_, g_));
+        if (forces_[i].buoyant())
+        {
+            ++nBuoyant;
+        }
+    }
+
+    if (nBuoyant > 1)
+    {
+        FatalIOErrorInFunction(dict_)
+            << "forceModels " << names << ": more than one model gives the"
+            << " grains their buoyancy (pressureGradient uses the total"
+            << " pressure, which carries it): select one of them"
+            << exit(FatalIOError);
+    }
+}
+
+
+void Foam::cfdDemCoupling::readDemEvents()
+{
+    if (!dict_.found("demEvents"))
+    {
+        return;
+    }
+    const List<dictionary> events(dict_.lookup("demEvents"));
+    eventTimes_.setSize(events.size());
+    eventCommands_.setSize(events.size());
+    eventDone_.setSize(events.size(), false);
+    forAll(events, i)
+    {
+        eventTimes_[i] = events[i].get<scalar>("time");
+        eventCommands_[i] = events[i].get<string>("command");
+    }
+}
+
+
+void Foam::cfdDemCoupling::startMpi()
+{
+    // A serial OpenFOAM run does not initialise MPI; LIGGGHTS needs it
+    int up = 0;
+    MPI_Initialized(&up);
+    if (!up)
+    {
+        MPI_Init(nullptr, nullptr);
+        ownMpi_ = true;
+    }
+    MPI_Comm_dup(MPI_COMM_WORLD, &demComm_);
+    MPI_Comm_dup(MPI_COMM_WORLD, &cplComm_);
+}
+
+
+void Foam::cfdDemCoupling::createDem()
+{
+    const fileName casePath(mesh_.time().globalPath());
+    const fileName input
+    (
+        casePath/dict_.getOrDefault<word>("liggghtsInput", "in.liggghts")
+    );
+
+    // LIGGGHTS reads files relative to the working directory: run in the
+    // case folder (the application checks)
+    Info<< "Creating LIGGGHTS from " << input << endl;
+    dem_.reset(new liggghtsWrapper(demComm_, input, casePath/"log.liggghts"));
+
+    Info<< "LIGGGHTS: " << dem_->nGrains() << " grains, DEM time step "
+        << dem_->timeStep() << " s, " << nDem_ << " DEM steps per fluid step"
+        << nl << "Forces on grains: drag (implicit Ksl)";
+    for (const couplingForce& force : forces_)
+    {
+        Info<< ", " << force.type();
+    }
+    Info<< endl;
+}
+
+
+void Foam::cfdDemCoupling::openLog()
+{
+    if (!Pstream::master())
+    {
+        return;
+    }
+    const fileName dir(mesh_.time().globalPath()/"postProcessing");
+    mkDir(dir);
+    log_.reset(new OFstream(dir/"coupling.dat"));
+    log_() << "# time nGrains nPresent nOwned epsMin epsMax nClipped"
+        << " volGrains volSolidCells volFluid volCells"
+        << " dragGrains_x dragGrains_y dragGrains_z"
+        << " takenFluid_x takenFluid_y takenFluid_z dragScale"
+        << " explGrains_x explGrains_y explGrains_z"
+        << " pgradGrains_x pgradGrains_y pgradGrains_z"
+        << " pgradCells_x pgradCells_y pgradCells_z"
+        << " nonFinite" << nl;
+    log_().precision(17);
+}
+
 
 void Foam::cfdDemCoupling::sumAll(std::vector<double>& buf) const
 {
@@ -247,6 +296,260 @@ Foam::scalar Foam::cfdDemCoupling::volume(label p) const
 {
     const scalar r = dem_->r()[p][0];
     return 4.0/3.0*constant::mathematical::pi*r*r*r;
+}
+
+
+std::vector<double> Foam::cfdDemCoupling::fluidAtGrains
+(
+    const volVectorField& U,
+    const volVectorField& gradp
+) const
+{
+    const dimensionedScalar nu("nu", dimViscosity, mu_/rho_);
+    const volVectorField divTau
+    (
+        fvc::laplacian(nu, U) + fvc::div(nu*dev2(T(fvc::grad(U))))
+    );
+
+    UPtrList<const scalarField> sf(0);
+    UPtrList<const vectorField> vfs(3);
+    vfs.set(0, &U.primitiveField());
+    vfs.set(1, &gradp.primitiveField());
+    vfs.set(2, &divTau.primitiveField());
+    return toGrains(sf, vfs);
+}
+
+
+Foam::couplingForce::grainState Foam::cfdDemCoupling::stateOf
+(
+    const label q,
+    const double* fluid
+) const
+{
+    const double* vq = dem_->v()[q];
+
+    couplingForce::grainState grain;
+    grain.volume = volume(q);
+    grain.beta = beta_[q];
+    grain.eps = epsGrain_[q];
+    grain.v = vector(vq[0], vq[1], vq[2]);
+    grain.Uf = vector(fluid[0], fluid[1], fluid[2]);
+    grain.gradp = vector(fluid[3], fluid[4], fluid[5]);
+    grain.divTau = vector(fluid[6], fluid[7], fluid[8]);
+    grain.dtDem = dem_->timeStep();
+    return grain;
+}
+
+
+Foam::vector Foam::cfdDemCoupling::explicitForce
+(
+    const couplingForce::grainState& grain
+) const
+{
+    vector f(Zero);
+    for (const couplingForce& force : forces_)
+    {
+        f += force.explicitForce(grain);
+    }
+    return f;
+}
+
+
+Foam::scalar Foam::cfdDemCoupling::implicitCoefficient
+(
+    const couplingForce::grainState& grain
+) const
+{
+    scalar K = 0;
+    for (const couplingForce& force : forces_)
+    {
+        K += force.implicitCoefficient(grain);
+    }
+    return K;
+}
+
+
+bool Foam::cfdDemCoupling::nonFinite
+(
+    const label q,
+    const couplingForce::grainState& grain,
+    const vector& f
+) const
+{
+    const double* xq = dem_->x()[q];
+    const vector& v = grain.v;
+    return
+        !std::isfinite(xq[0] + xq[1] + xq[2])
+     || !std::isfinite(v.x() + v.y() + v.z())
+     || !std::isfinite(grain.beta + f.x() + f.y() + f.z());
+}
+
+
+void Foam::cfdDemCoupling::setPullRow
+(
+    const label q,
+    const couplingForce::grainState& grain,
+    const vector& f
+)
+{
+    // LIGGGHTS applies Ksl (uf - v): with Ksl = beta + Ke and
+    // uf = (beta U_f + Ke v_x)/Ksl that is beta (U_f - v) + Ke (v_x - v)
+    const scalar Ke = implicitCoefficient(grain);
+    const scalar Kt = grain.beta + Ke;
+
+    dem_->Ksl()[q][0] = Kt;
+    double* uf = dem_->uf()[q];
+    double* fe = dem_->fExpl()[q];
+    for (direction j = 0; j < 3; ++j)
+    {
+        uf[j] =
+            Kt > 0
+          ? (grain.beta*grain.Uf[j] + Ke*grain.v[j])/Kt
+          : grain.Uf[j];
+        fe[j] = f[j];
+    }
+}
+
+
+void Foam::cfdDemCoupling::assembleGrainForces
+(
+    const std::vector<double>& fluid,
+    std::vector<double>& owned,
+    exchangeTally& tally
+)
+{
+    const double* const* r = dem_->r();
+    const labelList& centre = vf_->centreCell();
+
+    dem_->clearPull();
+    for (label q = 0; q < nRows_; ++q)
+    {
+        if (r[q][0] <= 0) continue;
+        ++tally.nPresent;
+
+        const couplingForce::grainState grain(stateOf(q, &fluid[9*q]));
+        const vector f(explicitForce(grain));
+
+        tally.dragScale += grain.beta*mag(grain.Uf - grain.v);
+        tally.pgradGrains -= grain.volume*rho_*grain.gradp;
+        if (nonFinite(q, grain, f))
+        {
+            ++tally.nonFinite;
+        }
+
+        // Exactly one rank (the one holding the centre cell) hands the
+        // grain's data to LIGGGHTS, which sums over ranks
+        if (centre[q] >= 0)
+        {
+            owned[q] = 1;
+            setPullRow(q, grain, f);
+        }
+    }
+}
+
+
+Foam::label Foam::cfdDemCoupling::checkOwnership
+(
+    std::vector<double>& owned
+) const
+{
+    sumAll(owned);
+
+    const double* const* x = dem_->x();
+    const double* const* r = dem_->r();
+    label nOwned = 0;
+    for (label q = 0; q < nRows_; ++q)
+    {
+        if (r[q][0] > 0 && owned[q] != 1)
+        {
+            FatalErrorInFunction
+                << "grain with tag " << q + 1 << " at (" << x[q][0] << ' '
+                << x[q][1] << ' ' << x[q][2] << ") is owned by " << owned[q]
+                << " ranks, not one" << exit(FatalError);
+        }
+        if (owned[q] == 1) ++nOwned;
+    }
+    return nOwned;
+}
+
+
+Foam::label Foam::cfdDemCoupling::nonFiniteCells
+(
+    const volVectorField& U,
+    const volScalarField& p,
+    const volScalarField& eps
+) const
+{
+    label n = 0;
+    forAll(U, c)
+    {
+        if
+        (
+            !std::isfinite(mag(U[c])) || !std::isfinite(p[c])
+         || !std::isfinite(eps[c])
+        )
+        {
+            ++n;
+        }
+    }
+    reduce(n, sumOp<label>());
+    return n;
+}
+
+
+void Foam::cfdDemCoupling::writeBalance
+(
+    const volVectorField& U,
+    const volScalarField& eps,
+    const volScalarField& Kf,
+    const volVectorField& KfUs,
+    const volVectorField& gradp,
+    const exchangeTally& tally
+)
+{
+    // What LIGGGHTS applies now vs what the fluid gives up
+    double fImpl[3], fExpl[3];
+    dem_->appliedForce(fImpl, fExpl);
+
+    const scalarField& V = mesh_.V().field();
+    const vector taken = gSum
+    (
+        rho_*V*(Kf.primitiveField()*U.primitiveField() - KfUs.primitiveField())
+    );
+    const vector pgradCells = -rho_*gSum(solidVolume_*gradp.primitiveField());
+    const scalar volSolid = gSum(solidVolume_);
+    const scalar volFluid = gSum(eps.primitiveField()*V);
+    const scalar volCells = gSum(V);
+    const double* const* r = dem_->r();
+    scalar volGrains = 0;
+    for (label q = 0; q < nRows_; ++q)
+    {
+        if (r[q][0] > 0) volGrains += volume(q);
+    }
+
+    // Reductions on every rank, before the master writes
+    const scalar epsLo = gMin(eps.primitiveField());
+    const scalar epsHi = gMax(eps.primitiveField());
+    const double nGrains = dem_->nGrains();
+
+    if (log_.valid())
+    {
+        OFstream& os = log_();
+        os  << mesh_.time().value() << ' ' << nGrains << ' '
+            << tally.nPresent << ' ' << tally.nOwned << ' '
+            << epsLo << ' ' << epsHi << ' ' << nClipped_ << ' '
+            << volGrains << ' ' << volSolid << ' ' << volFluid << ' '
+            << volCells << ' '
+            << fImpl[0] << ' ' << fImpl[1] << ' ' << fImpl[2] << ' '
+            << taken.x() << ' ' << taken.y() << ' ' << taken.z() << ' '
+            << tally.dragScale << ' '
+            << fExpl[0] << ' ' << fExpl[1] << ' ' << fExpl[2] << ' '
+            << tally.pgradGrains.x() << ' ' << tally.pgradGrains.y() << ' '
+            << tally.pgradGrains.z() << ' '
+            << pgradCells.x() << ' ' << pgradCells.y() << ' '
+            << pgradCells.z() << ' '
+            << tally.nonFinite << endl;
+    }
 }
 
 
@@ -393,166 +696,16 @@ void Foam::cfdDemCoupling::grainForces
 {
     const double t0 = wallNow();
     const volVectorField gradp(fvc::grad(p));
-    const dimensionedScalar nu("nu", dimViscosity, mu_/rho_);
-    const volVectorField divTau
-    (
-        fvc::laplacian(nu, U) + fvc::div(nu*dev2(T(fvc::grad(U))))
-    );
+    const std::vector<double> fluid = fluidAtGrains(U, gradp);
 
-    UPtrList<const scalarField> sf(0);
-    UPtrList<const vectorField> vfs(3);
-    vfs.set(0, &U.primitiveField());
-    vfs.set(1, &gradp.primitiveField());
-    vfs.set(2, &divTau.primitiveField());
-    const std::vector<double> at = toGrains(sf, vfs);
-
-    const double* const* x = dem_->x();
-    const double* const* v = dem_->v();
-    const double* const* r = dem_->r();
-    const labelList& centre = vf_->centreCell();
-
-    dem_->clearPull();
-    double** Ksl = dem_->Ksl();
-    double** uf = dem_->uf();
-    double** fe = dem_->fExpl();
-
+    exchangeTally tally;
     std::vector<double> owned(nRows_, 0.0);
-    label nPresent = 0;
-    scalar dragScale = 0;
-    vector pgradGrains(Zero);
-    label nonFinite = 0;
-    for (label q = 0; q < nRows_; ++q)
-    {
-        if (r[q][0] <= 0) continue;
-        ++nPresent;
-        const double* a = &at[9*q];
-        const vector ufq(a[0], a[1], a[2]);
-        const vector gp(a[3], a[4], a[5]);
-        const vector dt(a[6], a[7], a[8]);
-        const vector vq(v[q][0], v[q][1], v[q][2]);
-        const scalar Vp = volume(q);
-
-        // total pressure p_t = rho (p + g.x): -V grad p_t carries buoyancy
-        vector f(Zero);
-        if (pressureGradient_) f -= Vp*rho_*(gp + g_);
-        if (viscous_) f += Vp*rho_*dt;
-        if (buoyancy_) f -= Vp*rho_*g_;
-
-        dragScale += beta_[q]*mag(ufq - vq);
-        pgradGrains -= Vp*rho_*gp;
-        if
-        (
-            !std::isfinite(x[q][0] + x[q][1] + x[q][2])
-         || !std::isfinite(vq.x() + vq.y() + vq.z())
-         || !std::isfinite(beta_[q] + f.x() + f.y() + f.z())
-        )
-        {
-            ++nonFinite;
-        }
-
-        // Exactly one rank (the one holding the centre cell) hands the
-        // grain's data to LIGGGHTS, which sums over ranks
-        // Bed stabilisation (a deferred correction): in a bed the fluid's
-        // velocity and pressure follow the grains' own motion, a collective
-        // drag of about beta (1 - eps^2)/eps^2 per grain (1D bed on a closed
-        // base) that the explicit coupling lags by one fluid step.  It is
-        // made implicit as Ke (v_x - v), v_x the velocity at this exchange:
-        // zero at the exchange and in steady flow, it removes the lag's
-        // instability above ~0.36 eps tau.  LIGGGHTS applies
-        // Ksl (uf - v) with Ksl = beta + Ke, uf = (beta uf + Ke v_x)/Ksl.
-        // LIGGGHTS applies Ksl (uf - v) explicitly at every DEM step, stable
-        // for Ksl dt/m < 2: Ke is capped so that Ksl stays below m/dt
-        const scalar e2 = sqr(epsGrain_[q]);
-        scalar Ke = stabilisation_*beta_[q]*(1 - e2)/e2;
-        if (Ke > 0)
-        {
-            const scalar KMax = grainDensity_*Vp/dem_->timeStep();
-            Ke = min(Ke, max(KMax - beta_[q], scalar(0)));
-        }
-        if (centre[q] >= 0)
-        {
-            owned[q] = 1;
-            const scalar Kt = beta_[q] + Ke;
-            Ksl[q][0] = Kt;
-            for (direction j = 0; j < 3; ++j)
-            {
-                uf[q][j] = Kt > 0 ? (beta_[q]*ufq[j] + Ke*vq[j])/Kt : ufq[j];
-                fe[q][j] = f[j];
-            }
-        }
-    }
-    sumAll(owned);
-    label nOwned = 0;
-    for (label q = 0; q < nRows_; ++q)
-    {
-        if (r[q][0] > 0 && owned[q] != 1)
-        {
-            FatalErrorInFunction
-                << "grain with tag " << q + 1 << " at (" << x[q][0] << ' '
-                << x[q][1] << ' ' << x[q][2] << ") is owned by " << owned[q]
-                << " ranks, not one" << exit(FatalError);
-        }
-        if (owned[q] == 1) ++nOwned;
-    }
-
+    assembleGrainForces(fluid, owned, tally);
+    tally.nOwned = checkOwnership(owned);
     dem_->pull();
 
-    // Bookkeeping: what LIGGGHTS applies now vs what the fluid gives up
-    double fImpl[3], fExpl[3];
-    dem_->appliedForce(fImpl, fExpl);
-
-    const scalarField& V = mesh_.V().field();
-    const vector taken = gSum
-    (
-        rho_*V*(Kf.primitiveField()*U.primitiveField() - KfUs.primitiveField())
-    );
-    const vector pgradCells = -rho_*gSum(solidVolume_*gradp.primitiveField());
-    const scalar volSolid = gSum(solidVolume_);
-    const scalar volFluid = gSum(eps.primitiveField()*V);
-    const scalar volCells = gSum(V);
-    scalar volGrains = 0;
-    for (label q = 0; q < nRows_; ++q)
-    {
-        if (r[q][0] > 0) volGrains += volume(q);
-    }
-
-    label nonFiniteFluid = 0;
-    forAll(U, c)
-    {
-        if
-        (
-            !std::isfinite(mag(U[c])) || !std::isfinite(p[c])
-         || !std::isfinite(eps[c])
-        )
-        {
-            ++nonFiniteFluid;
-        }
-    }
-    reduce(nonFiniteFluid, sumOp<label>());
-
-    // Reductions on every rank, before the master writes
-    const scalar epsLo = gMin(eps.primitiveField());
-    const scalar epsHi = gMax(eps.primitiveField());
-    const double nGrains = dem_->nGrains();
-
-    if (log_.valid())
-    {
-        OFstream& os = log_();
-        os  << mesh_.time().value() << ' ' << nGrains << ' '
-            << nPresent << ' ' << nOwned << ' '
-            << epsLo << ' ' << epsHi << ' ' << nClipped_ << ' '
-            << volGrains << ' ' << volSolid << ' ' << volFluid << ' '
-            << volCells << ' '
-            << fImpl[0] << ' ' << fImpl[1] << ' ' << fImpl[2] << ' '
-            << taken.x() << ' ' << taken.y() << ' ' << taken.z() << ' '
-            << dragScale << ' '
-            << fExpl[0] << ' ' << fExpl[1] << ' ' << fExpl[2] << ' '
-            << pgradGrains.x() << ' ' << pgradGrains.y() << ' '
-            << pgradGrains.z() << ' '
-            << pgradCells.x() << ' ' << pgradCells.y() << ' '
-            << pgradCells.z() << ' '
-            << nonFinite + nonFiniteFluid << endl;
-    }
+    tally.nonFinite += nonFiniteCells(U, p, eps);
+    writeBalance(U, eps, Kf, KfUs, gradp, tally);
     tCouple_ += wallNow() - t0;
 }
 

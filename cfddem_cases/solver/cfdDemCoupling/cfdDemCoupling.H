@@ -6,7 +6,8 @@ Class
 
 Description
     One rank's share of the CFD-DEM coupling: LIGGGHTS (same process, own
-    communicator), the void fraction and drag models, and the transfers.
+    communicator), the void fraction, drag and coupling-force models, and
+    the transfers.
 
     Per fluid time step (see slumpCfdDemFoam.C):
       1. evolveDem: LIGGGHTS runs couplingInterval steps with the forces of
@@ -17,29 +18,61 @@ Description
          for the semi-implicit sink -Kf U + KfUs of the fluid,
       4. (the fluid solve, in the application)
       5. grainForces: interpolate U^{n+1}, grad p, div tau to the grains;
-         each grain's Ksl, u_f, explicit force are filled by the one rank
-         whose cell holds its centre (zero elsewhere: LIGGGHTS sums the
-         ranks), pulled; bookkeeping of volume and momentum is logged in
-         postProcessing/coupling.dat.
+         the coupling-force models give the explicit force and the implicit
+         coefficients; each grain's Ksl, u_f, explicit force are filled by
+         the one rank whose cell holds its centre (zero elsewhere: LIGGGHTS
+         sums the ranks), pulled; bookkeeping of volume and momentum is
+         logged in postProcessing/coupling.dat.
 
-    couplingProperties (constant/):
-        liggghtsInput     in.liggghts;   // run before the first step
-        couplingInterval  50;            // DEM steps per fluid step
-        dragModel         DiFelice;      // DiFelice | Beetstra | Gidaspow
-        voidFractionModel gaussian;      // gaussian | centre
-        gaussianCoeffs    { smoothingLength 5e-3; cutOff 3; }
-        epsMin            0.2;           // floor of eps seen by the fluid
-        demEvents                        // optional: LIGGGHTS commands at times
-        (
-            { time 0.05; command "include in.release"; }
-        );
-        forces
-        {
-            pressureGradient true;  // -V grad(p_total): carries buoyancy
-            viscous          true;  // V div(tau)
-            buoyancy         false; // explicit -rho V g: only without
-                                    // pressureGradient (never both)
-        }
+Usage
+    constant/couplingProperties:
+    \verbatim
+    liggghtsInput     in.liggghts;
+    couplingInterval  50;
+    dragModel         DiFelice;
+    voidFractionModel gaussian;
+    gaussianCoeffs
+    {
+        smoothingLength 5e-3;
+        cutOff          3;
+    }
+    epsMin            0.2;
+    forceModels
+    (
+        pressureGradient
+        viscousStress
+        bedStabilisation
+    );
+    bedStabilisationCoeffs
+    {
+        coefficient     1;
+        grainDensity    2500;
+    }
+    demEvents
+    (
+        { time 0.05; command "include in.release"; }
+    );
+    \endverbatim
+
+    \table
+        Property          | Description                      | Required | Default
+        liggghtsInput     | LIGGGHTS script run at the start | no  | in.liggghts
+        couplingInterval  | DEM steps per fluid step (>= 1)  | yes      |
+        dragModel         | see Foam::dragModel              | yes      |
+        voidFractionModel | see Foam::voidFractionModel      | yes      |
+        epsMin            | floor of eps seen by the fluid   | no       | 0.2
+        forceModels       | see Foam::couplingForce          | yes      |
+        demEvents         | LIGGGHTS commands at fluid times | no       | ()
+    \endtable
+
+    The LIGGGHTS input and the include files of demEvents are read relative
+    to the working directory: run in the case folder.
+
+See also
+    Foam::liggghtsWrapper
+    Foam::dragModel
+    Foam::voidFractionModel
+    Foam::couplingForce
 
 SourceFiles
     cfdDemCoupling.C
@@ -53,19 +86,49 @@ SourceFiles
 
 #include "fvCFD.H"
 #include "OFstream.H"
+#include "PtrList.H"
 #include "liggghtsWrapper.H"
 #include "dragModel.H"
 #include "voidFractionModel.H"
+#include "couplingForce.H"
+
+// * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 
 namespace Foam
 {
 
+/*---------------------------------------------------------------------------*\
+                       Class cfdDemCoupling Declaration
+\*---------------------------------------------------------------------------*/
+
 class cfdDemCoupling
 {
+    // Private classes
+
+        //- Tallies of one force exchange, for the log
+        struct exchangeTally
+        {
+            //- Grains present (radius > 0) and those with an owner rank
+            label nPresent = 0;
+            label nOwned = 0;
+
+            //- Grains with a non-finite position, velocity or force
+            label nonFinite = 0;
+
+            //- sum beta |u_f - v| over the grains [N]
+            scalar dragScale = 0;
+
+            //- -rho sum V grad p over the grains [N]
+            vector pgradGrains = Zero;
+        };
+
+
     // Private data
 
+        //- The fluid mesh
         const fvMesh& mesh_;
 
+        //- constant/couplingProperties
         IOdictionary dict_;
 
         //- Whether this class called MPI_Init (serial OpenFOAM runs)
@@ -75,27 +138,33 @@ class cfdDemCoupling
         MPI_Comm demComm_;
         MPI_Comm cplComm_;
 
+        //- LIGGGHTS
         autoPtr<liggghtsWrapper> dem_;
+
+        //- Drag coefficient of a grain
         autoPtr<dragModel> drag_;
+
+        //- Kernel weights between grains and cells
         autoPtr<voidFractionModel> vf_;
 
+        //- Fluid density [kg/m^3], dynamic viscosity [Pa s], gravity [m/s^2]
         const scalar rho_;
         const scalar mu_;
         const vector g_;
+
+        //- DEM steps per fluid step
         const label nDem_;
+
+        //- Floor of the void fraction
         const scalar epsMin_;
 
-        //- Bed stabilisation factor c: Ke = c beta (1 - eps^2)/eps^2 (0: off)
-        const scalar stabilisation_;
-
-        //- Grain density [kg/m3] (for the cap of Ke at m/dt_DEM)
-        const scalar grainDensity_;
-        bool pressureGradient_;
-        bool viscous_;
-        bool buoyancy_;
+        //- Fluid forces on the grains besides the drag
+        PtrList<couplingForce> forces_;
 
         //- Grains (rows = tags) of the last push
         label nRows_;
+
+        //- Drag coefficient of each grain
         scalarField beta_;
 
         //- Void fraction at each grain (the drag's, floored at epsMin)
@@ -119,10 +188,29 @@ class cfdDemCoupling
         //- Wall time [s]: DEM, exchange + void fraction + forces, fluid
         scalar tDem_, tCouple_, tFluid_;
 
+        //- postProcessing/coupling.dat (master only)
         autoPtr<OFstream> log_;
 
 
     // Private Member Functions
+
+        //- Check couplingInterval and epsMin
+        void checkSettings() const;
+
+        //- Select the models of forceModels; at most one may be buoyant
+        void selectForceModels();
+
+        //- Read the optional demEvents list
+        void readDemEvents();
+
+        //- Initialise MPI if needed and duplicate the communicators
+        void startMpi();
+
+        //- Create LIGGGHTS on its communicator and run its input script
+        void createDem();
+
+        //- Open postProcessing/coupling.dat and write its header (master)
+        void openLog();
 
         //- Sum a buffer over all ranks (in place)
         void sumAll(std::vector<double>& buf) const;
@@ -138,7 +226,82 @@ class cfdDemCoupling
         //- Volume of grain row p
         scalar volume(label p) const;
 
+        //- U, grad p and div tau at every grain, [nRows][9]
+        std::vector<double> fluidAtGrains
+        (
+            const volVectorField& U,
+            const volVectorField& gradp
+        ) const;
+
+        //- What the force models see of grain row q (fluid: its row of
+        //  fluidAtGrains)
+        couplingForce::grainState stateOf
+        (
+            const label q,
+            const double* fluid
+        ) const;
+
+        //- Sum of the models' explicit forces on a grain [N]
+        vector explicitForce(const couplingForce::grainState& grain) const;
+
+        //- Sum of the models' implicit coefficients of a grain [kg/s]
+        scalar implicitCoefficient
+        (
+            const couplingForce::grainState& grain
+        ) const;
+
+        //- Whether a grain's position, velocity or force is not finite
+        bool nonFinite
+        (
+            const label q,
+            const couplingForce::grainState& grain,
+            const vector& f
+        ) const;
+
+        //- Fill grain row q of the arrays pulled by LIGGGHTS: drag and
+        //  implicit forces as Ksl (uf - v), explicit force f
+        void setPullRow
+        (
+            const label q,
+            const couplingForce::grainState& grain,
+            const vector& f
+        );
+
+        //- Forces of all grains into the pull arrays; owned[q] = 1 on the
+        //  rank that fills row q
+        void assembleGrainForces
+        (
+            const std::vector<double>& fluid,
+            std::vector<double>& owned,
+            exchangeTally& tally
+        );
+
+        //- Check that every grain has exactly one owner rank; their number
+        label checkOwnership(std::vector<double>& owned) const;
+
+        //- Cells with a non-finite U, p or eps (all ranks)
+        label nonFiniteCells
+        (
+            const volVectorField& U,
+            const volScalarField& p,
+            const volScalarField& eps
+        ) const;
+
+        //- Volume and momentum balance of the exchange into coupling.dat
+        void writeBalance
+        (
+            const volVectorField& U,
+            const volScalarField& eps,
+            const volScalarField& Kf,
+            const volVectorField& KfUs,
+            const volVectorField& gradp,
+            const exchangeTally& tally
+        );
+
+        //- No copy construct
         cfdDemCoupling(const cfdDemCoupling&) = delete;
+
+        //- No copy assignment
         void operator=(const cfdDemCoupling&) = delete;
 
 
@@ -146,6 +309,8 @@ public:
 
     // Constructors
 
+        //- Construct from the mesh, fluid density, kinematic viscosity and
+        //- gravity; reads constant/couplingProperties and starts LIGGGHTS
         cfdDemCoupling
         (
             const fvMesh& mesh,
@@ -189,12 +354,18 @@ public:
             const volVectorField& KfUs
         );
 
-        void addFluidTime(const scalar t) { tFluid_ += t; }
+        //- Add to the wall time of the fluid solve [s]
+        void addFluidTime(const scalar t)
+        {
+            tFluid_ += t;
+        }
 
         //- Print where the wall time went
         void report() const;
 };
 
+
+// * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * * //
 
 } // End namespace Foam
 

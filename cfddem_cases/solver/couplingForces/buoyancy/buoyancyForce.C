@@ -1,0 +1,44 @@
+/*---------------------------------------------------------------------------*\
+    slumplab: slumpCfdDemFoam
+\*---------------------------------------------------------------------------*/
+
+#include "buoyancyForce.H"
+#include "addToRunTimeSelectionTable.H"
+
+// * * * * * * * * * * * * * * Static Data Members * * * * * * * * * * * * * //
+
+namespace Foam
+{
+namespace couplingForces
+{
+    defineTypeNameAndDebug(buoyancy, 0);
+    addToRunTimeSelectionTable(couplingForce, buoyancy, dictionary);
+}
+}
+
+
+// * * * * * * * * * * * * * * * * Constructors  * * * * * * * * * * * * * * //
+
+Foam::couplingForces::buoyancy::buoyancy
+(
+    const dictionary& dict,
+    const scalar rho,
+    const vector& g
+)
+:
+    couplingForce(dict, typeName, rho, g)
+{}
+
+
+// * * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * //
+
+Foam::vector Foam::couplingForces::buoyancy::explicitForce
+(
+    const grainState& grain
+) const
+{
+    return -(grain.volume*rho_*g_);
+}
+
+
+// ************************************************************************* //
