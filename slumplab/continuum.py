@@ -270,11 +270,14 @@ transposeStress {transpose};
 rheology
 {{
     model           {REGULARISATIONS[rh.regularisation]};
-    muS             {rh.mu_s:.10g};
-    mu2             {rh.mu_2:.10g};
-    I0              {rh.I0:.10g};
-    etaMax          {rh.eta_max:.10g};
-    etaMinCoeff     {rh.eta_min_coeff:.10g};
+    {REGULARISATIONS[rh.regularisation]}Coeffs
+    {{
+        muS             {rh.mu_s:.10g};
+        mu2             {rh.mu_2:.10g};
+        I0              {rh.I0:.10g};
+        etaMax          {rh.eta_max:.10g};
+        etaMinCoeff     {rh.eta_min_coeff:.10g};
+    }}
 }}
 """)
 

@@ -1,5 +1,5 @@
 /*---------------------------------------------------------------------------*\
-  slumplab: continuum reference (issue 6)
+    slumplab: slumpMuIFoam
 \*---------------------------------------------------------------------------*/
 
 #include "capFloorMuI.H"
@@ -28,7 +28,7 @@ Foam::granularRheologies::capFloorMuI::capFloorMuI
     const scalar g
 )
 :
-    granularRheology(dict, d, rhoS, rhoBulk, g)
+    granularRheology(dict, typeName, d, rhoS, rhoBulk, g)
 {}
 
 

@@ -1,5 +1,5 @@
 /*---------------------------------------------------------------------------*\
-  slumplab: continuum reference (issue 6)
+    slumplab: slumpMuIFoam
 
 Class
     Foam::granularRheologies::capFloorMuI
@@ -12,7 +12,27 @@ Description
     etaMin = etaMinCoeff rhoBulk d sqrt(g d) keeps the viscosity at the free
     surface, where p -> 0, at a grain-scale value.
 
-    Dictionary entries: muS, mu2, I0, etaMax, etaMinCoeff (default 1).
+Usage
+    In constant/granularProperties:
+    \verbatim
+    rheology
+    {
+        model           capFloorMuI;
+        capFloorMuICoeffs
+        {
+            muS             0.38;
+            mu2             0.64;
+            I0              0.279;
+            etaMax          50;
+            etaMinCoeff     1;
+        }
+    }
+    \endverbatim
+
+    The entries are those of Foam::granularRheology.
+
+See also
+    Foam::granularRheology
 
 SourceFiles
     capFloorMuI.C
@@ -44,6 +64,8 @@ public:
 
     // Constructors
 
+        //- Construct from the rheology dictionary, grain diameter, grain
+        //- density, bulk density and |g|
         capFloorMuI
         (
             const dictionary& dict,
@@ -60,6 +82,7 @@ public:
 
     // Member Functions
 
+        //- Effective viscosity [Pa s]
         virtual scalar eta(const scalar gammaDot, const scalar p) const;
 
 };

@@ -1,5 +1,5 @@
 /*---------------------------------------------------------------------------*\
-  slumplab: continuum reference (issue 6)
+    slumplab: slumpMuIFoam
 \*---------------------------------------------------------------------------*/
 
 #include "granularRheology.H"
@@ -18,38 +18,46 @@ namespace Foam
 Foam::granularRheology::granularRheology
 (
     const dictionary& dict,
+    const word& type,
     const scalar d,
     const scalar rhoS,
     const scalar rhoBulk,
     const scalar g
 )
 :
-    dict_(dict),
-    muS_(dict.get<scalar>("muS")),
-    mu2_(dict.get<scalar>("mu2")),
-    I0_(dict.get<scalar>("I0")),
+    coeffs_(dict.optionalSubDict(type + "Coeffs")),
+    muS_("muS", dimless, coeffs_),
+    mu2_("mu2", dimless, coeffs_),
+    I0_("I0", dimless, coeffs_),
     d_(d),
     rhoS_(rhoS),
-    etaMax_(dict.lookupOrDefault<scalar>("etaMax", GREAT)),
+    g_(g),
+    etaMax_("etaMax", dimDynamicViscosity, GREAT, coeffs_),
+    etaMinCoeff_("etaMinCoeff", dimless, 1.0, coeffs_),
     // The floor of Lagree et al. 2011: a grain-scale viscosity
-    // rho d sqrt(g d), times a coefficient (1 by default)
+    // rho d sqrt(g d), times a coefficient
     etaMin_
     (
-        dict.lookupOrDefault<scalar>("etaMinCoeff", 1.0)*rhoBulk*d*sqrt(g*d)
+        "etaMin",
+        dimDynamicViscosity,
+        etaMinCoeff_.value()*rhoBulk*d*sqrt(g*d)
     ),
-    gammaDotSmall_(dict.lookupOrDefault<scalar>("gammaDotSmall", 1e-12))
+    gammaDotSmall_("gammaDotSmall", inv(dimTime), 1e-12, coeffs_)
 {
-    if (!(muS_ > 0 && mu2_ > muS_ && I0_ > 0))
+    const scalar muS = muS_.value();
+    const scalar mu2 = mu2_.value();
+    const scalar I0 = I0_.value();
+    if (!(muS > 0 && mu2 > muS && I0 > 0))
     {
-        FatalIOErrorInFunction(dict)
-            << "need 0 < muS < mu2 and I0 > 0; got muS " << muS_
-            << ", mu2 " << mu2_ << ", I0 " << I0_ << exit(FatalIOError);
+        FatalIOErrorInFunction(coeffs_)
+            << "need 0 < muS < mu2 and I0 > 0; got muS " << muS
+            << ", mu2 " << mu2 << ", I0 " << I0 << exit(FatalIOError);
     }
-    if (!(etaMax_ > etaMin_))
+    if (!(etaMax_.value() > etaMin_.value()))
     {
-        FatalIOErrorInFunction(dict)
-            << "need etaMax > etaMin; got etaMax " << etaMax_
-            << ", etaMin " << etaMin_ << exit(FatalIOError);
+        FatalIOErrorInFunction(coeffs_)
+            << "need etaMax > etaMin; got etaMax " << etaMax_.value()
+            << ", etaMin " << etaMin_.value() << exit(FatalIOError);
     }
 }
 
@@ -58,11 +66,12 @@ Foam::granularRheology::granularRheology
 
 Foam::scalar Foam::granularRheology::muJop(const scalar I) const
 {
+    const scalar muS = muS_.value();
     if (I <= 0)
     {
-        return muS_;
+        return muS;
     }
-    return muS_ + (mu2_ - muS_)/(1.0 + I0_/I);
+    return muS + (mu2_.value() - muS)/(1.0 + I0_.value()/I);
 }
 
 
@@ -73,7 +82,7 @@ Foam::scalar Foam::granularRheology::etaRaw
 ) const
 {
     const scalar I = inertialNumber(gammaDot, p);
-    return mu(I)*max(p, scalar(0))/max(gammaDot, gammaDotSmall_);
+    return mu(I)*max(p, scalar(0))/max(gammaDot, gammaDotSmall_.value());
 }
 
 
@@ -85,7 +94,7 @@ Foam::scalar Foam::granularRheology::inertialNumber
 {
     // p -> 0 at the free surface: a tiny pressure floor keeps I finite
     // there (mu(I) saturates at mu2 anyway)
-    const scalar pPos = max(p, 1e-12*rhoS_*9.81*d_);
+    const scalar pPos = max(p, 1e-12*rhoS_*g_*d_);
     return gammaDot*d_/sqrt(pPos/rhoS_);
 }
 
@@ -174,13 +183,13 @@ void Foam::granularRheology::writeInfo(Ostream& os) const
     const Pair<scalar> wPlain = window(true);
     const Pair<scalar> wModel = window(false);
     os  << "slumpMuIFoam rheology " << type() << nl
-        << "slumpMuIFoam muS " << muS_ << nl
-        << "slumpMuIFoam mu2 " << mu2_ << nl
-        << "slumpMuIFoam I0 " << I0_ << nl
+        << "slumpMuIFoam muS " << muS_.value() << nl
+        << "slumpMuIFoam mu2 " << mu2_.value() << nl
+        << "slumpMuIFoam I0 " << I0_.value() << nl
         << "slumpMuIFoam d " << d_ << nl
         << "slumpMuIFoam rhoS " << rhoS_ << nl
-        << "slumpMuIFoam etaMax " << etaMax_ << nl
-        << "slumpMuIFoam etaMin " << etaMin_ << nl
+        << "slumpMuIFoam etaMax " << etaMax_.value() << nl
+        << "slumpMuIFoam etaMin " << etaMin_.value() << nl
         << "slumpMuIFoam wellPosedPlain " << wPlain.first() << ' '
         << wPlain.second() << nl
         << "slumpMuIFoam wellPosedModel " << wModel.first() << ' '

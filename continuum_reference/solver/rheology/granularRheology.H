@@ -1,5 +1,5 @@
 /*---------------------------------------------------------------------------*\
-  slumplab: continuum reference (issue 6)
+    slumplab: slumpMuIFoam
 
 Class
     Foam::granularRheology
@@ -16,20 +16,60 @@ Description
 
     with gammaDot = sqrt(2 D:D) (equal to du/dz in simple shear) and p the
     granular (effective) pressure.  gammaDot -> 0 makes eta infinite, so
-    every model says how it regularises; the derived classes are selected
-    at run time by the keyword "model" of the rheology dictionary:
+    every model says how it regularises:
 
-        capFloor               plain mu(I), eta clipped to [etaMin, etaMax]
-                               (Lagree, Staron & Popinet 2011)
-        partialRegularisation  mu(I) of Barker & Gray 2017 below I_N, then
-                               the same clipping
-        none                   plain mu(I), no clipping (ill-posed; for the
-                               hard-case tests only)
+        capFloorMuI               plain mu(I), eta clipped to
+                                  [etaMin, etaMax] (Lagree, Staron &
+                                  Popinet 2011)
+        partialRegularisationMuI  mu(I) of Barker & Gray 2017 below I_N,
+                                  then the same clipping
+        plainMuI                  plain mu(I), no clipping (ill posed; for
+                                  the hard-case tests only)
+
+    The floor is etaMin = etaMinCoeff rhoBulk d sqrt(g d), a grain-scale
+    viscosity.
 
     The base class also evaluates the well-posedness criterion of Barker,
     Schaeffer, Bohorquez & Gray 2015 for two-dimensional flow,
         C(I) = 4 nu^2 - 4 nu + mu^2 (1 - nu/2)^2 < 0,  nu = I mu'(I)/mu,
     and finds the window of I where the model is well posed.
+
+Usage
+    In constant/granularProperties:
+    \verbatim
+    rheology
+    {
+        model           capFloorMuI;
+        capFloorMuICoeffs
+        {
+            muS             0.38;
+            mu2             0.64;
+            I0              0.279;
+            etaMax          [1 -1 -1 0 0 0 0] 50;   // dimensions optional
+            etaMinCoeff     1;
+        }
+    }
+    \endverbatim
+
+    The coefficients are read from \<model\>Coeffs, or from the rheology
+    dictionary itself if that sub-dictionary is absent.  Dimensions, if
+    given, are checked.
+
+    \table
+        Property      | Description                      | Required | Default
+        model         | name of the model (see above)    | yes      |
+        muS           | static friction coefficient [-]  | yes      |
+        mu2           | limiting friction coefficient [-] | yes     |
+        I0            | inertial number scale [-]        | yes      |
+        etaMax        | viscosity cap [Pa s]             | no       | GREAT
+        etaMinCoeff   | factor of the viscosity floor [-] | no      | 1
+        gammaDotSmall | guard of mu p/gammaDot [1/s]     | no       | 1e-12
+    \endtable
+
+See also
+    Foam::granularRheologies::capFloorMuI
+    Foam::granularRheologies::partialRegularisationMuI
+    Foam::granularRheologies::plainMuI
 
 SourceFiles
     granularRheology.C
@@ -41,6 +81,7 @@ SourceFiles
 #define granularRheology_H
 
 #include "dictionary.H"
+#include "dimensionedScalar.H"
 #include "volFields.H"
 #include "runTimeSelectionTables.H"
 #include "autoPtr.H"
@@ -51,31 +92,44 @@ SourceFiles
 namespace Foam
 {
 
+/*---------------------------------------------------------------------------*\
+                      Class granularRheology Declaration
+\*---------------------------------------------------------------------------*/
+
 class granularRheology
 {
 protected:
 
     // Protected data
 
-        //- The rheology dictionary
-        dictionary dict_;
+        //- The model's coefficients
+        const dictionary coeffs_;
 
         //- Static friction, limiting friction, I0 of mu(I)
-        scalar muS_;
-        scalar mu2_;
-        scalar I0_;
+        dimensionedScalar muS_;
+        dimensionedScalar mu2_;
+        dimensionedScalar I0_;
 
-        //- Grain diameter [m] and grain (not bulk) density [kg/m3]
-        scalar d_;
-        scalar rhoS_;
+        //- Grain diameter [m] and grain (not bulk) density [kg/m^3]
+        const scalar d_;
+        const scalar rhoS_;
 
-        //- Viscosity cap and floor [Pa s] (used by the clipping models)
-        scalar etaMax_;
-        scalar etaMin_;
+        //- Magnitude of the gravitational acceleration [m/s^2]
+        const scalar g_;
 
-        //- Smallest strain rate used in mu p/gammaDot [1/s]: a guard
-        //  against 0/0 only, far below any strain rate of the flow
-        scalar gammaDotSmall_;
+        //- Viscosity cap (used by the clipping models)
+        dimensionedScalar etaMax_;
+
+        //- Factor of the viscosity floor
+        dimensionedScalar etaMinCoeff_;
+
+        //- Viscosity floor etaMinCoeff rhoBulk d sqrt(g d) (used by the
+        //- clipping models)
+        dimensionedScalar etaMin_;
+
+        //- Smallest strain rate used in mu p/gammaDot: a guard against
+        //  0/0 only, far below any strain rate of the flow
+        dimensionedScalar gammaDotSmall_;
 
 
     // Protected Member Functions
@@ -83,7 +137,7 @@ protected:
         //- Clip eta to [etaMin, etaMax]
         scalar clip(const scalar eta) const
         {
-            return min(max(eta, etaMin_), etaMax_);
+            return min(max(eta, etaMin_.value()), etaMax_.value());
         }
 
         //- mu p/gammaDot with the guard on gammaDot
@@ -116,20 +170,28 @@ public:
 
     // Constructors
 
-        //- Construct from the rheology dictionary, grain diameter, grain
-        //  density, bulk density and |g| (the floor is rhoBulk d sqrt(g d))
+        //- Construct from the rheology dictionary, the model's type name,
+        //- grain diameter, grain density, bulk density and |g|
         granularRheology
         (
             const dictionary& dict,
+            const word& type,
             const scalar d,
             const scalar rhoS,
             const scalar rhoBulk,
             const scalar g
         );
 
+        //- No copy construct
+        granularRheology(const granularRheology&) = delete;
+
+        //- No copy assignment
+        void operator=(const granularRheology&) = delete;
+
 
     // Selectors
 
+        //- Select the model named by the keyword model of dict
         static autoPtr<granularRheology> New
         (
             const dictionary& dict,
@@ -179,14 +241,38 @@ public:
             volScalarField& eta
         ) const;
 
-        //- Print the parameters
+        //- Print the parameters, one "slumpMuIFoam <key> <value>" line each
         virtual void writeInfo(Ostream& os) const;
 
-        scalar muS() const { return muS_; }
-        scalar mu2() const { return mu2_; }
-        scalar I0() const { return I0_; }
-        scalar etaMax() const { return etaMax_; }
-        scalar etaMin() const { return etaMin_; }
+        //- Static friction coefficient
+        const dimensionedScalar& muS() const
+        {
+            return muS_;
+        }
+
+        //- Limiting friction coefficient
+        const dimensionedScalar& mu2() const
+        {
+            return mu2_;
+        }
+
+        //- Inertial number scale
+        const dimensionedScalar& I0() const
+        {
+            return I0_;
+        }
+
+        //- Viscosity cap
+        const dimensionedScalar& etaMax() const
+        {
+            return etaMax_;
+        }
+
+        //- Viscosity floor
+        const dimensionedScalar& etaMin() const
+        {
+            return etaMin_;
+        }
 };
 
 

@@ -1,5 +1,5 @@
 /*---------------------------------------------------------------------------*\
-  slumplab: continuum reference (issue 6)
+    slumplab: slumpMuIFoam
 \*---------------------------------------------------------------------------*/
 
 #include "granularRheology.H"
@@ -23,11 +23,13 @@ Foam::autoPtr<Foam::granularRheology> Foam::granularRheology::New
 
     if (!cstrIter.found())
     {
-        FatalIOErrorInFunction(dict)
-            << "Unknown granularRheology model " << modelType << nl << nl
-            << "Valid models :" << nl
-            << dictionaryConstructorTablePtr_->sortedToc()
-            << exit(FatalIOError);
+        FatalIOErrorInLookup
+        (
+            dict,
+            "granularRheology",
+            modelType,
+            *dictionaryConstructorTablePtr_
+        ) << exit(FatalIOError);
     }
 
     return autoPtr<granularRheology>(cstrIter()(dict, d, rhoS, rhoBulk, g));

@@ -1,5 +1,5 @@
 /*---------------------------------------------------------------------------*\
-  slumplab: continuum reference (issue 6)
+    slumplab: slumpMuIFoam
 \*---------------------------------------------------------------------------*/
 
 #include "partialRegularisationMuI.H"
@@ -28,23 +28,23 @@ Foam::granularRheologies::partialRegularisationMuI::partialRegularisationMuI
     const scalar g
 )
 :
-    granularRheology(dict, d, rhoS, rhoBulk, g),
-    alpha_(dict.lookupOrDefault<scalar>("alpha", 1.9)),
-    IN_(dict.lookupOrDefault<scalar>("IN", -1)),
+    granularRheology(dict, typeName, d, rhoS, rhoBulk, g),
+    alpha_("alpha", dimless, 1.9, coeffs_),
+    IN_("IN", dimless, -1, coeffs_),
     A_(0)
 {
-    if (IN_ <= 0)
+    if (IN_.value() <= 0)
     {
         // Switch over where plain mu(I) stops being well posed
-        IN_ = window(true).first();
+        IN_.value() = window(true).first();
     }
-    if (!(IN_ > 0 && alpha_ > 0))
+    if (!(IN_.value() > 0 && alpha_.value() > 0))
     {
-        FatalIOErrorInFunction(dict)
-            << "need IN > 0 and alpha > 0; got IN " << IN_
-            << ", alpha " << alpha_ << exit(FatalIOError);
+        FatalIOErrorInFunction(coeffs_)
+            << "need IN > 0 and alpha > 0; got IN " << IN_.value()
+            << ", alpha " << alpha_.value() << exit(FatalIOError);
     }
-    A_ = IN_*exp(alpha_/sqr(muJop(IN_)));
+    A_ = IN_.value()*exp(alpha_.value()/sqr(muJop(IN_.value())));
 }
 
 
@@ -65,7 +65,7 @@ Foam::scalar Foam::granularRheologies::partialRegularisationMuI::mu
     const scalar I
 ) const
 {
-    if (I >= IN_)
+    if (I >= IN_.value())
     {
         return muJop(I);
     }
@@ -73,7 +73,7 @@ Foam::scalar Foam::granularRheologies::partialRegularisationMuI::mu
     {
         return 0;
     }
-    return sqrt(alpha_/log(A_/I));
+    return sqrt(alpha_.value()/log(A_/I));
 }
 
 
@@ -83,9 +83,10 @@ void Foam::granularRheologies::partialRegularisationMuI::writeInfo
 ) const
 {
     granularRheology::writeInfo(os);
-    os  << "slumpMuIFoam alpha " << alpha_ << nl
-        << "slumpMuIFoam IN " << IN_ << nl
+    os  << "slumpMuIFoam alpha " << alpha_.value() << nl
+        << "slumpMuIFoam IN " << IN_.value() << nl
         << "slumpMuIFoam A " << A_ << endl;
 }
+
 
 // ************************************************************************* //

@@ -1,5 +1,5 @@
 /*---------------------------------------------------------------------------*\
-  slumplab: continuum reference (issue 6)
+    slumplab: slumpMuIFoam
 
 Class
     Foam::granularRheologies::partialRegularisationMuI
@@ -17,8 +17,34 @@ Description
     viscosity still diverges (more slowly) at rest: the same cap and floor
     as capFloorMuI are applied.
 
-    Dictionary entries: muS, mu2, I0, etaMax, etaMinCoeff (default 1),
-    alpha (default 1.9), IN (default: the lower well-posed bound).
+Usage
+    In constant/granularProperties:
+    \verbatim
+    rheology
+    {
+        model           partialRegularisationMuI;
+        partialRegularisationMuICoeffs
+        {
+            muS             0.38;
+            mu2             0.64;
+            I0              0.279;
+            etaMax          50;
+            etaMinCoeff     1;
+            alpha           1.9;
+        }
+    }
+    \endverbatim
+
+    The entries of Foam::granularRheology and:
+    \table
+        Property | Description                           | Required | Default
+        alpha    | coefficient of the regularised mu [-] | no       | 1.9
+        IN       | switch-over inertial number [-]       | no       | lower end of the window
+    \endtable
+
+See also
+    Foam::granularRheology
+    Foam::granularRheologies::capFloorMuI
 
 SourceFiles
     partialRegularisationMuI.C
@@ -43,9 +69,13 @@ class partialRegularisationMuI
 {
     // Private data
 
-        //- Coefficient alpha, switch-over inertial number I_N and A
-        scalar alpha_;
-        scalar IN_;
+        //- Coefficient alpha of the regularised mu
+        dimensionedScalar alpha_;
+
+        //- Switch-over inertial number I_N (<= 0: from the window)
+        dimensionedScalar IN_;
+
+        //- A = I_N exp(alpha/mu(I_N)^2): mu continuous at I_N
         scalar A_;
 
 public:
@@ -56,6 +86,8 @@ public:
 
     // Constructors
 
+        //- Construct from the rheology dictionary, grain diameter, grain
+        //- density, bulk density and |g|
         partialRegularisationMuI
         (
             const dictionary& dict,
@@ -72,10 +104,13 @@ public:
 
     // Member Functions
 
+        //- Clipped mu p/gammaDot
         virtual scalar eta(const scalar gammaDot, const scalar p) const;
 
+        //- Regularised mu below I_N, mu(I) of Jop et al. above
         virtual scalar mu(const scalar I) const;
 
+        //- Print the parameters, with alpha, I_N and A
         virtual void writeInfo(Ostream& os) const;
 };
 

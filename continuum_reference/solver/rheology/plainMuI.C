@@ -1,5 +1,5 @@
 /*---------------------------------------------------------------------------*\
-  slumplab: continuum reference (issue 6)
+    slumplab: slumpMuIFoam
 \*---------------------------------------------------------------------------*/
 
 #include "plainMuI.H"
@@ -28,7 +28,7 @@ Foam::granularRheologies::plainMuI::plainMuI
     const scalar g
 )
 :
-    granularRheology(dict, d, rhoS, rhoBulk, g)
+    granularRheology(dict, typeName, d, rhoS, rhoBulk, g)
 {}
 
 

@@ -1,5 +1,5 @@
 /*---------------------------------------------------------------------------*\
-  slumplab: continuum reference (issue 6)
+    slumplab: slumpMuIFoam
 
 Class
     Foam::granularRheologies::plainMuI
@@ -12,7 +12,27 @@ Description
     regularisation (the solver stops with a clear message when the
     velocity is no longer finite).
 
-    Dictionary entries: muS, mu2, I0, gammaDotSmall (default 1e-12).
+Usage
+    In constant/granularProperties:
+    \verbatim
+    rheology
+    {
+        model           plainMuI;
+        plainMuICoeffs
+        {
+            muS             0.38;
+            mu2             0.64;
+            I0              0.279;
+            gammaDotSmall   1e-12;
+        }
+    }
+    \endverbatim
+
+    The entries are those of Foam::granularRheology; etaMax and
+    etaMinCoeff are read but not used.
+
+See also
+    Foam::granularRheology
 
 SourceFiles
     plainMuI.C
@@ -44,6 +64,8 @@ public:
 
     // Constructors
 
+        //- Construct from the rheology dictionary, grain diameter, grain
+        //- density, bulk density and |g|
         plainMuI
         (
             const dictionary& dict,
@@ -60,6 +82,7 @@ public:
 
     // Member Functions
 
+        //- Effective viscosity [Pa s]
         virtual scalar eta(const scalar gammaDot, const scalar p) const;
 
 };
