@@ -70,10 +70,11 @@ class CaseSpec:
     smoothing_length: float | None = None   # [m]; default 2.5 d
     cut_off: float = 3.0
     eps_min: float = 0.2
-    bed_stabilisation: float = 0.0   # c of the deferred bed drag Ke = c beta (1-eps^2)/eps^2 (0: off)
-    pressure_gradient: bool = True
-    viscous: bool = True
-    buoyancy: bool = False
+    #: fluid forces on the grains besides the drag, the solver's forceModels list:
+    #: pressureGradient (total pressure, carries buoyancy), viscousStress, buoyancy (explicit,
+    #: only without pressureGradient), bedStabilisation (deferred implicit bed drag)
+    force_models: tuple = ("pressureGradient", "viscousStress")
+    bed_stabilisation: float = 0.0   # c of the deferred bed drag Ke = c beta (1-eps^2)/eps^2
     integrate: bool = True
     young_modulus: float = 5e6
     poisson_ratio: float = 0.3
@@ -199,12 +200,12 @@ def _coupling_properties(spec: CaseSpec) -> dict:
     d = {"liggghtsInput": of.word(spec.liggghts_input), "couplingInterval": int(spec.coupling_interval),
          "dragModel": of.word(spec.drag), "voidFractionModel": of.word(spec.void_fraction),
          "gaussianCoeffs": {"smoothingLength": float(sl), "cutOff": float(spec.cut_off)},
-         "epsMin": float(spec.eps_min), "bedStabilisation": float(spec.bed_stabilisation),
-         "grainDensity": float(spec.density)}
+         "epsMin": float(spec.eps_min), "forceModels": [of.word(m) for m in spec.force_models]}
+    if "bedStabilisation" in spec.force_models:
+        d["bedStabilisationCoeffs"] = {"coefficient": float(spec.bed_stabilisation),
+                                       "grainDensity": float(spec.density)}
     if len(spec.dem_events):
         d["demEvents"] = [{"time": float(t), "command": of.Quoted(c)} for t, c in spec.dem_events]
-    d["forces"] = {"pressureGradient": bool(spec.pressure_gradient), "viscous": bool(spec.viscous),
-                   "buoyancy": bool(spec.buoyancy)}
     return d
 
 

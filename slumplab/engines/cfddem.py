@@ -74,7 +74,7 @@ class CollapseSetup:
     bed_stabilisation: float  # c of the deferred implicit bed drag (0: off)
     fluid_dt: float           # [s]
     drag: str
-    forces: dict              # solver switches: pressureGradient, viscous, buoyancy
+    force_models: tuple       # the solver's fluid forces besides the drag (forceModels)
     probes_x: tuple           # basal probe positions [m]
     hold_time: float          # the column stands in the fluid behind the gate this long [s]
     end_time: float           # fluid end time: hold_time + run.end_time [s]
@@ -118,9 +118,13 @@ def setup(scene: Scene, plan: Plan) -> CollapseSetup:
     cells = tuple(max(1, int(round(L / c))) for L in (Lx, W, Lz))
     L0 = s["column"]["length"]
     probes = tuple(x for x in (0.25 * L0, 0.5 * L0, 0.75 * L0, 1.5 * L0, 2.5 * L0) if x < Lx)
-    forces = {"pressureGradient": plan.includes("pressure_gradient"),
-              "viscous": plan.includes("fluid_drag"),
-              "buoyancy": plan.includes("buoyancy") and not plan.includes("pressure_gradient")}
+    # the plan's fluid forces as the solver's models: buoyancy once, through the pressure
+    # gradient when that is in the plan
+    wanted = (("pressureGradient", plan.includes("pressure_gradient")),
+              ("viscousStress", plan.includes("fluid_drag")),
+              ("buoyancy", plan.includes("buoyancy") and not plan.includes("pressure_gradient")),
+              ("bedStabilisation", stab > 0))
+    force_models = tuple(m for m, on in wanted if on)
     # behind the gate the fluid settles around the column (the contacts were relaxed to the
     # buoyant load beforehand: in.collapse_coupled) for twice the grain-scale time sqrt(d/g), at
     # least 20 fluid steps
@@ -129,7 +133,7 @@ def setup(scene: Scene, plan: Plan) -> CollapseSetup:
     return CollapseSetup(dem=ds, cell_size=c, cells=cells,
                          smoothing_length=f["smoothing_length"] * d, coupling_interval=int(n),
                          max_coupling_interval=n_max, bed_stabilisation=stab, fluid_dt=dt_f,
-                         drag=f["drag_law"], forces=forces, probes_x=probes, hold_time=hold,
+                         drag=f["drag_law"], force_models=force_models, probes_x=probes, hold_time=hold,
                          end_time=hold + s["run"]["end_time"])
 
 
@@ -150,7 +154,7 @@ def case_spec(scene: Scene, plan: Plan, setup: CollapseSetup, nprocs: int) -> Ca
     patches = {"xmin": Patch("wall"), "xmax": Patch("wall"), "zmin": Patch("wall"),
                "zmax": Patch("outlet"), "ymin": Patch(side), "ymax": Patch(side)}
     probes = [(x, W / 2, 0.5 * Lz / setup.cells[2]) for x in setup.probes_x]
-    buoyant = setup.forces["pressureGradient"] or setup.forces["buoyancy"]
+    buoyant = {"pressureGradient", "buoyancy"} & set(setup.force_models)
     g_hold = G * (1 - fl["density"] / s["grains"]["density"]) if buoyant else G
     params = column_params(scene, plan, ds, {"hold_steps": ds.nout, "nprocs": nprocs,
                                              "restart_in": "../prepared.restart", "g_hold": g_hold})
@@ -160,8 +164,7 @@ def case_spec(scene: Scene, plan: Plan, setup: CollapseSetup, nprocs: int) -> Ca
         patches=patches, dt_dem=ds.dt, coupling_interval=setup.coupling_interval,
         end_time=setup.end_time, write_interval=s["run"]["output_interval"] * 10,
         drag=setup.drag, smoothing_length=setup.smoothing_length,
-        bed_stabilisation=setup.bed_stabilisation, pressure_gradient=setup.forces["pressureGradient"],
-        viscous=setup.forces["viscous"], buoyancy=setup.forces["buoyancy"],
+        bed_stabilisation=setup.bed_stabilisation, force_models=setup.force_models,
         foam_decomposition=(nprocs, 1, 1), probes=probes,
         dem_events=[(setup.hold_time, "include in.release")],
         liggghts_input="in.collapse_coupled",
@@ -191,9 +194,11 @@ def run(folder: Path, scene: Scene, plan: Plan, setup: CollapseSetup, nprocs: in
                 "hold_time": setup.hold_time, "probes_x": setup.probes_x, "rho_f": fl["density"]},
         summary={
             "force_terms": {"drag": setup.drag if plan.includes("fluid_drag") else None,
-                            "pressure_gradient_with_buoyancy": setup.forces["pressureGradient"],
-                            "explicit_buoyancy": setup.forces["buoyancy"],
-                            "fluid_stress_divergence": setup.forces["viscous"],
+                            "pressure_gradient_with_buoyancy": "pressureGradient" in setup.force_models,
+                            "explicit_buoyancy": "buoyancy" in setup.force_models,
+                            "fluid_stress_divergence": "viscousStress" in setup.force_models,
+                            "bed_stabilisation": "bedStabilisation" in setup.force_models,
+                            "solver_force_models": list(setup.force_models),
                             "added_mass": False, "lift": False,
                             "formulation": "set II (Zhou et al. 2010), PISO, d(eps)/dt in continuity, "
                                            "semi-implicit drag (fluid), implicit drag (grains)"},

@@ -147,6 +147,7 @@ def _common_system(case: Path, end_time: float, write_interval: float, max_co: f
 def _granular_properties(case: Path, rh: Rheology, fluid: dict | None,
                          body_acceleration=(0.0, 0.0, 0.0), transpose_stress: bool = True) -> None:
     rho_a, mu_a = (fluid["density"], fluid["viscosity"]) if fluid else (1e-3, 1e-8)
+    model = REGULARISATIONS[rh.regularisation]
     of.write_foam_file(case / "constant" / "granularProperties", "dictionary", "granularProperties", {
         "rhoS": float(rh.rho_s),                 # grain density [kg/m3]
         "phiS": float(rh.phi),                   # bulk solid fraction: phase density phiS rhoS
@@ -154,9 +155,9 @@ def _granular_properties(case: Path, rh: Rheology, fluid: dict | None,
         "rhoAmbient": float(rho_a), "muAmbient": float(mu_a),
         "bodyAcceleration": tuple(float(x) for x in body_acceleration), "uMaxAllowed": 100,
         "transposeStress": "on" if transpose_stress else "off",
-        "rheology": {"model": REGULARISATIONS[rh.regularisation], "muS": float(rh.mu_s),
-                     "mu2": float(rh.mu_2), "I0": float(rh.I0), "etaMax": float(rh.eta_max),
-                     "etaMinCoeff": float(rh.eta_min_coeff)}})
+        "rheology": {"model": model, model + "Coeffs": {
+            "muS": float(rh.mu_s), "mu2": float(rh.mu_2), "I0": float(rh.I0),
+            "etaMax": float(rh.eta_max), "etaMinCoeff": float(rh.eta_min_coeff)}}})
 
 
 def _gravity(case: Path, g, h_ref: float) -> None:
