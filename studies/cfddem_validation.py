@@ -41,6 +41,7 @@ from pathlib import Path
 
 import numpy as np
 
+from analysis import foam
 from analysis.cfddem import read_coupling_log
 from analysis.io import dump_files, read_frame
 from slumpcore import ergun_gradient, stokes_settling_speed, terminal_velocity
@@ -128,8 +129,9 @@ def packed_bed(name: str, us: float, drag: str = "Gidaspow", d: float = 1e-3, rh
                     integrate=False, write_interval=0.02)
     case = write_case(_fresh(WORK / name), spec)
     wall = run_case(case, nprocs=1)
-    p = _read_internal_scalar(case / _last_time(case) / "p")
-    eps = _read_internal_scalar(case / _last_time(case) / "voidfraction")
+    last = foam.time_dirs(case)[-1][1]
+    p = foam.read_field(last / "p")
+    eps = foam.read_field(last / "voidfraction")
     zc = (np.arange(nz) + 0.5) * dx
     # p is stored x fastest, then y, then z: average each layer
     p_layer = p.reshape(nz, nx * nx).mean(axis=1) * rho_f
@@ -152,34 +154,6 @@ def _fresh(folder: Path) -> Path:
     """An empty case folder (a rerun never reads the last run's time folders)."""
     shutil.rmtree(folder, ignore_errors=True)
     return folder
-
-
-def _last_time(case: Path) -> str:
-    times = [p.name for p in case.iterdir() if p.is_dir() and _is_number(p.name) and float(p.name) > 0]
-    return max(times, key=float)
-
-
-def _is_number(s: str) -> bool:
-    try:
-        float(s)
-        return True
-    except ValueError:
-        return False
-
-
-def _read_internal_scalar(path: Path) -> np.ndarray:
-    """internalField of an ascii OpenFOAM volScalarField (nonuniform List<scalar>)."""
-    text = path.read_text()
-    i = text.index("internalField")
-    head = text[i:i + 200]
-    if "nonuniform" not in head:
-        return np.array([float(head.split("uniform")[1].split(";")[0])])
-    j = text.index("(", i)
-    n = int(text[text.index("List<scalar>", i) + len("List<scalar>"):j].split()[-1])
-    k = text.index(")", j)
-    vals = np.array(text[j + 1:k].split(), float)
-    assert len(vals) == n
-    return vals
 
 
 # ---- 3. hindered settling ---------------------------------------------------------------------
@@ -316,6 +290,17 @@ def run_all(quick: bool = False, log=print) -> list[dict]:
     return records
 
 
+def _save(fig, name: str) -> Path:
+    """Save ``fig`` to ``docs/figures/<name>`` and close it."""
+    import matplotlib.pyplot as plt
+
+    fig.tight_layout()
+    path = FIGURES / name
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
 def plot(records: list[dict]) -> list[Path]:
     """Figures of the ladder into docs/figures/."""
     import matplotlib.pyplot as plt
@@ -333,10 +318,7 @@ def plot(records: list[dict]) -> list[Path]:
         ax.set_ylim(0, 1.2)
         ax.set_title(f"{r['case']} (Re = {r['reynolds']:.2g})")
         ax.legend(fontsize=8, loc="lower right")
-    fig.tight_layout()
-    out.append(FIGURES / "cfddem_single_sphere.png")
-    fig.savefig(out[-1], dpi=120)
-    plt.close(fig)
+    out.append(_save(fig, "cfddem_single_sphere.png"))
 
     beds = [r for r in records if r["case"].startswith("packed_bed")]
     if beds:
@@ -361,10 +343,7 @@ def plot(records: list[dict]) -> list[Path]:
         ax1.set_xlabel("Re (superficial)")
         ax1.set_ylabel("(-dP/dz) / Ergun")
         ax1.legend(fontsize=8)
-        fig.tight_layout()
-        out.append(FIGURES / "cfddem_packed_bed.png")
-        fig.savefig(out[-1], dpi=120)
-        plt.close(fig)
+        out.append(_save(fig, "cfddem_packed_bed.png"))
 
     rz = [r for r in records if r["case"].startswith("richardson_zaki")]
     if rz:
@@ -381,10 +360,7 @@ def plot(records: list[dict]) -> list[Path]:
         ax.set_xlabel("void fraction eps")
         ax.set_ylabel("U / U_Stokes")
         ax.legend(fontsize=8)
-        fig.tight_layout()
-        out.append(FIGURES / "cfddem_hindered_settling.png")
-        fig.savefig(out[-1], dpi=120)
-        plt.close(fig)
+        out.append(_save(fig, "cfddem_hindered_settling.png"))
     return out
 
 
