@@ -125,15 +125,18 @@ def box_mesh_dict(lo: Sequence[float], hi: Sequence[float], cells: Sequence[int]
     """``blockMeshDict`` of one uniform hex block ``lo``-``hi`` with ``cells`` per axis.
 
     ``patches`` maps a patch name to ``{"type": ..., "sides": [...], **extra}``, the sides among
-    ``xmin xmax ymin ymax zmin zmax``; extra entries (``neighbourPatch``) are written as given.
+    ``xmin xmax ymin ymax zmin zmax`` (or ``"faces"``: the vertex quadruples themselves); extra
+    entries (``neighbourPatch``) are written as given.
     """
     lo, hi = [float(x) for x in lo], [float(x) for x in hi]
     verts = [(lo[0], lo[1], lo[2]), (hi[0], lo[1], lo[2]), (hi[0], hi[1], lo[2]), (lo[0], hi[1], lo[2]),
              (lo[0], lo[1], hi[2]), (hi[0], lo[1], hi[2]), (hi[0], hi[1], hi[2]), (lo[0], hi[1], hi[2])]
     bnd = []
     for name, p in patches.items():
-        extra = "".join(f" {word(k)} {value(v)};" for k, v in p.items() if k not in ("type", "sides"))
-        faces = " ".join(value(_FACES[s]) for s in p["sides"])
+        extra = "".join(f" {word(k)} {value(v)};" for k, v in p.items()
+                        if k not in ("type", "sides", "faces"))
+        quads = p["faces"] if "faces" in p else [_FACES[s] for s in p["sides"]]
+        faces = " ".join(value(tuple(int(i) for i in q)) for q in quads)
         bnd.append(f"    {word(name)} {{ type {word(p['type'])};{extra} faces ({faces}); }}")
     n = [int(c) for c in cells]
     return ("convertToMeters 1;\nvertices\n(\n" + "\n".join("    " + value(v) for v in verts)

@@ -97,16 +97,29 @@ class Rheology:
 
 
 # ---- OpenFOAM case -----------------------------------------------------------------------------
-_SLAB_SIDES = {"bottom": "zmin", "top": "zmax", "left": "xmin", "right": "xmax"}
+# The case files carry the numbers as they did when the solver's results were validated and
+# quoted (docs/validation-continuum.md): 10 significant digits for the physical coefficients,
+# 12 for the geometry, 6 for the time-step controls; the faces in the same vertex order.  A
+# change of the last digit moves the creeping deposit at t = 1 s by ~0.2 % in height.
+def _sig(x: float, digits: int) -> float:
+    return float(f"{x:.{digits}g}")
+
+
+def _vec12(v) -> tuple:
+    return tuple(_sig(float(x), 12) for x in v)
+
+
+_SLAB_FACES = {"bottom": (0, 3, 2, 1), "top": (4, 5, 6, 7), "left": (0, 4, 7, 3), "right": (2, 6, 5, 1)}
 
 
 def _block_mesh(case: Path, lx: float, lz: float, nx: int, nz: int, thickness: float,
                 patches: dict[str, dict]) -> None:
     """A one-block x-z mesh, one cell thick in y (``frontAndBack`` empty)."""
-    full = {name: {**p, "sides": [_SLAB_SIDES[s] for s in p["sides"]]} for name, p in patches.items()}
-    full["frontAndBack"] = {"type": "empty", "sides": ["ymax", "ymin"]}
+    full = {name: {**{k: v for k, v in p.items() if k != "sides"},
+                   "faces": [_SLAB_FACES[s] for s in p["sides"]]} for name, p in patches.items()}
+    full["frontAndBack"] = {"type": "empty", "faces": [(3, 7, 6, 2), (1, 5, 4, 0)]}
     of.write_foam_file(case / "system" / "blockMeshDict", "dictionary", "blockMeshDict",
-                       of.box_mesh_dict((0, 0, 0), (lx, thickness, lz), (nx, 1, nz), full))
+                       of.box_mesh_dict((0, 0, 0), _vec12((lx, thickness, lz)), (nx, 1, nz), full))
 
 
 def _field(case: Path, name: str, cls: str, dims: str, internal: str, bcs: dict[str, dict]) -> None:
@@ -119,11 +132,11 @@ def _common_system(case: Path, end_time: float, write_interval: float, max_co: f
                    max_dt: float, n_outer: int = 1, n_corr: int = 3) -> None:
     of.write_foam_file(case / "system" / "controlDict", "dictionary", "controlDict", {
         "application": SOLVER, "startFrom": "startTime", "startTime": 0, "stopAt": "endTime",
-        "endTime": float(end_time), "deltaT": float(min(1e-5, max_dt)),
-        "writeControl": "adjustableRunTime", "writeInterval": float(write_interval), "purgeWrite": 0,
+        "endTime": _sig(end_time, 10), "deltaT": _sig(min(1e-5, max_dt), 6),
+        "writeControl": "adjustableRunTime", "writeInterval": _sig(write_interval, 10), "purgeWrite": 0,
         "writeFormat": "ascii", "writePrecision": 8, "writeCompression": "off",
         "timeFormat": "general", "timePrecision": 8, "runTimeModifiable": False,
-        "adjustTimeStep": "yes", "maxCo": float(max_co), "maxDeltaT": float(max_dt)})
+        "adjustTimeStep": "yes", "maxCo": _sig(max_co, 6), "maxDeltaT": _sig(max_dt, 6)})
     of.write_foam_file(case / "system" / "fvSchemes", "dictionary", "fvSchemes", {
         "ddtSchemes": {"default": "Euler"}, "gradSchemes": {"default": "Gauss linear"},
         "divSchemes": {"default": "none", "div(rhoPhi,U)": "Gauss linearUpwind grad(U)",
@@ -149,22 +162,22 @@ def _granular_properties(case: Path, rh: Rheology, fluid: dict | None,
     rho_a, mu_a = (fluid["density"], fluid["viscosity"]) if fluid else (1e-3, 1e-8)
     model = REGULARISATIONS[rh.regularisation]
     of.write_foam_file(case / "constant" / "granularProperties", "dictionary", "granularProperties", {
-        "rhoS": float(rh.rho_s),                 # grain density [kg/m3]
-        "phiS": float(rh.phi),                   # bulk solid fraction: phase density phiS rhoS
-        "d": float(rh.d),                        # grain diameter [m]
-        "rhoAmbient": float(rho_a), "muAmbient": float(mu_a),
-        "bodyAcceleration": tuple(float(x) for x in body_acceleration), "uMaxAllowed": 100,
+        "rhoS": _sig(rh.rho_s, 10),              # grain density [kg/m3]
+        "phiS": _sig(rh.phi, 10),                # bulk solid fraction: phase density phiS rhoS
+        "d": _sig(rh.d, 10),                     # grain diameter [m]
+        "rhoAmbient": _sig(rho_a, 10), "muAmbient": _sig(mu_a, 10),
+        "bodyAcceleration": _vec12(body_acceleration), "uMaxAllowed": 100,
         "transposeStress": "on" if transpose_stress else "off",
         "rheology": {"model": model, model + "Coeffs": {
-            "muS": float(rh.mu_s), "mu2": float(rh.mu_2), "I0": float(rh.I0),
-            "etaMax": float(rh.eta_max), "etaMinCoeff": float(rh.eta_min_coeff)}}})
+            "muS": _sig(rh.mu_s, 10), "mu2": _sig(rh.mu_2, 10), "I0": _sig(rh.I0, 10),
+            "etaMax": _sig(rh.eta_max, 10), "etaMinCoeff": _sig(rh.eta_min_coeff, 10)}}})
 
 
 def _gravity(case: Path, g, h_ref: float) -> None:
     of.write_foam_file(case / "constant" / "g", "uniformDimensionedVectorField", "g",
-                       {"dimensions": of.Raw("[0 1 -2 0 0 0 0]"), "value": tuple(float(x) for x in g)})
+                       {"dimensions": of.Raw("[0 1 -2 0 0 0 0]"), "value": _vec12(g)})
     of.write_foam_file(case / "constant" / "hRef", "uniformDimensionedScalarField", "hRef",
-                       {"dimensions": of.Raw("[0 1 0 0 0 0 0]"), "value": float(h_ref)})
+                       {"dimensions": of.Raw("[0 1 0 0 0 0 0]"), "value": _sig(h_ref, 12)})
 
 
 def write_incline_case(case: str | Path, rh: Rheology, angle_deg: float, depth: float, n_cells: int,
@@ -240,7 +253,7 @@ def write_collapse_case(case: str | Path, rh: Rheology, L0: float, H0: float, Lx
     _field(case, "alpha.granular", "volScalarField", "[0 0 0 0 0 0 0]", "uniform 0",
            {"base": zg, "backWall": zg, "endWall": zg,
             "atmosphere": {"type": "inletOutlet", "inletValue": zero, "value": zero}})
-    box_hi = of.value((float(L0 - 1e-9 * L0), 1.0, float(H0 - 1e-9 * H0)))
+    box_hi = of.value(_vec12((L0 - 1e-9 * L0, 1, H0 - 1e-9 * H0)))
     of.write_foam_file(case / "system" / "setFieldsDict", "dictionary", "setFieldsDict", {
         "defaultFieldValues": of.Raw("( volScalarFieldValue alpha.granular 0 )"),
         "regions": of.Raw("(\n    boxToCell\n    {\n        box (-1 -1 -1) " + box_hi + ";\n"
