@@ -11,11 +11,11 @@ It imports nothing else of the project: ``slumplab`` and ``analysis`` import it,
 other way round (``tests/unit/test_boundaries.py``).
 """
 from .constants import FLUIDS, G
-from .files import atomic_write_json, atomic_write_text
+from .files import atomic_write_json, atomic_write_text, current_umask
 from .formulas import (carman_kozeny_permeability, drain_time, ergun_gradient, fall_time,
-                       schiller_naumann_drag, stokes_number, stokes_settling_speed,
-                       terminal_velocity)
+                       rayleigh_time, schiller_naumann_drag, stokes_number,
+                       stokes_settling_speed, terminal_velocity)
 
-__all__ = ["FLUIDS", "G", "atomic_write_json", "atomic_write_text", "carman_kozeny_permeability",
-           "drain_time", "ergun_gradient", "fall_time", "schiller_naumann_drag", "stokes_number",
+__all__ = ["FLUIDS", "G", "atomic_write_json", "atomic_write_text", "current_umask", "carman_kozeny_permeability",
+           "drain_time", "ergun_gradient", "fall_time", "rayleigh_time", "schiller_naumann_drag", "stokes_number",
            "stokes_settling_speed", "terminal_velocity"]

@@ -10,7 +10,7 @@ from .constants import G
 
 __all__ = ["schiller_naumann_drag", "terminal_velocity", "stokes_settling_speed",
            "carman_kozeny_permeability", "ergun_gradient", "stokes_number", "fall_time",
-           "drain_time"]
+           "drain_time", "rayleigh_time"]
 
 
 def schiller_naumann_drag(d: float, u: float, rho_f: float, eta: float) -> float:
@@ -69,3 +69,11 @@ def drain_time(eta: float, H: float, k: float, rho_s: float, rho_f: float, g: fl
     leave a pile of height ``H`` and permeability ``k`` under the grains' buoyant weight
     (Iverson 1997; Rondon et al. 2011)."""
     return eta * H / (k * (rho_s - rho_f) * g)
+
+
+def rayleigh_time(r: float, rho: float, E: float, nu: float) -> float:
+    """Rayleigh time [s] of a grain of radius ``r``: the time a shear (Rayleigh) wave takes to
+    cross it, t_R = pi r sqrt(rho / G_s) / (0.1631 nu + 0.8766), G_s = E / (2 (1 + nu)); the
+    usual DEM time-step scale (Li, Xu & Thornton 2005).  Used by the engines' time step and by
+    the scene's output-interval check."""
+    return math.pi * r * math.sqrt(rho / (E / (2 * (1 + nu)))) / (0.1631 * nu + 0.8766)

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import copy
 import math
+import re
 import subprocess
 import sys
 import threading
@@ -31,8 +32,8 @@ from slumpcore import G
 
 from slumpcore import atomic_write_text
 
-from .rundir import is_finished
-from .scene import SceneError, load_scene, parse_yaml, scene_from_dict
+from .rundir import is_finished, lock_folder
+from .scene import _NAME_RE, SceneError, load_scene, read_yaml_file, scene_from_dict, shown
 
 __all__ = ["expand_batch", "run_batch", "report", "sized_for_aspect"]
 
@@ -40,8 +41,10 @@ __all__ = ["expand_batch", "run_batch", "report", "sized_for_aspect"]
 def set_dotted(d: dict, dotted: str, value) -> None:
     """Set ``d[a][b][c] = value`` for ``dotted = "a.b.c"``, creating mappings on the way."""
     keys = dotted.split(".")
-    for k in keys[:-1]:
+    for i, k in enumerate(keys[:-1]):
         d = d.setdefault(k, {})
+        if not isinstance(d, dict):
+            raise SceneError(".".join(keys[:i + 1]), d, f"a mapping, to set {dotted}")
     d[keys[-1]] = value
 
 
@@ -77,11 +80,52 @@ def sized_for_aspect(data: dict, a: float) -> dict:
     return d
 
 
+_LABEL_BAD = re.compile(r"[^A-Za-z0-9_.+-]+")
+_KEY_RE = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*$")
+_SPEC_KEYS = ("name", "base", "overrides", "sweep", "reference", "reference_values")
+
+
 def _label(key: str, value) -> str:
+    """The run folder name of one sweep value: ``<last key part>_<value>``, every character
+    outside ``A-Z a-z 0-9 _ . + -`` replaced by ``_`` (so ``../../x`` stays one name inside the
+    batch folder), at most 64 characters."""
     short = key.split(".")[-1]
-    if isinstance(value, float):
-        return f"{short}_{value:g}"
-    return f"{short}_{value}"
+    text = f"{short}_{value:g}" if isinstance(value, float) else f"{short}_{value}"
+    text = _LABEL_BAD.sub("_", text).lstrip(".")
+    return text[:64] or "_"
+
+
+def _check_spec(spec) -> None:
+    """The shape of a batch spec (before any scene is made from it)."""
+    if not isinstance(spec, dict):
+        raise SceneError("batch", type(spec).__name__ if spec is not None else "empty",
+                         "a mapping with name, base and sweep (see slumplab/batch.py)")
+    for key in ("name", "base", "sweep"):
+        if key not in spec:
+            raise SceneError(f"batch.{key}", None, "required key of a batch spec")
+    extra = sorted(map(str, set(spec) - set(_SPEC_KEYS)))
+    if extra:
+        raise SceneError(f"batch.{extra[0]}", spec[extra[0]] if extra[0] in spec else None,
+                         "unknown key; valid keys: " + ", ".join(_SPEC_KEYS))
+    if not isinstance(spec["name"], str) or not _NAME_RE.fullmatch(spec["name"]):
+        raise SceneError("batch.name", spec["name"], "1-64 characters of letters, digits, '_', '.', '-'")
+    if not isinstance(spec["base"], str) or not spec["base"] or "\n" in spec["base"]:
+        raise SceneError("batch.base", spec["base"], "the path of the base scene, relative to the spec")
+    for key in ("overrides", "reference", "reference_values"):
+        if spec.get(key) is not None and not isinstance(spec[key], dict):
+            raise SceneError(f"batch.{key}", spec[key], "a mapping")
+    sweep = spec["sweep"]
+    if not isinstance(sweep, dict) or not sweep:
+        raise SceneError("batch.sweep", sweep, "a mapping of scene key (dotted) or aspect_ratio to a "
+                         "list of values")
+    for k, vals in sweep.items():
+        if not isinstance(k, str) or not _KEY_RE.fullmatch(k):
+            raise SceneError(f"batch.sweep.{k}", vals, "a dotted scene key (letters, digits, _)")
+        if not isinstance(vals, list) or not vals:
+            raise SceneError(f"batch.sweep.{k}", vals, "a non-empty list of values")
+    for k in (spec.get("reference") or {}):
+        if not isinstance(k, str) or not _KEY_RE.fullmatch(k):
+            raise SceneError(f"batch.reference.{k}", spec["reference"][k], "a dotted scene key")
 
 
 def expand_batch(spec_path: Path) -> tuple[dict, dict]:
@@ -93,12 +137,16 @@ def expand_batch(spec_path: Path) -> tuple[dict, dict]:
     Raises :class:`SceneError` naming the run and key if any run's scene is invalid, before any
     run starts.
     """
-    spec = parse_yaml(Path(spec_path).read_text())
-    for key in ("name", "base", "sweep"):
-        if key not in spec:
-            raise SceneError(f"batch.{key}", None, "required key of a batch spec")
-    base = load_scene(Path(spec_path).parent / spec["base"]).data
-    base = _deep_merge(base, spec.get("overrides", {}))
+    spec = read_yaml_file(spec_path, "<batch>")
+    _check_spec(spec)
+    base_path = Path(spec_path).parent / spec["base"]
+    if not base_path.is_file():
+        raise SceneError("batch.base", spec["base"], "an existing scene file (relative to the spec)")
+    try:
+        base = load_scene(base_path).data
+    except SceneError as exc:
+        raise SceneError(f"batch.base: {exc.key}", exc.value, exc.valid) from None
+    base = _deep_merge(base, spec.get("overrides") or {})
     runs: dict[str, dict] = {}
     seen: dict[str, str] = {}
     spec["aliases"] = {}
@@ -123,15 +171,24 @@ def expand_batch(spec_path: Path) -> tuple[dict, dict]:
         data["name"] = spec["name"]
         try:
             checked = scene_from_dict(data).data
+            full = f"{spec['name']}-{name}"
+            if not _NAME_RE.fullmatch(full):
+                raise SceneError("name", full, "batch.name and the run label together: at most 64 "
+                                 "characters; shorten batch.name")
         except SceneError as exc:
-            raise SceneError(f"{name}: {exc.key}", exc.value, exc.valid) from None
+            where = "reference" if key == "reference" else f"batch.sweep.{key}"
+            raise SceneError(f"{where} = {shown(value, limit=40)}: {exc.key}", exc.value,
+                             exc.valid) from None
         fingerprint = yaml.safe_dump(checked, sort_keys=True)
         spec["runs_of"].setdefault(key, []).append((value, seen.get(fingerprint, name)))
         if fingerprint in seen:
             spec["aliases"][name] = seen[fingerprint]
             continue
+        if name in runs or name in spec["aliases"]:
+            raise SceneError(f"batch.sweep.{key}", value, f"gives the run folder name '{name}' of "
+                             "another, different run (labels keep only A-Z a-z 0-9 _ . + -)")
         seen[fingerprint] = name
-        checked["name"] = f"{spec['name']}-{name}"
+        checked["name"] = full
         runs[name] = checked
     return spec, runs
 
@@ -140,6 +197,17 @@ def run_batch(spec_path: Path, out: Path | None, jobs: int = 1, nprocs: int = 1)
     """Run every unfinished run of the batch, ``jobs`` at a time; return 0 when all finished."""
     spec, runs = expand_batch(spec_path)
     out = out or Path("runs") / spec["name"]
+    for name in runs:                       # labels are sanitised; this is the guarantee
+        if (out / name).resolve().parent != out.resolve():
+            raise SceneError("batch.sweep", name, "a run folder inside the batch folder")
+    lock = lock_folder(out, "batch")        # held to the end: a second batch here is refused
+    try:
+        return _run_batch(spec, runs, out, jobs, nprocs)
+    finally:
+        lock.release()
+
+
+def _run_batch(spec: dict, runs: dict, out: Path, jobs: int, nprocs: int) -> int:
     (out / "scenes").mkdir(parents=True, exist_ok=True)
     (out / "logs").mkdir(exist_ok=True)
     todo = []

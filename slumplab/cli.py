@@ -1,11 +1,15 @@
 """Command line: ``python -m slumplab {validate,plan,run,batch,report}``.
 
-Every user error (bad scene, finished run folder, unreachable packing, missing engine) prints one
-line ``slumplab: error: ...`` and exits with status 2, without a traceback.
+Every error prints exactly one line ``slumplab: error: ...`` on stderr and no traceback (unless
+``--debug`` is given): exit status 2 for an input error (bad scene or batch spec, a folder that
+cannot be used or is in use, a run too large for the machine, an engine that refuses the scene),
+1 for a run that failed (LIGGGHTS, OpenFOAM, disk full, anything unexpected), 130 when
+interrupted.
 """
 from __future__ import annotations
 
 import argparse
+import errno
 import json
 import sys
 from pathlib import Path
@@ -13,6 +17,19 @@ from pathlib import Path
 from .scene import SceneError, load_scene
 
 EXIT_USER = 2
+EXIT_RUN = 1
+#: longest error line; a longer message keeps its start and its end (where a solver's log says why)
+MAX_LINE = 600
+
+
+def one_line(msg: object, limit: int = MAX_LINE) -> str:
+    """``msg`` on one line: its lines joined by `` | ``, blank runs squeezed, cut in the middle to
+    ``limit`` characters."""
+    text = " | ".join(" ".join(line.split()) for line in str(msg).splitlines() if line.strip())
+    if len(text) > limit:
+        head = limit // 3
+        text = text[:head] + " ... " + text[-(limit - head - 5):]
+    return text
 
 
 def _cmd_validate(a) -> int:
@@ -27,8 +44,12 @@ def _cmd_validate(a) -> int:
 
 
 def _cmd_plan(a) -> int:
-    from .plan import plan_physics
-    print(json.dumps(plan_physics(load_scene(a.scene)).to_dict(), indent=2))
+    """The plan, the engine's size estimate and the machine's limits, as JSON; refused like a
+    run (exit 2) when the engine refuses it or it is too large."""
+    from .plan import RUN_LIMITS
+    from .run import check_run
+    _, plan, _, est = check_run(load_scene(a.scene), a.np)
+    print(json.dumps({**plan.to_dict(), "estimate": est, "limits": RUN_LIMITS}, indent=2))
     return 0
 
 
@@ -51,12 +72,23 @@ def _cmd_report(a) -> int:
     return 0
 
 
-def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(prog="slumplab", description=__doc__.splitlines()[0])
+class _Parser(argparse.ArgumentParser):
+    """argparse, but a usage error is one line too (exit 2)."""
+
+    def error(self, message: str):
+        _error(f"{self.prog}: {message} (see {self.prog} --help)")
+        raise SystemExit(EXIT_USER)
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="slumplab", description=__doc__.splitlines()[0])
+    p.add_argument("--debug", action="store_true", help="show the traceback of an error")
     sub = p.add_subparsers(dest="cmd", required=True)
     v = sub.add_parser("validate", help="check a scene file"); v.add_argument("scene")
     v.set_defaults(fn=_cmd_validate)
-    pl = sub.add_parser("plan", help="print the physics plan of a scene"); pl.add_argument("scene")
+    pl = sub.add_parser("plan", help="print the physics plan and size estimate of a scene")
+    pl.add_argument("scene")
+    pl.add_argument("--np", type=int, default=1, help="MPI ranks the estimate assumes (default 1)")
     pl.set_defaults(fn=_cmd_plan)
     r = sub.add_parser("run", help="run a scene into a run folder")
     r.add_argument("scene"); r.add_argument("--out", help="run folder (default runs/<name>)")
@@ -71,7 +103,27 @@ def main(argv: list[str] | None = None) -> int:
             b.add_argument("--jobs", type=int, default=1, help="runs at once (default 1)")
             b.add_argument("--np", type=int, default=1, help="MPI ranks per run (default 1)")
         b.set_defaults(fn=fn)
-    a = p.parse_args(argv)
+    for sp in sub.choices.values():         # --debug after the command works too
+        sp.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
+                        help="show the traceback of an error")
+    return p
+
+
+def _error(msg: object) -> None:
+    print(f"slumplab: error: {one_line(msg)}", file=sys.stderr, flush=True)
+
+
+def main(argv: list[str] | None = None) -> int:
+    try:
+        a = _parser().parse_args(argv)
+    except SystemExit as exc:              # --help (0) or a usage error (2, one line printed)
+        return int(exc.code or 0)
+    if getattr(a, "np", 1) < 1:
+        _error(f"--np {a.np}: at least 1 MPI rank")
+        return EXIT_USER
+    if getattr(a, "jobs", 1) < 1:
+        _error(f"--jobs {a.jobs}: at least 1")
+        return EXIT_USER
     import matplotlib
     matplotlib.use("Agg")          # the one place the command line chooses the plotting backend
     from .backends.liggghts import LiggghtsError
@@ -80,12 +132,28 @@ def main(argv: list[str] | None = None) -> int:
     from .rundir import RunFolderError
     try:
         return a.fn(a)
-    except (SceneError, RunFolderError, EngineRefused) as exc:
-        print(f"slumplab: error: {exc}", file=sys.stderr)
-        return EXIT_USER
-    except (LiggghtsError, FoamError) as exc:
-        print(f"slumplab: error: {exc}", file=sys.stderr)
-        return 1
     except KeyboardInterrupt:
         print("slumplab: interrupted; finished runs are kept, rerun to resume", file=sys.stderr)
         return 130
+    except BaseException as exc:  # noqa: BLE001 (one line for everything, the traceback on --debug)
+        if a.debug or isinstance(exc, SystemExit):
+            raise
+        if isinstance(exc, (SceneError, RunFolderError, EngineRefused)):
+            _error(exc)
+            return EXIT_USER
+        if isinstance(exc, (LiggghtsError, FoamError)):
+            _error(exc)
+            return EXIT_RUN
+        if isinstance(exc, OSError) and exc.errno in (errno.ENOSPC, errno.EDQUOT):
+            _error(f"disk full writing {exc.filename or 'a file'}: {exc.strerror}; free space and "
+                   "rerun to resume (finished stages are kept)")
+            return EXIT_RUN
+        if isinstance(exc, MemoryError):
+            _error("out of memory; the run is too large for this machine")
+            return EXIT_RUN
+        if isinstance(exc, OSError):
+            _error(f"{exc.strerror or type(exc).__name__}"
+                   + (f": {exc.filename}" if exc.filename else "") + " (rerun with --debug for the traceback)")
+            return EXIT_RUN
+        _error(f"unexpected {type(exc).__name__}: {exc} (rerun with --debug for the traceback)")
+        return EXIT_RUN

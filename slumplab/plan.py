@@ -31,12 +31,14 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+import yaml
+
 from slumpcore import (G, carman_kozeny_permeability, drain_time, fall_time, schiller_naumann_drag,
                        stokes_number, terminal_velocity)
 
 from .scene import Scene, SceneError
 
-__all__ = ["Plan", "plan_physics", "dimensionless_numbers"]
+__all__ = ["Plan", "plan_physics", "dimensionless_numbers", "RUN_LIMITS", "check_size", "describe_estimate"]
 _NEGLIGIBLE = 0.03         # a force below 3 % of the grain weight is left out
 _FLIGHT = 0.1              # drag on grains in flight, relative to their weight
 _PHI_REF = 0.58            # packing used for the permeability estimate
@@ -256,10 +258,73 @@ def continuum_closure(scene: Scene) -> dict:
     if c.get("closure") is not None:
         try:
             vals = read_closure(c["closure"], require=("mu_s", "mu_2", "I0"), kind="dry")
-        except ValueError as exc:
-            raise SceneError("continuum.closure", c["closure"], str(exc)) from None
+        except (ValueError, TypeError, OSError, yaml.YAMLError) as exc:
+            raise SceneError("continuum.closure", c["closure"],
+                             f"a readable dry closure file ({type(exc).__name__}: {exc})") from None
         out = {k: float(vals[k]) for k in ("mu_s", "mu_2", "I0")}
         if vals.get("phi_max") is not None:
             out["phi_max"] = float(vals["phi_max"])
+        _check_closure_values(c["closure"], out)
         return {**out, "source": f"closure {c['closure']}"}
     return {**JOP_2006, "source": "Jop et al. 2006 glass beads (no closure given)"}
+
+
+# ---- the size of a run: what the machine holds --------------------------------------------------
+#: Limits of one run on the development machine (2 cores, 24 GiB RAM, about 75 GB of free disk
+#: shared with others).  Above any of them a run is refused before a folder exists, unless the
+#: scene says ``fidelity.allow_large: true``.
+#:
+#: * grains 1e6: a LIGGGHTS rank holds about 1 kB per grain (neighbour lists, contact history),
+#:   and the analysis reads one frame at a time (1e6 grains and their 3e6 contacts: ~0.7 GB in
+#:   pandas), well inside 24 GiB;
+#: * steps 2e7: 2e7 DEM steps is a day of wall time even for a few hundred grains (the fixed
+#:   cost of ~1e-4 s per step of a small LIGGGHTS run) and 5 h for real glass (E = 6.3e10 Pa,
+#:   dt ~ 2e-7 s) over 1.5 s of the default collapse: that one fits;
+#: * dumps 5000: three files a frame (grains, contacts, VTK), 15,000 files to analyse;
+#: * disk 20 GiB: a quarter of the free disk for one run's dumps;
+#: * wall time 24 h of the estimate (see each engine's ``estimate``).
+RUN_LIMITS = {"grains": 1_000_000, "steps": 20_000_000, "dumps": 5_000, "disk_bytes": 20 * 2**30,
+              "wall_time_s": 24 * 3600.0}
+_UNITS = {"grains": ("grains", 1), "steps": ("steps", 1), "dumps": ("dumps", 1),
+          "disk_bytes": ("GiB of dumps", 2**30), "wall_time_s": ("h of wall time", 3600)}
+
+
+def describe_estimate(est: dict) -> str:
+    """One line: the estimated grains (or cells), steps, dumps, disk and wall time."""
+    what = f"{est['grains']:.3g} grains" if est.get("grains") else f"{est.get('cells', 0):.3g} cells"
+    return (f"  estimate: {what}, {est['steps']:.3g} steps, {est['dumps']:.3g} dumps, "
+            f"{est['disk_bytes'] / 2**30:.3g} GiB, about {est['wall_time_s'] / 60:.3g} min of wall time "
+            f"(at most; limits: {RUN_LIMITS['steps']:.3g} steps, {RUN_LIMITS['wall_time_s'] / 3600:g} h)")
+
+
+def check_size(est: dict, scene: Scene) -> None:
+    """Refuse a run whose estimate ``est`` exceeds :data:`RUN_LIMITS`, naming the quantity and
+    the way out, unless ``fidelity.allow_large`` is true.  Raises :class:`SceneError` (exit 2)."""
+    if scene.data.get("fidelity", {}).get("allow_large") is True:
+        return
+    for k, limit in RUN_LIMITS.items():
+        v = est.get(k)
+        if v is not None and v > limit:
+            unit, scale = _UNITS[k]
+            raise SceneError("fidelity.allow_large", False,
+                             f"the run is too large for this machine: about {v / scale:.3g} {unit}, "
+                             f"the limit is {limit / scale:.3g} (slumplab.plan.RUN_LIMITS); set "
+                             "fidelity.allow_large: true to run it anyway, or make it smaller")
+
+
+#: ranges of closure-file values, the same as the scene's continuum.mu_s, mu_2, I0 (mu_2 above
+#: mu_s) and a volume fraction between a very loose and the densest random packing
+CLOSURE_RANGES = {"mu_s": (0.0, 2.0), "mu_2": (0.0, 3.0), "I0": (0.0, 10.0), "phi_max": (0.3, 0.74)}
+
+
+def _check_closure_values(path: str, vals: dict) -> None:
+    for k, (lo, hi) in CLOSURE_RANGES.items():
+        v = vals.get(k)
+        if v is None:
+            continue
+        if not math.isfinite(v) or not lo < v <= hi:
+            raise SceneError("continuum.closure", path, f"its {k} = {v!r} must be a number in "
+                             f"({lo:g}, {hi:g}]")
+    if not vals["mu_2"] > vals["mu_s"]:
+        raise SceneError("continuum.closure", path, f"its mu_2 = {vals['mu_2']!r} must exceed its "
+                         f"mu_s = {vals['mu_s']!r} (mu(I) rises from mu_s to mu_2)")

@@ -20,12 +20,12 @@ from slumpcore import G, atomic_write_json, atomic_write_text
 
 from . import engines
 from .engines import EngineRecord
-from .plan import Plan, plan_physics
-from .rundir import DONE, open_run_folder
+from .plan import Plan, check_size, describe_estimate, plan_physics
+from .rundir import DONE, close_run_folder, open_run_folder
 from .scene import Scene
 from .summary import build_summary
 
-__all__ = ["run_scene", "prepare_run", "finish_run", "measure_column"]
+__all__ = ["run_scene", "check_run", "prepare_run", "finish_run", "measure_column"]
 
 
 def measure_column(dump: Path, scene: Scene, setup) -> dict:
@@ -39,17 +39,34 @@ def measure_column(dump: Path, scene: Scene, setup) -> dict:
                                    periodic=s["domain"]["sidewalls"] == "periodic")
 
 
-def prepare_run(scene: Scene, out: str | Path, force: bool = False):
-    """Plan, pick and check the engine, derive its setup, then (only then) open the folder and
-    record scene, plan and setup.  Returns (engine module, plan, setup, run folder)."""
+def check_run(scene: Scene, nprocs: int = 1):
+    """Everything decided before a folder is touched: the plan, the engine and its check of the
+    plan's effects, the engine's setup, and the size estimate against the machine's limits
+    (:func:`slumplab.plan.check_size`).  Returns (engine module, plan, setup, estimate); raises
+    :class:`SceneError` or :class:`engines.EngineRefused` on anything that cannot run."""
     plan = plan_physics(scene)
     engine = engines.engine_for(scene, plan)
     engines.check_effects(engine, plan)
     setup = engine.setup(scene, plan)
+    est = engine.estimate(scene, setup, nprocs)
+    check_size(est, scene)
+    return engine, plan, setup, est
+
+
+def prepare_run(scene: Scene, out: str | Path, force: bool = False, nprocs: int = 1):
+    """:func:`check_run`, then (only then) lock and open the folder (:func:`open_run_folder`:
+    with ``force`` the finished run is deleted only here, after every check passed) and record
+    scene, plan (with the estimate) and setup.  Returns (engine module, plan, setup, run folder);
+    the folder stays locked until :func:`slumplab.rundir.close_run_folder`."""
+    engine, plan, setup, est = check_run(scene, nprocs)
     run = open_run_folder(out, scene.to_yaml(), force=force)
-    atomic_write_text(run / "scene.yaml", scene.to_yaml())
-    atomic_write_json(run / "plan.json", plan.to_dict())
-    atomic_write_json(run / "setup.json", setup.to_dict())
+    try:
+        atomic_write_text(run / "scene.yaml", scene.to_yaml())
+        atomic_write_json(run / "plan.json", {**plan.to_dict(), "estimate": est})
+        atomic_write_json(run / "setup.json", setup.to_dict())
+    except BaseException:
+        close_run_folder(run)
+        raise
     return engine, plan, setup, run
 
 
@@ -69,16 +86,20 @@ def run_scene(scene: Scene, out: str | Path, nprocs: int = 1, force: bool = Fals
     one is refused unless ``force``.
     """
     t_start = time.perf_counter()
-    engine, plan, setup, run = prepare_run(scene, out, force)
-    log(f"slumplab: {scene.name}: engine {engine.NAME} ({plan.reasons['engine']})")
-    log(engine.describe(scene, setup, nprocs))
-    record = engine.run(run, scene, plan, setup, nprocs, log, measure=measure_column)
-    t_an = time.perf_counter()
-    observables = _ANALYSES[record.output](run, scene, plan, record, log)
-    analysis_time = time.perf_counter() - t_an
-    wall = time.perf_counter() - t_start
-    summary = build_summary(scene, plan, record, observables, nprocs, wall, analysis_time)
-    finish_run(run, summary, wall)
+    engine, plan, setup, run = prepare_run(scene, out, force, nprocs)
+    try:
+        log(f"slumplab: {scene.name}: engine {engine.NAME} ({plan.reasons['engine']})")
+        log(engine.describe(scene, setup, nprocs))
+        log(describe_estimate(engine.estimate(scene, setup, nprocs)))
+        record = engine.run(run, scene, plan, setup, nprocs, log, measure=measure_column)
+        t_an = time.perf_counter()
+        observables = _ANALYSES[record.output](run, scene, plan, record, log)
+        analysis_time = time.perf_counter() - t_an
+        wall = time.perf_counter() - t_start
+        summary = build_summary(scene, plan, record, observables, nprocs, wall, analysis_time)
+        finish_run(run, summary, wall)
+    finally:
+        close_run_folder(run)
     log(_done_line(summary, run))
     return summary
 
@@ -111,7 +132,11 @@ def _collapse_checks(scene: Scene, hist, obs: dict, record: EngineRecord, log) -
         # at rest: below the engine's rest energy (grains), or 1e-4 of the peak (the mu(I)
         # fluid creeps)
         "at_rest": bool(ke[-1] < (ke_rest if ke_rest is not None else 1e-4 * ke.max())),
-        "front_reached_end_wall": bool(obs["runout_m"] > s["domain"]["length"] - record.values["front_margin_m"]),
+        # the front, or any grain (a dilute front the front detection does not count: e = 1,
+        # mu = 0), came within the margin of the end wall at some time
+        "front_reached_end_wall": bool(max(obs["runout_m"], float(ser["x_max"].max()) if "x_max" in ser
+                                           else obs["runout_m"])
+                                       > s["domain"]["length"] - record.values["front_margin_m"]),
     }
     if out["front_reached_end_wall"]:
         log("  WARNING: the front reached the end wall: domain.length is too short for this runout")

@@ -16,18 +16,40 @@ from typing import Any, Mapping
 
 import yaml
 
-from slumpcore import FLUIDS
+from slumpcore import FLUIDS, rayleigh_time
 
 __all__ = ["Scene", "SceneError", "load_scene", "parse_yaml", "scene_from_dict", "FLUIDS", "EFFECTS", "DEFAULTS",
            "INCLINE_DEFAULTS", "GEOMETRIES", "INCLINE_ANGLE_WINDOW", "CONTINUUM_DEFAULTS"]
 
 
 class SceneError(ValueError):
-    """A scene key holds a value outside its valid range (the message names key, value and range)."""
+    """A scene key holds a value outside its valid range (the message names key, value and range).
+
+    The message is one line: the key and the value are shown as printable text cut to
+    :data:`MAX_SHOWN` characters (a 5 MB value, or one with a newline, stays one short line).
+    """
 
     def __init__(self, key: str, value: Any, valid: str):
         self.key, self.value, self.valid = key, value, valid
-        super().__init__(f"scene key '{key}' = {value!r} is invalid: {valid}")
+        super().__init__(f"scene key '{shown(key, quote=False)}' = {shown(value)} is invalid: "
+                         f"{' '.join(str(valid).split())}")
+
+
+#: longest text of a user's key or value in a message
+MAX_SHOWN = 80
+
+
+def shown(value: Any, quote: bool = True, limit: int = MAX_SHOWN) -> str:
+    """``repr(value)`` (or ``str`` of a printable key with ``quote=False``) cut to ``limit``
+    characters, on one line."""
+    try:
+        text = str(value) if (not quote and isinstance(value, str) and value.isprintable()) \
+            else repr(value)
+    except Exception:                      # noqa: BLE001 (a value whose repr fails)
+        text = f"<{type(value).__name__}>"
+    if len(text) > limit:
+        text = text[:limit - 3] + "..."
+    return text
 
 
 
@@ -108,8 +130,57 @@ CONTINUUM_REGULARISATIONS = ("lagree", "barker-gray", "none")
 
 
 
+#: largest scene or batch file [bytes] and deepest nesting of mappings and lists
+MAX_YAML_BYTES = 1 << 20
+MAX_YAML_DEPTH = 20
+
+
 class _Loader(yaml.SafeLoader):
-    """SafeLoader that also reads ``5.0e6`` and ``1e-5`` as floats (YAML 1.1 wants ``5.0e+6``)."""
+    """SafeLoader that also reads ``5.0e6`` and ``1e-5`` as floats (YAML 1.1 wants ``5.0e+6``),
+    and refuses what a scene never needs: aliases (``*name``: no alias bomb can expand), nesting
+    deeper than :data:`MAX_YAML_DEPTH`, and a key given twice in one mapping (the last would
+    silently win).  Each refusal is a :class:`SceneError` naming the dotted key."""
+
+    def __init__(self, stream):
+        super().__init__(stream)
+        self._path: list[str] = []
+
+    def _dotted(self) -> str:
+        out = ""
+        for part in self._path:
+            out += part if part.startswith("[") else ("." if out else "") + part
+        return out or "<scene>"
+
+    def compose_node(self, parent, index):
+        pushed = False
+        if isinstance(index, yaml.ScalarNode):
+            self._path.append(str(index.value)); pushed = True
+        elif isinstance(index, int) and not isinstance(index, bool):
+            self._path.append(f"[{index}]"); pushed = True
+        try:
+            if self.check_event(yaml.AliasEvent):
+                ev = self.peek_event()
+                raise SceneError(self._dotted(), f"*{ev.anchor}",
+                                 f"YAML aliases are not allowed (line {ev.start_mark.line + 1}); "
+                                 "write the value out")
+            if len(self._path) > MAX_YAML_DEPTH:
+                raise SceneError(self._dotted(), "...", f"nested deeper than {MAX_YAML_DEPTH} levels")
+            return super().compose_node(parent, index)
+        finally:
+            if pushed:
+                self._path.pop()
+
+    def construct_mapping(self, node, deep=False):
+        seen: dict = {}
+        for key_node, _ in node.value:
+            if isinstance(key_node, yaml.ScalarNode):
+                k = key_node.value
+                if k in seen:
+                    raise SceneError(_node_path(self, node, k), k,
+                                     f"given twice (lines {seen[k] + 1} and "
+                                     f"{key_node.start_mark.line + 1}); give each key once")
+                seen[k] = key_node.start_mark.line
+        return super().construct_mapping(node, deep=deep)
 
 
 _Loader.add_implicit_resolver(
@@ -121,6 +192,31 @@ _Loader.add_implicit_resolver(
                   |\.(?:nan|NaN|NAN))$""", re.X),
     list("-+0123456789."))
 _NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$")
+#: a path a scene may name (a closure file): letters, digits and ``_ . - + /`` only, no space,
+#: quote, ``$``, ``#``, ``;``, brace or newline, so it is safe in any input file or log line
+_PATH_RE = re.compile(r"^[A-Za-z0-9_./+-]{1,255}$")
+
+
+def _node_path(loader: _Loader, node, key: str) -> str:
+    """Dotted path of ``key`` inside the mapping ``node`` (the composed tree is walked from the
+    root to find where ``node`` sits)."""
+    def walk(n, path):
+        if n is node:
+            return path
+        if isinstance(n, yaml.MappingNode):
+            for k, v in n.value:
+                p = walk(v, path + [str(getattr(k, "value", "?"))])
+                if p is not None:
+                    return p
+        elif isinstance(n, yaml.SequenceNode):
+            for i, v in enumerate(n.value):
+                p = walk(v, path[:-1] + [f"{path[-1] if path else ''}[{i}]"])
+                if p is not None:
+                    return p
+        return None
+    root = getattr(loader, "_root", None)
+    parts = walk(root, []) if root is not None else None
+    return ".".join([*(parts or []), key])
 
 
 @dataclass(frozen=True)
@@ -185,13 +281,23 @@ class Scene:
 
 
 # ---------------------------------------------------------------------------------------------
+#: keys stored only when a scene gives them (so that the scenes without them keep their YAML and
+#: run-folder hash): ``fidelity.allow_large`` lifts the run-size limits of slumplab.plan
+OPTIONAL = {"fidelity.allow_large": False}
+
+
 def _merge(defaults: Mapping, user: Mapping, prefix: str) -> dict:
     """Merge ``user`` over ``defaults`` one level deep; unknown keys are errors."""
     out = copy.deepcopy(dict(defaults))
+    optional = {k[len(prefix):] for k in OPTIONAL if k.startswith(prefix) and "." not in k[len(prefix):]}
     for k, v in user.items():
         key = f"{prefix}{k}"
+        if k in optional:
+            out[k] = v
+            continue
         if k not in defaults:
-            raise SceneError(key, v, f"unknown key; valid keys here: {', '.join(sorted(defaults))}")
+            raise SceneError(key, v, "unknown key; valid keys here: "
+                             + ", ".join(sorted(map(str, [*defaults, *optional]))))
         if isinstance(defaults[k], dict) and k not in ("packing", "physics"):
             if not isinstance(v, Mapping):
                 raise SceneError(key, v, "must be a mapping")
@@ -280,6 +386,18 @@ def scene_from_dict(raw: Mapping) -> Scene:
         _choice(p["state"], "packing.state", ("loose", "dense"))
     if "protocol" in p:
         _choice(p["protocol"], "packing.protocol", PACKING_PROTOCOLS)
+    if d["grains"]["friction"] == 0:
+        # frictionless spheres jam at random close packing whatever the preparation (O'Hern et al.
+        # 2003, PRE 68 011306): the preparation's final relaxation with the scene's friction 0
+        # packs a "loose" column to 0.637-0.645
+        if p.get("state") == "loose":
+            raise SceneError("packing.state", "loose", "a loose packing needs friction: frictionless "
+                             "grains (grains.friction: 0) relax to random close packing, phi ~ 0.64; "
+                             "use state: dense, or grains.friction > 0")
+        if "volume_fraction" in p and p["volume_fraction"] < PHI_FRICTIONLESS:
+            raise SceneError("packing.volume_fraction", p["volume_fraction"],
+                             f"at least {PHI_FRICTIONLESS:g} with grains.friction: 0 (frictionless grains "
+                             "relax to random close packing, phi ~ 0.64)")
 
     _check_fluid(d)
     if p.get("protocol") == "sediment":
@@ -297,12 +415,17 @@ def scene_from_dict(raw: Mapping) -> Scene:
 
     # fidelity
     _num(d, "fidelity.timestep_factor", 0.0, 0.3)
-    _num(d, "fidelity.stiffness_factor", 1e-4, 100.0)
+    _num(d, "fidelity.stiffness_factor", *STIFFNESS_FACTOR, lo_open=False)
     _num(d, "fidelity.packing_tolerance", 0.001, 0.05, lo_open=False)
     if d["fidelity"]["grains_across_length"] is not None:
         n = _num(d, "fidelity.grains_across_length", 5, 1000, lo_open=False, integer=True)
         dg = L0 / n
     _check_engine_fidelity(d)
+    _check_allow_large(d)
+    assert dg is not None
+    if d["engine"] != "continuum":         # the grain engines' contacts and time step
+        _check_stiffness(d, H0, float(p.get("volume_fraction", 0.60)), "column.height")
+        _check_output_interval(d, dg)
 
     # scale checks that need d
     assert dg is not None
@@ -329,6 +452,59 @@ def scene_from_dict(raw: Mapping) -> Scene:
     return Scene(d)
 
 
+#: range of fidelity.stiffness_factor (the accuracy study covers 0.1-4; below 0.01 the
+#: contact-stiffness check below refuses every column of the default grains anyway)
+STIFFNESS_FACTOR = (0.01, 100.0)
+#: least contact stiffness E* / (phi rho_s g H) of a granular layer of height H: softer piles
+#: never reach the rest threshold of the preparation (measured: tiny column fails at 40, runs at
+#: 60; a column 6 L0 tall fails at 50, runs at 100; docs/reliability.md), so 100 leaves a factor 2
+KAPPA_MIN = 100.0
+#: least volume fraction frictionless grains can be prepared at
+PHI_FRICTIONLESS = 0.63
+
+
+def contact_stiffness(d: Mapping, height: float, phi: float) -> float:
+    """kappa = E* / (phi rho_s g H): the contact modulus E* = E / (2 (1 - nu^2)) (E the grains'
+    Young's modulus times ``fidelity.stiffness_factor``) over the pressure at the base of a layer
+    ``height`` deep.  Grain overlaps under that load are about kappa^(-2/3) of a diameter."""
+    g = d["grains"]
+    E = float(g["young_modulus"]) * float(d["fidelity"]["stiffness_factor"])
+    e_star = E / (2 * (1 - float(g["poisson_ratio"]) ** 2))
+    return e_star / (phi * float(g["density"]) * 9.81 * height)
+
+
+def _check_stiffness(d: Mapping, height: float, phi: float, what: str) -> None:
+    kappa = contact_stiffness(d, height, phi)
+    if kappa < KAPPA_MIN:
+        key = "fidelity.stiffness_factor" if d["fidelity"]["stiffness_factor"] < 1 else "grains.young_modulus"
+        raise SceneError(key, d["fidelity"]["stiffness_factor"] if key.startswith("fidelity")
+                         else d["grains"]["young_modulus"],
+                         f"grains.young_modulus x fidelity.stiffness_factor is too soft for {what} = "
+                         f"{height:g} m: E*/(phi rho_s g H) = {kappa:.3g} < {KAPPA_MIN:g} (overlaps "
+                         f"above ~5 % of d; the preparation never comes to rest); stiffen the grains")
+
+
+def _check_output_interval(d: Mapping, dg: float) -> None:
+    """run.output_interval at least the longest DEM time step the engines may take
+    (``fidelity.timestep_factor`` x the Rayleigh time of the smallest grain): an interval below
+    the step would silently become one dump per step."""
+    g = d["grains"]
+    E = float(g["young_modulus"]) * float(d["fidelity"]["stiffness_factor"])
+    r_min = dg * (1 - float(g["size_spread"])) / 2
+    dt_max = float(d["fidelity"]["timestep_factor"]) * rayleigh_time(r_min, float(g["density"]), E,
+                                                                     float(g["poisson_ratio"]))
+    oi = d["run"]["output_interval"]
+    if oi < dt_max:
+        raise SceneError("run.output_interval", oi, f"at least the DEM time step, up to {dt_max:.3g} s "
+                         "here (fidelity.timestep_factor x the Rayleigh time of the smallest grain)")
+
+
+def _check_allow_large(d: Mapping) -> None:
+    if "allow_large" in d["fidelity"] and not isinstance(d["fidelity"]["allow_large"], bool):
+        raise SceneError("fidelity.allow_large", d["fidelity"]["allow_large"],
+                         "true (run above the machine's size limits) or false")
+
+
 def _check_continuum(c: Any) -> dict:
     """The optional ``continuum:`` block (see :data:`CONTINUUM_DEFAULTS`)."""
     if not isinstance(c, Mapping):
@@ -351,7 +527,11 @@ def _check_continuum(c: Any) -> dict:
         _num(w, "continuum.mu_2", out["mu_s"], 3.0)
         _num(w, "continuum.I0", 0.0, 10.0)
     elif out["closure"] is not None:
-        if not isinstance(out["closure"], str) or not Path(out["closure"]).is_file():
+        if not isinstance(out["closure"], str) or not _PATH_RE.fullmatch(out["closure"]):
+            raise SceneError("continuum.closure", out["closure"],
+                             "a file path of letters, digits and _ . - + / (no space, quote, $, #, "
+                             ";, brace or newline)")
+        if not Path(out["closure"]).is_file():
             raise SceneError("continuum.closure", out["closure"],
                              "an existing closure file (YAML of `python -m analysis fit`)")
     return out
@@ -414,6 +594,8 @@ def _check_fluid(d: dict) -> None:
         if extra:
             raise SceneError("fluid." + sorted(extra)[0], f[sorted(extra)[0]],
                              "unknown key; valid keys: density, viscosity, name")
+        if "name" in f and (not isinstance(f["name"], str) or not _NAME_RE.fullmatch(f["name"])):
+            raise SceneError("fluid.name", f["name"], "1-64 characters of letters, digits, '_', '.', '-'")
         for k in ("density", "viscosity"):
             if k not in f:
                 raise SceneError("fluid." + k, None, "required in a fluid mapping "
@@ -488,7 +670,10 @@ def _incline_scene(raw: Mapping) -> Scene:
     _num(d, "run.steady_tolerance", 0.001, 0.1, lo_open=False)
     del te
     _num(d, "fidelity.timestep_factor", 0.0, 0.3)
-    _num(d, "fidelity.stiffness_factor", 1e-4, 100.0)
+    _num(d, "fidelity.stiffness_factor", *STIFFNESS_FACTOR, lo_open=False)
+    _check_allow_large(d)
+    _check_stiffness(d, depth, 0.58, "incline.depth")
+    _check_output_interval(d, dg)
     ph = d["physics"]
     _check_physics_overrides(d)
     if ph.get("rough_base") is False:
@@ -498,9 +683,53 @@ def _incline_scene(raw: Mapping) -> Scene:
     return Scene(d)
 
 
-def parse_yaml(text: str) -> Any:
-    """Parse YAML safely, reading ``5.0e6``-style numbers as floats (what users write)."""
-    return yaml.load(text, Loader=_Loader)  # noqa: S506 (_Loader is a SafeLoader)
+def parse_yaml(text: str, what: str = "<file>") -> Any:
+    """Parse YAML safely, reading ``5.0e6``-style numbers as floats (what users write).
+
+    Refused, each with a one-line :class:`SceneError`: more than :data:`MAX_YAML_BYTES`, aliases,
+    nesting deeper than :data:`MAX_YAML_DEPTH`, a key given twice, and any YAML error (``what``
+    names the file in the message).
+    """
+    if len(text) > MAX_YAML_BYTES:
+        raise SceneError(what, f"{len(text)} characters", f"at most {MAX_YAML_BYTES} bytes of YAML")
+    loader = None
+    try:
+        loader = _Loader(text)
+        node = loader.get_single_node()
+        loader._root = node
+        return None if node is None else loader.construct_document(node)
+    except SceneError:
+        raise
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}" if mark else ""
+        problem = getattr(exc, "problem", None) or getattr(exc, "reason", None) or type(exc).__name__
+        raise SceneError(what, "<text>", f"valid YAML (parse error{where}: {problem})") from None
+    except (ValueError, TypeError, OverflowError, RecursionError, MemoryError) as exc:
+        raise SceneError(what, "<text>", f"valid YAML ({type(exc).__name__}: {shown(str(exc), quote=False)})") from None
+    finally:
+        if loader is not None:
+            loader.dispose()
+
+
+def read_yaml_file(path: str | Path, what: str = "<file>") -> Any:
+    """Read and parse a scene or batch file: it must exist, be at most :data:`MAX_YAML_BYTES`
+    and be UTF-8 text (then :func:`parse_yaml`)."""
+    path = Path(path)
+    try:
+        if not path.is_file():
+            raise SceneError(what, str(path), "an existing YAML file")
+        if path.stat().st_size > MAX_YAML_BYTES:
+            raise SceneError(what, str(path), f"at most {MAX_YAML_BYTES} bytes "
+                             f"({path.stat().st_size} given)")
+        data = path.read_bytes()
+    except OSError as exc:
+        raise SceneError(what, str(path), f"a readable file ({exc.strerror or exc})") from None
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise SceneError(what, str(path), f"UTF-8 text (byte {exc.start} is not)") from None
+    return parse_yaml(text, what)
 
 
 def load_scene(path: str | Path) -> Scene:
@@ -521,13 +750,4 @@ def load_scene(path: str | Path) -> Scene:
     SceneError
         If a key is unknown, missing, or outside its valid range (the message names it).
     """
-    path = Path(path)
-    if not path.is_file():
-        raise SceneError("<file>", str(path), "an existing YAML scene file")
-    try:
-        raw = parse_yaml(path.read_text())
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f" at line {mark.line + 1}" if mark else ""
-        raise SceneError("<file>", str(path), f"valid YAML (parse error{where})") from None
-    return scene_from_dict(raw)
+    return scene_from_dict(read_yaml_file(path, "<file>"))

@@ -19,7 +19,7 @@ import numpy as np
 from slumpcore import G
 
 from . import openfoam as of
-from .liggghts import index_variables
+from .liggghts import hard_particles, index_variables
 
 __all__ = ["CaseSpec", "Patch", "write_case", "run_case", "random_grains", "lattice_grains",
            "SOLVER", "TEMPLATES", "CfdDemError"]
@@ -267,7 +267,7 @@ def _generic_dem_files(spec: CaseSpec) -> dict[str, str]:
         "pgrid": f'"{spec.dem_grid}"', "bc": f'"{" ".join(bc)}"', "dt": float(spec.dt_dem),
         "skin": max(0.1 * spec.d_mean, 1e-6), "E": float(spec.young_modulus), "nu": float(spec.poisson_ratio),
         "e": float(spec.restitution), "mu": float(spec.friction), "g": float(spec.g),
-        "integrate": int(spec.integrate),
+        "integrate": int(spec.integrate), "hard": hard_particles(spec.young_modulus),
         "nthermo": max(1, int(round(write_interval / spec.dt_dem))),
         "ndump": max(1, int(round((spec.dump_interval or spec.end_time) / spec.dt_dem))),
     }

@@ -17,7 +17,7 @@ from typing import Callable, Mapping, Sequence
 
 from .mpi import mpi_env, mpi_prefix
 
-__all__ = ["LiggghtsError", "index_variables", "material_tables", "grain_templates",
+__all__ = ["LiggghtsError", "index_variables", "hard_particles", "SOFT_LIMIT_PA", "material_tables", "grain_templates",
            "liggghts_command", "run_liggghts"]
 
 
@@ -36,6 +36,16 @@ def index_variables(values: Mapping[str, object], header: str, fmt: str = ".10g"
             val = f'"{val}"'
         lines.append(f"variable {k:<{width}s} index {val}")
     return "\n".join(lines) + "\n"
+
+
+#: the largest Young's modulus LIGGGHTS 3.8 accepts in SI units without ``hard_particles yes``
+SOFT_LIMIT_PA = 1e9
+
+
+def hard_particles(young_modulus: float) -> str:
+    """The ``hard`` index variable of our templates (``hard_particles ${hard}``): ``yes`` above
+    :data:`SOFT_LIMIT_PA` (real glass, 6.3e10 Pa), else ``no`` (LIGGGHTS' own check stays on)."""
+    return "yes" if float(young_modulus) > SOFT_LIMIT_PA else "no"
 
 
 def material_tables(young_modulus: float, poisson_ratio: float, restitution: float,

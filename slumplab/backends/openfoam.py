@@ -15,8 +15,12 @@ string).
 """
 from __future__ import annotations
 
+import contextlib
 import re
+import shlex
+import shutil
 import subprocess
+import tempfile
 import time
 from pathlib import Path
 from typing import Mapping, Sequence
@@ -155,24 +159,60 @@ def solver_path(name: str) -> Path:
 
 
 def foam_run(cmd: Sequence[str], case: str | Path, log_name: str, timeout: float | None = 3600,
-             check: bool = True) -> tuple[int, str, float]:
-    """Run ``cmd`` (an argument list) in ``case`` inside the OpenFOAM environment, niced.
+             check: bool = True, launcher: Sequence[str] = ()) -> tuple[int, str, float]:
+    """Run ``cmd`` (an argument list) in ``case`` inside the OpenFOAM environment, niced, under
+    ``launcher`` (``mpirun -np N ...``) if given.
 
-    The output goes to ``case/log_name``.  Returns (exit status, output, wall time [s]); with
-    ``check`` a non-zero status raises :class:`FoamError` carrying the end of the output.
+    Every argument is shell-quoted, and a case whose path OpenFOAM cannot take (a space) runs
+    through a plain symlink (:func:`foam_case_path`).  The output goes to ``case/log_name``.
+    Returns (exit status, output, wall time [s]); with ``check`` a non-zero status raises
+    :class:`FoamError` carrying the end of the output.
     """
     case = Path(case)
-    quoted = " ".join("'" + c.replace("'", "'\\''") + "'" for c in cmd)
-    script = f'source "{FOAM_ENV}" && exec nice -n 5 {quoted}'
-    t0 = time.perf_counter()
-    proc = subprocess.run(["bash", "-c", script], cwd=case, env=mpi_env(), stdout=subprocess.PIPE,
-                          stderr=subprocess.STDOUT, text=True, timeout=timeout)
-    wall = time.perf_counter() - t0
+    with foam_case_path(case) as (where, extra):
+        # mpirun sets each rank's PWD to the physical folder: put the symlink back
+        relink = ["env", f"PWD={where}"] if extra and launcher else []
+        args = list(launcher) + relink + list(cmd) + extra
+        quoted = " ".join(shlex.quote(str(c)) for c in args)
+        script = f"source {shlex.quote(str(FOAM_ENV))} && exec nice -n 5 {quoted}"
+        t0 = time.perf_counter()
+        env = mpi_env()
+        env["PWD"] = str(where)              # OpenFOAM's logical cwd (OptimisationSwitches cwd 1)
+        proc = subprocess.run(["bash", "-c", script], cwd=where, env=env, stdout=subprocess.PIPE,
+                              stderr=subprocess.STDOUT, text=True, timeout=timeout)
+        wall = time.perf_counter() - t0
     (case / log_name).write_text(proc.stdout)
     if check and proc.returncode != 0:
         raise FoamError(f"`{' '.join(cmd)}` failed (exit {proc.returncode}) in {case}:\n"
                         f"{proc.stdout[-4000:]}")
     return proc.returncode, proc.stdout, wall
+
+
+#: characters OpenFOAM's fileName strips from a path (whitespace and quotes): a case whose path
+#: holds one is run through a symlink without them
+_FOAM_BAD_PATH = re.compile(r"[\s\"']")
+
+
+@contextlib.contextmanager
+def foam_case_path(case: str | Path):
+    """(folder to run in, extra arguments) for an OpenFOAM tool on ``case``.
+
+    OpenFOAM takes the case from the working directory and drops whitespace and quotes from it
+    (``fileName::stripInvalid``), so an OUT with a space broke blockMesh.  Such a case is run as
+    ``-case <link>``, a symlink to it in a fresh temporary folder whose path is plain; the
+    symlink is removed afterwards.  Other cases run in place, with no extra argument.
+    """
+    real = Path(case).resolve()
+    if not _FOAM_BAD_PATH.search(str(real)):
+        yield real, []
+        return
+    tmp = Path(tempfile.mkdtemp(prefix="slumplab-foam-"))
+    link = tmp / "case"
+    try:
+        link.symlink_to(real, target_is_directory=True)
+        yield link, ["-case", str(link)]
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
 
 
 def run_application(case: str | Path, solver: str, nprocs: int = 1, pre: Sequence[str] = ("blockMesh",),
@@ -197,10 +237,11 @@ def run_application(case: str | Path, solver: str, nprocs: int = 1, pre: Sequenc
             write_foam_file(case / "system" / "decomposeParDict", "dictionary", "decomposeParDict",
                             decompose_par_dict(decomposition or (nprocs, 1, 1)))
         foam_run(["decomposePar", "-force"], case, "log.decomposePar")
-        cmd = mpi_prefix(nprocs) + [str(exe), "-parallel"]
+        launcher, cmd = mpi_prefix(nprocs), [str(exe), "-parallel"]
     else:
-        cmd = [str(exe)]
-    rc, out, wall = foam_run(cmd, case, log_name or f"log.{solver}", timeout=timeout, check=check)
+        launcher, cmd = [], [str(exe)]
+    rc, out, wall = foam_run(cmd, case, log_name or f"log.{solver}", timeout=timeout, check=check,
+                             launcher=launcher)
     if reconstruct and nprocs > 1 and rc == 0:
         foam_run(["reconstructPar", "-withZero"], case, "log.reconstructPar")
     return rc, out, wall

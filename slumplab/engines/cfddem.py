@@ -23,9 +23,10 @@ from ..backends.cfddem_case import CaseSpec, Patch, run_case, write_case
 from ..plan import Plan
 from ..scene import Scene
 from . import EngineRecord, EngineRefused
-from .column import DemSetup, Measure, column_params, dem_setup, prepare_column, run_materials
+from .column import (DUMP_BYTES_PER_ATOM, DemSetup, Measure, collapse_estimate, column_params, dem_setup,
+                     liggghts_wall_time, prepare_column, run_materials)
 
-__all__ = ["NAME", "GEOMETRY", "EFFECTS", "CollapseSetup", "setup", "describe", "run",
+__all__ = ["NAME", "GEOMETRY", "EFFECTS", "CollapseSetup", "setup", "describe", "estimate", "run",
            "bed_relaxation_time", "max_coupling_interval"]
 
 NAME = "cfddem"
@@ -138,6 +139,29 @@ def describe(scene: Scene, setup: CollapseSetup, nprocs: int) -> str:
     return (f"  {ds.n_grains} grains, d = {ds.d_mean:.4g} m, DEM dt = {ds.dt:.3g} s, fluid dt = "
             f"{setup.fluid_dt:.3g} s ({setup.coupling_interval} DEM steps, limit "
             f"{setup.max_coupling_interval}), cells {setup.cells}, drag {setup.drag}, {nprocs} rank(s)")
+
+
+#: rough cost of the fluid side per cell and fluid step [s] (PISO, two correctors; no benchmark
+#: yet: the coupled runs of docs/submerged.md took 24-228 s for 0.6 s of a ~2000-grain pile)
+FLUID_CELL_STEP_S = 2e-6
+#: the coupling (void fraction, drag, exchange) roughly doubles the DEM side's cost
+COUPLING_FACTOR = 2.0
+
+
+def estimate(scene: Scene, setup: CollapseSetup, nprocs: int) -> dict:
+    """The column's DEM estimate with the coupled run's length, plus the fluid side (rough)."""
+    ds = setup.dem
+    est = collapse_estimate(scene, ds, nprocs)
+    run_steps = ds.nout + int(math.ceil(setup.end_time / ds.dt))
+    fluid_steps = int(math.ceil(setup.end_time / setup.fluid_dt))
+    cells = int(np.prod(setup.cells))
+    wall = (liggghts_wall_time(est["atoms"], est["preparation_steps"], nprocs)
+            + COUPLING_FACTOR * liggghts_wall_time(est["atoms"], run_steps, nprocs)
+            + cells * fluid_steps * FLUID_CELL_STEP_S / max(1, min(nprocs, 2)))
+    dumps = int(math.ceil(scene.data["run"]["end_time"] / scene.data["run"]["output_interval"])) + 1
+    return {**est, "collapse_steps": run_steps, "steps": est["preparation_steps"] + run_steps,
+            "cells": cells, "fluid_steps": fluid_steps, "dumps": dumps,
+            "disk_bytes": dumps * (est["atoms"] * DUMP_BYTES_PER_ATOM + cells * 100), "wall_time_s": wall}
 
 
 def case_spec(scene: Scene, plan: Plan, setup: CollapseSetup, nprocs: int) -> CaseSpec:

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import shutil
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -27,16 +28,18 @@ from typing import Callable
 
 import numpy as np
 
-from slumpcore import G, atomic_write_json, atomic_write_text, stokes_settling_speed
+from slumpcore import G, atomic_write_json, atomic_write_text, rayleigh_time, stokes_settling_speed
 
-from ..backends.liggghts import grain_templates, index_variables, material_tables, run_liggghts
+from ..backends.liggghts import (grain_templates, hard_particles, index_variables, material_tables,
+                                 run_liggghts)
 from ..plan import Plan
 from ..scene import Scene
 from . import EngineRefused
 
 __all__ = ["GrainSetup", "DemSetup", "dem_setup", "prepare_column", "PackingError", "processor_grid",
            "column_params", "run_materials", "grain_file", "sedimentation", "TEMPLATES",
-           "Measure", "contact_times", "grain_classes", "primes_from", "REST"]
+           "Measure", "contact_times", "grain_classes", "primes_from", "REST", "collapse_estimate",
+           "liggghts_wall_time", "preparation_max_steps", "DUMP_BYTES_PER_ATOM"]
 
 TEMPLATES = Path(__file__).resolve().parents[2] / "dem_cases" / "templates"
 _NOMINAL_PHI = {"loose": 0.56, "dense": 0.61}
@@ -119,7 +122,7 @@ def contact_times(scene: Scene, diams: tuple, v_impact: float) -> tuple[float, f
     rho, nu, E = g["density"], g["poisson_ratio"], scene.young_modulus
     r_min = min(diams) / 2
     m_min = rho * 4 / 3 * math.pi * r_min**3
-    t_r = math.pi * r_min * math.sqrt(rho / (E / (2 * (1 + nu)))) / (0.1631 * nu + 0.8766)
+    t_r = rayleigh_time(r_min, rho, E, nu)
     e_star = E / (2 * (1 - nu * nu))
     t_h = 2.87 * ((m_min / 2) ** 2 / ((r_min / 2) * e_star**2 * v_impact)) ** 0.2
     return t_r, t_h
@@ -206,10 +209,60 @@ def column_params(scene: Scene, plan: Plan, setup: DemSetup, extra: dict) -> str
         "zins_hi": setup.z_insert_top, "chunk": setup.nout, "nout": setup.nout,
         "ke_rest": setup.ke_rest, "end_steps": setup.end_steps, "min_steps": setup.min_steps,
         "stop_at_rest": int(s["run"]["stop_at_rest"]), "rolling_run": rolling_run,
-        "pgrid": processor_grid(extra.pop("nprocs", 1)),
+        "pgrid": processor_grid(extra.pop("nprocs", 1)), "hard": hard_particles(setup.young_modulus),
         **extra,
     }
     return index_variables(v, "parameters written by slumplab for this run")
+
+
+# ---- cost ----------------------------------------------------------------------------------------
+#: LIGGGHTS on this machine (docs/benchmarks.md): 4.27e6 grain-steps per second on one rank,
+#: 0.74 of that per rank on two; a fixed cost of about 1e-4 s per step dominates small runs
+#: (the tiny test column: ~400 grains, 2-3e-4 s per step)
+GRAIN_STEPS_PER_S = 4.27e6
+PARALLEL_EFFICIENCY = 0.74
+STEP_OVERHEAD_S = 1e-4
+#: bytes of grain, contact and VTK dumps per atom and frame (measured: 590 on the tiny column)
+DUMP_BYTES_PER_ATOM = 700
+#: a preparation try takes about this fraction of its step limit (measured 0.22 on the tiny column)
+PREP_FRACTION = 0.25
+
+
+def liggghts_wall_time(atoms: float, steps: float, nprocs: int) -> float:
+    """Estimated LIGGGHTS wall time [s] of ``steps`` steps of ``atoms`` atoms on ``nprocs`` ranks."""
+    ranks = max(1, min(int(nprocs), os.cpu_count() or 1))
+    rate = GRAIN_STEPS_PER_S * ranks * (PARALLEL_EFFICIENCY if ranks > 1 else 1.0)
+    return steps * (atoms / rate + STEP_OVERHEAD_S)
+
+
+def preparation_max_steps(scene: Scene, setup: DemSetup) -> int:
+    """The step limit of one preparation try: ten free-fall times from the top of the insertion
+    cloud plus 0.5 s (rain), or five Stokes settling times of the cloud plus 0.5 s (sediment)."""
+    settle_time = 10 * math.sqrt(2 * setup.z_insert_top / G) + 0.5
+    if scene.data["packing"].get("protocol") == "sediment":
+        settle_time = 5 * setup.z_insert_top / sedimentation(scene, setup)["speed"] + 0.5
+    return int(settle_time / setup.dt)
+
+
+def base_atoms(scene: Scene, setup: GrainSetup) -> int:
+    """Frozen grains of a rough base (a square layer of spacing d under the whole domain)."""
+    s = scene.data
+    if not s["base"]["rough"]:
+        return 0
+    return int(s["domain"]["length"] / setup.d_mean) * max(1, int(s["domain"]["thickness"] / setup.d_mean))
+
+
+def collapse_estimate(scene: Scene, setup: DemSetup, nprocs: int) -> dict:
+    """Grains, steps, dumps, disk and wall time of a prepared column and its collapse (upper
+    estimates: the collapse may stop earlier at rest)."""
+    tries = 1 if "state" in scene.data["packing"] else 3
+    atoms = int(_TRIM_MARGIN * setup.n_grains) + base_atoms(scene, setup)
+    prep = int(tries * PREP_FRACTION * preparation_max_steps(scene, setup))
+    run = setup.nout + setup.end_steps
+    dumps = setup.end_steps // setup.nout + 1
+    return {"grains": setup.n_grains, "atoms": atoms, "steps": prep + run, "preparation_steps": prep,
+            "collapse_steps": run, "dumps": dumps, "disk_bytes": dumps * atoms * DUMP_BYTES_PER_ATOM,
+            "wall_time_s": liggghts_wall_time(atoms, prep + run, nprocs)}
 
 
 # ---- the preparation ---------------------------------------------------------------------------
@@ -240,14 +293,12 @@ def _prepare_once(folder: Path, scene: Scene, plan: Plan, setup: DemSetup, q: fl
     atomic_write_text(folder / "materials_prep.liggghts",
                       materials(scene, setup, mu_prep, mu_prep, mu_prep, rolling_prep))
     atomic_write_text(folder / "materials_run.liggghts", run_materials(scene, plan, setup))
-    settle_time = 10 * math.sqrt(2 * setup.z_insert_top / G) + 0.5
     extra = {"nprocs": nprocs, "relax_steps": setup.nout,
              "rolling_prep": "rolling_friction cdt" if rolling_prep > 0 else '""'}
     if s["packing"].get("protocol") == "sediment":
         sed = sedimentation(scene, setup)
         extra.update(g_prep=sed["g_buoyant"], g_relax=sed["g_buoyant"], gamma_prep=sed["gamma"])
-        settle_time = 5 * setup.z_insert_top / sed["speed"] + 0.5
-    extra["max_steps"] = int(settle_time / setup.dt)
+    extra["max_steps"] = preparation_max_steps(scene, setup)
     atomic_write_text(folder / "params.liggghts", column_params(scene, plan, setup, extra))
     shutil.copyfile(TEMPLATES / "in.prepare", folder / "in.prepare")
     wall = run_liggghts(folder, "in.prepare", nprocs, "log.prepare")

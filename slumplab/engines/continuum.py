@@ -12,6 +12,7 @@ The same case writers build the steady inclined-plane check (:func:`write_inclin
 from __future__ import annotations
 
 import math
+import os
 import shutil
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -24,7 +25,7 @@ from ..plan import Plan
 from ..scene import CONTINUUM_DEFAULTS, Scene
 from . import EngineRecord, EngineRefused
 
-__all__ = ["NAME", "GEOMETRY", "EFFECTS", "Rheology", "REGULARISATIONS", "ContinuumSetup", "setup",
+__all__ = ["NAME", "GEOMETRY", "EFFECTS", "Rheology", "REGULARISATIONS", "ContinuumSetup", "setup", "estimate",
            "describe", "run", "continuum_options", "write_incline_case", "write_collapse_case",
            "run_solver", "solver_path", "SOLVER"]
 
@@ -323,6 +324,25 @@ def setup(scene: Scene, plan: Plan) -> ContinuumSetup:
                           back_wall=c["back_wall"], max_courant=MAX_COURANT,
                           outer_correctors=N_OUTER, pressure_correctors=N_CORR,
                           solver=str(solver_path()))
+
+
+#: rough cost per cell and time step of slumpMuIFoam [s] (PIMPLE, 3 outer and 6 pressure
+#: correctors; no benchmark yet)
+CELL_STEP_S = 2e-5
+#: bytes per cell of one written time (alpha, U, p_rgh and the rheology fields, ASCII)
+WRITE_BYTES_PER_CELL = 200
+
+
+def estimate(scene: Scene, setup: ContinuumSetup, nprocs: int) -> dict:
+    """Cells, time steps (Courant number MAX_COURANT at the free-fall speed sqrt(2 g H0)),
+    written times, disk and wall time (rough)."""
+    s = scene.data
+    u = math.sqrt(2 * G * float(s["column"]["height"]))
+    steps = int(math.ceil(float(s["run"]["end_time"]) / (setup.max_courant * setup.cell_size_m / u)))
+    dumps = int(math.ceil(float(s["run"]["end_time"]) / float(s["run"]["output_interval"]))) + 1
+    return {"grains": None, "cells": setup.n_cells, "steps": steps, "dumps": dumps,
+            "disk_bytes": dumps * setup.n_cells * WRITE_BYTES_PER_CELL,
+            "wall_time_s": steps * setup.n_cells * CELL_STEP_S / max(1, min(nprocs, os.cpu_count() or 1))}
 
 
 def describe(scene: Scene, setup: ContinuumSetup, nprocs: int) -> str:

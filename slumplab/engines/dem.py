@@ -17,10 +17,10 @@ from ..backends.liggghts import run_liggghts
 from ..plan import Plan
 from ..scene import Scene
 from . import EngineRecord, EngineRefused
-from .column import (TEMPLATES, DemSetup, Measure, column_params, dem_setup, prepare_column,
-                     run_materials)
+from .column import (TEMPLATES, DemSetup, Measure, collapse_estimate, column_params, dem_setup,
+                     prepare_column, run_materials)
 
-__all__ = ["NAME", "GEOMETRY", "EFFECTS", "setup", "describe", "run", "replay_burst"]
+__all__ = ["NAME", "GEOMETRY", "EFFECTS", "setup", "describe", "estimate", "run", "replay_burst"]
 
 NAME = "dem"
 GEOMETRY = "collapse"
@@ -39,6 +39,11 @@ def setup(scene: Scene, plan: Plan) -> DemSetup:
 def describe(scene: Scene, setup: DemSetup, nprocs: int) -> str:
     return (f"  {setup.n_grains} grains, d = {setup.d_mean:.4g} m, dt = {setup.dt:.3g} s "
             f"(Rayleigh {setup.rayleigh_time:.3g} s, Hertz {setup.hertz_time:.3g} s), {nprocs} MPI rank(s)")
+
+
+def estimate(scene: Scene, setup: DemSetup, nprocs: int) -> dict:
+    """Grains, steps, dumps, disk and wall time (:func:`.column.collapse_estimate`)."""
+    return collapse_estimate(scene, setup, nprocs)
 
 
 def run(folder: Path, scene: Scene, plan: Plan, setup: DemSetup, nprocs: int,

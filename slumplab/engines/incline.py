@@ -20,14 +20,15 @@ import numpy as np
 
 from slumpcore import G, atomic_write_text
 
-from ..backends.liggghts import index_variables, run_liggghts
+from ..backends.liggghts import hard_particles, index_variables, run_liggghts
 from ..plan import Plan
 from ..scene import Scene
 from . import EngineRecord, EngineRefused
-from .column import (PHI_INSERT, REST, TEMPLATES, GrainSetup, contact_times, grain_classes, grain_file,
-                     materials, primes_from)
+from .column import (DUMP_BYTES_PER_ATOM, PHI_INSERT, PREP_FRACTION, REST, TEMPLATES, GrainSetup,
+                     contact_times, grain_classes, grain_file, liggghts_wall_time, materials,
+                     primes_from)
 
-__all__ = ["NAME", "GEOMETRY", "EFFECTS", "InclineSetup", "incline_setup", "setup", "describe",
+__all__ = ["NAME", "GEOMETRY", "EFFECTS", "InclineSetup", "incline_setup", "setup", "describe", "estimate",
            "run", "random_base", "INCLINE_PHI"]
 
 NAME = "incline"
@@ -138,6 +139,7 @@ def _incline_params(scene: Scene, plan: Plan, setup: InclineSetup, nprocs: int) 
         "ave_every": max(k for k in range(1, max(setup.nout // 10, 1) + 1) if setup.nout % k == 0),
         "sample_steps": setup.sample_steps,
         "rolling_run": "rolling_friction cdt" if plan.includes("rolling_resistance") else '""',
+        "hard": hard_particles(setup.young_modulus),
     }
     return index_variables(v, "parameters written by slumplab for this incline run", width=14)
 
@@ -208,6 +210,17 @@ def describe(scene: Scene, setup: InclineSetup, nprocs: int) -> str:
             f"({inc['depth'] / d:.3g} d deep) on {setup.n_base} frozen base grains, cell "
             f"{inc['length'] / d:.3g} d x {inc['width'] / d:.3g} d, dt = {setup.dt:.3g} s, "
             f"{nprocs} MPI rank(s)")
+
+
+def estimate(scene: Scene, setup: InclineSetup, nprocs: int) -> dict:
+    """Grains, steps (settling at a quarter of its limit, the flow at its limit, the sampling),
+    dumps, disk and wall time (upper estimates: the flow may become steady earlier)."""
+    atoms = setup.n_grains + setup.n_base
+    steps = int(PREP_FRACTION * setup.settle_steps) + setup.max_flow_steps + setup.sample_steps
+    dumps = setup.sample_steps // setup.nout + 1
+    return {"grains": setup.n_grains, "atoms": atoms, "steps": steps, "dumps": dumps,
+            "disk_bytes": dumps * atoms * DUMP_BYTES_PER_ATOM,
+            "wall_time_s": liggghts_wall_time(atoms, steps, nprocs)}
 
 
 def run(folder: Path, scene: Scene, plan: Plan, setup: InclineSetup, nprocs: int,

@@ -182,7 +182,7 @@ INVALID = [
     # True == 1 in Python; a boolean must still not pass for a number (1 s would be a valid time)
     ("bool-for-end-time", _set("run.end_time", True), "run.end_time", "(0, 10000]"),
     ("bool-for-stiffness-factor", _set("fidelity.stiffness_factor", True),
-     "fidelity.stiffness_factor", "(0.0001, 100]"),
+     "fidelity.stiffness_factor", "[0.01, 100]"),
     ("string-for-density", _set("grains.density", "2500"), "grains.density", "[100, 25000]"),
     ("nan-density", _set("grains.density", float("nan")), "grains.density", "[100, 25000]"),
     ("inf-column-length", _set("column.length", float("inf")), "column.length", "(0, 10]"),
