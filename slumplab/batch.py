@@ -33,7 +33,7 @@ from slumpcore import G
 from slumpcore import atomic_write_text
 
 from .rundir import is_finished, lock_folder
-from .scene import _NAME_RE, SceneError, load_scene, read_yaml_file, scene_from_dict, shown
+from .scene import _NAME_RE, SceneError, load_scene, read_yaml_file, scene_from_dict
 
 __all__ = ["expand_batch", "run_batch", "report", "sized_for_aspect"]
 
@@ -151,10 +151,10 @@ def expand_batch(spec_path: Path) -> tuple[dict, dict]:
     seen: dict[str, str] = {}
     spec["aliases"] = {}
     spec["runs_of"] = {}          # sweep key -> [(value, run folder name)]
-    variants = [(k, v) for k, vals in spec["sweep"].items() for v in vals]
+    variants = [(k, v, i) for k, vals in spec["sweep"].items() for i, v in enumerate(vals)]
     if spec.get("reference"):
-        variants.append(("reference", spec["reference"]))
-    for key, value in variants:
+        variants.append(("reference", spec["reference"], None))
+    for key, value, index in variants:
         data = copy.deepcopy(base)
         if key == "reference":
             name = "reference"
@@ -176,9 +176,8 @@ def expand_batch(spec_path: Path) -> tuple[dict, dict]:
                 raise SceneError("name", full, "batch.name and the run label together: at most 64 "
                                  "characters; shorten batch.name")
         except SceneError as exc:
-            where = "reference" if key == "reference" else f"batch.sweep.{key}"
-            raise SceneError(f"{where} = {shown(value, limit=40)}: {exc.key}", exc.value,
-                             exc.valid) from None
+            where = "batch.reference" if key == "reference" else f"batch.sweep.{key}[{index}]"
+            raise SceneError(f"{where}: {exc.key}", exc.value, exc.valid) from None
         fingerprint = yaml.safe_dump(checked, sort_keys=True)
         spec["runs_of"].setdefault(key, []).append((value, seen.get(fingerprint, name)))
         if fingerprint in seen:
@@ -200,11 +199,26 @@ def run_batch(spec_path: Path, out: Path | None, jobs: int = 1, nprocs: int = 1)
     for name in runs:                       # labels are sanitised; this is the guarantee
         if (out / name).resolve().parent != out.resolve():
             raise SceneError("batch.sweep", name, "a run folder inside the batch folder")
+    _check_runs(runs, nprocs)                # every run planned and sized before anything is written
     lock = lock_folder(out, "batch")        # held to the end: a second batch here is refused
     try:
         return _run_batch(spec, runs, out, jobs, nprocs)
     finally:
         lock.release()
+
+
+def _check_runs(runs: dict, nprocs: int) -> None:
+    """Each run's plan, engine setup and size (slumplab.run.check_run), so that a batch refuses
+    up front what each of its runs would refuse."""
+    from .engines import EngineRefused
+    from .run import check_run
+    for name, data in runs.items():
+        try:
+            check_run(scene_from_dict(data), nprocs)
+        except SceneError as exc:
+            raise SceneError(f"run {name}: {exc.key}", exc.value, exc.valid) from None
+        except EngineRefused as exc:
+            raise EngineRefused(f"run {name}: {exc}") from None
 
 
 def _run_batch(spec: dict, runs: dict, out: Path, jobs: int, nprocs: int) -> int:

@@ -10,6 +10,7 @@ setup, the engine writes its inputs and runs its solver, and the analysis of its
 """
 from __future__ import annotations
 
+import shutil
 import time
 from pathlib import Path
 from typing import Callable
@@ -90,7 +91,12 @@ def run_scene(scene: Scene, out: str | Path, nprocs: int = 1, force: bool = Fals
     try:
         log(f"slumplab: {scene.name}: engine {engine.NAME} ({plan.reasons['engine']})")
         log(engine.describe(scene, setup, nprocs))
-        log(describe_estimate(engine.estimate(scene, setup, nprocs)))
+        est = engine.estimate(scene, setup, nprocs)
+        log(describe_estimate(est))
+        free = shutil.disk_usage(run).free
+        if est["disk_bytes"] > free:
+            log(f"  WARNING: {run} has {free / 2**30:.3g} GiB free, the dumps may need up to "
+                f"{est['disk_bytes'] / 2**30:.3g} GiB (a full disk stops the run; rerun to resume)")
         record = engine.run(run, scene, plan, setup, nprocs, log, measure=measure_column)
         t_an = time.perf_counter()
         observables = _ANALYSES[record.output](run, scene, plan, record, log)

@@ -76,20 +76,24 @@ def _run_collapse(run: Path, scene: Scene, plan: Plan, setup: DemSetup, nprocs: 
     (post / "vtk").mkdir(parents=True)
     t0 = time.perf_counter()
     last = [0.0]
-    until = " (stops earlier at rest)" if scene.data["run"]["stop_at_rest"] else ""
 
     def progress(step: int, end: int) -> None:
         now = time.perf_counter()
         if now - last[0] < 5 and step < end:
             return
         last[0] = now
-        el = now - t0
-        frac = step / end
-        eta = el * (1 - frac) / frac if frac > 0 else float("nan")
-        log(f"  collapse: t = {step * setup.dt:.3f} of {end * setup.dt:.3f} s ({100 * frac:.0f} %), "
-            f"elapsed {el:.0f} s, at most {eta:.0f} s left{until}")
+        log(progress_line(step, end, setup.dt, now - t0, scene.data["run"]["stop_at_rest"]))
 
     return run_liggghts(run, "in.collapse", nprocs, "log.collapse", progress)
+
+
+def progress_line(step: int, end: int, dt: float, elapsed: float, stop_at_rest: bool) -> str:
+    """The collapse's progress line; "stops earlier at rest" only when ``run.stop_at_rest``."""
+    frac = step / end
+    eta = elapsed * (1 - frac) / frac if frac > 0 else float("nan")
+    until = " (stops earlier at rest)" if stop_at_rest else ""
+    return (f"  collapse: t = {step * dt:.3f} of {end * dt:.3f} s ({100 * frac:.0f} %), "
+            f"elapsed {elapsed:.0f} s, at most {eta:.0f} s left{until}")
 
 
 def replay_burst(run: Path, step: int, out: Path, nprocs: int = 1) -> Path:
