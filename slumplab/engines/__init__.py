@@ -9,6 +9,8 @@ it wrote.  Every engine module provides
   ``to_dict()``), raising :class:`EngineRefused` on anything it cannot run, *before* a run folder
   exists;
 * ``describe(setup) -> str``: one log line of what will run;
+* ``estimate(scene, setup, nprocs) -> dict``: grains (or cells), steps, dumps, disk bytes and wall
+  time, which :func:`slumplab.plan.check_size` holds against the machine's limits;
 * ``run(folder, scene, plan, setup, nprocs, log) -> EngineRecord``: writes the inputs into the
   run folder, runs the solver, and says where the raw output is.
 

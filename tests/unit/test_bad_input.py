@@ -59,8 +59,9 @@ def _closure(tmp: Path, text: str) -> str:
     return str(p)
 
 
-BOMB = "a: &a [x, x, x, x, x, x, x, x, x, x]\n" + "".join(
-    f"{c}: &{c} [{', '.join(['*' + p] * 10)}]\n" for p, c in zip("abcdefgh", "bcdefghi"))
+#: an alias bomb in seed (10^7 leaves; the old code printed their repr, 50 MB, as its "one line")
+BOMB = "name: t\nseed: [&a [" + ", ".join(["x"] * 10) + "], " + ", ".join(
+    f"&{c} [{', '.join(['*' + p] * 10)}]" for p, c in zip("abcdef", "bcdefg")) + "]\n"
 
 SCENES = [
     # identity
@@ -162,7 +163,7 @@ SCENES = [
     ("binary", b"\x00\x01\xff\xfe" * 64, "<file>"),
     ("not-utf8", "name: caf\u00e9\n".encode("latin-1"), "<file>"),
     ("nested-50", "physics: " + "{a: " * 50 + "1" + "}" * 50 + "\n", "physics.a"),
-    ("alias-bomb", BOMB, "b[0]"),
+    ("alias-bomb", BOMB, "seed[1][0]"),
     ("alias-in-seed", "s: &s 15485863\nname: t\nseed: *s\n", "seed"),
     ("over-1-MiB", "name: t\n" + "#" * (1 << 20) + "\n", "<file>"),
     ("python-tag", "name: !!python/object/apply:os.system [ls]\n", "<file>"),

@@ -20,7 +20,7 @@ def test_every_engine_has_the_protocol(name):
     mod = importlib.import_module(ENGINES[name])
     assert mod.NAME == name and mod.GEOMETRY in ("collapse", "incline")
     assert {"gravity", "hertz_mindlin_contacts"} <= set(mod.EFFECTS)
-    for fn in ("setup", "describe", "run"):
+    for fn in ("setup", "describe", "estimate", "run"):
         assert callable(getattr(mod, fn)), (name, fn)
 
 

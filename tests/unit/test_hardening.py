@@ -97,7 +97,11 @@ STRING_KEYS = ["name", "engine", "geometry", "domain.sidewalls", "fluid", "fluid
 def test_injection_in_every_string_key_is_refused(tmp_path, capsys, key, payload):
     """Defect 1: newline, #include, #codeStream, $, ; and } in every string-valued scene key:
     a SceneError naming the key, exit 2, one line, nothing written."""
-    d, named = _set_string(key)(TINY, PAYLOADS[payload])
+    value = PAYLOADS[payload]
+    if key == "continuum.closure":          # an existing, valid closure file with that name
+        value = str(tmp_path / value.replace("/", "_"))
+        Path(value).write_text("mu_s: 0.38\nmu_2: 0.64\nI0: 0.28\n")
+    d, named = _set_string(key)(TINY, value)
     if key == "packing.protocol":
         d["packing"] = {"state": "loose", "protocol": PAYLOADS[payload]}
     if key == "packing.state":
@@ -374,14 +378,19 @@ def test_usage_errors_are_one_line(capsys):
         _refused(capsys, argv)
 
 
+#: an alias bomb in seed: 10^7 leaves, a 50 MB repr (the real one had 10^9: 40 s and a MemoryError)
+SEED_BOMB = "seed: [&a [" + ", ".join(["x"] * 10) + "], " + ", ".join(
+    f"&{c} [{', '.join(['*' + p] * 10)}]" for p, c in zip("abcdef", "bcdefg")) + "]\n"
+
+
 def test_alias_bomb_is_refused_at_once(tmp_path, capsys):
-    """Defect 5: the alias bomb that took 40 s and a MemoryError is refused in milliseconds."""
-    bomb = "a: &a [" + ", ".join(["x"] * 10) + "]\n" + "".join(
-        f"{c}: &{c} [{', '.join(['*' + p] * 10)}]\n" for p, c in zip("abcdefgh", "bcdefghi"))
-    f = _write(tmp_path / "bomb.yaml", bomb)
+    """Defect 5: an alias bomb in seed is refused in milliseconds, in one short line naming seed
+    (it used to expand into the message: a line of 50 MB here)."""
+    f = _write(tmp_path / "bomb.yaml", "name: t\n" + SEED_BOMB)
     t0 = time.perf_counter()
-    _refused(capsys, ["validate", str(f)])
+    line = _refused(capsys, ["validate", str(f)])
     assert time.perf_counter() - t0 < 1.0
+    assert "seed" in line and len(line) < 300
 
 
 # ==== defect 6: duplicate keys ===============================================================
