@@ -17,10 +17,10 @@ from ..backends.liggghts import run_liggghts
 from ..plan import Plan
 from ..scene import Scene
 from . import EngineRecord, EngineRefused
-from .column import (TEMPLATES, DemSetup, Measure, column_params, dem_setup, prepare_column,
-                     run_materials)
+from .column import (TEMPLATES, DemSetup, Measure, collapse_estimate, column_params, dem_setup,
+                     prepare_column, run_materials)
 
-__all__ = ["NAME", "GEOMETRY", "EFFECTS", "setup", "describe", "run", "replay_burst"]
+__all__ = ["NAME", "GEOMETRY", "EFFECTS", "setup", "describe", "estimate", "run", "replay_burst"]
 
 NAME = "dem"
 GEOMETRY = "collapse"
@@ -39,6 +39,11 @@ def setup(scene: Scene, plan: Plan) -> DemSetup:
 def describe(scene: Scene, setup: DemSetup, nprocs: int) -> str:
     return (f"  {setup.n_grains} grains, d = {setup.d_mean:.4g} m, dt = {setup.dt:.3g} s "
             f"(Rayleigh {setup.rayleigh_time:.3g} s, Hertz {setup.hertz_time:.3g} s), {nprocs} MPI rank(s)")
+
+
+def estimate(scene: Scene, setup: DemSetup, nprocs: int) -> dict:
+    """Grains, steps, dumps, disk and wall time (:func:`.column.collapse_estimate`)."""
+    return collapse_estimate(scene, setup, nprocs)
 
 
 def run(folder: Path, scene: Scene, plan: Plan, setup: DemSetup, nprocs: int,
@@ -71,20 +76,24 @@ def _run_collapse(run: Path, scene: Scene, plan: Plan, setup: DemSetup, nprocs: 
     (post / "vtk").mkdir(parents=True)
     t0 = time.perf_counter()
     last = [0.0]
-    until = " (stops earlier at rest)" if scene.data["run"]["stop_at_rest"] else ""
 
     def progress(step: int, end: int) -> None:
         now = time.perf_counter()
         if now - last[0] < 5 and step < end:
             return
         last[0] = now
-        el = now - t0
-        frac = step / end
-        eta = el * (1 - frac) / frac if frac > 0 else float("nan")
-        log(f"  collapse: t = {step * setup.dt:.3f} of {end * setup.dt:.3f} s ({100 * frac:.0f} %), "
-            f"elapsed {el:.0f} s, at most {eta:.0f} s left{until}")
+        log(progress_line(step, end, setup.dt, now - t0, scene.data["run"]["stop_at_rest"]))
 
     return run_liggghts(run, "in.collapse", nprocs, "log.collapse", progress)
+
+
+def progress_line(step: int, end: int, dt: float, elapsed: float, stop_at_rest: bool) -> str:
+    """The collapse's progress line; "stops earlier at rest" only when ``run.stop_at_rest``."""
+    frac = step / end
+    eta = elapsed * (1 - frac) / frac if frac > 0 else float("nan")
+    until = " (stops earlier at rest)" if stop_at_rest else ""
+    return (f"  collapse: t = {step * dt:.3f} of {end * dt:.3f} s ({100 * frac:.0f} %), "
+            f"elapsed {elapsed:.0f} s, at most {eta:.0f} s left{until}")
 
 
 def replay_burst(run: Path, step: int, out: Path, nprocs: int = 1) -> Path:
