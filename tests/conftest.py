@@ -20,3 +20,21 @@ def default_raw() -> dict:
 @pytest.fixture
 def raw_scene() -> dict:
     return default_raw()
+
+
+TINY_COLLAPSE = REPO / "tests" / "data" / "tiny_collapse.yaml"
+
+
+def tiny_scene(**changes) -> dict:
+    """The tiny collapse scene with ``a__b=value`` changes (``None`` deletes the key)."""
+    d = parse_yaml(TINY_COLLAPSE.read_text())
+    for dotted, v in changes.items():
+        node = d
+        keys = dotted.split("__")
+        for k in keys[:-1]:
+            node = node.setdefault(k, {})
+        if v is None:
+            node.pop(keys[-1], None)
+        else:
+            node[keys[-1]] = v
+    return d

@@ -16,6 +16,7 @@ from pathlib import Path
 import pytest
 import yaml
 
+from conftest import tiny_scene
 from slumplab.cli import main
 from slumplab.scene import parse_yaml
 
@@ -24,19 +25,7 @@ TINY = parse_yaml((DATA / "tiny_collapse.yaml").read_text())
 INCLINE = parse_yaml((DATA / "tiny_incline.yaml").read_text())
 
 
-def tiny(**changes) -> dict:
-    """The tiny collapse scene with ``a__b=value`` changes (``None`` deletes the key)."""
-    d = copy.deepcopy(TINY)
-    for dotted, v in changes.items():
-        node = d
-        keys = dotted.split("__")
-        for k in keys[:-1]:
-            node = node.setdefault(k, {})
-        if v is None:
-            node.pop(keys[-1], None)
-        else:
-            node[keys[-1]] = v
-    return d
+tiny = tiny_scene
 
 
 def incline(**changes) -> dict:

@@ -21,6 +21,7 @@ import pytest
 import yaml
 
 from slumpcore import atomic_write_json, atomic_write_text
+from conftest import tiny_scene
 from slumplab.cli import main
 from slumplab.scene import SceneError, parse_yaml, scene_from_dict
 
@@ -29,15 +30,7 @@ DATA = REPO / "tests" / "data"
 TINY = parse_yaml((DATA / "tiny_collapse.yaml").read_text())
 
 
-def tiny(**changes) -> dict:
-    d = copy.deepcopy(TINY)
-    for dotted, v in changes.items():
-        node = d
-        keys = dotted.split("__")
-        for k in keys[:-1]:
-            node = node.setdefault(k, {})
-        node[keys[-1]] = v
-    return d
+tiny = tiny_scene
 
 
 def _write(path: Path, data) -> Path:
