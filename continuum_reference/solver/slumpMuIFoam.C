@@ -57,6 +57,9 @@ int main(int argc, char *argv[])
     #include "createMesh.H"
     #include "createPimpleControl.H"
     #include "createTimeControls.H"
+
+    // Interface Courant limit (interfaceCourantNo.H reads it each step)
+    scalar maxAlphaCo = maxCo;
     #include "initContinuityErrs.H"
     #include "createFields.H"
     #include "CourantNo.H"
@@ -70,7 +73,8 @@ int main(int argc, char *argv[])
     {
         #include "readTimeControls.H"
         #include "CourantNo.H"
-        #include "setDeltaT.H"
+        #include "interfaceCourantNo.H"
+        #include "setDeltaTInterface.H"
 
         ++runTime;
 

@@ -25,7 +25,7 @@ from ..plan import Plan
 from ..scene import CONTINUUM_DEFAULTS, Scene
 from . import EngineRecord, EngineRefused
 
-__all__ = ["NAME", "GEOMETRY", "EFFECTS", "Rheology", "REGULARISATIONS", "ContinuumSetup", "setup", "estimate",
+__all__ = ["NAME", "GEOMETRY", "EFFECTS", "Rheology", "Numerics", "REFERENCE_NUMERICS", "REGULARISATIONS", "ContinuumSetup", "setup", "estimate",
            "describe", "run", "continuum_options", "write_incline_case", "write_collapse_case",
            "run_solver", "solver_path", "SOLVER"]
 
@@ -40,15 +40,53 @@ SOLVER = "slumpMuIFoam"
 REGULARISATIONS = {"lagree": "capFloorMuI", "barker-gray": "partialRegularisationMuI",
                    "none": "plainMuI"}
 
-#: Largest Courant number of a collapse run (the VOF advection is explicit).
-MAX_COURANT = 0.2
-#: PIMPLE outer correctors of a collapse run (the viscosity is updated in each; see
-#: :func:`write_collapse_case`).
-N_OUTER = 3
-#: PISO pressure correctors of a collapse run: with the viscosity cap the momentum matrix is
-#: dominated by its viscous off-diagonal, and with 3 a pressure-velocity mode grew on 1 mm cells
-#: (a = 2, 40 cells across L0) once most of the pile was at the cap.
-N_CORR = 6
+@dataclass(frozen=True)
+class Numerics:
+    """Time-step and solver controls of a collapse run (scene ``fidelity.*``, see
+    :data:`slumplab.scene.DEFAULTS`; the accuracy-cost study in docs/accuracy-cost.md chose the
+    defaults of the scene, these are the reference values of that study).
+
+    Attributes
+    ----------
+    max_courant : float
+        Largest Courant number over all cells (``maxCo``).
+    max_alpha_courant : float or None
+        Largest Courant number in the interface cells (``maxAlphaCo``; None: ``max_courant``).
+        The MULES advection is explicit: it must stay at or below 1.
+    outer_correctors : int
+        PIMPLE outer correctors: the mu(I) viscosity is updated in each.
+    pressure_correctors : int
+        PISO pressure correctors per outer corrector.
+    momentum_predictor : bool
+        Solve the momentum equation before the pressure correctors.
+    pressure_tolerance : float
+        Absolute tolerance of the final p_rgh solve (relTol 0.01 before, 0 in the final one).
+    """
+
+    max_courant: float = 0.2
+    max_alpha_courant: float | None = None
+    outer_correctors: int = 3
+    pressure_correctors: int = 6
+    momentum_predictor: bool = True
+    pressure_tolerance: float = 1e-8
+
+    @classmethod
+    def from_fidelity(cls, fid: dict) -> "Numerics":
+        """The scene's ``fidelity`` keys of the continuum engine."""
+        return cls(max_courant=float(fid["courant_number"]),
+                   max_alpha_courant=(None if fid["interface_courant_number"] is None
+                                      else float(fid["interface_courant_number"])),
+                   outer_correctors=int(fid["outer_correctors"]),
+                   pressure_correctors=int(fid["pressure_correctors"]),
+                   momentum_predictor=bool(fid["momentum_predictor"]),
+                   pressure_tolerance=float(fid["pressure_tolerance"]))
+
+
+#: The reference numerics of the accuracy-cost study (Co 0.2, 3 outer x 6 pressure correctors,
+#: momentum predictor, p_rgh to 1e-8): at a = 2, 10 cells across, the runout was 3.38, 3.28,
+#: 3.169, 3.169 with 1, 2, 3, 4 outer correctors, and 3 pressure correctors let a
+#: pressure-velocity mode grow on 1 mm cells once most of the pile sat at the viscosity cap.
+REFERENCE_NUMERICS = Numerics()
 
 
 def solver_path() -> Path:
@@ -129,15 +167,17 @@ def _field(case: Path, name: str, cls: str, dims: str, internal: str, bcs: dict[
         "boundaryField": {**bcs, "frontAndBack": {"type": "empty"}}})
 
 
-def _common_system(case: Path, end_time: float, write_interval: float, max_co: float,
-                   max_dt: float, n_outer: int = 1, n_corr: int = 3) -> None:
+def _common_system(case: Path, end_time: float, write_interval: float, max_dt: float,
+                   num: Numerics) -> None:
     of.write_foam_file(case / "system" / "controlDict", "dictionary", "controlDict", {
         "application": SOLVER, "startFrom": "startTime", "startTime": 0, "stopAt": "endTime",
         "endTime": _sig(end_time, 10), "deltaT": _sig(min(1e-5, max_dt), 6),
         "writeControl": "adjustableRunTime", "writeInterval": _sig(write_interval, 10), "purgeWrite": 0,
         "writeFormat": "ascii", "writePrecision": 8, "writeCompression": "off",
         "timeFormat": "general", "timePrecision": 8, "runTimeModifiable": False,
-        "adjustTimeStep": "yes", "maxCo": _sig(max_co, 6), "maxDeltaT": _sig(max_dt, 6)})
+        "adjustTimeStep": "yes", "maxCo": _sig(num.max_courant, 6),
+        **({} if num.max_alpha_courant is None else {"maxAlphaCo": _sig(num.max_alpha_courant, 6)}),
+        "maxDeltaT": _sig(max_dt, 6)})
     of.write_foam_file(case / "system" / "fvSchemes", "dictionary", "fvSchemes", {
         "ddtSchemes": {"default": "Euler"}, "gradSchemes": {"default": "Gauss linear"},
         "divSchemes": {"default": "none", "div(rhoPhi,U)": "Gauss linearUpwind grad(U)",
@@ -148,12 +188,14 @@ def _common_system(case: Path, end_time: float, write_interval: float, max_co: f
     of.write_foam_file(case / "system" / "fvSolution", "dictionary", "fvSolution", {
         "solvers": {
             "alpha.granular": {"cAlpha": 1, "nLimiterIter": 5},
-            "p_rgh": {"solver": "PCG", "preconditioner": "DIC", "tolerance": 1e-8, "relTol": 0.01},
+            "p_rgh": {"solver": "PCG", "preconditioner": "DIC",
+                      "tolerance": _sig(num.pressure_tolerance, 6), "relTol": 0.01},
             "p_rghFinal": {of.Raw("$p_rgh"): None, "relTol": 0},
             of.Raw('"(U|UFinal)"'): {"solver": "PBiCGStab", "preconditioner": "DILU",
                                      "tolerance": 1e-9, "relTol": 0}},
-        "PIMPLE": {"momentumPredictor": "yes", "nOuterCorrectors": int(n_outer),
-                   "nCorrectors": int(n_corr), "nNonOrthogonalCorrectors": 0, "pRefCell": 0,
+        "PIMPLE": {"momentumPredictor": "yes" if num.momentum_predictor else "no",
+                   "nOuterCorrectors": int(num.outer_correctors),
+                   "nCorrectors": int(num.pressure_correctors), "nNonOrthogonalCorrectors": 0, "pRefCell": 0,
                    "pRefValue": 0},
         "relaxationFactors": {"equations": {of.Raw('".*"'): 1}}})
 
@@ -214,22 +256,21 @@ def write_incline_case(case: str | Path, rh: Rheology, angle_deg: float, depth: 
     _granular_properties(case, rh, None, body_acceleration=(G * math.sin(th), 0.0, 0.0))
     # 6 pressure correctors: with the cap the momentum matrix is dominated by its viscous
     # off-diagonal and 3 let a pressure-velocity mode grow on fine meshes (80 cells over 10 d)
-    _common_system(case, end_time, write_interval or end_time / 10, max_co,
-                   max_dt=max_dt or end_time / 200, n_corr=6)
+    _common_system(case, end_time, write_interval or end_time / 10, max_dt=max_dt or end_time / 200,
+                   num=Numerics(max_courant=max_co, outer_correctors=1, pressure_correctors=6))
     return case
 
 
 def write_collapse_case(case: str | Path, rh: Rheology, L0: float, H0: float, Lx: float, Lz: float,
                         cells_across: int, fluid: dict | None, end_time: float,
-                        write_interval: float, max_co: float = 0.2, back_wall: str = "slip",
-                        n_outer: int = N_OUTER, n_corr: int = N_CORR) -> Path:
+                        write_interval: float, back_wall: str = "slip",
+                        numerics: Numerics = REFERENCE_NUMERICS) -> Path:
     """A 2-D column collapse: granular block [0, L0] x [0, H0] at rest, gate removed at t = 0.
 
     Square cells of L0 / ``cells_across``; the base is no-slip (the rough base of the DEM runs),
     the back wall (x = 0) slip (``back_wall: slip``, a mirror plane) or no-slip, the end wall
-    no-slip, the top an open atmosphere at p = 0.  ``n_outer`` PIMPLE outer correctors update the
-    mu(I) viscosity within each step (at a = 2, 10 cells across: runout 3.38, 3.28, 3.169, 3.169
-    with 1, 2, 3, 4, so 3 by default).
+    no-slip, the top an open atmosphere at p = 0.  ``numerics``: time step and solver controls
+    (:class:`Numerics`).
     """
     case = Path(case)
     if case.exists():
@@ -261,8 +302,7 @@ def write_collapse_case(case: str | Path, rh: Rheology, L0: float, H0: float, Lx
                           "        fieldValues ( volScalarFieldValue alpha.granular 1 );\n    }\n)")})
     _gravity(case, (0.0, 0.0, -G), nz * dx)
     _granular_properties(case, rh, fluid)
-    _common_system(case, end_time, write_interval, max_co, max_dt=write_interval / 2,
-                   n_outer=n_outer, n_corr=n_corr)
+    _common_system(case, end_time, write_interval, max_dt=write_interval / 2, num=numerics)
     return case
 
 
@@ -298,9 +338,7 @@ class ContinuumSetup:
     nx: int
     nz: int
     back_wall: str
-    max_courant: float
-    outer_correctors: int
-    pressure_correctors: int
+    numerics: Numerics
     solver: str
 
     def to_dict(self) -> dict:
@@ -328,15 +366,14 @@ def setup(scene: Scene, plan: Plan) -> ContinuumSetup:
     eta_max = float(s["fidelity"]["eta_max_factor"]) * phi * rho_s * math.sqrt(G * H0) * H0
     rh = Rheology(mu_s=mu["mu_s"], mu_2=mu["mu_2"], I0=mu["I0"], d=scene.diameter, rho_s=rho_s,
                   phi=float(phi), regularisation=c["regularisation"], eta_max=eta_max,
-                  source=mu["source"])
+                  eta_min_coeff=float(s["fidelity"]["eta_min_factor"]), source=mu["source"])
     n = int(s["fidelity"]["cells_across_length"])
     dx = float(s["column"]["length"]) / n
     nx = int(round(float(s["domain"]["length"]) / dx))
     nz = int(math.ceil(float(s["domain"]["height"]) / dx - 1e-9))
     return ContinuumSetup(rheology=rh, rho_bulk=rh.rho_bulk, cells_across_length=n, cell_size_m=dx,
                           cell_size_d=dx / rh.d, n_cells=nx * nz, nx=nx, nz=nz,
-                          back_wall=c["back_wall"], max_courant=MAX_COURANT,
-                          outer_correctors=N_OUTER, pressure_correctors=N_CORR,
+                          back_wall=c["back_wall"], numerics=Numerics.from_fidelity(s["fidelity"]),
                           solver=str(solver_path()))
 
 
@@ -348,11 +385,11 @@ WRITE_BYTES_PER_CELL = 200
 
 
 def estimate(scene: Scene, setup: ContinuumSetup, nprocs: int) -> dict:
-    """Cells, time steps (Courant number MAX_COURANT at the free-fall speed sqrt(2 g H0)),
+    """Cells, time steps (the Courant number ``fidelity.courant_number`` at the free-fall speed sqrt(2 g H0)),
     written times, disk and wall time (rough)."""
     s = scene.data
     u = math.sqrt(2 * G * float(s["column"]["height"]))
-    steps = int(math.ceil(float(s["run"]["end_time"]) / (setup.max_courant * setup.cell_size_m / u)))
+    steps = int(math.ceil(float(s["run"]["end_time"]) / (setup.numerics.max_courant * setup.cell_size_m / u)))
     dumps = int(math.ceil(float(s["run"]["end_time"]) / float(s["run"]["output_interval"]))) + 1
     return {"grains": None, "cells": setup.n_cells, "steps": steps, "dumps": dumps,
             "disk_bytes": dumps * setup.n_cells * WRITE_BYTES_PER_CELL,
@@ -376,7 +413,7 @@ def run(folder: Path, scene: Scene, plan: Plan, setup: ContinuumSetup, nprocs: i
                                float(s["domain"]["height"]), setup.cells_across_length,
                                scene.fluid, end_time=float(s["run"]["end_time"]),
                                write_interval=float(s["run"]["output_interval"]),
-                               max_co=MAX_COURANT, back_wall=setup.back_wall)
+                               back_wall=setup.back_wall, numerics=setup.numerics)
     rc, text, solver_time = run_solver(case, pre=("blockMesh", "setFields"), nprocs=nprocs)
     if rc != 0:
         fatal = text[text.find("FOAM FATAL"):][:600] if "FOAM FATAL" in text else text[-600:]
