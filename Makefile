@@ -1,5 +1,5 @@
 # slumplab: granular column collapse in air and water.  `make` alone lists the targets.
-.PHONY: help setup solvers run test test-unit cg cg-study dem-batch accuracy-dem benchmark-dem calibrate calibrate-small clean-runs continuum continuum-study
+.PHONY: help setup solvers run test test-unit cg cg-study dem-batch accuracy-dem benchmark-dem calibrate calibrate-small clean-runs continuum continuum-study continuum-numerics
 .DEFAULT_GOAL := help
 
 # ---- GLOBALS ----
@@ -61,8 +61,8 @@ benchmark-cg: setup
 ## mu(I), phi(I) from steady flows down a rough incline at 4 angles (JOBS at once, 1 rank each), then the fit
 calibrate: setup
 	$(PY) -m slumplab batch dem_cases/batches/incline_calibration.yaml --jobs $(JOBS) --np 1
-	$(PY) -m analysis fit runs/incline-calibration/angle_deg_* --out runs/incline-calibration/closure.yaml
-	$(PY) -m analysis fit runs/incline-calibration/angle_deg_* --invariant --out runs/incline-calibration/invariant/closure.yaml
+	$(PY) -m analysis fit runs/incline-calibration/angle_deg_* --out docs/data/closure_incline.yaml --plots runs/incline-calibration
+	$(PY) -m analysis fit runs/incline-calibration/angle_deg_* --invariant --out docs/data/closure_incline_invariant.yaml --plots runs/incline-calibration/invariant
 
 ## A quick, small version of calibrate (12 d deep, 10 d x 3 d cells; a smoke test of the chain)
 calibrate-small: setup
@@ -81,6 +81,10 @@ cg: setup
 ## mu(I) continuum run of a scene with engine: continuum (default: the a = 2 column from its closure file)
 continuum: solvers
 	$(PY) -m slumplab run $(CONTINUUM_SCENE) --out $(CONTINUUM_OUT) --np 1 $(FORCE_FLAG)
+
+## Continuum numerical knobs against wall time, and the cost against DEM; docs/data/continuum_numerics.csv
+continuum-numerics: solvers
+	$(PY) -m studies.continuum_numerics
 
 ## Continuum study: Bagnold check vs mesh, a = 2 mesh convergence, continuum vs DEM; docs/figures/continuum_*
 continuum-study: solvers

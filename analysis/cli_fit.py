@@ -18,14 +18,18 @@ form of a tensorial mu(I) model such as the continuum solver's, instead of the p
 ``-sigma_xz / sigma_zz``.
 
 The closure YAML (``analysis.closures``, kind ``dry``) holds ``mu_s, mu_2, I0, phi_max, b`` (each
-``{value, std}``), the runs used with their angle, bulk mu, tan(theta), I and phi, and how the fit
-was made; the plots (``mu_of_I.png``, ``phi_of_I.png``: :func:`plot_fit`) go next to it unless
+``{value, std}``), the runs used with their angle, bulk mu, tan(theta), I and phi, how the fit
+was made, and its provenance: ``grains`` and ``base`` (from the runs' ``scene.yaml``, which must
+agree: a closure belongs to one material; the continuum engine warns when a scene's grains differ),
+and ``provenance`` (the command, the code's git commit when known, the UTC date); the plots (``mu_of_I.png``, ``phi_of_I.png``: :func:`plot_fit`) go next to it unless
 ``--plots`` names another folder.
 """
 from __future__ import annotations
 
 import argparse
+import datetime
 import json
+import subprocess
 import sys
 import time
 from pathlib import Path
@@ -127,8 +131,48 @@ def _plots(runs: list[dict], res: BootstrapResult, out: Path) -> list[Path]:
             for key, fname in (("mu", "mu_of_I.png"), ("phi", "phi_of_I.png"))]
 
 
+#: the grain keys a closure is measured for (scene ``grains.*``)
+GRAIN_KEYS = ("diameter", "size_spread", "density", "young_modulus", "poisson_ratio", "restitution",
+              "friction", "rolling_friction")
+
+
+def measured_on(folders: Sequence[Path]) -> dict:
+    """The grains, base and fluid of the runs (their ``scene.yaml``), which must agree."""
+    import yaml
+
+    seen: dict | None = None
+    first = None
+    for folder in folders:
+        sc = yaml.safe_load((Path(folder) / "scene.yaml").read_text())
+        this = {"grains": {k: sc["grains"][k] for k in GRAIN_KEYS},
+                "base": dict(sc.get("base") or {}), "fluid": sc.get("fluid")}
+        if seen is None:
+            seen, first = this, folder
+            continue
+        for part in ("grains", "base"):
+            diff = [k for k in set(seen[part]) | set(this[part]) if seen[part].get(k) != this[part].get(k)]
+            if diff:
+                raise CLIError(f"{folder}: {part}.{sorted(diff)[0]} = {this[part].get(sorted(diff)[0])!r} "
+                               f"differs from {first}'s {seen[part].get(sorted(diff)[0])!r}: a closure is "
+                               "measured on one material")
+    return seen or {}
+
+
+def _git_commit() -> str:
+    """The code's git commit (``unknown`` outside a git checkout)."""
+    try:
+        out = subprocess.run(["git", "rev-parse", "--short=12", "HEAD"], cwd=Path(__file__).parent,
+                             capture_output=True, text=True, timeout=10)
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
+                               cwd=Path(__file__).parent, capture_output=True, text=True, timeout=10)
+        return (out.stdout.strip() + ("+modified" if dirty.stdout.strip() else "")) or "unknown"
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+
+
 def dry_closure_entry(res: BootstrapResult, used: Sequence[dict], skipped: Sequence[dict],
-                      invariant: bool) -> dict:
+                      invariant: bool, material: dict | None = None,
+                      argv: Sequence[str] | None = None) -> dict:
     """The dry closure of a fit, in the order of the closure file (``analysis.closures``)."""
     return {
         "closure": "mu(I) = mu_s + (mu_2 - mu_s) / (1 + I0 / I); phi(I) = phi_max - b I",
@@ -144,6 +188,10 @@ def dry_closure_entry(res: BootstrapResult, used: Sequence[dict], skipped: Seque
         "runs": list(used),
         "runs_left_out": list(skipped),
         "angles_deg": sorted(u["angle_deg"] for u in used),
+        **(material or {}),
+        "provenance": {"command": "python -m analysis fit " + " ".join(argv or ()),
+                       "code": _git_commit(),
+                       "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")},
     }
 
 
@@ -179,7 +227,9 @@ def main(argv: list[str] | None = None) -> int:
         out.parent.mkdir(parents=True, exist_ok=True)
         plots = Path(a.plots) if a.plots else out.parent
         plots.mkdir(parents=True, exist_ok=True)
-        write_closure(out, "dry", dry_closure_entry(res, used, skipped, a.invariant))
+        material = measured_on([Path(u["run"]) for u in used])
+        write_closure(out, "dry", dry_closure_entry(res, used, skipped, a.invariant, material,
+                                                    sys.argv[1:] if argv is None else argv))
         files = _plots(runs, res, plots)
         for k, v in res.to_dict().items():
             print(f"  {k:8s} = {v['value']:.4g} +- {v['std']:.2g}")

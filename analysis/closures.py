@@ -282,7 +282,8 @@ def read_closure(path: str | Path, require: Sequence[str] | None = None,
         Every parameter of that kind the file holds (its ``value``, as float: for ``dry``
         among mu_s, mu_2, I0, phi_max, b; for ``immersed`` among mu_1, mu_2, J0, phi_m, K,
         phi_m_dilatancy, plus ``contact_only`` (bool: mu_1, mu_2, J0 describe the contact stress
-        ratio alone)); and the provenance ``source`` (``str(path)``) and ``kind``.
+        ratio alone)); ``grains`` (the scene ``grains`` block of the runs it was measured on)
+        when the file records it; and the provenance ``source`` (``str(path)``) and ``kind``.
 
     Raises
     ------
@@ -314,6 +315,8 @@ def read_closure(path: str | Path, require: Sequence[str] | None = None,
                          + (f" (also {', '.join(repr(m) for m in missing[1:])})" if missing[1:] else ""))
     if kind == _IMMERSED_KEY:
         out["contact_only"] = bool(section.get("contact_only", False))
+    if isinstance(section.get("grains"), Mapping):        # what it was measured on (version 1)
+        out["grains"] = dict(section["grains"])
     out["source"] = str(path)
     out["kind"] = kind
     return out

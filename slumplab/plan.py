@@ -29,6 +29,7 @@ drag concerns only the few grains that leave the pile, so it is allowed 10 % (``
 from __future__ import annotations
 
 import math
+from pathlib import Path
 from dataclasses import dataclass, field
 
 import yaml
@@ -237,36 +238,66 @@ def plan_physics(scene: Scene) -> Plan:
     reasons = {"engine": why, **inc, **exc}
     if closure:
         reasons["rheology"] = f"mu(I) closure from {closure['source']}"
+        if closure["warnings"]:
+            reasons["rheology"] += " (WARNING: " + "; ".join(closure["warnings"]) + ")"
     return Plan(engine=engine, effects=list(inc), excluded=list(exc), reasons=reasons, numbers=n,
                 closure=closure)
 
 
-#: Jop, Forterre & Pouliquen 2006 glass beads: used when neither the scene nor a closure says
-JOP_2006 = {"mu_s": 0.382, "mu_2": 0.643, "I0": 0.279}
+#: The dry closure a continuum scene uses when it names none: the one ``make calibrate`` writes
+#: (``python -m analysis fit`` of the incline batch dem_cases/batches/incline_calibration.yaml).
+DEFAULT_DRY_CLOSURE = Path(__file__).resolve().parents[1] / "docs" / "data" / "closure_incline.yaml"
+
+#: grain properties that change mu(I) (the friction, the rolling resistance, the restitution, the
+#: size spread), compared between a continuum scene and the grains its closure was measured on;
+#: the diameter and density do not enter (mu(I) is scale-free, I carries d and rho_s)
+CLOSURE_GRAIN_KEYS = ("friction", "rolling_friction", "restitution", "size_spread")
 
 
 def continuum_closure(scene: Scene) -> dict:
     """The mu(I) closure of a continuum run: ``continuum.mu_s/mu_2/I0`` when the scene gives
-    them, else its ``continuum.closure`` file (read by :func:`analysis.closures.read_closure`),
-    else the glass beads of Jop et al. 2006, which the reason then says."""
+    them, else its ``continuum.closure`` file, else :data:`DEFAULT_DRY_CLOSURE` (each read by
+    :func:`analysis.closures.read_closure`).  There is no silent fallback: a missing default
+    file is a :class:`SceneError` that says how to make it.
+
+    The returned dict carries ``warnings``: one line per grain property (:data:`CLOSURE_GRAIN_KEYS`)
+    in which the scene's grains differ from those the closure file says it was measured on.
+    """
     from analysis.closures import read_closure
 
     c = scene.data.get("continuum", {})
     if c.get("mu_s") is not None:
         return {**{k: float(c[k]) for k in ("mu_s", "mu_2", "I0")},
-                "source": "scene continuum.mu_s/mu_2/I0"}
-    if c.get("closure") is not None:
-        try:
-            vals = read_closure(c["closure"], require=("mu_s", "mu_2", "I0"), kind="dry")
-        except (ValueError, TypeError, OSError, yaml.YAMLError) as exc:
-            raise SceneError("continuum.closure", c["closure"],
-                             f"a readable dry closure file ({type(exc).__name__}: {exc})") from None
-        out = {k: float(vals[k]) for k in ("mu_s", "mu_2", "I0")}
-        if vals.get("phi_max") is not None:
-            out["phi_max"] = float(vals["phi_max"])
-        _check_closure_values(c["closure"], out)
-        return {**out, "source": f"closure {c['closure']}"}
-    return {**JOP_2006, "source": "Jop et al. 2006 glass beads (no closure given)"}
+                "source": "scene continuum.mu_s/mu_2/I0", "warnings": []}
+    path = c.get("closure")
+    if path is None:
+        if not DEFAULT_DRY_CLOSURE.is_file():
+            raise SceneError("continuum.closure", None,
+                             f"a closure file: the default {DEFAULT_DRY_CLOSURE} is missing (make "
+                             "calibrate writes it), or give continuum.mu_s, mu_2 and I0")
+        path = str(DEFAULT_DRY_CLOSURE)
+    try:
+        vals = read_closure(path, require=("mu_s", "mu_2", "I0"), kind="dry")
+    except (ValueError, TypeError, OSError, yaml.YAMLError) as exc:
+        raise SceneError("continuum.closure", path,
+                         f"a readable dry closure file ({type(exc).__name__}: {exc})") from None
+    out = {k: float(vals[k]) for k in ("mu_s", "mu_2", "I0")}
+    if vals.get("phi_max") is not None:
+        out["phi_max"] = float(vals["phi_max"])
+    _check_closure_values(path, out)
+    warnings = []
+    measured = vals.get("grains")
+    if measured is None:
+        warnings.append(f"closure {path} does not say which grains it was measured on (a version-0 "
+                        "file): make calibrate writes one that does")
+    else:
+        grains = scene.data["grains"]
+        for k in CLOSURE_GRAIN_KEYS:
+            if k in measured and not math.isclose(float(grains[k]), float(measured[k]), rel_tol=1e-9,
+                                                  abs_tol=1e-12):
+                warnings.append(f"grains.{k} = {grains[k]:g}, but closure {path} was measured on "
+                                f"grains with {k} {measured[k]:g}")
+    return {**out, "source": f"closure {path}", "warnings": warnings}
 
 
 # ---- the size of a run: what the machine holds --------------------------------------------------

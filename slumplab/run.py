@@ -91,6 +91,8 @@ def run_scene(scene: Scene, out: str | Path, nprocs: int = 1, force: bool = Fals
     try:
         log(f"slumplab: {scene.name}: engine {engine.NAME} ({plan.reasons['engine']})")
         log(engine.describe(scene, setup, nprocs))
+        for w in plan.closure.get("warnings", []):
+            log(f"  WARNING: {w}")
         est = engine.estimate(scene, setup, nprocs)
         log(describe_estimate(est))
         free = shutil.disk_usage(run).free

@@ -123,7 +123,9 @@ INCLINE_ANGLE_WINDOW = (20.0, 30.0)
 #: Defaults of the optional ``continuum:`` block of a collapse scene (the mu(I) continuum engine,
 #: slumplab/engines/continuum.py).  The block is stored only when the scene gives it, so scenes without it
 #: keep their YAML (and run-folder hash).  mu_s, mu_2, I0: all three, or none (then ``closure``, a
-#: fit file of ``python -m analysis fit``, or else the Jop et al. 2006 glass beads);
+#: fit file of ``python -m analysis fit``, by default the one ``make calibrate`` writes,
+#: ``slumplab.plan.DEFAULT_DRY_CLOSURE``; a warning names each grain property in which the scene
+#: differs from the grains the file was measured on);
 #: ``regularisation``: lagree (viscosity cap and floor) | barker-gray (partial, Barker & Gray
 #: 2017) | none; ``back_wall``: slip | noslip.  Its numerical knobs are fidelity keys like every
 #: engine's: ``fidelity.cells_across_length`` and ``fidelity.eta_max_factor``.

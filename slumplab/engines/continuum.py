@@ -3,8 +3,9 @@
 A collapse scene with ``engine: continuum`` runs here: the OpenFOAM case is written from the
 scene's column and domain (a 2-D x-z mesh of square cells, ``fidelity.cells_across_length``
 across L0); the granular phase takes μs, μ2, I0 from the plan (the scene's ``continuum:`` block,
-its closure file or the Jop et al. 2006 glass beads: :func:`slumplab.plan.plan_physics` decides)
-and its bulk density φ ρs from the scene's packing or the closure's φmax.  The raw output is the
+its closure file, by default the one ``make calibrate`` writes: :func:`slumplab.plan.plan_physics`
+decides) and its bulk density φ ρs from the scene's packing or the closure's φmax.  The
+numerical controls are the scene's ``fidelity`` keys (:class:`Numerics`, docs/accuracy-cost.md).  The raw output is the
 case's phase fraction; the pipeline turns it into the observables of a DEM run.
 
 The same case writers build the steady inclined-plane check (:func:`write_incline_case`).

@@ -86,9 +86,17 @@ def _fake_incline_runs(tmp_path, rng, row, extra_summary=None) -> list:
                    "grain_diameter_m": 0.002, "bulk_z_m": [0.0095, 0.0145], "mu_bulk": 0.5,
                    "mu_error": 0.0, "I_bulk": I_run, "phi_bulk": 0.58, "steady": True, **(extra_summary or {})}
         (folder / "summary.json").write_text(json.dumps(summary))
+        (folder / "scene.yaml").write_text(yaml.safe_dump(FAKE_SCENE))
         (folder / "DONE").write_text("{}")
         runs.append(str(folder))
     return runs
+
+
+#: the scene.yaml of the synthetic incline runs (only the blocks a closure records)
+FAKE_SCENE = {"geometry": "incline", "fluid": "air", "base": {"friction": 0.5, "rough": True},
+              "grains": {"diameter": 0.002, "size_spread": 0.1, "density": 2500.0, "young_modulus": 5e6,
+                         "poisson_ratio": 0.3, "restitution": 0.5, "friction": 0.5,
+                         "rolling_friction": 0.0}}
 
 def test_fit_cli_writes_the_closure(tmp_path):
     """``python -m analysis fit`` on four synthetic finished incline run folders."""
@@ -112,8 +120,18 @@ def test_fit_cli_writes_the_closure(tmp_path):
         k: doc[k]["value"] for k in ("mu_s", "mu_2", "I0", "phi_max", "b")}
     assert (tmp_path / "mu_of_I.png").stat().st_size > 1000
     assert (tmp_path / "phi_of_I.png").stat().st_size > 1000
+    # provenance: the grains and base of the runs, the command and the date; read back
+    assert doc["grains"] == FAKE_SCENE["grains"] and doc["base"] == FAKE_SCENE["base"]
+    assert doc["provenance"]["command"].startswith("python -m analysis fit")
+    assert cl["grains"] == FAKE_SCENE["grains"]
     # too few runs: a clear error, exit status 2
     assert main(["fit", *runs[:2], "--out", str(tmp_path / "c2.yaml")]) == 2
+    # runs of two materials: refused, naming the key
+    other = yaml.safe_load(Path(runs[0], "scene.yaml").read_text())
+    other["grains"]["friction"] = 0.3
+    Path(runs[0], "scene.yaml").write_text(yaml.safe_dump(other))
+    assert main(["fit", *runs, "--out", str(tmp_path / "c3.yaml"), "--n-boot", "20"]) == 2
+    assert not (tmp_path / "c3.yaml").exists()
 
 
 def test_fit_cli_invariant_form(tmp_path):

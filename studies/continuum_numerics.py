@@ -1,0 +1,223 @@
+"""The continuum's numerical knobs against their cost (``make continuum-numerics``).
+
+    python -m studies.continuum_numerics [knobs] [cost] [figures] [tables]
+
+(default: all, in that order)
+
+* ``knobs``: the continuum default scene (continuum_reference/scenes/default.yaml, 1 rank) at the
+  reference numerics (Co 0.2, 3 outer x 6 pressure correctors, momentum predictor, p_rgh to 1e-8;
+  ``slumplab.engines.continuum.REFERENCE_NUMERICS``), one run with every knob one step finer, and
+  each knob relaxed in turn (the ladder :data:`LADDER`) -> docs/data/continuum_numerics.csv:
+  runout, height, duration, their errors against the reference, wall time, time steps, p_rgh
+  iterations per step, and whether the run passes the 2 % criterion (docs/accuracy-cost.md).
+* ``cost``: the scene's defaults (``fidelity.*`` of slumplab/scene.py) for the continuum and
+  ``make run``'s DEM scene (dem_cases/scenes/default.yaml, 1 rank), one after the other in the
+  same study run -> docs/data/continuum_cost.csv (core-seconds, runout, height).
+* ``figures``: docs/figures/continuum_numerics.png (error against wall time, per knob);
+  ``tables``: the markdown of both tables.
+
+Every run is a run folder under runs/continuum-numerics/ (finished ones are reused; ``--redo``
+reruns them, which the wall times of ``cost`` need on a quiet machine).
+"""
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from slumplab.run import run_scene
+from slumplab.scene import parse_yaml, scene_from_dict
+from studies._study import DOCS_DATA, DOCS_FIGURES, REPO, RUNS, run_stages
+
+OUT = RUNS / "continuum-numerics"
+SCENE = REPO / "continuum_reference" / "scenes" / "default.yaml"
+DEM_SCENE = REPO / "dem_cases" / "scenes" / "default.yaml"
+TABLE = DOCS_DATA / "continuum_numerics.csv"
+COST = DOCS_DATA / "continuum_cost.csv"
+#: the pre-registered criterion (docs/accuracy-cost.md): runout and height within 2 % of the reference
+TOLERANCE = 0.02
+
+#: the reference numerics (REFERENCE_NUMERICS, the old default), as fidelity keys
+REFERENCE = {"courant_number": 0.2, "interface_courant_number": None, "outer_correctors": 3,
+             "pressure_correctors": 6, "momentum_predictor": True, "pressure_tolerance": 1e-8,
+             "eta_max_factor": 1000.0, "eta_min_factor": 1.0, "cells_across_length": 20}
+#: every knob one step finer than the reference: its own convergence
+FINER = {**REFERENCE, "courant_number": 0.1, "outer_correctors": 4, "pressure_correctors": 8,
+         "pressure_tolerance": 1e-10}
+#: The knob ladder: (run name, knob, the fidelity keys changed from the reference).  The Courant
+#: number first (it sets the number of steps); the other knobs at Co 1, the largest the explicit
+#: alpha advection allows, and then at the cheapest combination found.
+CO1 = {"courant_number": 1.0}
+CHEAP = {**CO1, "outer_correctors": 2, "pressure_correctors": 2, "momentum_predictor": False,
+         "pressure_tolerance": 1e-6}
+LADDER: list[tuple[str, str, dict]] = [
+    ("reference", "reference", {}),
+    ("finer", "all finer", FINER),
+    ("co0.5", "courant_number", {"courant_number": 0.5}),
+    ("co1", "courant_number", CO1),
+    ("co1_alpha0.5", "interface_courant_number", {**CO1, "interface_courant_number": 0.5}),
+    ("co1_outer2", "outer_correctors", {**CO1, "outer_correctors": 2}),
+    ("co1_outer1", "outer_correctors", {**CO1, "outer_correctors": 1}),
+    ("co1_corr3", "pressure_correctors", {**CO1, "pressure_correctors": 3}),
+    ("co1_corr2", "pressure_correctors", {**CO1, "pressure_correctors": 2}),
+    ("co1_corr1", "pressure_correctors", {**CO1, "pressure_correctors": 1}),
+    ("co1_nopred", "momentum_predictor", {**CO1, "momentum_predictor": False}),
+    ("co1_tol1e-6", "pressure_tolerance", {**CO1, "pressure_tolerance": 1e-6}),
+    ("co1_tol1e-5", "pressure_tolerance", {**CO1, "pressure_tolerance": 1e-5}),
+    ("cheap", "combined", CHEAP),
+    ("cheap_outer1", "combined", {**CHEAP, "outer_correctors": 1}),
+    ("cheap_cap1e2", "eta_max_factor", {**CHEAP, "eta_max_factor": 100.0}),
+    ("cheap_cap1e4", "eta_max_factor", {**CHEAP, "eta_max_factor": 10000.0}),
+    ("cheap_floor0.1", "eta_min_factor", {**CHEAP, "eta_min_factor": 0.1}),
+    ("cheap_floor10", "eta_min_factor", {**CHEAP, "eta_min_factor": 10.0}),
+    ("cheap_mesh10", "cells_across_length", {**CHEAP, "cells_across_length": 10}),
+    ("cheap_mesh40", "cells_across_length", {**CHEAP, "cells_across_length": 40}),
+]
+
+
+def scene_with(fidelity: dict, name: str) -> dict:
+    """The continuum default scene with ``fidelity`` keys set."""
+    sc = parse_yaml(SCENE.read_text())
+    sc["name"] = f"continuum-numerics-{name}"
+    sc["fidelity"] = {**sc.get("fidelity", {}), **fidelity}
+    return sc
+
+
+def _solver_counts(folder: Path) -> dict:
+    """Time steps and p_rgh iterations per step from the solver log."""
+    log = folder / "case" / "log.slumpMuIFoam"
+    if not log.is_file():
+        return {"time_steps": np.nan, "p_iterations_per_step": np.nan}
+    text = log.read_text(errors="replace")
+    steps = len(re.findall(r"^Time = ", text, flags=re.M))
+    its = [int(m) for m in re.findall(r"Solving for p_rgh.*No Iterations (\d+)", text)]
+    return {"time_steps": steps, "p_iterations_per_step": sum(its) / max(steps, 1)}
+
+
+def run_one(sc: dict, folder: Path, redo: bool) -> dict:
+    """One run folder (reused when finished unless ``redo``); its summary."""
+    if (folder / "DONE").is_file() and not redo:
+        return json.loads((folder / "summary.json").read_text())
+    return run_scene(scene_from_dict(sc), folder, nprocs=1, force=True)
+
+
+def knobs(a) -> pd.DataFrame:
+    rows = []
+    for name, knob, change in LADDER:
+        fid = {**REFERENCE, **change}
+        folder = OUT / name
+        s = run_one(scene_with(fid, name), folder, a.redo)
+        rows.append({"run": name, "knob": knob, **{k: fid[k] for k in REFERENCE},
+                     "runout": s["runout_normalized"], "height": s["final_height_normalized"],
+                     "duration_s": s["duration_s"], "at_rest": s["at_rest"],
+                     "ke_final_over_peak": s["kinetic_energy_final_J"] / s["kinetic_energy_peak_J"],
+                     "wall_time_s": s["wall_time_s"], "solver_time_s": s["solver_time_s"],
+                     **_solver_counts(folder)})
+        print(f"  {name:16s} runout {s['runout_normalized']:.4f} height "
+              f"{s['final_height_normalized']:.4f} wall {s['wall_time_s']:.1f} s", flush=True)
+    d = pd.DataFrame(rows)
+    ref = d.loc[d.run == "reference"].iloc[0]
+    for k in ("runout", "height", "duration_s"):
+        d[f"{k}_error"] = d[k] / ref[k] - 1.0
+    d["wall_ratio"] = d["wall_time_s"] / ref["wall_time_s"]
+    # the mesh rows are measured against the finest mesh of the same numerics
+    fine = d.loc[d.run == "cheap_mesh40"]
+    if len(fine):
+        for k in ("runout", "height", "duration_s"):
+            m = d.knob == "cells_across_length"
+            d.loc[m, f"{k}_error"] = d.loc[m, k] / fine.iloc[0][k] - 1.0
+    d["passes"] = (d["runout_error"].abs() <= TOLERANCE) & (d["height_error"].abs() <= TOLERANCE)
+    TABLE.parent.mkdir(parents=True, exist_ok=True)
+    d.to_csv(TABLE, index=False)
+    print(f"wrote {TABLE}")
+    return d
+
+
+def cost(a) -> pd.DataFrame:
+    """The defaults of both engines on the default column, in the same study run."""
+    rows = []
+    sc = parse_yaml(SCENE.read_text())
+    sc["name"] = "continuum-numerics-default"
+    s = run_one(sc, OUT / "cost-continuum", a.redo)
+    rows.append({"engine": "continuum", "ranks": 1, "wall_time_s": s["wall_time_s"],
+                 "core_s": s["wall_time_s"], "runout": s["runout_normalized"],
+                 "height": s["final_height_normalized"], "duration_s": s["duration_s"],
+                 "simulated_s": s["simulated_time_s"]})
+    dem = parse_yaml(DEM_SCENE.read_text())
+    s = run_one(dem, OUT / "cost-dem", a.redo)
+    rows.append({"engine": "dem", "ranks": 1, "wall_time_s": s["wall_time_s"],
+                 "core_s": s["wall_time_s"], "runout": s["runout_normalized"],
+                 "height": s["final_height_normalized"], "duration_s": s["duration_s"],
+                 "simulated_s": s["simulated_time_s"]})
+    d = pd.DataFrame(rows)
+    d["core_s_ratio_dem_over_this"] = d.loc[d.engine == "dem", "core_s"].iloc[0] / d["core_s"]
+    d.to_csv(COST, index=False)
+    print(f"wrote {COST}")
+    return d
+
+
+def figures(a) -> None:
+    from analysis._figures import save_figure
+    import matplotlib.pyplot as plt
+
+    d = pd.read_csv(TABLE)
+
+    def draw():
+        fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True)
+        for ax, k, label in ((axes[0], "runout_error", "runout"), (axes[1], "height_error", "height")):
+            for knob, g in d.groupby("knob", sort=False):
+                ax.plot(g["wall_time_s"], 100 * g[k].abs().clip(lower=1e-4), "o", label=knob)
+                for _, r in g.iterrows():
+                    ax.annotate(r["run"], (r["wall_time_s"], 100 * max(abs(r[k]), 1e-4)),
+                                fontsize=6, xytext=(3, 2), textcoords="offset points")
+            ax.axhline(100 * TOLERANCE, color="k", ls="--", lw=0.8)
+            ax.set_xscale("log")
+            ax.set_yscale("log")
+            ax.set_xlabel("wall time on 1 core [s]")
+            ax.set_title(f"{label}: |error| against the reference")
+        axes[0].set_ylabel("|error| [%]")
+        axes[1].legend(fontsize=6, loc="lower left")
+        return fig
+
+    print("wrote", save_figure(draw, DOCS_FIGURES / "continuum_numerics.png"))
+
+
+def tables(a) -> None:
+    d = pd.read_csv(TABLE)
+    print("| run | knob | Co | outer × corr | pred. | p tol | cap / floor | cells | runout | err | "
+          "H∞/L0 | err | duration [s] | wall [s] | steps | p its/step | ≤ 2 % |")
+    print("|" + "---|" * 17)
+    for _, r in d.iterrows():
+        co = f"{r.courant_number:g}" + ("" if pd.isna(r.interface_courant_number)
+                                        else f" / {r.interface_courant_number:g}")
+        print(f"| {r.run} | {r.knob} | {co} | {r.outer_correctors} × {r.pressure_correctors} | "
+              f"{'yes' if r.momentum_predictor else 'no'} | {r.pressure_tolerance:g} | "
+              f"{r.eta_max_factor:g} / {r.eta_min_factor:g} | {r.cells_across_length} | "
+              f"{r.runout:.4f} | {100 * r.runout_error:+.2f} % | {r.height:.4f} | "
+              f"{100 * r.height_error:+.2f} % | {r.duration_s:.3f} | {r.wall_time_s:.1f} | "
+              f"{r.time_steps:.0f} | {r.p_iterations_per_step:.0f} | {'yes' if r.passes else 'no'} |")
+    if COST.is_file():
+        c = pd.read_csv(COST)
+        print("\n| engine | ranks | wall [s] | core-s | runout | H∞/L0 | DEM core-s / this |")
+        print("|---|---|---|---|---|---|---|")
+        for _, r in c.iterrows():
+            print(f"| {r.engine} | {r.ranks} | {r.wall_time_s:.1f} | {r.core_s:.1f} | {r.runout:.3f} | "
+                  f"{r.height:.3f} | {r.core_s_ratio_dem_over_this:.1f} |")
+
+
+STAGES = {"knobs": knobs, "cost": cost, "figures": figures, "tables": tables}
+
+
+def _options(p) -> None:
+    p.add_argument("--redo", action="store_true", help="rerun finished run folders")
+
+
+def main(argv=None) -> int:
+    return run_stages(__doc__, STAGES, argv, add_arguments=_options)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
