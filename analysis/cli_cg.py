@@ -3,19 +3,26 @@
 Usage::
 
     python -m analysis cg SOURCE [--contacts DUMP] [--kernel gauss|lucy] [--width W]
-                                 [--grid NX,NZ] [--times T ...] [--out FILE]
+                                 [--grid NX,NZ] [--times T ...] [--out FILE] [--walls auto|none]
                                  [--thickness W_m] [--diameter D_m] [--density RHO_S] [--dt DT]
 
 ``SOURCE`` is either
 
-* a run folder (DEM, or CFD-DEM with its dumps in ``cfd/post``): frames are ``post/grains_<step>.dump`` with the contacts of the same step from
+* a run folder (DEM, or CFD-DEM with its dumps in ``cfd/post``): frames are
+  ``post/grains_<step>.dump`` with the contacts of the same step from
   ``post/contacts_<step>.dump``; d and dt come from ``setup.json`` (``d_mean``, ``dt``), rho_s and
   W from ``scene.yaml`` (``grains.density``, ``domain.thickness``); or
-* a single grains dump (any number of frames); then ``--thickness``, ``--diameter`` and
-  ``--density`` are required, ``--contacts`` optionally names the contact dump (frames matched by
-  step) and ``--dt`` converts steps to times (without it ``t`` is NaN).
+* a single grains dump (any number of frames); ``--contacts`` optionally names the contact dump
+  (frames matched by step) and ``--dt`` converts steps to times (without it ``t`` is NaN).
 
-Flags always override the values found in the run folder.  ``--width`` is in grain diameters
+What neither gives is inferred from the first frame, with one line saying so: the diameter d as
+the number mean of ``2 radius`` over its grains; the solid density as ``mass / (4/3 pi radius^3)``
+when that is the same for every grain (to 1e-4; else ``--density`` is required); the slab
+thickness W as the box's y extent when y is periodic (``pp``) or walled (``ff``: the side walls
+sit on the box faces), not when it is shrink-wrapped.  What cannot be inferred is an error that
+names its flag.  Flags always override.
+
+``--width`` is in grain diameters
 (default 1).  The grid is cell-centred on ``NX x NZ`` cells spanning the box in x and, in z, from
 the bottom of the box to the top of the grains of the first frame plus one kernel support (capped
 at the box top); the default spacing is w/2.  All grains (flowing and frozen base grains) are
@@ -25,6 +32,15 @@ the dumps carry the contact history and the per-grain torque (as ``in.collapse``
 the materials are known (the run folder's ``materials_run.liggghts``, or ``--materials``) and dt,
 the applied forces are rebuilt exactly; otherwise, when the grains dump has the per-atom virial
 (``c_sa[1..6]``), the difference is added at the grain centres.
+
+Wall contacts (``--walls auto``, the default; ``analysis.walls``): the flat ``fix wall/gran``
+planes are not in the contact dump, so each grain's wall force ``f - m g - sum_j f_ij`` (the
+dumped total force ``fx fy fz``, gravity, the applied pair forces) is put back as a contact from
+the grain centre to the plane, for the walls at the box's fixed faces.  Gravity is
+``(0, 0, -9.81)``, or the tilted vector of an incline run folder (``gx``, ``gz`` of its
+``params.liggghts``).  Not done for CFD-DEM run folders (the grains' force holds the fluid
+forces), nor for a frame without a contact dump or without ``fx fy fz``; ``--walls none`` leaves
+them out (the stress of the pair dump alone).
 
 The output has one row per grid point and frame, with columns ``t step x z rho phi vx vy vz
 gamma_dot vorticity p tau p_inplane tau_inplane mu I p_kinetic p_contact sxx syy szz sxz sxy syz``
@@ -42,12 +58,15 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from slumpcore import G
+
 from .cg import CoarseGrainer
 from .contacts import iter_contact_frames, read_contact_frame
 from .io import dump_files, iter_frames
 from .stress import cg_contacts, read_materials, run_timestep
+from .walls import FORCE_COLUMNS, box_walls, frame_wall_contacts, join_contacts
 
-__all__ = ["main", "build_parser", "frame_table"]
+__all__ = ["main", "build_parser", "frame_table", "infer_params"]
 
 COLUMNS = ["t", "step", "x", "z", "rho", "phi", "vx", "vy", "vz", "gamma_dot", "vorticity", "p",
            "tau", "p_inplane", "tau_inplane", "mu", "I", "p_kinetic", "p_contact",
@@ -78,6 +97,9 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--density", type=float, help="solid density rho_s [kg/m^3]")
     ap.add_argument("--dt", type=float, help="time step [s]")
     ap.add_argument("--phi-min", type=float, default=0.1, help="mask mu and I below this phi")
+    ap.add_argument("--walls", choices=("auto", "none"), default="auto",
+                    help="auto: put back the flat walls' contacts from each grain's force balance "
+                         "(walls at the box's fixed faces); none: pair contacts only")
     return ap
 
 
@@ -148,10 +170,62 @@ def _sources(args) -> tuple[list, dict]:
             params[key] = getattr(args, key)
     missing = [k for k in ("thickness", "diameter", "density") if k not in params]
     if missing:
-        flags = ", ".join("--" + k for k in missing)
-        raise CLIError(f"{src}: {', '.join(missing)} unknown; give {flags}"
-                       + ("" if src.is_dir() else " (required for a single dump file)"))
+        params.update(infer_params(items[0][1](), missing, src))
     return items, params
+
+
+#: Relative spread of mass / (4/3 pi r^3) below which the solid density counts as uniform (the
+#: dump prints 6 significant digits of mass and radius: 3 r-roundings and one m-rounding of 5e-6
+#: each stay below 2e-5).
+DENSITY_SPREAD = 1e-4
+
+
+def infer_params(frame, keys, src) -> dict:
+    """Infer ``keys`` (of thickness, diameter, density) from one grains frame, printing one line
+    per value (what, from what); ``CLIError`` naming the flags of what cannot be inferred."""
+    df = frame.data
+    out, why = {}, []
+    have_r = "radius" in df.columns and len(df) > 0
+    for key in keys:
+        if key == "diameter":
+            if not have_r:
+                why.append(("--diameter", "the dump has no radius column"))
+                continue
+            out[key] = float(2.0 * df["radius"].mean())
+            print(f"cg: inferred --diameter {out[key]:.6g} m: the mean of 2 radius over the "
+                  f"{len(df)} grains of step {frame.step}", file=sys.stderr)
+        elif key == "density":
+            if not have_r or "mass" not in df.columns:
+                why.append(("--density", "the dump has no radius and mass columns"))
+                continue
+            rho = df["mass"].to_numpy(float) / (4.0 / 3.0 * math.pi
+                                                 * df["radius"].to_numpy(float) ** 3)
+            mid = float(np.median(rho))
+            spread = float((rho.max() - rho.min()) / mid) if mid > 0 else math.inf
+            if not spread <= DENSITY_SPREAD:
+                why.append(("--density", f"mass / (4/3 pi r^3) is not uniform ({rho.min():.6g} to "
+                                         f"{rho.max():.6g} kg/m^3)"))
+                continue
+            out[key] = mid
+            print(f"cg: inferred --density {mid:.6g} kg/m^3: mass / (4/3 pi radius^3), the same "
+                  f"for all {len(df)} grains of step {frame.step} (spread {spread:.1e})",
+                  file=sys.stderr)
+        elif key == "thickness":
+            flags = frame.boundary.split()
+            yflag = flags[1] if len(flags) == 3 else "?"
+            if yflag not in ("pp", "ff", "p", "f"):
+                why.append(("--thickness", f"the box's y boundary is {yflag!r}, neither periodic "
+                                           "(pp) nor walled (ff)"))
+                continue
+            out[key] = float(frame.box[1, 1] - frame.box[1, 0])
+            kind = "periodic" if yflag.startswith("p") else "walled"
+            print(f"cg: inferred --thickness {out[key]:.6g} m: the box's y extent "
+                  f"({frame.box[1, 0]:.6g} to {frame.box[1, 1]:.6g}, {kind} in y) at step "
+                  f"{frame.step}", file=sys.stderr)
+    if why:
+        raise CLIError(f"{src}: cannot infer " + "; ".join(f"{flag} ({reason})" for flag, reason in why)
+                       + ": give " + ", ".join(flag for flag, _ in why))
+    return out
 
 
 def _select(items: list, times, dt) -> list:
@@ -182,6 +256,38 @@ def _grid(box: np.ndarray, data: pd.DataFrame, support: float, spacing: float, g
     gx = xlo + (np.arange(nx) + 0.5) * (xhi - xlo) / nx
     gz = zlo + (np.arange(nz) + 0.5) * (zhi - zlo) / nz
     return gx, gz
+
+
+def _wall_mode(args) -> tuple[bool, tuple]:
+    """(put back the wall contacts?, gravity vector) for ``--walls`` and the source."""
+    gravity = (0.0, 0.0, -G)
+    if args.walls == "none":
+        return False, gravity
+    src = Path(args.source)
+    if src.is_dir():
+        if _dem_folder(src) != src:
+            print("cg: no wall contacts for a CFD-DEM run (the grains' force holds the fluid "
+                  "forces); the stress is the pair contacts' only", file=sys.stderr)
+            return False, gravity
+        gx = _param(src / "params.liggghts", "gx")
+        gz = _param(src / "params.liggghts", "gz")
+        if gx is not None and gz is not None:
+            gravity = (G * gx, 0.0, G * gz)
+    return True, gravity
+
+
+def _param(path: Path, name: str) -> float | None:
+    """``variable NAME index VALUE`` of a LIGGGHTS parameter file (None without it)."""
+    if not path.is_file():
+        return None
+    for line in path.read_text().splitlines():
+        tok = line.split("#", 1)[0].split()
+        if len(tok) >= 4 and tok[:3] == ["variable", name, "index"]:
+            try:
+                return float(tok[3])
+            except ValueError:
+                return None
+    return None
 
 
 def frame_table(cg: CoarseGrainer, t: float, step: int) -> pd.DataFrame:
@@ -233,6 +339,7 @@ def run(args) -> Path:
     if Path(args.source).is_dir() and getattr(args, "dt", None) is None:
         dt_run = run_timestep(_dem_folder(Path(args.source)))
     dt_force = dt_run if dt_run is not None else dt     # the damping is proportional to dt
+    walls_on, gravity = _wall_mode(args)
     cg = None
     tables = []
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -256,7 +363,21 @@ def run(args) -> Path:
             print(f"cg: step {step}: no contact dump, contact stress set to zero", file=sys.stderr)
         # the dumped contact forces are not the applied ones: rebuild them exactly when the dumps
         # allow it, else put the difference back from the per-atom virial at the grain centres
-        contacts, damping, _ = cg_contacts(df, contacts, materials, dt_force)
+        frame_c = contacts
+        contacts, damping, source = cg_contacts(df, contacts, materials, dt_force)
+        note = ""
+        if walls_on and frame_c is not None:
+            if all(c in df.columns for c in FORCE_COLUMNS + ("id",)):
+                forces = contacts[2] if source == "exact" else frame_c.force
+                wc = frame_wall_contacts(df, frame_c, forces, box_walls(fr.box, fr.boundary),
+                                         gravity)
+                contacts = join_contacts(contacts, wc)
+                loads = ", ".join(f"{w.name} {abs(wc.total_force(k)[w.axis]):.4g} N"
+                                  for k, w in enumerate(wc.walls))
+                note = f", {len(wc)} wall contacts ({loads})"
+            elif n == 0:
+                print(f"cg: step {step}: no fx fy fz (or id) in the grains dump: no wall contacts",
+                      file=sys.stderr)
         cg.compute(df[["x", "y", "z"]].to_numpy(float), df[["vx", "vy", "vz"]].to_numpy(float),
                    df["mass"].to_numpy(float), df["radius"].to_numpy(float),
                    contacts=contacts, density=rho_s, point_stress=damping)
@@ -266,7 +387,7 @@ def run(args) -> Path:
             tables.append(tab)
         else:
             tab.to_csv(out, mode="a", header=(n == 0), index=False, float_format="%.9g")
-        print(f"cg: step {step} ({n + 1}/{len(items)})", file=sys.stderr)
+        print(f"cg: step {step} ({n + 1}/{len(items)}){note}", file=sys.stderr)
     if parquet:
         pd.concat(tables, ignore_index=True).to_parquet(out, index=False)
     return out

@@ -536,7 +536,11 @@ def test_cli_on_a_sheared_lattice(tmp_path, kernel, width):
 def test_cli_errors(tmp_path, capsys):
     dump = tmp_path / "grains.dump"
     _lattice_run_dump(dump, 1.0)
-    assert cli_main([str(dump), "--out", str(tmp_path / "a.csv")]) == 2
+    # a y-shrink-wrapped box gives no thickness: the error names the flag (the inference itself:
+    # tests/unit/test_walls.py)
+    shrunk = tmp_path / "shrunk.dump"
+    shrunk.write_text(dump.read_text().replace("BOX BOUNDS ff pp fm", "BOX BOUNDS ff ss fm"))
+    assert cli_main([str(shrunk), "--out", str(tmp_path / "a.csv")]) == 2
     assert "--thickness" in capsys.readouterr().err
     rc = cli_main([str(dump), "--thickness", "0.006", "--diameter", "0.002", "--density", "2500",
                    "--out", str(tmp_path / "a.txt")])
