@@ -72,6 +72,7 @@ region ins block 0 {LX} 0 {W} 0.001 0.06 units box
 fix ins flow insert/pack seed 15485863 distributiontemplate pdd vel constant 0 0 0 &
     insert_every once overlapcheck yes all_in yes particles_in_region 300 region ins ntry_mc 100000
 fix integr flow nve/sphere
+compute cont all pair/gran/local pos id force history delta contactPoint
 compute rke flow erotate/sphere
 compute tke flow ke
 variable kenow equal c_tke+c_rke
@@ -85,7 +86,6 @@ if "${{kenow}} < 1e-10" then "jump SELF settled"
 if "$(step) > 200000" then "print 'NOT AT REST'" "quit"
 jump SELF settle
 label settled
-compute cont all pair/gran/local pos id force history delta contactPoint
 dump dg all custom 100 grains_*.dump id type radius mass x y z vx vy vz omegax omegay omegaz fx fy fz tqx tqy tqz {wallcols}
 dump_modify dg sort id format "{fmt}"
 dump dc all local 100 contacts_*.dump {contcols}
@@ -140,20 +140,36 @@ def test_dumped_force_is_pair_plus_walls_plus_gravity(column):
 
 
 def boundary_moment(df, a: int) -> float:
-    """``-(1/W) sum_walls sum_i f_a x_c,a - (1/W) sum_i m_i g_a x_i,a`` from LIGGGHTS' stored wall
-    forces: what ``int sigma_aa dx dz`` is for a packing at rest (module docstring), with ``x_c``
-    the contact point on the wall (the wall's position along its normal, the grain centre's
-    coordinate along the others)."""
+    """``(1/W) [sum_i (f_i - m_i g)_a x_i,a - sum_walls sum_i f_a x_c,a]`` with LIGGGHTS' own
+    numbers (the dumped total force, the stored wall forces; ``x_c`` the contact point on the
+    wall: the wall's position along its normal, the grain centre's coordinate along the others).
+    This is ``(1/W) sum_c f_a r_a`` over the pair and wall contacts exactly, at rest or not
+    (``sum_j f_ij = f_i - m_i g - f_i,wall``); at rest the first sum vanishes and what is left is
+    the moment of the boundary loads (module docstring)."""
     pos = {"back": (0, 0.0), "endw": (0, LX), "base": (2, 0.0), "side0": (1, 0.0), "side1": (1, W)}
     col = "xyz"[a]
-    total = 0.0
+    xa = df[col].to_numpy()
+    g = (0.0, 0.0, -9.81)[a]
+    total = float(((df[f"f{col}"].to_numpy() - df["mass"].to_numpy() * g) * xa).sum())
     for k, (axis, at) in pos.items():
         f = df[f"f_force_{k}[{a + 1}]"].to_numpy()
-        xc = np.full(len(df), at) if axis == a else df[col].to_numpy()
-        total -= float((f * xc).sum())
-    g = (0.0, 0.0, -9.81)[a]
-    total -= float((df["mass"].to_numpy() * g * df[col].to_numpy()).sum())
+        total -= float((f * (at if axis == a else xa)).sum())
     return total / W
+
+
+def stored_wall_contacts(df):
+    """The wall contacts with LIGGGHTS' own per-wall forces (``store_force``) instead of the
+    residual: same branches (centre to the foot on the plane), each wall's force its own."""
+    pos = {"back": (0, 0.0), "endw": (0, LX), "base": (2, 0.0), "side0": (1, 0.0), "side1": (1, W)}
+    x = df[["x", "y", "z"]].to_numpy()
+    xs, rs, fs = [], [], []
+    for k, (axis, at) in pos.items():
+        f = df[[f"f_force_{k}[{c}]" for c in (1, 2, 3)]].to_numpy()
+        on = np.abs(f).sum(axis=1) > 0
+        r = np.zeros((on.sum(), 3))
+        r[:, axis] = x[on, axis] - at
+        xs.append(x[on]), rs.append(r), fs.append(f[on])
+    return tuple(np.concatenate(v) for v in (xs, rs, fs))
 
 
 def test_integrated_stress_equals_the_measured_wall_loads(column):
@@ -163,8 +179,8 @@ def test_integrated_stress_equals_the_measured_wall_loads(column):
     wc = frame_wall_contacts(df, contacts, pairs[2], box_walls(grains.box, grains.boundary))
     # LIGGGHTS' own measure: the normal load of each side wall on the grains
     side0, side1 = (float(df[f"f_force_{k}[2]"].abs().sum()) for k in ("side0", "side1"))
-    # a grid that holds every kernel support: the x-z integral of the stress is then exact up to
-    # the grid sum of the cut Gaussian (~1e-5)
+    # a grid that holds every kernel support: the x-z integral of the stress is then the sum
+    # (1/W) sum_c f (x) r up to the grid sum of the cut Gaussian (~1e-6 at h = w/4, measured)
     w = D
     h = w / 4
     gx = np.arange(-4 * w, LX + 4 * w, h)
@@ -172,25 +188,42 @@ def test_integrated_stress_equals_the_measured_wall_loads(column):
     cg = CoarseGrainer(gx, gz, w, thickness=W)
     x, v = df[["x", "y", "z"]].to_numpy(), df[["vx", "vy", "vz"]].to_numpy()
     m, r = df["mass"].to_numpy(), df["radius"].to_numpy()
-    full = cg.compute(x, v, m, r, contacts=join_contacts(pairs, wc)).stress.sum(axis=(0, 1)) * h * h
-    bare = cg.compute(x, v, m, r, contacts=pairs).stress.sum(axis=(0, 1)) * h * h
-    # The tolerance: the column is at rest to KE < 1e-10 J, so the kinetic stress and m a are
-    # ~1e-7 of the loads and the two side walls' loads agree to that; the grid sum of the cut
-    # Gaussian is good to ~1e-5.  So 1e-4 of the load.
-    assert side0 == pytest.approx(side1, rel=1e-4)
-    # sigma_yy: the far side wall's load (the near one, at y = 0, has no moment) plus the y
-    # friction of base, back and end walls times the grains' y, from LIGGGHTS' stored forces
+
+    def integral(contacts):
+        return cg.compute(x, v, m, r, contacts=contacts).stress.sum(axis=(0, 1)) * h * h
+
+    full = integral(join_contacts(pairs, wc))
+    exact = integral(tuple(np.concatenate([p, q]) for p, q in zip(pairs, stored_wall_contacts(df))))
+    bare = integral(pairs)
     expect = [boundary_moment(df, a) for a in range(3)]
-    fy = 0.5 * (side0 + side1)
-    friction_part = expect[1] - side1
-    assert abs(friction_part) < 0.05 * fy
+    # Near rest the y forces of all walls nearly balance (the side walls' loads differ by the y
+    # friction of the base, back and end walls, a few per cent here; the column still creeps,
+    # sum m a_y ~ 3e-4 of the load)
+    fy_all = sum(float(df[f"f_force_{k}[2]"].sum()) for k in WALLS)
+    assert abs(fy_all) < 2e-3 * side1
+    # (1) the identity with LIGGGHTS' per-wall forces as the wall contacts: the branches and the
+    # kernel integration are right.  Tolerance 1e-4: the identity is exact for the contact
+    # stress; the kinetic stress (KE < 1e-10 J) is ~1e-10 of it, the rebuilt pair forces close
+    # to < 1e-6 m g per grain (test above), the grid sum of the cut Gaussian ~1e-6.
     for a in range(3):
-        assert full[a, a] == pytest.approx(expect[a], rel=1e-4), "xyz"[a]
+        assert exact[a, a] == pytest.approx(expect[a], rel=1e-4), "xyz"[a]
+    # (2) the residual-based wall contacts of analysis.walls: per grain they are LIGGGHTS' wall
+    # force (test above); they differ from (1) only where a grain touches two walls (the slab's
+    # edges), whose friction the residual cannot tell from the other wall's normal force.  In this
+    # narrow column (W = 3 d, a third of the side-wall grains on an edge) that moves sigma_yy by
+    # 0.7 % and sigma_zz by 0.5 % (measured); 2 % bounds it.  sigma_xx, whose end wall has few
+    # edge grains, is within 1e-3.
+    for a, tol in ((0, 1e-3), (1, 2e-2), (2, 2e-2)):
+        assert full[a, a] == pytest.approx(expect[a], rel=tol), "xyz"[a]
+    # (3) against the side walls' normal load alone: sigma_yy's integral is the far wall's load
+    # plus the y friction of base, back and end walls times the grains' y (a few per cent)
+    assert full[1, 1] == pytest.approx(side1, rel=0.1)
     # without the walls sigma_yy is short by the walls' branches, ~ F_y d / W (here d/W = 1/3)
     short = 1.0 - bare[1, 1] / full[1, 1]
     assert 0.6 * D / W < short < 1.2 * D / W
-    print(f"\nwalled column, {len(df)} grains: side-wall load F_y = {fy:.5g} N (friction of the "
-          f"other walls adds {friction_part:+.3g} N); int sigma_yy dx dz = {full[1, 1]:.5g} N with "
-          f"the wall contacts, {bare[1, 1]:.5g} N without ({100 * short:.1f} % short; d/W = "
-          f"{100 * D / W:.1f} %); sigma_xx, sigma_zz: {full[0, 0]:.5g}, {full[2, 2]:.5g} against "
-          f"{expect[0]:.5g}, {expect[2]:.5g}")
+    print(f"\nwalled column, {len(df)} grains, W = {W / D:g} d: int sigma_yy dx dz = {full[1, 1]:.6g} N "
+          f"with the wall contacts ({exact[1, 1]:.6g} N with LIGGGHTS' per-wall forces, "
+          f"identity {expect[1]:.6g} N), {bare[1, 1]:.6g} N without ({100 * short:.1f} % short; "
+          f"d/W = {100 * D / W:.1f} %); far side wall's load {side1:.6g} N, near {side0:.6g} N; "
+          f"xx {full[0, 0]:.6g} / {exact[0, 0]:.6g} / {expect[0]:.6g}, zz {full[2, 2]:.6g} / "
+          f"{exact[2, 2]:.6g} / {expect[2]:.6g}")
