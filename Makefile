@@ -100,6 +100,11 @@ cg-study: setup
 	$(PY) -m studies.cg_width_scan --incline runs/cg-incline/angle_deg_24 --collapse runs/dem-cg-collapse/a_2 --out runs/cg-study
 	$(PY) -m slumplab.replay runs/cg-balance/a_2 --time 0.1 --out runs/cg-study/replay
 
+.PHONY: cg-wall-stress
+## The walls' share of the collapse stress: the a = 2 walled collapse coarse-grained with and without wall contacts
+cg-wall-stress: setup
+	$(PY) -m studies.cg_wall_stress
+
 .PHONY: submerged submerged-study
 ## Submerged Rondon collapse: loose (sedimented) and dense piles side by side, contrast, maps, immersed closure fit
 submerged: solvers

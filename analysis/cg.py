@@ -19,8 +19,9 @@ the rectilinear (x, z) grid, with ``psi`` the kernel of ``analysis._kernels`` (a
 * contact stress ``sum_c f_ij (x) r_ij  int_0^1 psi(r - r_i + s r_ij) ds``, the kernel integrated
   along the branch vector ``r_ij = r_i - r_j`` (minimum image in y) from grain i to grain j, with
   ``f_ij`` the force on i from j; the s-integral uses Gauss-Legendre quadrature of order
-  ``n_quad`` (4 by default, see below).  Contacts with walls are not in the LIGGGHTS pair dump,
-  so the stress within one kernel support of a flat wall misses the wall forces.
+  ``n_quad`` (4 by default, see below).  Contacts with walls are not in the LIGGGHTS pair dump;
+  ``analysis.walls`` rebuilds them from each grain's force balance as contacts from the grain
+  centre to the plane, to be passed along with the pair contacts (``python -m analysis cg`` does).
 
 Sign convention: **stresses are compression-positive** (``sigma = -sigma_Cauchy``); the formulas
 of Weinhart et al. carry a minus sign because they are tension-positive.  A pile at rest has
