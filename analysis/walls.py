@@ -21,8 +21,9 @@ stress as one contact per (grain, wall): force ``f_wall`` on the grain, branch v
 the centre) to the centre, so the kernel is integrated from the centre to the wall, length
 ``r_i - overlap``, normal to the plane.  This is the boundary term of Weinhart et al. (2012): with
 it, the integral of the contact stress over space is ``-sum_c f_c (x) x_c`` over the wall contacts
-of a static packing, e.g. ``W F_y`` for sigma_yy between side walls at 0 and W (``F_y`` the normal
-load of one side wall), which the pair stress alone gives as ``(W - d) F_y``.
+of a static packing (minus the weight's moment), e.g. ``W F_y`` for sigma_yy between side walls at
+0 and W (``F_y`` the normal load of the wall at W; plus the small y-friction of the other walls
+times the grains' y), which the pair stress alone gives as about ``(W - d) F_y``.
 
 Which grains touch which wall is decided by geometry: the wall planes (``Wall``; ``box_walls``
 takes them from the fixed faces of a dump's box) and a grain whose centre is within its radius
@@ -33,7 +34,9 @@ that touches several walls (an edge or corner) has its residual split: each wall
 component along its own normal; the components along axes that no touched wall is normal to (the
 friction) go to the walls in proportion to the normal forces they took (equally if those are all
 zero).  Without a wall model per wall this is the only split that keeps every wall's normal force
-its own; it concerns the few grains on the slab's edges.
+its own; it concerns the few grains on the slab's edges, and it is where the result departs from
+LIGGGHTS' per-wall forces: by 0.7 % of the integrated sigma_yy in a column only 3 d thick
+(``tests/integration/test_wall_stress.py``), less in wider slabs.
 
 Not for dumps whose grains feel other forces (a CFD-DEM run's drag and buoyancy are in ``f``), nor
 with a gravity other than the one passed (an incline run tilts it: pass its vector).  The residual
