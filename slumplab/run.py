@@ -130,6 +130,7 @@ def _collapse_checks(scene: Scene, hist, obs: dict, record: EngineRecord, log) -
     ke = ser["ke"].to_numpy()
     mass = ser["mass"].to_numpy()
     ke_rest = record.values["ke_rest_J"]
+    rest = ke_rest if ke_rest is not None else 1e-4 * ke.max()
     out = {
         "aspect_ratio": scene.aspect_ratio, "runout_m": obs["runout_m"],
         "runout_normalized": obs["runout_normalized"], "final_height_m": obs["final_height_m"],
@@ -139,7 +140,13 @@ def _collapse_checks(scene: Scene, hist, obs: dict, record: EngineRecord, log) -
         "kinetic_energy_peak_J": float(ke.max()), "kinetic_energy_final_J": float(ke[-1]),
         # at rest: below the engine's rest energy (grains), or 1e-4 of the peak (the mu(I)
         # fluid creeps)
-        "at_rest": bool(ke[-1] < (ke_rest if ke_rest is not None else 1e-4 * ke.max())),
+        "at_rest": bool(ke[-1] < rest),
+        # the first output time after the peak at which it was at rest (None: never)
+        "time_at_rest_s": _first_rest_time(ser["t"].to_numpy(), ke, rest),
+        # how much the deposit still moves at the end: relative change of the front and of the
+        # height at the back wall over the last tenth of the run (the mu(I) continuum has no
+        # arrest: its deposit relaxes slowly towards the angle mu_s)
+        **_end_drift(ser),
         # the front, or any grain (a dilute front the front detection does not count: e = 1,
         # mu = 0), came within the margin of the end wall at some time
         "front_reached_end_wall": bool(max(obs["runout_m"], float(ser["x_max"].max()) if "x_max" in ser
@@ -150,6 +157,26 @@ def _collapse_checks(scene: Scene, hist, obs: dict, record: EngineRecord, log) -
         log("  WARNING: the front reached the end wall: domain.length is too short for this runout")
     if not np.isfinite(out["duration_s"]):
         log("  WARNING: the front never reached 95 % of its final position")
+    return out
+
+
+def _first_rest_time(t: np.ndarray, ke: np.ndarray, rest: float) -> float | None:
+    """The first time after the kinetic-energy peak with ke below ``rest``."""
+    i0 = int(np.argmax(ke))
+    below = np.nonzero(ke[i0:] < rest)[0]
+    return float(t[i0 + below[0]]) if below.size else None
+
+
+def _end_drift(ser) -> dict:
+    """Relative change of the front and of the back-wall height over the last tenth of the run."""
+    t = ser["t"].to_numpy()
+    k = int(np.searchsorted(t, t[-1] - 0.1 * (t[-1] - t[0])))
+    out = {}
+    for col, key in (("front", "front_change_last_tenth"), ("wall_height", "height_change_last_tenth")):
+        if col in ser and k < len(t) - 1 and ser[col].iloc[k] > 0:
+            out[key] = float(ser[col].iloc[-1] / ser[col].iloc[k] - 1.0)
+        else:
+            out[key] = None
     return out
 
 

@@ -55,7 +55,6 @@ CHEAP = {**CO1, "outer_correctors": 2, "pressure_correctors": 2, "momentum_predi
          "pressure_tolerance": 1e-6}
 LADDER: list[tuple[str, str, dict]] = [
     ("reference", "reference", {}),
-    ("finer", "all finer", FINER),
     ("co0.5", "courant_number", {"courant_number": 0.5}),
     ("co1", "courant_number", CO1),
     ("co1_alpha0.5", "interface_courant_number", {**CO1, "interface_courant_number": 0.5}),
@@ -75,6 +74,7 @@ LADDER: list[tuple[str, str, dict]] = [
     ("cheap_floor10", "eta_min_factor", {**CHEAP, "eta_min_factor": 10.0}),
     ("cheap_mesh10", "cells_across_length", {**CHEAP, "cells_across_length": 10}),
     ("cheap_mesh40", "cells_across_length", {**CHEAP, "cells_across_length": 40}),
+    ("finer", "all finer", FINER),           # last: about 4x the reference's cost
 ]
 
 
@@ -105,8 +105,12 @@ def run_one(sc: dict, folder: Path, redo: bool) -> dict:
 
 
 def knobs(a) -> pd.DataFrame:
+    """The ladder, run in order; the table is rewritten after every run (a killed study loses
+    nothing that finished), ``--only`` runs a subset of the ladder's names."""
     rows = []
     for name, knob, change in LADDER:
+        if a.only and name not in a.only and name != "reference":
+            continue
         fid = {**REFERENCE, **change}
         folder = OUT / name
         s = run_one(scene_with(fid, name), folder, a.redo)
@@ -118,21 +122,26 @@ def knobs(a) -> pd.DataFrame:
                      **_solver_counts(folder)})
         print(f"  {name:16s} runout {s['runout_normalized']:.4f} height "
               f"{s['final_height_normalized']:.4f} wall {s['wall_time_s']:.1f} s", flush=True)
-    d = pd.DataFrame(rows)
+        d = _errors(pd.DataFrame(rows))
+        TABLE.parent.mkdir(parents=True, exist_ok=True)
+        d.to_csv(TABLE, index=False)
+    print(f"wrote {TABLE}")
+    return d
+
+
+def _errors(d: pd.DataFrame) -> pd.DataFrame:
+    """Errors against the reference (the mesh rows: against the finest mesh of the same
+    numerics), the wall-time ratio, and the 2 % criterion."""
     ref = d.loc[d.run == "reference"].iloc[0]
     for k in ("runout", "height", "duration_s"):
         d[f"{k}_error"] = d[k] / ref[k] - 1.0
     d["wall_ratio"] = d["wall_time_s"] / ref["wall_time_s"]
-    # the mesh rows are measured against the finest mesh of the same numerics
     fine = d.loc[d.run == "cheap_mesh40"]
     if len(fine):
+        m = d.knob == "cells_across_length"
         for k in ("runout", "height", "duration_s"):
-            m = d.knob == "cells_across_length"
             d.loc[m, f"{k}_error"] = d.loc[m, k] / fine.iloc[0][k] - 1.0
     d["passes"] = (d["runout_error"].abs() <= TOLERANCE) & (d["height_error"].abs() <= TOLERANCE)
-    TABLE.parent.mkdir(parents=True, exist_ok=True)
-    d.to_csv(TABLE, index=False)
-    print(f"wrote {TABLE}")
     return d
 
 
@@ -213,6 +222,8 @@ STAGES = {"knobs": knobs, "cost": cost, "figures": figures, "tables": tables}
 
 def _options(p) -> None:
     p.add_argument("--redo", action="store_true", help="rerun finished run folders")
+    p.add_argument("--only", nargs="+", metavar="RUN", help="knobs: only these runs of the ladder "
+                   "(and the reference)")
 
 
 def main(argv=None) -> int:
