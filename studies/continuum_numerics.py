@@ -90,11 +90,15 @@ def _solver_counts(folder: Path) -> dict:
     """Time steps and p_rgh iterations per step from the solver log."""
     log = folder / "case" / "log.slumpMuIFoam"
     if not log.is_file():
-        return {"time_steps": np.nan, "p_iterations_per_step": np.nan}
+        return {"time_steps": np.nan, "p_iterations_per_step": np.nan, "solver_cpu_s": np.nan}
     text = log.read_text(errors="replace")
     steps = len(re.findall(r"^Time = ", text, flags=re.M))
     its = [int(m) for m in re.findall(r"Solving for p_rgh.*No Iterations (\d+)", text)]
-    return {"time_steps": steps, "p_iterations_per_step": sum(its) / max(steps, 1)}
+    # OpenFOAM's ExecutionTime is the process's CPU time: on a shared machine it measures the
+    # cost far better than the wall time
+    cpu = re.findall(r"^ExecutionTime = ([0-9.eE+-]+) s", text, flags=re.M)
+    return {"time_steps": steps, "p_iterations_per_step": sum(its) / max(steps, 1),
+            "solver_cpu_s": float(cpu[-1]) if cpu else np.nan}
 
 
 def run_one(sc: dict, folder: Path, redo: bool) -> dict:
@@ -136,6 +140,7 @@ def _errors(d: pd.DataFrame) -> pd.DataFrame:
     for k in ("runout", "height", "duration_s"):
         d[f"{k}_error"] = d[k] / ref[k] - 1.0
     d["wall_ratio"] = d["wall_time_s"] / ref["wall_time_s"]
+    d["cpu_ratio"] = d["solver_cpu_s"] / ref["solver_cpu_s"]
     fine = d.loc[d.run == "cheap_mesh40"]
     if len(fine):
         m = d.knob == "cells_across_length"
@@ -178,14 +183,14 @@ def figures(a) -> None:
         fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True)
         for ax, k, label in ((axes[0], "runout_error", "runout"), (axes[1], "height_error", "height")):
             for knob, g in d.groupby("knob", sort=False):
-                ax.plot(g["wall_time_s"], 100 * g[k].abs().clip(lower=1e-4), "o", label=knob)
+                ax.plot(g["solver_cpu_s"], 100 * g[k].abs().clip(lower=1e-4), "o", label=knob)
                 for _, r in g.iterrows():
-                    ax.annotate(r["run"], (r["wall_time_s"], 100 * max(abs(r[k]), 1e-4)),
+                    ax.annotate(r["run"], (r["solver_cpu_s"], 100 * max(abs(r[k]), 1e-4)),
                                 fontsize=6, xytext=(3, 2), textcoords="offset points")
             ax.axhline(100 * TOLERANCE, color="k", ls="--", lw=0.8)
             ax.set_xscale("log")
             ax.set_yscale("log")
-            ax.set_xlabel("wall time on 1 core [s]")
+            ax.set_xlabel("solver CPU time, 1 core [s]")
             ax.set_title(f"{label}: |error| against the reference")
         axes[0].set_ylabel("|error| [%]")
         axes[1].legend(fontsize=6, loc="lower left")
@@ -197,8 +202,8 @@ def figures(a) -> None:
 def tables(a) -> None:
     d = pd.read_csv(TABLE)
     print("| run | knob | Co | outer × corr | pred. | p tol | cap / floor | cells | runout | err | "
-          "H∞/L0 | err | duration [s] | wall [s] | steps | p its/step | ≤ 2 % |")
-    print("|" + "---|" * 17)
+          "H∞/L0 | err | duration [s] | CPU [s] | CPU / ref | wall [s] | steps | p its/step | ≤ 2 % |")
+    print("|" + "---|" * 19)
     for _, r in d.iterrows():
         co = f"{r.courant_number:g}" + ("" if pd.isna(r.interface_courant_number)
                                         else f" / {r.interface_courant_number:g}")
@@ -206,7 +211,8 @@ def tables(a) -> None:
               f"{'yes' if r.momentum_predictor else 'no'} | {r.pressure_tolerance:g} | "
               f"{r.eta_max_factor:g} / {r.eta_min_factor:g} | {r.cells_across_length} | "
               f"{r.runout:.4f} | {100 * r.runout_error:+.2f} % | {r.height:.4f} | "
-              f"{100 * r.height_error:+.2f} % | {r.duration_s:.3f} | {r.wall_time_s:.1f} | "
+              f"{100 * r.height_error:+.2f} % | {r.duration_s:.3f} | {r.solver_cpu_s:.1f} | "
+              f"{r.cpu_ratio:.3f} | {r.wall_time_s:.1f} | "
               f"{r.time_steps:.0f} | {r.p_iterations_per_step:.0f} | {'yes' if r.passes else 'no'} |")
     if COST.is_file():
         c = pd.read_csv(COST)
