@@ -1,5 +1,5 @@
 # slumplab: granular column collapse in air and water.  `make` alone lists the targets.
-.PHONY: help setup solvers run test test-unit cg cg-study dem-batch accuracy-dem benchmark-dem calibrate calibrate-small clean-runs continuum continuum-study
+.PHONY: help setup solvers run test test-unit cg cg-study dem-batch accuracy-dem benchmark-dem calibrate calibrate-small clean-runs continuum continuum-study continuum-vs-dem
 .DEFAULT_GOAL := help
 
 # ---- GLOBALS ----
@@ -85,6 +85,10 @@ continuum: solvers
 ## Continuum study: Bagnold check vs mesh, a = 2 mesh convergence, continuum vs DEM; docs/figures/continuum_*
 continuum-study: solvers
 	$(PY) -m studies.continuum
+
+## Continuum vs DEM like for like: a = 2 field maps and error norms at equal times, a = 0.5-4 sweep; docs/*/continuum_vs_dem_*
+continuum-vs-dem: solvers
+	$(PY) -m studies.continuum_vs_dem
 
 .PHONY: validate-cfddem
 ## CFD-DEM validation ladder (single sphere, packed bed vs Ergun, hindered settling vs Richardson-Zaki)

@@ -1,0 +1,415 @@
+"""The dry continuum against its grains, like for like and field by field (``make continuum-vs-dem``).
+
+    python -m studies.continuum_vs_dem [maps] [sweep] [figures] [tables] [--aspects A ...]
+
+(default: all, in that order)
+
+Like for like: the same grains (the default scene's 2 mm beads, friction 0.5, rolling friction 0,
+as in the incline calibration that gave mu(I), docs/data/closure_incline.yaml), the same column
+and domain, the same periodic slab (5 d), and the continuum started at the DEM run's *measured*
+phi0 and stopped at the DEM run's last time (the continuum's height creeps after arrest, so both
+are read at one time).  The continuum's other settings (mesh: 20 cells across L0, regularisation,
+solver controls) are those of continuum_reference/scenes/default.yaml and the engine's defaults,
+whatever they are when the study runs; nothing numerical is set here.
+
+* ``maps``: the a = 2 pair.  The DEM run is runs/continuum-vs-dem/dem-a_2 (the DEM default scene,
+  dem_cases/scenes/default.yaml; a finished copy or link of ``make run`` output is reused, else it
+  is run on one rank); the continuum run runs/continuum-vs-dem/continuum-a_2.  At t = 0.05, 0.1,
+  0.2, 0.4 s and the last time the DEM dumps are coarse-grained (Gaussian kernel, width 1 d, on the
+  continuum's own cell centres, so nothing is interpolated) and compared with the continuum's
+  |u|, p (pGranular), gamma_dot and I: relative L2 over the cells that are granular on both sides
+  (DEM phi > phi0 / 2, continuum alpha > 1/2), RMS of log10 for gamma_dot and I, the area mismatch
+  of the granular regions and of the static zones (|u| < ``STATIC_FRACTION`` sqrt(g H0)), the
+  creep rate inside the static zones and the state of the front (median I, p, speed in the last
+  ``FRONT_ZONE_D`` grain diameters behind each side's own front) ->
+  docs/data/continuum_vs_dem_fields.csv, docs/data/continuum_vs_dem_zones.csv, and the
+  coarse-grained DEM fields cached in runs/continuum-vs-dem/dem-a_2-cg.npz.
+* ``sweep``: a = 0.5, 1, 2, 4 (``--aspects``): the DEM batch
+  dem_cases/batches/aspect_sweep_like_continuum.yaml (runs/dem-like-continuum/a_*, the folders
+  ``python -m slumplab batch`` uses; a = 2 is the maps pair) and the continuum on each DEM run's
+  column, domain and measured phi0 -> docs/data/continuum_vs_dem_sweep.csv.  One solver at a time,
+  one rank each; finished runs are reused.
+* ``figures``: docs/figures/continuum_vs_dem_maps_kinematics.png (|u|, gamma_dot),
+  continuum_vs_dem_maps_stress.png (p, I), continuum_vs_dem_sweep.png; ``tables``: the markdown of
+  docs/validation-continuum.md section 4.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import yaml
+
+from analysis import compare_fields as cf
+from analysis import foam
+from analysis.closures import read_closure
+from analysis.wellposed import well_posed_window
+from slumpcore import G
+from slumplab.batch import expand_batch
+from slumplab.run import run_scene
+from slumplab.scene import load_scene, parse_yaml, scene_from_dict
+from studies._study import DOCS_DATA, DOCS_FIGURES, REPO, RUNS, run_stages
+
+OUT = RUNS / "continuum-vs-dem"
+DEM_SCENE = REPO / "dem_cases" / "scenes" / "default.yaml"
+CONTINUUM_SCENE = REPO / "continuum_reference" / "scenes" / "default.yaml"
+BATCH = REPO / "dem_cases" / "batches" / "aspect_sweep_like_continuum.yaml"
+CLOSURE = REPO / "docs" / "data" / "closure_incline.yaml"
+TIMES = (0.05, 0.1, 0.2, 0.4)          # plus the last common time
+ASPECTS = ("0.5", "1", "2", "4")
+CG_WIDTH_D = 1.0                      # kernel width in grain diameters
+STATIC_FRACTION = 1e-3                # static zone: |u| < this x sqrt(g H0)
+FRONT_ZONE_D = 5.0                    # the front zone: this many d behind the front
+FIELDS = ("speed", "p", "gamma_dot", "I")
+LOG_FIELDS = ("gamma_dot", "I")
+
+
+# ---- runs ---------------------------------------------------------------------------------------
+def _finished(folder: Path) -> dict | None:
+    return json.loads((folder / "summary.json").read_text()) if (folder / "DONE").is_file() else None
+
+
+def _run(scene_dict: dict, folder: Path) -> dict:
+    """A run folder's summary: reused when finished, else run (resumed) on one rank."""
+    return _finished(folder) or run_scene(scene_from_dict(scene_dict), folder, nprocs=1)
+
+
+def dem_runs() -> dict[str, tuple[dict, Path]]:
+    """Aspect ratio label -> (DEM scene dict, run folder): the batch's runs and a = 2 (the default)."""
+    spec, runs = expand_batch(BATCH)
+    out = RUNS / spec["name"]
+    table = {name.split("_", 1)[1]: (data, out / name) for name, data in runs.items()}
+    table["2"] = (load_scene(DEM_SCENE).data, OUT / "dem-a_2")
+    return table
+
+
+def continuum_like(dem_scene: dict, dem_summary: dict, name: str) -> dict:
+    """The continuum default scene on the DEM run's column and domain, from its measured phi0, to
+    its last time; everything else (mesh, closure, regularisation) as the continuum default."""
+    sc = parse_yaml(CONTINUUM_SCENE.read_text())
+    sc["name"] = name
+    sc["column"] = dict(dem_scene["column"])
+    sc["domain"] = dict(dem_scene["domain"])
+    sc["grains"] = dict(dem_scene["grains"])
+    sc["packing"] = {"volume_fraction": round(float(dem_summary["initial_volume_fraction"]), 4)}
+    t_end = math.ceil(float(dem_summary["simulated_time_s"]) / 0.01 - 1e-6) * 0.01
+    sc["run"] = dict(sc["run"], end_time=round(t_end, 2))
+    return sc
+
+
+def pair(a: str) -> tuple[dict, dict, Path, Path]:
+    """Run (or reuse) the DEM and the continuum run of aspect ratio ``a``; their summaries and folders."""
+    dem_scene, dem_folder = dem_runs()[a]
+    s_dem = _run(dem_scene, dem_folder)
+    folder = OUT / f"continuum-a_{a}"
+    s_con = _run(continuum_like(dem_scene, s_dem, f"continuum-vs-dem-a_{a}"), folder)
+    return s_dem, s_con, dem_folder, folder
+
+
+# ---- fields -------------------------------------------------------------------------------------
+def continuum_fields(case: Path, t: float) -> tuple[float, np.ndarray, np.ndarray, dict]:
+    """The continuum's fields at the write time nearest ``t``: (time, xs, zs, {name: [ix, iz]})."""
+    C, _ = foam.read_centres(case)
+    tt, folder = min(foam.time_dirs(case), key=lambda tp: abs(tp[0] - t))
+    out = {}
+    for key, fname in (("alpha", "alpha.granular"), ("U", "U"), ("p", "pGranular"),
+                       ("gamma_dot", "gammaDot"), ("I", "I")):
+        v = foam.read_field(folder / fname)
+        if len(v) == 1 and len(C) > 1:
+            v = np.repeat(v, len(C), axis=0)
+        xs, zs, out[key] = cf.structured(C, v)
+    U = out.pop("U")
+    out["speed"] = np.hypot(U[..., 0], U[..., 2])
+    return tt, xs, zs, out
+
+
+def dem_fields(run: Path, times, xs: np.ndarray, zs: np.ndarray) -> dict[float, dict]:
+    """Coarse-grained DEM fields on the grid (xs, zs) at the frames nearest ``times``
+    (cached in OUT/<run name>-cg.npz): {t: {phi, speed, p, gamma_dot, I: [ix, iz]}}."""
+    from analysis.cg import CoarseGrainer
+    from analysis.cli_cg import _run_params, _select, _sources
+    from analysis.stress import cg_contacts, read_materials, run_timestep
+
+    cache = OUT / f"{run.name}-cg.npz"
+    key = np.array([CG_WIDTH_D, *times, len(xs), len(zs)])
+    if cache.is_file():
+        z = np.load(cache)
+        if z["key"].shape == key.shape and np.allclose(z["key"], key):
+            return {float(t): {f: z[f"{f}_{k}"] for f in ("phi", "speed", "p", "gamma_dot", "I")}
+                    for k, t in enumerate(z["t"])}
+    args = argparse.Namespace(source=str(run), contacts=None, thickness=None, diameter=None,
+                              density=None, dt=None)
+    items, params = _sources(args)
+    params.update(_run_params(run))
+    dt = run_timestep(run) or params["dt"]
+    items = _select(items, list(times), params["dt"])
+    mat = run / "materials_run.liggghts"
+    materials = read_materials(mat) if mat.is_file() else None
+    d = params["diameter"]
+    cg = CoarseGrainer(xs, zs, CG_WIDTH_D * d, kernel="gauss", thickness=params["thickness"],
+                       diameter=d)
+    res, store = {}, {"key": key}
+    for k, (step, load, load_c) in enumerate(items):
+        df = load().data
+        contacts, damping, _ = cg_contacts(df, load_c() if load_c else None, materials, dt)
+        cg.compute(df[["x", "y", "z"]].to_numpy(float), df[["vx", "vy", "vz"]].to_numpy(float),
+                   df["mass"].to_numpy(float), df["radius"].to_numpy(float), contacts=contacts,
+                   density=params["density"], point_stress=damping)
+        v = cg.velocity
+        f = {"phi": cg.volume_fraction, "speed": np.hypot(v[..., 0], v[..., 2]),
+             "p": cg.pressure, "gamma_dot": cg.shear_rate, "I": cg.inertial_number}
+        t = step * params["dt"]
+        res[t] = {n: np.array(a, dtype=float) for n, a in f.items()}
+        for n, a in res[t].items():
+            store[f"{n}_{k}"] = a
+        print(f"cg: t = {t:.3f} s ({k + 1}/{len(items)})", flush=True)
+    store["t"] = np.array(list(res))
+    np.savez_compressed(cache, **store)
+    return res
+
+
+def compare(dem: dict, con: dict, phi0: float, H0: float, d: float, xs: np.ndarray) -> tuple[list[dict], dict]:
+    """Norms per field and the zone measures of one time (see the module docstring)."""
+    g_dem = dem["phi"] > 0.5 * phi0
+    g_con = con["alpha"] > 0.5
+    both = g_dem & g_con
+    rows = []
+    for f in FIELDS:
+        rows.append({"field": f, "relative_l2": cf.relative_l2(con[f], dem[f], both),
+                     "rms_log10": cf.rms_log_difference(con[f], dem[f], both) if f in LOG_FIELDS else np.nan,
+                     "dem_median": float(np.nanmedian(np.where(both, dem[f], np.nan))),
+                     "continuum_median": float(np.nanmedian(np.where(both, con[f], np.nan))),
+                     "n_cells": int(both.sum())})
+    u_static = STATIC_FRACTION * math.sqrt(G * H0)
+    s_dem = cf.static_mask(dem["speed"], g_dem, u_static)
+    s_con = cf.static_mask(con["speed"], g_con, u_static)
+    X = np.broadcast_to(xs[:, None], g_dem.shape)
+    # each side's front zone: its granular cells within FRONT_ZONE_D d of its farthest granular
+    # cell (the DEM's saltating grains ahead of it are too sparse to count as granular)
+    tip_dem = float(X[g_dem].max()) if g_dem.any() else np.nan
+    tip_con = float(X[g_con].max()) if g_con.any() else np.nan
+    fz_dem = g_dem & (X > tip_dem - FRONT_ZONE_D * d)
+    fz_con = g_con & (X > tip_con - FRONT_ZONE_D * d)
+    lo, hi = well_posed_window(*(read_closure(CLOSURE, require=("mu_s", "mu_2", "I0"))[k]
+                                 for k in ("mu_s", "mu_2", "I0")))
+
+    def med(a, m):
+        return float(np.nanmedian(a[m])) if m.any() else np.nan
+
+    def share(a, m, cond):
+        v = a[m]
+        v = v[np.isfinite(v)]
+        return float(np.mean(cond(v))) if v.size else np.nan
+
+    zone = {"granular_area_dem_cm2": float(g_dem.sum()) * _cell(xs) * 1e4,
+            "granular_area_continuum_cm2": float(g_con.sum()) * _cell(xs) * 1e4,
+            "granular_mismatch": cf.region_mismatch(g_con, g_dem),
+            "static_threshold_m_s": u_static,
+            "static_area_dem_cm2": float(s_dem.sum()) * _cell(xs) * 1e4,
+            "static_area_continuum_cm2": float(s_con.sum()) * _cell(xs) * 1e4,
+            "static_mismatch": cf.region_mismatch(s_con, s_dem),
+            "static_gamma_dot_dem": med(dem["gamma_dot"], s_dem),
+            "static_gamma_dot_continuum": med(con["gamma_dot"], s_con),
+            "static_speed_dem": med(dem["speed"], s_dem),
+            "static_speed_continuum": med(con["speed"], s_con),
+            "front_I_dem": med(dem["I"], fz_dem), "front_I_continuum": med(con["I"], fz_con),
+            "front_p_dem": med(dem["p"], fz_dem), "front_p_continuum": med(con["p"], fz_con),
+            "front_speed_dem": med(dem["speed"], fz_dem), "front_speed_continuum": med(con["speed"], fz_con),
+            "front_above_window_dem": share(dem["I"], fz_dem, lambda v: v > hi),
+            "front_above_window_continuum": share(con["I"], fz_con, lambda v: v > hi),
+            "below_window_dem": share(dem["I"], g_dem, lambda v: v < lo),
+            "below_window_continuum": share(con["I"], g_con, lambda v: v < lo)}
+    return rows, zone
+
+
+def _cell(xs: np.ndarray) -> float:
+    h = float(np.median(np.diff(xs)))
+    return h * h
+
+
+def _front(ts: pd.DataFrame, t: float) -> tuple[float, float, float]:
+    """Front, wall height and farthest grain (x_max) of a timeseries at the row nearest ``t``."""
+    r = ts.iloc[int(np.argmin(np.abs(ts["t"].to_numpy() - t)))]
+    return float(r["front"]), float(r["wall_height"]), float(r.get("x_max", np.nan))
+
+
+def maps_data() -> tuple[dict, dict, np.ndarray, np.ndarray, list[float], dict]:
+    """Both runs of the a = 2 pair, the fields at the compared times and the scene numbers."""
+    s_dem, s_con, dem_folder, con_folder = pair("2")
+    case = con_folder / "case"
+    t_last = min(s_dem["simulated_time_s"], foam.time_dirs(case)[-1][0])
+    times = [t for t in TIMES if t < t_last - 0.005] + [float(t_last)]
+    _, xs, zs, _ = continuum_fields(case, 0.0)
+    dem = dem_fields(dem_folder, times, xs, zs)
+    con = {}
+    for t in times:
+        tt, _, _, con[t] = continuum_fields(case, t)
+    dem_t = sorted(dem)
+    pairs = {t: (dem[min(dem_t, key=lambda s: abs(s - t))], con[t]) for t in times}
+    sc = yaml.safe_load((dem_folder / "scene.yaml").read_text())
+    info = {"L0": sc["column"]["length"], "H0": s_dem["initial_height_m"],
+            "d": s_dem["grain_diameter_m"], "phi0": s_dem["initial_volume_fraction"],
+            "ts_dem": pd.read_csv(dem_folder / "timeseries.csv"),
+            "ts_con": pd.read_csv(con_folder / "timeseries.csv")}
+    return pairs, info, xs, zs, times, {"dem": s_dem, "continuum": s_con}
+
+
+def maps(args: argparse.Namespace) -> None:
+    """Norms and zone measures of the a = 2 pair at equal times."""
+    OUT.mkdir(parents=True, exist_ok=True)
+    pairs, info, xs, zs, times, _ = maps_data()
+    rows, zones = [], []
+    for t in times:
+        dem, con = pairs[t]
+        f_d, h_d, x_d = _front(info["ts_dem"], t)
+        f_c, h_c, _ = _front(info["ts_con"], t)
+        r, z = compare(dem, con, info["phi0"], info["H0"], info["d"], xs)
+        L0 = info["L0"]
+        rows += [dict(t=round(t, 3), **x) for x in r]
+        z.update(front_dem_L0=f_d / L0, front_continuum_L0=f_c / L0, wall_height_dem_L0=h_d / L0,
+                 wall_height_continuum_L0=h_c / L0, farthest_grain_ahead_of_front_d=(x_d - f_d) / info["d"])
+        zones.append(dict(t=round(t, 3), **z))
+        print(pd.DataFrame(r).to_string(index=False), flush=True)
+    DOCS_DATA.mkdir(parents=True, exist_ok=True)
+    pd.DataFrame(rows).to_csv(DOCS_DATA / "continuum_vs_dem_fields.csv", index=False, float_format="%.4g")
+    pd.DataFrame(zones).to_csv(DOCS_DATA / "continuum_vs_dem_zones.csv", index=False, float_format="%.4g")
+
+
+# ---- sweep --------------------------------------------------------------------------------------
+def sweep(args: argparse.Namespace) -> None:
+    """DEM and continuum runout, height and duration for each aspect ratio, one run at a time."""
+    OUT.mkdir(parents=True, exist_ok=True)
+    rows = []
+    for a in args.aspects:
+        s_dem, s_con, _, _ = pair(a)
+        row = {"aspect_ratio": float(a),
+               "dem_runout": s_dem["runout_normalized"], "continuum_runout": s_con["runout_normalized"],
+               "dem_height": s_dem["final_height_normalized"],
+               "continuum_height": s_con["final_height_normalized"],
+               "dem_duration_s": s_dem["duration_s"], "continuum_duration_s": s_con["duration_s"],
+               "end_time_s": s_con["simulated_time_s"], "phi0": s_dem["initial_volume_fraction"],
+               "dem_grains": s_dem["n_particles"], "continuum_cells": s_con["n_cells"],
+               "cells_across_length": s_con["cells_across_length"],
+               "dem_wall_s": s_dem["wall_time_s"], "dem_ranks": s_dem["mpi_ranks"],
+               "continuum_wall_s": s_con["wall_time_s"]}
+        for q in ("runout", "height", "duration_s"):
+            kd, kc = (f"dem_{q}", f"continuum_{q}")
+            row[f"{q.replace('_s', '')}_ratio"] = row[kc] / row[kd]
+        rows.append(row)
+        print(row, flush=True)
+        DOCS_DATA.mkdir(parents=True, exist_ok=True)
+        pd.DataFrame(rows).to_csv(DOCS_DATA / "continuum_vs_dem_sweep.csv", index=False,
+                                  float_format="%.4g")
+
+
+# ---- figures and tables -------------------------------------------------------------------------
+_STYLE = {"speed": ("|u| [m/s]", False, 0.0, None), "p": ("p [Pa]", False, 0.0, None),
+          "gamma_dot": ("$\\dot\\gamma$ [1/s]", True, 1e-2, 1e2), "I": ("I", True, 1e-4, 1.0)}
+
+
+def plot_maps(pairs, info, xs, zs, times, fields, axes=None):
+    """Rows = times, for each field two columns DEM | continuum, the static zones' boundaries."""
+    import matplotlib.pyplot as plt
+    from analysis._figures import axes_grid
+    fig, axes = axes_grid(axes, len(times), 2 * len(fields), (4.2 * len(fields), 1.15 * len(times) + 0.6),
+                          "plot_maps", sharex=True, sharey=True)
+    u_static = STATIC_FRACTION * math.sqrt(G * info["H0"])
+    xmax = max(float(np.max(np.broadcast_to(xs[:, None], d["phi"].shape)[d["phi"] > 0.5 * info["phi0"]]))
+               for d, _ in pairs.values()) + 0.01
+    for r, t in enumerate(times):
+        dem, con = pairs[t]
+        g_d, g_c = dem["phi"] > 0.5 * info["phi0"], con["alpha"] > 0.5
+        for c, f in enumerate(fields):
+            label, log, lo, hi = _STYLE[f]
+            if hi is None:
+                hi = float(np.nanpercentile(np.where(g_d, dem[f], np.nan), 99))
+            ax = axes[r, 2 * c:2 * c + 2]
+            cf.plot_map_pair(xs, zs, np.where(g_d, dem[f], np.nan), np.where(g_c, con[f], np.nan),
+                             cf.static_mask(dem["speed"], g_d, u_static),
+                             cf.static_mask(con["speed"], g_c, u_static), log=log, vmin=lo, vmax=hi,
+                             labels=(f"DEM {label}", f"continuum {label}") if r == 0 else ("", ""),
+                             ax=ax)
+            if r == len(times) - 1:
+                fig.colorbar(ax[1].collections[0], ax=list(axes[:, 2 * c + 1]), fraction=0.05, pad=0.01)
+        axes[r, 0].set_ylabel(f"t = {t:.2f} s")
+    for ax in axes.ravel():
+        ax.set_xlim(0, xmax)
+        ax.set_ylim(0, info["H0"] * 1.05)
+        ax.tick_params(labelsize=6)
+    fig.suptitle(f"a = 2: coarse-grained DEM (w = {CG_WIDTH_D:g} d) | continuum mu(I); white: static-zone "
+                 f"boundary |u| < {u_static * 1e3:.2g} mm/s (dashed on the continuum: the DEM's)", fontsize=9)
+    return axes
+
+
+def figures(args: argparse.Namespace) -> None:
+    import matplotlib.pyplot as plt
+    from analysis._figures import save_figure
+    DOCS_FIGURES.mkdir(parents=True, exist_ok=True)
+    if (OUT / "continuum-a_2" / "DONE").is_file():
+        pairs, info, xs, zs, times, _ = maps_data()
+        for name, fields in (("kinematics", ("speed", "gamma_dot")), ("stress", ("p", "I"))):
+            save_figure(lambda: plot_maps(pairs, info, xs, zs, times, fields)[0, 0].figure,
+                        DOCS_FIGURES / f"continuum_vs_dem_maps_{name}.png", dpi=110, tight=False)
+    sw = DOCS_DATA / "continuum_vs_dem_sweep.csv"
+    if sw.is_file():
+        d = pd.read_csv(sw)
+
+        def draw():
+            fig, ax = plt.subplots(1, 3, figsize=(11, 3.4))
+            for k, (q, lab) in enumerate((("runout", "(L∞ − L0) / L0"), ("height", "H∞ / L0"),
+                                          ("duration_s", "duration [s]"))):
+                ax[k].plot(d["aspect_ratio"], d[f"dem_{q}"], "s-", label="DEM, periodic 5 d slab")
+                ax[k].plot(d["aspect_ratio"], d[f"continuum_{q}"], "o-", label="continuum mu(I), 20 cells/L0")
+                ax[k].set_xscale("log"); ax[k].set_xlabel("a = H0 / L0"); ax[k].set_ylabel(lab)
+                ax[k].grid(alpha=0.3, which="both")
+            ax[0].set_yscale("log"); ax[0].legend(fontsize=7)
+            fig.suptitle("like for like: same grains (rolling friction 0), column, slab and phi0", fontsize=9)
+            return fig
+        save_figure(draw, DOCS_FIGURES / "continuum_vs_dem_sweep.png", dpi=110)
+
+
+def tables(args: argparse.Namespace) -> None:
+    f, z, s = (DOCS_DATA / f"continuum_vs_dem_{n}.csv" for n in ("fields", "zones", "sweep"))
+    if f.is_file():
+        d = pd.read_csv(f)
+        print("| t [s] | " + " | ".join(FIELDS) + " | RMS log10 γ̇ | RMS log10 I | cells |")
+        print("|---" * (len(FIELDS) + 4) + "|")
+        for t, g in d.groupby("t"):
+            g = g.set_index("field")
+            print(f"| {t:g} | " + " | ".join(f"{g.loc[k, 'relative_l2']:.2f}" for k in FIELDS)
+                  + f" | {g.loc['gamma_dot', 'rms_log10']:.2f} | {g.loc['I', 'rms_log10']:.2f} | "
+                  f"{int(g['n_cells'].iloc[0])} |")
+    if z.is_file():
+        print(pd.read_csv(z).T.to_string())
+    if s.is_file():
+        d = pd.read_csv(s)
+        print("| a | DEM (L∞−L0)/L0 | continuum | ratio | DEM H∞/L0 | continuum | ratio | DEM duration [s] "
+              "| continuum | ratio | φ0 | grains | cells | DEM wall [s] | continuum wall [s] |")
+        print("|---" * 15 + "|")
+        for _, r in d.iterrows():
+            print(f"| {r.aspect_ratio:g} | {r.dem_runout:.2f} | {r.continuum_runout:.2f} | {r.runout_ratio:.2f} | "
+                  f"{r.dem_height:.2f} | {r.continuum_height:.2f} | {r.height_ratio:.2f} | "
+                  f"{r.dem_duration_s:.2f} | {r.continuum_duration_s:.2f} | {r.duration_ratio:.2f} | "
+                  f"{r.phi0:.3f} | {int(r.dem_grains)} | {int(r.continuum_cells)} | "
+                  f"{r.dem_wall_s:.0f} ({int(r.dem_ranks)} rank{'s' if r.dem_ranks > 1 else ''}) | "
+                  f"{r.continuum_wall_s:.0f} |")
+
+
+STAGES = {"maps": maps, "sweep": sweep, "figures": figures, "tables": tables}
+
+
+def _options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--aspects", nargs="+", default=list(ASPECTS),
+                   help="aspect ratios of the sweep (default: " + " ".join(ASPECTS) + ")")
+
+
+def main(argv=None) -> int:
+    return run_stages(__doc__, STAGES, argv, add_arguments=_options)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
