@@ -4,7 +4,8 @@ import math
 import numpy as np
 import pytest
 
-from analysis.compare_fields import (region_mismatch, regrid, relative_l2, rms_log_difference,
+from analysis.compare_fields import (plot_map_pair, region_mismatch, regrid, relative_l2,
+                                     rms_log_difference,
                                      static_mask, structured)
 
 
@@ -71,3 +72,18 @@ def test_structured_round_trip_and_static_mask():
     assert np.allclose(v, X + 10 * Z)
     speed = np.array([0.0, 1e-4, 1e-2, np.nan])
     assert static_mask(speed, [True, True, True, True], 1e-3).tolist() == [True, True, False, False]
+
+
+def test_plot_map_pair_draws_on_the_axes_given():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    xs, zs, _ = _grid(16, 8)
+    f = xs[:, None] + zs[None, :]
+    fig, axes = plt.subplots(1, 2)
+    try:
+        out = plot_map_pair(xs, zs, f, 1.1 * f, f < 0.3, f < 0.35, log=True, ax=axes)
+        assert list(out) == list(axes)
+        assert len(axes[1].collections) >= 2          # the map and the static-zone contour(s)
+    finally:
+        plt.close(fig)
