@@ -24,7 +24,7 @@ whatever they are when the study runs; nothing numerical is set here.
   ``FRONT_ZONE_D`` grain diameters behind each side's own front) ->
   docs/data/continuum_vs_dem_fields.csv, docs/data/continuum_vs_dem_zones.csv, and the
   coarse-grained DEM fields cached in runs/continuum-vs-dem/dem-a_2-cg.npz.
-* ``sweep``: a = 0.5, 1, 2, 4 (``--aspects``): the DEM batch
+* ``sweep``: a = 0.5, 1, 2, 4, 6, 8 (``--aspects``): the DEM batch
   dem_cases/batches/aspect_sweep_like_continuum.yaml (runs/dem-like-continuum/a_*, the folders
   ``python -m slumplab batch`` uses; a = 2 is the maps pair) and the continuum on each DEM run's
   column, domain and measured phi0 -> docs/data/continuum_vs_dem_sweep.csv.  One solver at a time,
@@ -60,7 +60,7 @@ CONTINUUM_SCENE = REPO / "continuum_reference" / "scenes" / "default.yaml"
 BATCH = REPO / "dem_cases" / "batches" / "aspect_sweep_like_continuum.yaml"
 CLOSURE = REPO / "docs" / "data" / "closure_incline.yaml"
 TIMES = (0.05, 0.1, 0.2, 0.4)          # plus the last common time
-ASPECTS = ("0.5", "1", "2", "4")
+ASPECTS = ("0.5", "1", "2", "4", "6", "8")
 CG_WIDTH_D = 1.0                      # kernel width in grain diameters
 STATIC_FRACTION = 1e-3                # static zone: |u| < this x sqrt(g H0)
 FRONT_ZONE_D = 5.0                    # the front zone: this many d behind the front
@@ -243,7 +243,7 @@ def maps_data() -> tuple[dict, dict, np.ndarray, np.ndarray, list[float], dict]:
     case = con_folder / "case"
     t_last = min(s_dem["simulated_time_s"], foam.time_dirs(case)[-1][0])
     times = [t for t in TIMES if t < t_last - 0.005] + [float(t_last)]
-    _, xs, zs, _ = continuum_fields(case, 0.0)
+    xs, zs, _ = cf.structured(foam.read_centres(case)[0], np.zeros(len(foam.read_centres(case)[0])))
     dem = dem_fields(dem_folder, times, xs, zs)
     con = {}
     for t in times:
@@ -307,7 +307,7 @@ def sweep(args: argparse.Namespace) -> None:
 
 
 # ---- figures and tables -------------------------------------------------------------------------
-_STYLE = {"speed": ("|u| [m/s]", False, 0.0, None), "p": ("p [Pa]", False, 0.0, None),
+_STYLE = {"speed": ("|u| [m/s]", True, 1e-5, 1.5), "p": ("p [Pa]", False, 0.0, 800.0),
           "gamma_dot": ("$\\dot\\gamma$ [1/s]", True, 1e-2, 1e2), "I": ("I", True, 1e-4, 1.0)}
 
 
@@ -315,8 +315,8 @@ def plot_maps(pairs, info, xs, zs, times, fields, axes=None):
     """Rows = times, for each field two columns DEM | continuum, the static zones' boundaries."""
     import matplotlib.pyplot as plt
     from analysis._figures import axes_grid
-    fig, axes = axes_grid(axes, len(times), 2 * len(fields), (4.2 * len(fields), 1.15 * len(times) + 0.6),
-                          "plot_maps", sharex=True, sharey=True)
+    fig, axes = axes_grid(axes, len(times), 2 * len(fields), (5.2 * len(fields), 1.3 * len(times) + 0.9),
+                          "plot_maps", sharex=True, sharey=True, layout="constrained")
     u_static = STATIC_FRACTION * math.sqrt(G * info["H0"])
     xmax = max(float(np.max(np.broadcast_to(xs[:, None], d["phi"].shape)[d["phi"] > 0.5 * info["phi0"]]))
                for d, _ in pairs.values()) + 0.01
@@ -325,8 +325,6 @@ def plot_maps(pairs, info, xs, zs, times, fields, axes=None):
         g_d, g_c = dem["phi"] > 0.5 * info["phi0"], con["alpha"] > 0.5
         for c, f in enumerate(fields):
             label, log, lo, hi = _STYLE[f]
-            if hi is None:
-                hi = float(np.nanpercentile(np.where(g_d, dem[f], np.nan), 99))
             ax = axes[r, 2 * c:2 * c + 2]
             cf.plot_map_pair(xs, zs, np.where(g_d, dem[f], np.nan), np.where(g_c, con[f], np.nan),
                              cf.static_mask(dem["speed"], g_d, u_static),
@@ -334,14 +332,16 @@ def plot_maps(pairs, info, xs, zs, times, fields, axes=None):
                              labels=(f"DEM {label}", f"continuum {label}") if r == 0 else ("", ""),
                              ax=ax)
             if r == len(times) - 1:
-                fig.colorbar(ax[1].collections[0], ax=list(axes[:, 2 * c + 1]), fraction=0.05, pad=0.01)
+                fig.colorbar(ax[1].collections[0], ax=list(axes[:, 2 * c:2 * c + 2].ravel()), fraction=0.04,
+                             pad=0.01, label=label)
         axes[r, 0].set_ylabel(f"t = {t:.2f} s")
     for ax in axes.ravel():
         ax.set_xlim(0, xmax)
         ax.set_ylim(0, info["H0"] * 1.05)
         ax.tick_params(labelsize=6)
-    fig.suptitle(f"a = 2: coarse-grained DEM (w = {CG_WIDTH_D:g} d) | continuum mu(I); white: static-zone "
-                 f"boundary |u| < {u_static * 1e3:.2g} mm/s (dashed on the continuum: the DEM's)", fontsize=9)
+    fig.suptitle(f"a = 2: coarse-grained DEM (w = {CG_WIDTH_D:g} d) | continuum mu(I), 20 cells/L0\n"
+                 f"white: static-zone boundary |u| < {u_static * 1e3:.2g} mm/s (dashed on the continuum: "
+                 f"the DEM's)", fontsize=9)
     return axes
 
 

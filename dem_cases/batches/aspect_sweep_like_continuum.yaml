@@ -7,4 +7,4 @@
 name: dem-like-continuum
 base: ../scenes/default.yaml
 sweep:
-  aspect_ratio: [0.5, 1, 4]
+  aspect_ratio: [0.5, 1, 4, 6, 8]
