@@ -19,7 +19,8 @@ whatever they are when the study runs; nothing numerical is set here.
   continuum's own cell centres, so nothing is interpolated) and compared with the continuum's
   |u|, p (pGranular), gamma_dot and I: relative L2 over the cells that are granular on both sides
   (DEM phi > phi0 / 2, continuum alpha > 1/2), RMS of log10 for gamma_dot and I, the area mismatch
-  of the granular regions and of the static zones (|u| < ``STATIC_FRACTION`` sqrt(g H0)), the
+  of the granular regions and of the static zones (|u| < ``STATIC_FRACTION`` sqrt(g H0); their
+  areas also at 0.3 and 3 times that threshold), the
   creep rate inside the static zones and the state of the front (median I, p, speed in the last
   ``FRONT_ZONE_D`` grain diameters behind each side's own front) ->
   docs/data/continuum_vs_dem_fields.csv, docs/data/continuum_vs_dem_zones.csv, and the
@@ -63,6 +64,7 @@ TIMES = (0.05, 0.1, 0.2, 0.4)          # plus the last common time
 ASPECTS = ("0.5", "1", "2", "4", "6", "8")
 CG_WIDTH_D = 1.0                      # kernel width in grain diameters
 STATIC_FRACTION = 1e-3                # static zone: |u| < this x sqrt(g H0)
+STATIC_SENSITIVITY = (0.3, 3.0)       # the static areas also at these multiples of the threshold
 FRONT_ZONE_D = 5.0                    # the front zone: this many d behind the front
 FIELDS = ("speed", "p", "gamma_dot", "I")
 LOG_FIELDS = ("gamma_dot", "I")
@@ -212,6 +214,9 @@ def compare(dem: dict, con: dict, phi0: float, H0: float, d: float, xs: np.ndarr
             "static_area_dem_cm2": float(s_dem.sum()) * _cell(xs) * 1e4,
             "static_area_continuum_cm2": float(s_con.sum()) * _cell(xs) * 1e4,
             "static_mismatch": cf.region_mismatch(s_con, s_dem),
+            **{f"static_area_{side}_cm2_x{k:g}": float(cf.static_mask(src["speed"], g, k * u_static).sum())
+               * _cell(xs) * 1e4 for k in STATIC_SENSITIVITY
+               for side, src, g in (("dem", dem, g_dem), ("continuum", con, g_con))},
             "static_gamma_dot_dem": med(dem["gamma_dot"], s_dem),
             "static_gamma_dot_continuum": med(con["gamma_dot"], s_con),
             "static_speed_dem": med(dem["speed"], s_dem),
