@@ -1,6 +1,6 @@
 """The dry continuum against its grains, like for like and field by field (``make continuum-vs-dem``).
 
-    python -m studies.continuum_vs_dem [maps] [sweep] [figures] [tables] [--aspects A ...]
+    python -m studies.continuum_vs_dem [maps] [sweep] [scatter] [figures] [tables] [--aspects A ...]
 
 (default: all, in that order)
 
@@ -30,6 +30,8 @@ whatever they are when the study runs; nothing numerical is set here.
   ``python -m slumplab batch`` uses; a = 2 is the maps pair) and the continuum on each DEM run's
   column, domain and measured phi0 -> docs/data/continuum_vs_dem_sweep.csv.  One solver at a time,
   one rank each; finished runs are reused.
+* ``scatter``: the a = 2 DEM run again from a second seed (another packing and size draw) ->
+  docs/data/continuum_vs_dem_scatter.csv: the run-to-run scale the continuum's misfit is set against.
 * ``figures``: docs/figures/continuum_vs_dem_maps_kinematics.png (|u|, gamma_dot),
   continuum_vs_dem_maps_stress.png (p, I), continuum_vs_dem_sweep.png; ``tables``: the markdown of
   docs/validation-continuum.md section 4.
@@ -311,6 +313,27 @@ def sweep(args: argparse.Namespace) -> None:
                                   float_format="%.4g")
 
 
+# ---- DEM scatter -----------------------------------------------------------------------------------
+SEEDS = (15485863, 32452843)            # the default scene's seed, then another prime
+
+
+def scatter(args: argparse.Namespace) -> None:
+    """The a = 2 DEM again from another seed (packing and size draw): how far its runout moves."""
+    OUT.mkdir(parents=True, exist_ok=True)
+    rows = []
+    for seed in SEEDS:
+        data = load_scene(DEM_SCENE).data
+        folder = OUT / "dem-a_2" if seed == data["seed"] else OUT / f"dem-a_2-seed{seed}"
+        data = dict(data, seed=seed, name=data["name"] if folder.name == "dem-a_2" else f"dry-a2-seed{seed}")
+        s = _run(data, folder)
+        rows.append({"seed": seed, "runout": s["runout_normalized"], "height": s["final_height_normalized"],
+                     "duration_s": s["duration_s"], "phi0": s["initial_volume_fraction"],
+                     "grains": s["n_particles"], "wall_s": s["wall_time_s"], "ranks": s["mpi_ranks"]})
+        print(rows[-1], flush=True)
+    DOCS_DATA.mkdir(parents=True, exist_ok=True)
+    pd.DataFrame(rows).to_csv(DOCS_DATA / "continuum_vs_dem_scatter.csv", index=False, float_format="%.4g")
+
+
 # ---- figures and tables -------------------------------------------------------------------------
 _STYLE = {"speed": ("|u| [m/s]", True, 1e-5, 1.5), "p": ("p [Pa]", False, 0.0, 800.0),
           "gamma_dot": ("$\\dot\\gamma$ [1/s]", True, 1e-2, 1e2), "I": ("I", True, 1e-4, 1.0)}
@@ -404,7 +427,7 @@ def tables(args: argparse.Namespace) -> None:
                   f"{r.continuum_wall_s:.0f} |")
 
 
-STAGES = {"maps": maps, "sweep": sweep, "figures": figures, "tables": tables}
+STAGES = {"maps": maps, "sweep": sweep, "scatter": scatter, "figures": figures, "tables": tables}
 
 
 def _options(p: argparse.ArgumentParser) -> None:

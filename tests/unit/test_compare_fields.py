@@ -5,8 +5,7 @@ import numpy as np
 import pytest
 
 from analysis.compare_fields import (plot_map_pair, region_mismatch, regrid, relative_l2,
-                                     rms_log_difference,
-                                     static_mask, structured)
+                                     rms_log_difference, static_mask, structured)
 
 
 def _grid(n=64, m=8):
