@@ -30,7 +30,7 @@ whatever they are when the study runs; nothing numerical is set here.
   ``python -m slumplab batch`` uses; a = 2 is the maps pair) and the continuum on each DEM run's
   column, domain and measured phi0 -> docs/data/continuum_vs_dem_sweep.csv.  One solver at a time,
   one rank each; finished runs are reused.
-* ``scatter``: the a = 2 DEM run again from a second seed (another packing and size draw) ->
+* ``scatter``: the a = 2, 0.5 and 1 DEM runs again from a second seed (another packing and size draw) ->
   docs/data/continuum_vs_dem_scatter.csv: the run-to-run scale the continuum's misfit is set against.
 * ``figures``: docs/figures/continuum_vs_dem_maps_kinematics.png (|u|, gamma_dot),
   continuum_vs_dem_maps_stress.png (p, I), continuum_vs_dem_sweep.png; ``tables``: the markdown of
@@ -314,24 +314,31 @@ def sweep(args: argparse.Namespace) -> None:
 
 
 # ---- DEM scatter -----------------------------------------------------------------------------------
-SEEDS = (15485863, 32452843)            # the default scene's seed, then another prime
+SEEDS = (15485863, 32452843)            # the scenes' seed, then another prime
+SCATTER_ASPECTS = ("2", "0.5", "1")
 
 
 def scatter(args: argparse.Namespace) -> None:
-    """The a = 2 DEM again from another seed (packing and size draw): how far its runout moves."""
+    """The DEM runs again from another seed (packing and size draw): how far their runout moves."""
     OUT.mkdir(parents=True, exist_ok=True)
     rows = []
-    for seed in SEEDS:
-        data = load_scene(DEM_SCENE).data
-        folder = OUT / "dem-a_2" if seed == data["seed"] else OUT / f"dem-a_2-seed{seed}"
-        data = dict(data, seed=seed, name=data["name"] if folder.name == "dem-a_2" else f"dry-a2-seed{seed}")
-        s = _run(data, folder)
-        rows.append({"seed": seed, "runout": s["runout_normalized"], "height": s["final_height_normalized"],
-                     "duration_s": s["duration_s"], "phi0": s["initial_volume_fraction"],
-                     "grains": s["n_particles"], "wall_s": s["wall_time_s"], "ranks": s["mpi_ranks"]})
-        print(rows[-1], flush=True)
-    DOCS_DATA.mkdir(parents=True, exist_ok=True)
-    pd.DataFrame(rows).to_csv(DOCS_DATA / "continuum_vs_dem_scatter.csv", index=False, float_format="%.4g")
+    for a in SCATTER_ASPECTS:
+        dem_scene, folder = dem_runs()[a]
+        for seed in SEEDS:
+            if seed == dem_scene["seed"]:
+                data, where = dem_scene, folder
+            else:
+                data = dict(dem_scene, seed=seed, name=f"{dem_scene['name']}-seed2")
+                where = OUT / f"dem-a_{a}-seed{seed}"
+            s = _run(data, where)
+            rows.append({"aspect_ratio": float(a), "seed": data["seed"], "runout": s["runout_normalized"],
+                         "height": s["final_height_normalized"], "duration_s": s["duration_s"],
+                         "phi0": s["initial_volume_fraction"], "grains": s["n_particles"],
+                         "wall_s": s["wall_time_s"], "ranks": s["mpi_ranks"]})
+            print(rows[-1], flush=True)
+            DOCS_DATA.mkdir(parents=True, exist_ok=True)
+            pd.DataFrame(rows).to_csv(DOCS_DATA / "continuum_vs_dem_scatter.csv", index=False,
+                                      float_format="%.4g")
 
 
 # ---- figures and tables -------------------------------------------------------------------------
