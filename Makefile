@@ -86,7 +86,7 @@ continuum: solvers
 continuum-study: solvers
 	$(PY) -m studies.continuum
 
-## Continuum vs DEM like for like: a = 2 field maps and error norms at equal times, a = 0.5-4 sweep; docs/*/continuum_vs_dem_*
+## Continuum vs DEM like for like: a = 2 field maps and error norms at equal times, a = 0.5-8 sweep, DEM seed scatter
 continuum-vs-dem: solvers
 	$(PY) -m studies.continuum_vs_dem
 
