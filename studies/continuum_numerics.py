@@ -51,15 +51,19 @@ FINER = {**REFERENCE, "courant_number": 0.1, "outer_correctors": 4, "pressure_co
 #: number first (it sets the number of steps); the other knobs at Co 1, the largest the explicit
 #: alpha advection allows, and then at the cheapest combination found.
 CO1 = {"courant_number": 1.0}
-CHEAP = {**CO1, "outer_correctors": 2, "pressure_correctors": 2, "momentum_predictor": False,
-         "pressure_tolerance": 1e-6}
+CO05 = {"courant_number": 0.5}
+#: the combination of the relaxations that passed one at a time at Co 1 (composed after those
+#: runs: co1_outer2 blew up at t = 0.32 s, so the outer correctors stay at 3)
+CHEAP = {**CO1, "pressure_correctors": 2, "momentum_predictor": False, "pressure_tolerance": 1e-6}
 LADDER: list[tuple[str, str, dict]] = [
     ("reference", "reference", {}),
-    ("co0.5", "courant_number", {"courant_number": 0.5}),
+    ("co0.5", "courant_number", CO05),
     ("co1", "courant_number", CO1),
     ("co1_alpha0.5", "interface_courant_number", {**CO1, "interface_courant_number": 0.5}),
     ("co1_outer2", "outer_correctors", {**CO1, "outer_correctors": 2}),
     ("co1_outer1", "outer_correctors", {**CO1, "outer_correctors": 1}),
+    ("co0.5_outer2", "outer_correctors", {**CO05, "outer_correctors": 2}),
+    ("co0.5_outer1", "outer_correctors", {**CO05, "outer_correctors": 1}),
     ("co1_corr3", "pressure_correctors", {**CO1, "pressure_correctors": 3}),
     ("co1_corr2", "pressure_correctors", {**CO1, "pressure_correctors": 2}),
     ("co1_corr1", "pressure_correctors", {**CO1, "pressure_correctors": 1}),
@@ -67,7 +71,6 @@ LADDER: list[tuple[str, str, dict]] = [
     ("co1_tol1e-6", "pressure_tolerance", {**CO1, "pressure_tolerance": 1e-6}),
     ("co1_tol1e-5", "pressure_tolerance", {**CO1, "pressure_tolerance": 1e-5}),
     ("cheap", "combined", CHEAP),
-    ("cheap_outer1", "combined", {**CHEAP, "outer_correctors": 1}),
     ("cheap_cap1e2", "eta_max_factor", {**CHEAP, "eta_max_factor": 100.0}),
     ("cheap_cap1e4", "eta_max_factor", {**CHEAP, "eta_max_factor": 10000.0}),
     ("cheap_floor0.1", "eta_min_factor", {**CHEAP, "eta_min_factor": 0.1}),
@@ -102,10 +105,29 @@ def _solver_counts(folder: Path) -> dict:
 
 
 def run_one(sc: dict, folder: Path, redo: bool) -> dict:
-    """One run folder (reused when finished unless ``redo``); its summary."""
-    if (folder / "DONE").is_file() and not redo:
-        return json.loads((folder / "summary.json").read_text())
-    return run_scene(scene_from_dict(sc), folder, nprocs=1, force=True)
+    """One run folder (reused when finished unless ``redo``); its summary, or for a run the
+    solver stopped (the flow blew up) ``{"failed": message}``, remembered in ``FAILED``."""
+    from slumplab.backends.openfoam import FoamError
+
+    failed = folder / "FAILED"
+    if not redo:
+        if (folder / "DONE").is_file():
+            return json.loads((folder / "summary.json").read_text())
+        if failed.is_file():
+            return {"failed": failed.read_text().strip()}
+    try:
+        return run_scene(scene_from_dict(sc), folder, nprocs=1, force=True)
+    except FoamError as exc:
+        m = re.search(r"no longer finite \(max \|U\| = ([0-9.eE+-]+) m/s.*?at t = ([0-9.eE+-]+) s", str(exc))
+        msg = (f"blew up at t = {float(m.group(2)):.3g} s (max |U| {float(m.group(1)):.3g} m/s)" if m
+               else str(exc).splitlines()[0][:200])
+        failed.write_text(msg + "\n")
+        return {"failed": msg}
+
+
+_NAN_ROW = {"runout_normalized": np.nan, "final_height_normalized": np.nan, "duration_s": np.nan,
+            "at_rest": False, "kinetic_energy_final_J": np.nan, "kinetic_energy_peak_J": np.nan,
+            "wall_time_s": np.nan, "solver_time_s": np.nan}
 
 
 def knobs(a) -> pd.DataFrame:
@@ -118,13 +140,15 @@ def knobs(a) -> pd.DataFrame:
         fid = {**REFERENCE, **change}
         folder = OUT / name
         s = run_one(scene_with(fid, name), folder, a.redo)
-        rows.append({"run": name, "knob": knob, **{k: fid[k] for k in REFERENCE},
+        status = s.get("failed", "finished")
+        s = {**_NAN_ROW, **s}
+        rows.append({"run": name, "knob": knob, **{k: fid[k] for k in REFERENCE}, "status": status,
                      "runout": s["runout_normalized"], "height": s["final_height_normalized"],
                      "duration_s": s["duration_s"], "at_rest": s["at_rest"],
                      "ke_final_over_peak": s["kinetic_energy_final_J"] / s["kinetic_energy_peak_J"],
                      "wall_time_s": s["wall_time_s"], "solver_time_s": s["solver_time_s"],
                      **_solver_counts(folder)})
-        print(f"  {name:16s} runout {s['runout_normalized']:.4f} height "
+        print(f"  {name:16s} {status}: runout {s['runout_normalized']:.4f} height "
               f"{s['final_height_normalized']:.4f} wall {s['wall_time_s']:.1f} s", flush=True)
         d = _errors(pd.DataFrame(rows))
         TABLE.parent.mkdir(parents=True, exist_ok=True)
@@ -146,7 +170,8 @@ def _errors(d: pd.DataFrame) -> pd.DataFrame:
         m = d.knob == "cells_across_length"
         for k in ("runout", "height", "duration_s"):
             d.loc[m, f"{k}_error"] = d.loc[m, k] / fine.iloc[0][k] - 1.0
-    d["passes"] = (d["runout_error"].abs() <= TOLERANCE) & (d["height_error"].abs() <= TOLERANCE)
+    d["passes"] = ((d["runout_error"].abs() <= TOLERANCE) & (d["height_error"].abs() <= TOLERANCE)
+                   & (d["status"] == "finished"))
     return d
 
 
