@@ -120,13 +120,16 @@ INCLINE_ANGLE_WINDOW = (20.0, 30.0)
 #: keep their YAML (and run-folder hash).  mu_s, mu_2, I0: all three, or none (then ``closure``, a
 #: fit file of ``python -m analysis fit``, or else the Jop et al. 2006 glass beads);
 #: ``regularisation``: lagree (viscosity cap and floor) | barker-gray (partial, Barker & Gray
-#: 2017) | none; ``back_wall``: slip | noslip.  Its numerical knobs are fidelity keys like every
-#: engine's: ``fidelity.cells_across_length`` and ``fidelity.eta_max_factor``.
+#: 2017) | none; ``back_wall``: slip | noslip; ``inertial_density`` (stored only when given, see
+#: OPTIONAL): grain (I with the grain density, GDR MiDi 2004) | bulk (phi rho_s).  Its numerical
+#: knobs are fidelity keys like every engine's: ``fidelity.cells_across_length`` and
+#: ``fidelity.eta_max_factor``.
 CONTINUUM_DEFAULTS: dict[str, Any] = {
     "closure": None, "mu_s": None, "mu_2": None, "I0": None, "regularisation": "lagree",
     "back_wall": "slip",
 }
 CONTINUUM_REGULARISATIONS = ("lagree", "barker-gray", "none")
+CONTINUUM_INERTIAL_DENSITIES = ("grain", "bulk")
 
 
 
@@ -282,8 +285,9 @@ class Scene:
 
 # ---------------------------------------------------------------------------------------------
 #: keys stored only when a scene gives them (so that the scenes without them keep their YAML and
-#: run-folder hash): ``fidelity.allow_large`` lifts the run-size limits of slumplab.plan
-OPTIONAL = {"fidelity.allow_large": False}
+#: run-folder hash): ``fidelity.allow_large`` lifts the run-size limits of slumplab.plan;
+#: ``continuum.inertial_density`` picks the density in I (see CONTINUUM_DEFAULTS)
+OPTIONAL = {"fidelity.allow_large": False, "continuum.inertial_density": "grain"}
 
 
 def _merge(defaults: Mapping, user: Mapping, prefix: str) -> dict:
@@ -516,6 +520,8 @@ def _check_continuum(c: Any) -> dict:
     w = {"continuum": out}
     _choice(out["regularisation"], "continuum.regularisation", CONTINUUM_REGULARISATIONS)
     _choice(out["back_wall"], "continuum.back_wall", ("slip", "noslip"))
+    if "inertial_density" in out:
+        _choice(out["inertial_density"], "continuum.inertial_density", CONTINUUM_INERTIAL_DENSITIES)
     given = [k for k in ("mu_s", "mu_2", "I0") if out[k] is not None]
     if given and len(given) < 3:
         missing = sorted({"mu_s", "mu_2", "I0"} - set(given))[0]

@@ -22,7 +22,7 @@ from slumpcore import G
 
 from ..backends import openfoam as of
 from ..plan import Plan
-from ..scene import CONTINUUM_DEFAULTS, Scene
+from ..scene import CONTINUUM_DEFAULTS, OPTIONAL, Scene
 from . import EngineRecord, EngineRefused
 
 __all__ = ["NAME", "GEOMETRY", "EFFECTS", "Rheology", "REGULARISATIONS", "ContinuumSetup", "setup", "estimate",
@@ -77,6 +77,9 @@ class Rheology:
         Viscosity cap [Pa s].
     eta_min_coeff : float
         Floor = eta_min_coeff * phi rho_s d sqrt(g d) (Lagree et al. 2011).
+    inertial_density : str
+        The density in I = gamma_dot d / sqrt(p / rho): ``grain`` (rho_s, GDR MiDi 2004 and Jop
+        et al. 2006; the default) or ``bulk`` (phi rho_s: I larger by 1/sqrt(phi)).
     source : str
         Where mu_s, mu_2, I0 came from.
     """
@@ -91,6 +94,7 @@ class Rheology:
     eta_max: float = 1e4
     eta_min_coeff: float = 1.0
     source: str = ""
+    inertial_density: str = "grain"
 
     @property
     def rho_bulk(self) -> float:
@@ -169,7 +173,7 @@ def _granular_properties(case: Path, rh: Rheology, fluid: dict | None,
         "rhoAmbient": _sig(rho_a, 10), "muAmbient": _sig(mu_a, 10),
         "bodyAcceleration": _vec12(body_acceleration), "uMaxAllowed": 100,
         "transposeStress": "on" if transpose_stress else "off",
-        "rheology": {"model": model, model + "Coeffs": {
+        "rheology": {"model": model, "inertialDensity": rh.inertial_density, model + "Coeffs": {
             "muS": _sig(rh.mu_s, 10), "mu2": _sig(rh.mu_2, 10), "I0": _sig(rh.I0, 10),
             "etaMax": _sig(rh.eta_max, 10), "etaMinCoeff": _sig(rh.eta_min_coeff, 10)}}})
 
@@ -282,7 +286,8 @@ def run_solver(case: str | Path, log_name: str = "log.slumpMuIFoam", timeout: fl
 # ---- the engine ------------------------------------------------------------------------------
 def continuum_options(scene: Scene) -> dict:
     """The scene's ``continuum:`` block with its defaults (a scene may leave it out)."""
-    return {**CONTINUUM_DEFAULTS, **scene.data.get("continuum", {})}
+    return {**CONTINUUM_DEFAULTS, "inertial_density": OPTIONAL["continuum.inertial_density"],
+            **scene.data.get("continuum", {})}
 
 
 @dataclass(frozen=True)
@@ -328,7 +333,7 @@ def setup(scene: Scene, plan: Plan) -> ContinuumSetup:
     eta_max = float(s["fidelity"]["eta_max_factor"]) * phi * rho_s * math.sqrt(G * H0) * H0
     rh = Rheology(mu_s=mu["mu_s"], mu_2=mu["mu_2"], I0=mu["I0"], d=scene.diameter, rho_s=rho_s,
                   phi=float(phi), regularisation=c["regularisation"], eta_max=eta_max,
-                  source=mu["source"])
+                  source=mu["source"], inertial_density=c["inertial_density"])
     n = int(s["fidelity"]["cells_across_length"])
     dx = float(s["column"]["length"]) / n
     nx = int(round(float(s["domain"]["length"]) / dx))

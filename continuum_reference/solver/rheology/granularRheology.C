@@ -12,6 +12,41 @@ namespace Foam
     defineRunTimeSelectionTable(granularRheology, dictionary);
 }
 
+const Foam::wordList Foam::granularRheology::inertialDensityNames
+({
+    "grain",
+    "bulk"
+});
+
+
+// * * * * * * * * * * * * * Static Member Functions * * * * * * * * * * * //
+
+namespace Foam
+{
+    //- The density of I named by the keyword inertialDensity of dict
+    static scalar selectInertialDensity
+    (
+        const dictionary& dict,
+        const word& name,
+        const scalar rhoS,
+        const scalar rhoBulk
+    )
+    {
+        if (name == "grain")
+        {
+            return rhoS;
+        }
+        if (name == "bulk")
+        {
+            return rhoBulk;
+        }
+        FatalIOErrorInFunction(dict)
+            << "unknown inertialDensity " << name << "; valid words: "
+            << granularRheology::inertialDensityNames << exit(FatalIOError);
+        return rhoS;
+    }
+}
+
 
 // * * * * * * * * * * * * * * * * Constructors  * * * * * * * * * * * * * * //
 
@@ -31,6 +66,11 @@ Foam::granularRheology::granularRheology
     I0_("I0", dimless, coeffs_),
     d_(d),
     rhoS_(rhoS),
+    inertialDensity_
+    (
+        dict.lookupOrDefault<word>("inertialDensity", "grain")
+    ),
+    rhoI_(selectInertialDensity(dict, inertialDensity_, rhoS, rhoBulk)),
     g_(g),
     etaMax_("etaMax", dimDynamicViscosity, GREAT, coeffs_),
     etaMinCoeff_("etaMinCoeff", dimless, 1.0, coeffs_),
@@ -95,7 +135,7 @@ Foam::scalar Foam::granularRheology::inertialNumber
     // p -> 0 at the free surface: a tiny pressure floor keeps I finite
     // there (mu(I) saturates at mu2 anyway)
     const scalar pPos = max(p, 1e-12*rhoS_*g_*d_);
-    return gammaDot*d_/sqrt(pPos/rhoS_);
+    return gammaDot*d_/sqrt(pPos/rhoI_);
 }
 
 
@@ -188,6 +228,8 @@ void Foam::granularRheology::writeInfo(Ostream& os) const
         << "slumpMuIFoam I0 " << I0_.value() << nl
         << "slumpMuIFoam d " << d_ << nl
         << "slumpMuIFoam rhoS " << rhoS_ << nl
+        << "slumpMuIFoam inertialDensity " << inertialDensity_ << nl
+        << "slumpMuIFoam rhoI " << rhoI_ << nl
         << "slumpMuIFoam etaMax " << etaMax_.value() << nl
         << "slumpMuIFoam etaMin " << etaMin_.value() << nl
         << "slumpMuIFoam wellPosedPlain " << wPlain.first() << ' '

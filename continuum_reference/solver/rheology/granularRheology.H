@@ -11,11 +11,15 @@ Description
     stress is mu(I) p (Jop, Forterre & Pouliquen 2006), written as an
     effective viscosity
 
-        eta = mu(I) p / gammaDot,   I = gammaDot d / sqrt(p / rhoS),
+        eta = mu(I) p / gammaDot,   I = gammaDot d / sqrt(p / rhoI),
         mu(I) = muS + (mu2 - muS)/(1 + I0/I),
 
     with gammaDot = sqrt(2 D:D) (equal to du/dz in simple shear) and p the
-    granular (effective) pressure.  gammaDot -> 0 makes eta infinite, so
+    granular (effective) pressure.  rhoI, the density in I, is the grain
+    density rhoS by default (inertialDensity grain: GDR MiDi 2004, Jop et
+    al. 2006); inertialDensity bulk takes the bulk density phiS rhoS
+    instead (as the interFoam plug-in OpenFOAM-muI does), which makes I
+    larger by 1/sqrt(phiS), the same as I0 smaller by that factor.  gammaDot -> 0 makes eta infinite, so
     every model says how it regularises:
 
         capFloorMuI               plain mu(I), eta clipped to
@@ -40,6 +44,7 @@ Usage
     rheology
     {
         model           capFloorMuI;
+        inertialDensity grain;      // or bulk
         capFloorMuICoeffs
         {
             muS             0.38;
@@ -58,6 +63,7 @@ Usage
     \table
         Property      | Description                      | Required | Default
         model         | name of the model (see above)    | yes      |
+        inertialDensity | density in I: grain or bulk (in rheology) | no | grain
         muS           | static friction coefficient [-]  | yes      |
         mu2           | limiting friction coefficient [-] | yes     |
         I0            | inertial number scale [-]        | yes      |
@@ -114,6 +120,12 @@ protected:
         const scalar d_;
         const scalar rhoS_;
 
+        //- Which density I uses: grain (rhoS, the default) or bulk
+        const word inertialDensity_;
+
+        //- The density in I [kg/m^3]: rhoS or rhoBulk
+        const scalar rhoI_;
+
         //- Magnitude of the gravitational acceleration [m/s^2]
         const scalar g_;
 
@@ -148,6 +160,9 @@ public:
 
     //- Runtime type information
     TypeName("granularRheology");
+
+    //- The words of inertialDensity
+    static const wordList inertialDensityNames;
 
 
     // Declare run-time constructor selection table
