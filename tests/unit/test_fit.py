@@ -51,23 +51,41 @@ def _synthetic_runs(rng, n_blocks=8, n_depths=3, noise_mu=0.01, noise_phi=0.004)
     return runs
 
 
-def test_bootstrap_covers_the_true_parameters():
-    rng = np.random.default_rng(12345)
-    n_exp = 30
-    z = {k: [] for k in ("mu_s", "mu_2", "I0", "phi_max", "b")}
-    truth = dict(zip(("mu_s", "mu_2", "I0"), TRUE_MU)) | dict(zip(("phi_max", "b"), TRUE_PHI))
-    for e in range(n_exp):
-        res = bootstrap_fit(_synthetic_runs(rng), n_boot=80, seed=e)
-        assert res.n_failed < 8
-        for k, v in res.to_dict().items():
-            assert v["std"] > 0
-            z[k].append((v["value"] - truth[k]) / v["std"])
-    for k, zs in z.items():
-        zs = np.abs(np.array(zs))
-        assert np.mean(zs < 2) >= 0.8, (k, zs)      # ~95 % expected; the bootstrap may be a bit narrow
-        assert np.mean(zs < 3) >= 0.93, (k, zs)
-        assert np.median(zs) < 1.2, (k, zs)          # not grossly too wide either (median |z| ~ 0.67)
+#: synthetic data sets of the coverage test: the binomial standard error of a 95 % coverage is
+#: sqrt(0.95 0.05 / 400) = 1.1 %, so a coverage 3 of them below 95 % (91.7 %) fails
+N_COVERAGE = 400
 
+
+def test_bootstrap_covers_the_true_parameters_at_the_nominal_level():
+    """The 95 % interval of bootstrap_fit covers the truth in 95 % of synthetic data sets.
+
+    The interval is value -/+ t(0.975, dof) std, dof = 7 (8 blocks a run).  Its coverage lies
+    between 95 % (one run carries the parameter: 7 degrees of freedom) and 97.7 % (all six runs
+    share it equally: 42); measured (seed 12345, 400 sets, n_boot 60) 95.0 .. 96.8 %.  The old
+    value -/+ 1.96 std covers ~91 % (the std of 8 blocks has 7 degrees of freedom), and n of n
+    blocks resampled instead of n - 1 ~89 %: both fail the lower bound below.
+    """
+    from scipy.stats import t as student_t
+    rng = np.random.default_rng(12345)
+    names = ("mu_s", "mu_2", "I0", "phi_max", "b")
+    truth = dict(zip(names[:3], TRUE_MU)) | dict(zip(names[3:], TRUE_PHI))
+    covered = {k: 0 for k in names}
+    z = {k: [] for k in names}
+    for e in range(N_COVERAGE):
+        res = bootstrap_fit(_synthetic_runs(rng), n_boot=60, seed=e)
+        assert res.n_failed == 0 and res.dof == 7
+        for k, v in res.to_dict().items():
+            lo, hi = res.interval(k, 0.95)
+            covered[k] += lo < truth[k] < hi
+            z[k].append(abs(v["value"] - truth[k]) / v["std"])
+    se = math.sqrt(0.95 * 0.05 / N_COVERAGE)
+    # the widest case, all six runs sharing the parameter: 97.7 %
+    upper = 2 * student_t.cdf(float(student_t.ppf(0.975, 7)), 6 * 7) - 1
+    for k in names:
+        cov = covered[k] / N_COVERAGE
+        assert 0.95 - 3 * se < cov < min(upper + 3 * se, 1.0), (k, cov)
+        # not grossly too wide either: median |z| of a t with 7 .. 42 degrees of freedom is 0.68 .. 0.71
+        assert 0.6 < np.median(z[k]) < 0.8, (k, np.median(z[k]))
 
 
 def _fake_incline_runs(tmp_path, rng, row, extra_summary=None) -> list:
