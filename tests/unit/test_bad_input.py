@@ -134,6 +134,8 @@ SCENES = [
     ("regularisation-unknown", tiny(engine="continuum", continuum={"regularisation": "foo"}),
      "continuum.regularisation"),
     ("back-wall-unknown", tiny(engine="continuum", continuum={"back_wall": "sticky"}), "continuum.back_wall"),
+    ("inertial-density-unknown", tiny(engine="continuum", continuum={"inertial_density": "loose"}),
+     "continuum.inertial_density"),
     ("continuum-moved-key", tiny(engine="continuum", continuum={"eta_max_factor": 10}),
      "continuum.eta_max_factor"),
     ("liquid-on-the-continuum", tiny(engine="continuum", fluid="water",

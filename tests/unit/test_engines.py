@@ -52,3 +52,35 @@ def test_an_effect_no_engine_models_is_refused_with_the_way_out():
     assert plan.includes("added_mass")
     with pytest.raises(EngineRefused, match=r"physics\.added_mass: false .* no engine models it yet"):
         check_effects(engine_for(sc, plan), plan)
+
+
+@pytest.mark.parametrize("word", ["grain", "bulk"])
+def test_the_density_in_I_reaches_granularProperties(tmp_path, word):
+    """continuum.inertial_density -> Rheology.inertial_density -> ``inertialDensity`` in the
+    rheology dictionary, always written (the solver's default is grain too)."""
+    from slumplab.engines import continuum as cont
+    kw = {} if word == "grain" else {"inertial_density": word}
+    rh = cont.Rheology(mu_s=0.38, mu_2=0.64, I0=0.28, d=0.002, rho_s=2500.0, phi=0.6, **kw)
+    case = cont.write_collapse_case(tmp_path / "c", rh, 0.02, 0.04, 0.12, 0.05, 8, None,
+                                    end_time=0.1, write_interval=0.05)
+    text = (case / "constant" / "granularProperties").read_text()
+    rheology = text[text.index("rheology"):]
+    assert f"inertialDensity {word};" in rheology.split("Coeffs")[0], text
+
+
+def test_the_scene_key_inertial_density_is_optional_and_checked(raw_scene):
+    from slumplab.engines.continuum import continuum_options
+    from slumplab.scene import SceneError
+    raw_scene.update(engine="continuum", grains={**raw_scene["grains"], "diameter": 0.001})
+    raw_scene["fidelity"] = {"cells_across_length": 8}
+    raw_scene["continuum"] = {"regularisation": "lagree"}
+    plain = scene_from_dict(raw_scene)
+    assert "inertial_density" not in plain.data["continuum"]       # YAML and run hash as before
+    assert continuum_options(plain)["inertial_density"] == "grain"
+    raw_scene["continuum"] = {"inertial_density": "bulk"}
+    assert continuum_options(scene_from_dict(raw_scene))["inertial_density"] == "bulk"
+    raw_scene["continuum"] = {"inertial_density": "loose"}
+    with pytest.raises(SceneError) as exc:
+        scene_from_dict(raw_scene)
+    assert exc.value.key == "continuum.inertial_density"
+    assert "grain, bulk" in str(exc.value) and "\n" not in str(exc.value)
