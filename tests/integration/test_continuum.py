@@ -155,6 +155,24 @@ def test_partial_regularisation_is_well_posed_below_the_window(solver, tmp_path)
     assert v["IN"] == pytest.approx(lo_plain, rel=1e-6)
 
 
+def test_the_density_in_I_is_read_and_checked(solver, tmp_path):
+    # grain (default) and bulk reach the solver; an unknown word stops it with the valid words
+    for word, rho_i in (("grain", 2500.0), ("bulk", None)):
+        rh = cont.Rheology(**{**_closure_rheology().__dict__, "inertial_density": word})
+        case = cont.write_incline_case(tmp_path / word, rh, 24.0, 0.02, 4, end_time=0.01)
+        rc, log, _ = cont.run_solver(case, timeout=120)
+        assert rc == 0, log[-3000:]
+        v = foam.solver_log_values(log)
+        assert v["inertialDensity"] == word
+        assert v["rhoI"] == pytest.approx(rho_i or rh.rho_bulk, rel=1e-6)
+    props = case / "constant" / "granularProperties"
+    props.write_text(props.read_text().replace("inertialDensity bulk;", "inertialDensity loose;"))
+    rc, log, _ = cont.run_solver(case, timeout=120, log_name="log.loose")
+    assert rc != 0
+    assert "FOAM FATAL IO ERROR" in log and "unknown inertialDensity loose; valid words" in log, log[-2000:]
+    assert "grain" in log[log.index("valid words"):] and "bulk" in log[log.index("valid words"):]
+
+
 # ---- collapse ---------------------------------------------------------------------------------
 def _tiny_scene(**continuum) -> dict:
     return {
