@@ -187,7 +187,8 @@ def _gravity(case: Path, g, h_ref: float) -> None:
 
 def write_incline_case(case: str | Path, rh: Rheology, angle_deg: float, depth: float, n_cells: int,
                        end_time: float, write_interval: float | None = None,
-                       max_co: float = 0.5, max_dt: float | None = None) -> Path:
+                       max_co: float = 0.5, max_dt: float | None = None,
+                       n_cells_x: int = 1) -> Path:
     """Steady flow down a rough incline: a periodic column one cell long, all granular.
 
     x (down-slope) is cyclic, the base (z = 0) no-slip, the surface (z = depth) stress-free with
@@ -195,13 +196,16 @@ def write_incline_case(case: str | Path, rh: Rheology, angle_deg: float, depth: 
     down-slope part g sin(theta) is the solver's ``bodyAcceleration`` (periodic in x).
     ``max_dt`` (default end_time / 200): the viscosity is lagged by one step, so a flow starting
     from rest at the cap speeds up by about tan(theta)/mu per step; near mu_s it needs many steps.
+    ``n_cells_x`` > 1: that many square cells along the slope (a 2-D periodic layer, for
+    perturbations that vary along x; the steady solution is the same).
     """
     case = Path(case)
     if case.exists():
         shutil.rmtree(case)
     th = math.radians(angle_deg)
     dz = depth / n_cells
-    _block_mesh(case, 4 * dz, depth, 1, n_cells, dz,
+    nx = int(n_cells_x)
+    _block_mesh(case, 4 * dz if nx == 1 else nx * dz, depth, nx, n_cells, dz,
                 {"inlet": {"type": "cyclic", "neighbourPatch": "outlet", "sides": ["left"]},
                  "outlet": {"type": "cyclic", "neighbourPatch": "inlet", "sides": ["right"]},
                  "base": {"type": "wall", "sides": ["bottom"]},

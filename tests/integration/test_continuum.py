@@ -7,8 +7,8 @@
   criterion (the values of ../shared/reference/validation-targets.md, section 3), and a flow whose
   I sits below it is reported with a WARNING.
 * A tiny collapse runs end to end through the engine (``slumplab.continuum.run_scene``) and
-  conserves the granular volume; without regularisation the solver stays finite or stops with a
-  message that says why.
+  conserves the granular volume; without regularisation it stays finite, because the scheme
+  damps grid-scale perturbations even where plain mu(I) is ill-posed (shown on an incline).
 
 Small meshes: the whole file takes well under a minute on 2 cores.
 """
@@ -236,27 +236,84 @@ def test_tiny_collapse_on_two_ranks_matches_serial(solver, tmp_path):
         assert out[2][key] == pytest.approx(out[1][key], rel=1e-3)
 
 
-def test_collapse_without_regularisation_is_finite_or_stops_clearly(solver, tmp_path):
+def test_collapse_without_regularisation_stays_finite(solver, tmp_path):
+    """Plain mu(I), no cap: the tiny collapse runs to the end, finite, with its volume.
+
+    Measured: it completes (8 cells across L0, 0.4 s).  Why it does not blow up although the
+    model is ill-posed (Barker et al. 2015): see the next test, the scheme damps the grid scale.
+    """
     rh = _closure_rheology("none")
     case = cont.write_collapse_case(tmp_path / "none", rh, 0.02, 0.04, 0.12, 0.05, 8,
                                     {"density": 1.204, "viscosity": 1.81e-5}, end_time=0.4,
                                     write_interval=0.05)
     rc, log, _ = cont.run_solver(case, pre=("blockMesh", "setFields"), timeout=300)
     assert "slumpMuIFoam rheology plainMuI" in log
-    if rc == 0:
-        # stayed finite: every written field is a number, the volume is kept
-        for _, folder in foam.time_dirs(case):
-            for name in ("U", "alpha.granular", "p_rgh"):
-                if (folder / name).is_file():
-                    assert np.all(np.isfinite(foam.read_field(folder / name))), (folder, name)
-        C, V = foam.read_centres(case)
-        a = foam.read_field(foam.time_dirs(case)[-1][1] / "alpha.granular")
-        assert float(np.sum(a * V)) == pytest.approx(float(np.sum(foam.read_field(
-            foam.time_dirs(case)[0][1] / "alpha.granular") * V)), rel=0.01)
-        print("plain mu(I) without regularisation stayed finite on this mesh")
-    else:
-        assert "the velocity is no longer finite" in log, log[-3000:]
-        print("plain mu(I) without regularisation stopped with a clear message")
+    assert rc == 0, log[-3000:]
+    assert "slumpMuIFoam completed 1" in log
+    times = foam.time_dirs(case)
+    assert times[-1][0] == pytest.approx(0.4)
+    for _, folder in times:
+        for name in ("U", "alpha.granular", "p_rgh"):
+            if (folder / name).is_file():
+                assert np.all(np.isfinite(foam.read_field(folder / name))), (folder, name)
+    _, V = foam.read_centres(case)
+    a0, a1 = (foam.read_field(times[k][1] / "alpha.granular") for k in (0, -1))
+    assert float(np.sum(a1 * V)) == pytest.approx(float(np.sum(a0 * V)), rel=0.01)
+
+
+@pytest.mark.parametrize("regularisation", ["none", "barker-gray"])
+def test_grid_scale_noise_is_damped_even_without_regularisation(solver, tmp_path, regularisation):
+    """A grid-scale perturbation of the steady incline at I = 0.005, below the well-posed window
+    (0.0101 < I < 1.31 for the closure), decays: by more than 10^4 in 0.002 s (40 steps).
+
+    Plain mu(I) is ill-posed there (Barker et al. 2015: perturbations grow at a rate that rises
+    with the wavenumber, without bound), yet this scheme damps them: the viscosity mu p/gammaDot
+    is lagged by a step, so every step is an implicit Laplacian with that (secant) viscosity,
+    ~80 Pa s at mid-depth, whose damping rate at the grid scale (nu k^2 ~ 1e5 1/s for a 4-cell
+    wavelength) dwarfs any growth; the tangent response that makes the model ill-posed never
+    enters a step.  Measured (16 x 16 cells, divergence-free mode of wavelength 4 cells, 0.5 %
+    of the surface speed): rms down to the write precision (< 3e-7 of its start) with both the
+    plain and the partially regularised (Barker & Gray 2017) model.  So the unregularised runs
+    here stay finite (the test above) and are not a demonstration of ill-posedness; a change
+    of scheme that lets the perturbation grow fails this test.
+    """
+    rh = _closure_rheology(regularisation)
+    I_b = 0.005
+    lo, hi = 0.0101, 1.31                        # the plain window of this closure (solver log)
+    assert I_b < lo
+    theta = math.degrees(math.atan(closures.mu_of_I(I_b, **_laws(rh))))
+    h, n, T = 0.02, 16, 0.004
+    case = cont.write_incline_case(tmp_path / "noise", rh, theta, h, n, end_time=T,
+                                   write_interval=T / 2, max_dt=T / 80, n_cells_x=n)
+    dz = h / n
+    iz, ix = np.divmod(np.arange(n * n), n)     # blockMesh order: x fastest
+    x, z = (ix + 0.5) * dz, (iz + 0.5) * dz
+    u_s = float(closures.bagnold_profile(h, h, theta, **_grains(rh)))
+    k = 2 * math.pi / (4 * dz)
+    amp = 0.005 * u_s                           # psi = amp/k sin(kx) sin(kz): divergence-free
+    U = np.zeros((n * n, 3))
+    U[:, 0] = closures.bagnold_profile(z, h, theta, **_grains(rh)) + amp * np.sin(k * x) * np.cos(k * z)
+    U[:, 2] = -amp * np.cos(k * x) * np.sin(k * z)
+    f = case / "0" / "U"
+    rows = "\n".join(f"({a:.12g} 0 {b:.12g})" for a, b in U[:, [0, 2]])
+    text = f.read_text()
+    assert "internalField   uniform (0 0 0);" in text
+    f.write_text(text.replace("internalField   uniform (0 0 0);",
+                              f"internalField   nonuniform List<vector> {n * n}\n(\n{rows}\n)\n;"))
+    rc, log, _ = cont.run_solver(case, timeout=120)
+    assert rc == 0, log[-3000:]
+    C, _ = foam.read_centres(case)
+    order = np.lexsort((C[:, 0], C[:, 2]))
+
+    def noise(folder):                          # rms of the x-varying part of u_x, over u_s
+        ux = foam.read_field(folder / "U")[order, 0].reshape(n, n)
+        return float(np.sqrt(np.mean((ux - ux.mean(axis=1, keepdims=True)) ** 2))) / u_s
+
+    times = foam.time_dirs(case)
+    start = float(np.sqrt(np.mean((amp * np.sin(k * x) * np.cos(k * z)) ** 2))) / u_s
+    assert times[1][0] == pytest.approx(T / 2)
+    for _, folder in times[1:]:
+        assert noise(folder) < 1e-4 * start, (regularisation, noise(folder), start)
 
 
 def test_scene_continuum_block_is_checked():

@@ -3,7 +3,9 @@
 * validation of the new keys: each bad value is refused by name, with its valid range;
 * a tiny LIGGGHTS incline (about 330 grains, 10 d deep) end to end: no grain lost, the frozen base
   does not move, the layer flows *down* the slope (+x, the direction of the tilted gravity) and
-  accelerates after the tilt, and the velocity grows from the base to the surface.
+  accelerates after the tilt, the velocity grows from the base to the surface, and the bulk
+  stress ratio is tan(theta) less the layer's acceleration (the momentum balance), within 3
+  standard errors over the time blocks.
 
 The mu(I), phi(I) fits and ``python -m analysis fit`` are tested in ``tests/unit/test_fit.py``.
 """
@@ -17,6 +19,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from slumpcore import G
 from slumplab.plan import plan_physics
 from slumplab.scene import SceneError, parse_yaml, scene_from_dict
 
@@ -138,7 +141,27 @@ def test_tiny_incline_flows_down_the_slope(tiny_run):
     assert np.all(bulk["u"] > 0) and np.all(np.diff(bulk["u"].to_numpy()) > 0)  # sheared, u up with z
     assert np.all(bulk["P"] > 0) and np.all(bulk["tau"] > 0)   # compression, shear against the flow
     assert 0.5 < summary["phi_bulk"] < 0.64
-    assert 0.2 < summary["mu_bulk"] < 0.8
+    # the momentum balance: the bulk stress ratio is tan(theta), less the layer's acceleration
+    # (the tiny run is sampled at 0.6 .. 0.7 s, still speeding up): d(sigma_xz)/dz = -rho (g sin
+    # theta - a), d(sigma_zz)/dz = -rho g cos theta, so mu = tan(theta) - a / (g cos theta), a
+    # the mean down-slope acceleration of the grains above (the CG stress holds the contact and
+    # the kinetic parts, so nothing else enters).  a: the slope of vx_mean over the sampled
+    # window (the 6 frames; measured 0.10 m/s^2, a correction of -0.011).  Tolerance: 3 standard
+    # errors of mu over the 5 time blocks (measured 0.020; with 4 degrees of freedom 3 SE is a
+    # 96 % band) plus half the acceleration term, for a that differs between the whole layer and
+    # the grains above the bulk.  Measured: mu 0.4354 against 0.4550 (tan theta 0.4663): 1.0 SE.
+    tan_t = math.tan(math.radians(25.0))
+    assert summary["tan_theta"] == pytest.approx(tan_t, rel=1e-12)
+    dt_out = 0.02
+    window = flow[flow["t"] >= flow["t"].max() - 0.1 - 0.5 * dt_out]
+    assert len(window) == 6
+    a = float(np.polyfit(window["t"], window["vx_mean"], 1)[0])
+    g_n = G * math.cos(math.radians(25.0))
+    mu_expected = tan_t - a / g_n
+    se = summary["mu_bulk_std"]
+    assert 0 < se < 0.05 * tan_t, se          # 5 blocks of a few hundred grains: ~4 %
+    assert abs(summary["mu_bulk"] - mu_expected) < 3 * se + 0.5 * abs(a) / g_n, \
+        (summary["mu_bulk"], mu_expected, se, a)
     assert 8 < summary["flow_depth_d"] < 13
     for png in ("incline_profiles.png", "incline_flow.png"):
         assert (out / png).stat().st_size > 1000
