@@ -61,9 +61,10 @@ def test_bootstrap_covers_the_true_parameters_at_the_nominal_level():
 
     The interval is value -/+ t(0.975, dof) std, dof = 7 (8 blocks a run).  Its coverage lies
     between 95 % (one run carries the parameter: 7 degrees of freedom) and 97.7 % (all six runs
-    share it equally: 42); measured (seed 12345, 400 sets, n_boot 60) 95.0 .. 96.8 %.  The old
-    value -/+ 1.96 std covers ~91 % (the std of 8 blocks has 7 degrees of freedom), and n of n
-    blocks resampled instead of n - 1 ~89 %: both fail the lower bound below.
+    share it equally: 42); measured (seed 12345, 400 sets, n_boot 60) 95.0 .. 96.8 %.  Measured
+    with n_boot 100: value -/+ 1.96 std covers 91.0 .. 92.7 % (the std of 8 blocks has 7 degrees
+    of freedom), and 89.5 .. 91.2 % with n of n blocks resampled (the bootstrap before): both fail
+    the lower bound below (91.7 %) for at least two of the five parameters.
     """
     from scipy.stats import t as student_t
     rng = np.random.default_rng(12345)
