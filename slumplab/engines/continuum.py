@@ -23,7 +23,7 @@ from slumpcore import G
 
 from ..backends import openfoam as of
 from ..plan import Plan
-from ..scene import CONTINUUM_DEFAULTS, Scene
+from ..scene import CONTINUUM_DEFAULTS, OPTIONAL, Scene
 from . import EngineRecord, EngineRefused
 
 __all__ = ["NAME", "GEOMETRY", "EFFECTS", "Rheology", "Numerics", "REFERENCE_NUMERICS", "REGULARISATIONS", "ContinuumSetup", "setup", "estimate",
@@ -116,6 +116,9 @@ class Rheology:
         Viscosity cap [Pa s].
     eta_min_coeff : float
         Floor = eta_min_coeff * phi rho_s d sqrt(g d) (Lagree et al. 2011).
+    inertial_density : str
+        The density in I = gamma_dot d / sqrt(p / rho): ``grain`` (rho_s, GDR MiDi 2004 and Jop
+        et al. 2006; the default) or ``bulk`` (phi rho_s: I larger by 1/sqrt(phi)).
     source : str
         Where mu_s, mu_2, I0 came from.
     """
@@ -130,6 +133,7 @@ class Rheology:
     eta_max: float = 1e4
     eta_min_coeff: float = 1.0
     source: str = ""
+    inertial_density: str = "grain"
 
     @property
     def rho_bulk(self) -> float:
@@ -212,7 +216,7 @@ def _granular_properties(case: Path, rh: Rheology, fluid: dict | None,
         "rhoAmbient": _sig(rho_a, 10), "muAmbient": _sig(mu_a, 10),
         "bodyAcceleration": _vec12(body_acceleration), "uMaxAllowed": 100,
         "transposeStress": "on" if transpose_stress else "off",
-        "rheology": {"model": model, model + "Coeffs": {
+        "rheology": {"model": model, "inertialDensity": rh.inertial_density, model + "Coeffs": {
             "muS": _sig(rh.mu_s, 10), "mu2": _sig(rh.mu_2, 10), "I0": _sig(rh.I0, 10),
             "etaMax": _sig(rh.eta_max, 10), "etaMinCoeff": _sig(rh.eta_min_coeff, 10)}}})
 
@@ -226,7 +230,8 @@ def _gravity(case: Path, g, h_ref: float) -> None:
 
 def write_incline_case(case: str | Path, rh: Rheology, angle_deg: float, depth: float, n_cells: int,
                        end_time: float, write_interval: float | None = None,
-                       max_co: float = 0.5, max_dt: float | None = None) -> Path:
+                       max_co: float = 0.5, max_dt: float | None = None,
+                       n_cells_x: int = 1) -> Path:
     """Steady flow down a rough incline: a periodic column one cell long, all granular.
 
     x (down-slope) is cyclic, the base (z = 0) no-slip, the surface (z = depth) stress-free with
@@ -234,13 +239,16 @@ def write_incline_case(case: str | Path, rh: Rheology, angle_deg: float, depth: 
     down-slope part g sin(theta) is the solver's ``bodyAcceleration`` (periodic in x).
     ``max_dt`` (default end_time / 200): the viscosity is lagged by one step, so a flow starting
     from rest at the cap speeds up by about tan(theta)/mu per step; near mu_s it needs many steps.
+    ``n_cells_x`` > 1: that many square cells along the slope (a 2-D periodic layer, for
+    perturbations that vary along x; the steady solution is the same).
     """
     case = Path(case)
     if case.exists():
         shutil.rmtree(case)
     th = math.radians(angle_deg)
     dz = depth / n_cells
-    _block_mesh(case, 4 * dz, depth, 1, n_cells, dz,
+    nx = int(n_cells_x)
+    _block_mesh(case, 4 * dz if nx == 1 else nx * dz, depth, nx, n_cells, dz,
                 {"inlet": {"type": "cyclic", "neighbourPatch": "outlet", "sides": ["left"]},
                  "outlet": {"type": "cyclic", "neighbourPatch": "inlet", "sides": ["right"]},
                  "base": {"type": "wall", "sides": ["bottom"]},
@@ -323,7 +331,8 @@ def run_solver(case: str | Path, log_name: str = "log.slumpMuIFoam", timeout: fl
 # ---- the engine ------------------------------------------------------------------------------
 def continuum_options(scene: Scene) -> dict:
     """The scene's ``continuum:`` block with its defaults (a scene may leave it out)."""
-    return {**CONTINUUM_DEFAULTS, **scene.data.get("continuum", {})}
+    return {**CONTINUUM_DEFAULTS, "inertial_density": OPTIONAL["continuum.inertial_density"],
+            **scene.data.get("continuum", {})}
 
 
 @dataclass(frozen=True)
@@ -367,7 +376,8 @@ def setup(scene: Scene, plan: Plan) -> ContinuumSetup:
     eta_max = float(s["fidelity"]["eta_max_factor"]) * phi * rho_s * math.sqrt(G * H0) * H0
     rh = Rheology(mu_s=mu["mu_s"], mu_2=mu["mu_2"], I0=mu["I0"], d=scene.diameter, rho_s=rho_s,
                   phi=float(phi), regularisation=c["regularisation"], eta_max=eta_max,
-                  eta_min_coeff=float(s["fidelity"]["eta_min_factor"]), source=mu["source"])
+                  eta_min_coeff=float(s["fidelity"]["eta_min_factor"]), source=mu["source"],
+                  inertial_density=c["inertial_density"])
     n = int(s["fidelity"]["cells_across_length"])
     dx = float(s["column"]["length"]) / n
     nx = int(round(float(s["domain"]["length"]) / dx))
