@@ -81,14 +81,10 @@ DEFAULTS: dict[str, Any] = {
                  # limited to 0.36 of the bed relaxation time)
                  "cell_size": 3.0, "smoothing_length": 2.5, "coupling_interval": None,
                  "drag_law": "DiFelice", "bed_stabilisation": 1.0,
-                 # continuum (engine continuum): square cells across L0, the viscosity cap in
-                 # units of the flow's viscosity scale phi rho_s sqrt(g H0) H0 and the floor in
-                 # units of phi rho_s d sqrt(g d) (Lagree et al. 2011); the Courant numbers (all
-                 # cells, interface cells: null = the same), PIMPLE outer and pressure
-                 # correctors, momentum predictor, final p_rgh tolerance (docs/accuracy-cost.md)
-                 "cells_across_length": 20, "eta_max_factor": 1000.0, "eta_min_factor": 1.0,
-                 "courant_number": 0.2, "interface_courant_number": None, "outer_correctors": 3,
-                 "pressure_correctors": 6, "momentum_predictor": True, "pressure_tolerance": 1e-8},
+                 # continuum (engine continuum): square cells across L0, and the viscosity cap in
+                 # units of the flow's viscosity scale phi rho_s sqrt(g H0) H0; its solver
+                 # controls are the optional keys of CONTINUUM_FIDELITY
+                 "cells_across_length": 20, "eta_max_factor": 1000.0},
     "physics": {},
 }
 
@@ -295,6 +291,19 @@ class Scene:
 #: run-folder hash): ``fidelity.allow_large`` lifts the run-size limits of slumplab.plan;
 #: ``continuum.inertial_density`` picks the density in I (see CONTINUUM_DEFAULTS)
 OPTIONAL = {"fidelity.allow_large": False, "continuum.inertial_density": "grain"}
+
+#: The continuum engine's solver controls (optional ``fidelity`` keys, stored only when given, so
+#: that the grain engines' scenes keep their YAML): the viscosity floor in units of
+#: phi rho_s d sqrt(g d) (Lagree et al. 2011), the Courant numbers (all cells; interface cells,
+#: null = the same), the PIMPLE outer and PISO pressure correctors, the momentum predictor and
+#: the final p_rgh tolerance.  The defaults are the cheapest setting within 2 % of the reference
+#: in runout and height (docs/accuracy-cost.md, ``make continuum-numerics``).
+CONTINUUM_FIDELITY: dict[str, Any] = {
+    "eta_min_factor": 1.0, "courant_number": 1.0, "interface_courant_number": None,
+    "outer_correctors": 3, "pressure_correctors": 6, "momentum_predictor": True,
+    "pressure_tolerance": 1e-8,
+}
+OPTIONAL.update({f"fidelity.{k}": v for k, v in CONTINUUM_FIDELITY.items()})
 
 
 def _merge(defaults: Mapping, user: Mapping, prefix: str) -> dict:
@@ -570,16 +579,17 @@ def _check_engine_fidelity(d: dict) -> None:
     _choice(d["fidelity"]["drag_law"], "fidelity.drag_law", DRAG_LAWS)
     _num(d, "fidelity.cells_across_length", 4, 400, lo_open=False, integer=True)
     _num(d, "fidelity.eta_max_factor", 10.0, 1e7, lo_open=False)
-    _num(d, "fidelity.eta_min_factor", 0.0, 100.0, lo_open=False)
+    f = {"fidelity": {**CONTINUUM_FIDELITY, **d["fidelity"]}}
+    _num(f, "fidelity.eta_min_factor", 0.0, 100.0, lo_open=False)
     # the alpha advection (MULES) is explicit: Courant numbers above 1 are unstable
-    co = _num(d, "fidelity.courant_number", 0.01, 1.0, lo_open=False)
-    if d["fidelity"]["interface_courant_number"] is not None:
-        _num(d, "fidelity.interface_courant_number", 0.01, co, lo_open=False)
-    _num(d, "fidelity.outer_correctors", 1, 20, lo_open=False, integer=True)
-    _num(d, "fidelity.pressure_correctors", 1, 20, lo_open=False, integer=True)
-    if not isinstance(d["fidelity"]["momentum_predictor"], bool):
-        raise SceneError("fidelity.momentum_predictor", d["fidelity"]["momentum_predictor"], "true or false")
-    _num(d, "fidelity.pressure_tolerance", 1e-14, 1e-3, lo_open=False)
+    co = _num(f, "fidelity.courant_number", 0.01, 1.0, lo_open=False)
+    if f["fidelity"]["interface_courant_number"] is not None:
+        _num(f, "fidelity.interface_courant_number", 0.01, co, lo_open=False)
+    _num(f, "fidelity.outer_correctors", 1, 20, lo_open=False, integer=True)
+    _num(f, "fidelity.pressure_correctors", 1, 20, lo_open=False, integer=True)
+    if not isinstance(f["fidelity"]["momentum_predictor"], bool):
+        raise SceneError("fidelity.momentum_predictor", f["fidelity"]["momentum_predictor"], "true or false")
+    _num(f, "fidelity.pressure_tolerance", 1e-14, 1e-3, lo_open=False)
     # c < 1 under-stabilises the 1D bed mode (stable only for c > (G - beta) / (2 beta)); c > 4
     # only adds lag
     _num(d, "fidelity.bed_stabilisation", 0.0, 4.0, lo_open=False)

@@ -23,7 +23,7 @@ from slumpcore import G
 
 from ..backends import openfoam as of
 from ..plan import Plan
-from ..scene import CONTINUUM_DEFAULTS, OPTIONAL, Scene
+from ..scene import CONTINUUM_DEFAULTS, CONTINUUM_FIDELITY, OPTIONAL, Scene
 from . import EngineRecord, EngineRefused
 
 __all__ = ["NAME", "GEOMETRY", "EFFECTS", "Rheology", "Numerics", "REFERENCE_NUMERICS", "REGULARISATIONS", "ContinuumSetup", "setup", "estimate",
@@ -374,9 +374,10 @@ def setup(scene: Scene, plan: Plan) -> ContinuumSetup:
     rho_s = float(s["grains"]["density"])
     H0 = float(s["column"]["height"])
     eta_max = float(s["fidelity"]["eta_max_factor"]) * phi * rho_s * math.sqrt(G * H0) * H0
+    fid = {**CONTINUUM_FIDELITY, **s["fidelity"]}
     rh = Rheology(mu_s=mu["mu_s"], mu_2=mu["mu_2"], I0=mu["I0"], d=scene.diameter, rho_s=rho_s,
                   phi=float(phi), regularisation=c["regularisation"], eta_max=eta_max,
-                  eta_min_coeff=float(s["fidelity"]["eta_min_factor"]), source=mu["source"],
+                  eta_min_coeff=float(fid["eta_min_factor"]), source=mu["source"],
                   inertial_density=c["inertial_density"])
     n = int(s["fidelity"]["cells_across_length"])
     dx = float(s["column"]["length"]) / n
@@ -384,7 +385,7 @@ def setup(scene: Scene, plan: Plan) -> ContinuumSetup:
     nz = int(math.ceil(float(s["domain"]["height"]) / dx - 1e-9))
     return ContinuumSetup(rheology=rh, rho_bulk=rh.rho_bulk, cells_across_length=n, cell_size_m=dx,
                           cell_size_d=dx / rh.d, n_cells=nx * nz, nx=nx, nz=nz,
-                          back_wall=c["back_wall"], numerics=Numerics.from_fidelity(s["fidelity"]),
+                          back_wall=c["back_wall"], numerics=Numerics.from_fidelity(fid),
                           solver=str(solver_path()))
 
 
