@@ -299,7 +299,7 @@ OPTIONAL = {"fidelity.allow_large": False, "continuum.inertial_density": "grain"
 #: the final p_rgh tolerance.  The defaults are the cheapest setting within 2 % of the reference
 #: in runout and height (docs/accuracy-cost.md, ``make continuum-numerics``).
 CONTINUUM_FIDELITY: dict[str, Any] = {
-    "eta_min_factor": 1.0, "courant_number": 1.0, "interface_courant_number": None,
+    "eta_min_factor": 1.0, "courant_number": 0.5, "interface_courant_number": None,
     "outer_correctors": 3, "pressure_correctors": 6, "momentum_predictor": True,
     "pressure_tolerance": 1e-8,
 }

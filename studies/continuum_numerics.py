@@ -52,9 +52,10 @@ FINER = {**REFERENCE, "courant_number": 0.1, "outer_correctors": 4, "pressure_co
 #: alpha advection allows, and then at the cheapest combination found.
 CO1 = {"courant_number": 1.0}
 CO05 = {"courant_number": 0.5}
-#: the combination of the relaxations that passed one at a time at Co 1 (composed after those
-#: runs: co1_outer2 blew up at t = 0.32 s, so the outer correctors stay at 3)
-CHEAP = {**CO1, "pressure_correctors": 2, "momentum_predictor": False, "pressure_tolerance": 1e-6}
+#: the cheapest setting that passed one knob at a time: Co 1 at the reference correctors (composed
+#: after those runs: at Co 1 fewer outer (2) or pressure (1-3) correctors, and p_rgh tolerances of
+#: 1e-6 and 1e-5, blew up; no momentum predictor moved the height by 5 %)
+CHEAP = dict(CO1)
 LADDER: list[tuple[str, str, dict]] = [
     ("reference", "reference", {}),
     ("co0.5", "courant_number", CO05),
@@ -70,13 +71,17 @@ LADDER: list[tuple[str, str, dict]] = [
     ("co1_nopred", "momentum_predictor", {**CO1, "momentum_predictor": False}),
     ("co1_tol1e-6", "pressure_tolerance", {**CO1, "pressure_tolerance": 1e-6}),
     ("co1_tol1e-5", "pressure_tolerance", {**CO1, "pressure_tolerance": 1e-5}),
-    ("cheap", "combined", CHEAP),
-    ("cheap_cap1e2", "eta_max_factor", {**CHEAP, "eta_max_factor": 100.0}),
-    ("cheap_cap1e4", "eta_max_factor", {**CHEAP, "eta_max_factor": 10000.0}),
-    ("cheap_floor0.1", "eta_min_factor", {**CHEAP, "eta_min_factor": 0.1}),
-    ("cheap_floor10", "eta_min_factor", {**CHEAP, "eta_min_factor": 10.0}),
-    ("cheap_mesh10", "cells_across_length", {**CHEAP, "cells_across_length": 10}),
-    ("cheap_mesh40", "cells_across_length", {**CHEAP, "cells_across_length": 40}),
+    ("co1_tol1e-7", "pressure_tolerance", {**CO1, "pressure_tolerance": 1e-7}),
+    ("co1_cap1e2", "eta_max_factor", {**CHEAP, "eta_max_factor": 100.0}),
+    ("co1_cap1e2_corr3", "eta_max_factor", {**CHEAP, "eta_max_factor": 100.0, "pressure_correctors": 3}),
+    ("co1_cap1e4", "eta_max_factor", {**CHEAP, "eta_max_factor": 10000.0}),
+    ("co1_floor0.1", "eta_min_factor", {**CHEAP, "eta_min_factor": 0.1}),
+    ("co1_floor10", "eta_min_factor", {**CHEAP, "eta_min_factor": 10.0}),
+    ("co1_mesh10", "cells_across_length", {**CHEAP, "cells_across_length": 10}),
+    # Co 0.5: are the cap and floor changes that blew up at Co 1 stable here?
+    ("co0.5_cap1e2", "eta_max_factor", {**CO05, "eta_max_factor": 100.0}),
+    ("co0.5_cap1e4", "eta_max_factor", {**CO05, "eta_max_factor": 10000.0}),
+    ("co0.5_floor0.1", "eta_min_factor", {**CO05, "eta_min_factor": 0.1}),
     ("finer", "all finer", FINER),           # last: about 4x the reference's cost
 ]
 
@@ -158,18 +163,14 @@ def knobs(a) -> pd.DataFrame:
 
 
 def _errors(d: pd.DataFrame) -> pd.DataFrame:
-    """Errors against the reference (the mesh rows: against the finest mesh of the same
-    numerics), the wall-time ratio, and the 2 % criterion."""
+    """Errors against the reference, the wall-time and CPU ratios, and the 2 % criterion (the
+    mesh row too is against the reference's 20-cell mesh: the 40-cell mesh at the reference
+    numerics is section 3 of docs/validation-continuum.md, 1,600 s)."""
     ref = d.loc[d.run == "reference"].iloc[0]
     for k in ("runout", "height", "duration_s"):
         d[f"{k}_error"] = d[k] / ref[k] - 1.0
     d["wall_ratio"] = d["wall_time_s"] / ref["wall_time_s"]
     d["cpu_ratio"] = d["solver_cpu_s"] / ref["solver_cpu_s"]
-    fine = d.loc[d.run == "cheap_mesh40"]
-    if len(fine):
-        m = d.knob == "cells_across_length"
-        for k in ("runout", "height", "duration_s"):
-            d.loc[m, f"{k}_error"] = d.loc[m, k] / fine.iloc[0][k] - 1.0
     d["passes"] = ((d["runout_error"].abs() <= TOLERANCE) & (d["height_error"].abs() <= TOLERANCE)
                    & (d["status"] == "finished"))
     return d
@@ -205,13 +206,18 @@ def figures(a) -> None:
     d = pd.read_csv(TABLE)
 
     def draw():
-        fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True)
+        fig, axes = plt.subplots(1, 2, figsize=(11, 4.8), sharey=True)
         for ax, k, label in ((axes[0], "runout_error", "runout"), (axes[1], "height_error", "height")):
-            for knob, g in d.groupby("knob", sort=False):
+            for knob, g in d[d.status == "finished"].groupby("knob", sort=False):
                 ax.plot(g["solver_cpu_s"], 100 * g[k].abs().clip(lower=1e-4), "o", label=knob)
                 for _, r in g.iterrows():
                     ax.annotate(r["run"], (r["solver_cpu_s"], 100 * max(abs(r[k]), 1e-4)),
                                 fontsize=6, xytext=(3, 2), textcoords="offset points")
+            bad = d[d.status != "finished"]
+            ax.plot(bad["solver_cpu_s"], np.full(len(bad), 50.0), "kx", label="blew up (CPU until then)")
+            for _, r in bad.iterrows():
+                ax.annotate(r["run"], (r["solver_cpu_s"], 50.0), fontsize=6, rotation=60,
+                            xytext=(2, 3), textcoords="offset points")
             ax.axhline(100 * TOLERANCE, color="k", ls="--", lw=0.8)
             ax.set_xscale("log")
             ax.set_yscale("log")
@@ -230,13 +236,17 @@ def tables(a) -> None:
           "H∞/L0 | err | duration [s] | CPU [s] | CPU / ref | wall [s] | steps | p its/step | ≤ 2 % |")
     print("|" + "---|" * 19)
     for _, r in d.iterrows():
+        if r.status != "finished":
+            res = f"{r.status} | — | — | — | —"
+        else:
+            res = (f"{r.runout:.4f} | {100 * r.runout_error:+.2f} % | {r.height:.4f} | "
+                   f"{100 * r.height_error:+.2f} %")
         co = f"{r.courant_number:g}" + ("" if pd.isna(r.interface_courant_number)
                                         else f" / {r.interface_courant_number:g}")
         print(f"| {r.run} | {r.knob} | {co} | {r.outer_correctors} × {r.pressure_correctors} | "
               f"{'yes' if r.momentum_predictor else 'no'} | {r.pressure_tolerance:g} | "
               f"{r.eta_max_factor:g} / {r.eta_min_factor:g} | {r.cells_across_length} | "
-              f"{r.runout:.4f} | {100 * r.runout_error:+.2f} % | {r.height:.4f} | "
-              f"{100 * r.height_error:+.2f} % | {r.duration_s:.3f} | {r.solver_cpu_s:.1f} | "
+              f"{res} | {r.duration_s:.3f} | {r.solver_cpu_s:.1f} | "
               f"{r.cpu_ratio:.3f} | {r.wall_time_s:.1f} | "
               f"{r.time_steps:.0f} | {r.p_iterations_per_step:.0f} | {'yes' if r.passes else 'no'} |")
     if COST.is_file():
