@@ -234,7 +234,9 @@ def test_the_balance_closes_with_the_rebuilt_contact_forces(burst, width_d):
 
 def test_cli_coarse_grains_the_rebuilt_forces(burst, tmp_path):
     """``python -m analysis cg RUN`` uses the rebuilt forces when the run folder has the materials
-    and the dumps the history, overlap and torque (the regular 6-digit dumps here)."""
+    and the dumps the history, overlap and torque (the regular 6-digit dumps here).  The walls'
+    contacts (``--walls auto``, the default) are left out: the reference below is the pair
+    contacts alone (the walls are tests/integration/test_wall_stress.py)."""
     import pandas as pd
 
     from analysis.cli_cg import main
@@ -242,7 +244,7 @@ def test_cli_coarse_grains_the_rebuilt_forces(burst, tmp_path):
 
     *_, d, sc, mat, run = burst
     out = tmp_path / "cg.csv"
-    assert main([str(run), "--times", "0.1", "--out", str(out)]) == 0
+    assert main([str(run), "--times", "0.1", "--out", str(out), "--walls", "none"]) == 0
     tab = pd.read_csv(out)
     step = int(tab["step"].iloc[0])
     df = next(iter_frames(run / "post" / f"grains_{step}.dump")).data

@@ -89,23 +89,38 @@ def test_dry_round_trip_is_exact(tmp_path):
     assert doc["angles_deg"] == [22.0, 24.0] and doc["runs"][0]["bagnold_r2"] is None
 
 
-@pytest.mark.parametrize("name", ["closure_incline.yaml", "closure_incline_invariant.yaml",
-                                  "closure_immersed.yaml"])
-def test_committed_version_0_files_read(name):
-    raw = yaml.safe_load((DATA / name).read_text())
+#: the dry closure as committed before version 1 (make calibrate now writes version 1)
+V0_DRY = Path(__file__).resolve().parents[1] / "data" / "closure_incline_v0.yaml"
+
+
+@pytest.mark.parametrize("path", [V0_DRY, DATA / "closure_immersed.yaml"], ids=["dry", "immersed"])
+def test_version_0_files_read(path):
+    name = path.name
+    raw = yaml.safe_load(path.read_text())
     assert "version" not in raw                               # written before version 1
-    dry = read_closure(DATA / name, require=DRY_PARAMS, kind="dry")
+    dry = read_closure(path, require=DRY_PARAMS, kind="dry")
     assert {k: dry[k] for k in DRY_PARAMS} == {k: raw[k]["value"] for k in DRY_PARAMS}
     if name == "closure_immersed.yaml":
-        imm = read_closure(DATA / name)                       # its kind: it has an immersed entry
+        imm = read_closure(path)                              # its kind: it has an immersed entry
         assert imm["kind"] == "immersed" and imm["contact_only"] is True
         for k in ("mu_1", "mu_2", "J0", "phi_m", "K"):
             assert imm[k] == raw["immersed"][k]["value"]
         assert imm["mu_1"] == pytest.approx(0.347109)
     else:
-        assert read_closure(DATA / name)["kind"] == "dry"
+        assert read_closure(path)["kind"] == "dry"
         with pytest.raises(ValueError, match=f"{name}: no 'immersed' closure entry"):
-            read_closure(DATA / name, kind="immersed")
+            read_closure(path, kind="immersed")
+
+
+@pytest.mark.parametrize("name", ["closure_incline.yaml", "closure_incline_invariant.yaml"])
+def test_committed_dry_closures_are_version_1_with_provenance(name):
+    """make calibrate writes them: version 1, the grains and base they were measured on."""
+    raw = yaml.safe_load((DATA / name).read_text())
+    assert (raw["schema"], raw["version"], raw["kind"]) == ("slumplab-closure", 1, "dry")
+    assert {"friction", "rolling_friction", "restitution", "size_spread"} <= set(raw["grains"])
+    assert raw["provenance"]["command"].startswith("python -m analysis fit")
+    dry = read_closure(DATA / name, require=DRY_PARAMS)
+    assert {k: dry[k] for k in DRY_PARAMS} == {k: raw[k]["value"] for k in DRY_PARAMS}
 
 
 def test_immersed_entry_keeps_the_dry_closure_it_is_written_over(tmp_path):
