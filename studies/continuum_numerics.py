@@ -28,8 +28,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from slumplab.engines.continuum import REFERENCE_NUMERICS, Rheology
 from slumplab.run import run_scene
-from slumplab.scene import parse_yaml, scene_from_dict
+from slumplab.scene import DEFAULTS, parse_yaml, scene_from_dict
 from studies._study import DOCS_DATA, DOCS_FIGURES, REPO, RUNS, run_stages
 
 OUT = RUNS / "continuum-numerics"
@@ -41,9 +42,13 @@ COST = DOCS_DATA / "continuum_cost.csv"
 TOLERANCE = 0.02
 
 #: the reference numerics (REFERENCE_NUMERICS, the old default), as fidelity keys
-REFERENCE = {"courant_number": 0.2, "interface_courant_number": None, "outer_correctors": 3,
-             "pressure_correctors": 6, "momentum_predictor": True, "pressure_tolerance": 1e-8,
-             "eta_max_factor": 1000.0, "eta_min_factor": 1.0, "cells_across_length": 20}
+_R = REFERENCE_NUMERICS
+REFERENCE = {"courant_number": _R.max_courant, "interface_courant_number": _R.max_alpha_courant,
+             "outer_correctors": _R.outer_correctors, "pressure_correctors": _R.pressure_correctors,
+             "momentum_predictor": _R.momentum_predictor, "pressure_tolerance": _R.pressure_tolerance,
+             "eta_max_factor": DEFAULTS["fidelity"]["eta_max_factor"],
+             "eta_min_factor": Rheology.eta_min_coeff,
+             "cells_across_length": DEFAULTS["fidelity"]["cells_across_length"]}
 #: every knob one step finer than the reference: its own convergence
 FINER = {**REFERENCE, "courant_number": 0.1, "outer_correctors": 4, "pressure_correctors": 8,
          "pressure_tolerance": 1e-10}

@@ -27,7 +27,11 @@ TINY_COLLAPSE = REPO / "tests" / "data" / "tiny_collapse.yaml"
 
 def tiny_scene(**changes) -> dict:
     """The tiny collapse scene with ``a__b=value`` changes (``None`` deletes the key)."""
-    d = parse_yaml(TINY_COLLAPSE.read_text())
+    return with_changes(parse_yaml(TINY_COLLAPSE.read_text()), **changes)
+
+
+def with_changes(d: dict, **changes) -> dict:
+    """``d`` with ``a__b=value`` changes applied in place (``None`` deletes the key)."""
     for dotted, v in changes.items():
         node = d
         keys = dotted.split("__")

@@ -13,6 +13,7 @@ from pathlib import Path
 import pytest
 import yaml
 
+from conftest import with_changes
 from slumplab.cli import main
 from slumplab.run import run_scene
 from slumplab.scene import parse_yaml, scene_from_dict
@@ -21,14 +22,7 @@ DATA = Path(__file__).resolve().parents[1] / "data"
 
 
 def tiny(**changes) -> dict:
-    d = parse_yaml((DATA / "tiny_collapse.yaml").read_text())
-    for dotted, v in changes.items():
-        node = d
-        keys = dotted.split("__")
-        for k in keys[:-1]:
-            node = node[k]
-        node[keys[-1]] = v
-    return d
+    return with_changes(parse_yaml((DATA / "tiny_collapse.yaml").read_text()), **changes)
 
 
 def check_collapse(summary: dict, run: Path, scene: dict) -> None:

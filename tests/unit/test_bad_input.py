@@ -16,7 +16,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from conftest import tiny_scene
+from conftest import tiny_scene, with_changes
 from slumplab.cli import main
 from slumplab.scene import parse_yaml
 
@@ -29,14 +29,7 @@ tiny = tiny_scene
 
 
 def incline(**changes) -> dict:
-    d = copy.deepcopy(INCLINE)
-    for dotted, v in changes.items():
-        node = d
-        keys = dotted.split("__")
-        for k in keys[:-1]:
-            node = node[k]
-        node[keys[-1]] = v
-    return d
+    return with_changes(copy.deepcopy(INCLINE), **changes)
 
 
 # ---- cases: (id, what, content, key that the error line must name) --------------------------
