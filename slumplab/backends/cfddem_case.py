@@ -21,7 +21,7 @@ from slumpcore import G
 from . import openfoam as of
 from .liggghts import hard_particles, index_variables
 
-__all__ = ["CaseSpec", "Patch", "write_case", "run_case", "random_grains", "lattice_grains",
+__all__ = ["CaseSpec", "Patch", "gravity_unit", "write_case", "run_case", "random_grains", "lattice_grains",
            "SOLVER", "TEMPLATES", "CfdDemError"]
 
 TEMPLATES = of.REPO / "cfddem_cases" / "templates"
@@ -33,8 +33,8 @@ CfdDemError = of.FoamError
 class Patch:
     """Boundary of one side of the box.
 
-    kind : ``wall`` (no slip, zero-gradient p), ``cyclic`` (periodic; both sides of an axis),
-    ``inlet`` (fixed velocity ``velocity``, zero-gradient p) or ``outlet`` (p = 0, zero-gradient
+    kind : ``wall`` (no slip, zero-gradient p), ``slip`` (a frictionless lid: no normal flow, no
+    shear), ``cyclic`` (periodic; both sides of an axis), ``inlet`` (fixed velocity ``velocity``, zero-gradient p) or ``outlet`` (p = 0, zero-gradient
     U with backflow held at zero).
     """
 
@@ -60,6 +60,11 @@ class CaseSpec:
     rho_f: float = 1000.0
     nu_f: float = 1e-6
     g: float = G
+    #: direction of gravity (a vector; its length is ignored, ``g`` is the magnitude): (0, 0, -1)
+    #: by default, (sin theta, 0, -cos theta) in a cell tilted by theta.  The fluid solves for p
+    #: less its hydrostatic part rho g.x, so in a cell periodic along the slope the liquid carries
+    #: the mean pressure gradient of a closed tilted tank and is driven only by the grains.
+    gravity_direction: tuple = (0.0, 0.0, -1.0)
     patches: dict = field(default_factory=dict)
     dt_dem: float = 1e-5
     coupling_interval: int = 10
@@ -150,6 +155,8 @@ def lattice_grains(lo, hi, d: float, spacing: float, jitter: float = 0.0,
 def _boundary_u(p: Patch) -> dict:
     if p.kind == "cyclic":
         return {"type": "cyclic"}
+    if p.kind == "slip":
+        return {"type": "slip"}
     if p.kind == "inlet":
         return {"type": "fixedValue", "value": of.Raw("uniform " + of.value(tuple(map(float, p.velocity))))}
     if p.kind == "outlet":
@@ -176,7 +183,7 @@ def _mesh_patches(spec: CaseSpec) -> dict:
                 raise ValueError(f"patch {name} is cyclic but {other} is not")
             out[name] = {"type": "cyclic", "neighbourPatch": other, "sides": [name]}
         else:
-            out[name] = {"type": "wall" if p.kind == "wall" else "patch", "sides": [name]}
+            out[name] = {"type": "wall" if p.kind in ("wall", "slip") else "patch", "sides": [name]}
     return out
 
 
@@ -233,7 +240,7 @@ def _write_fluid_side(case: Path, spec: CaseSpec) -> None:
     of.write_foam_file(case / "constant" / "transportProperties", "dictionary", "transportProperties",
                        {"rho": float(spec.rho_f), "nu": float(spec.nu_f)})
     of.write_foam_file(case / "constant" / "g", "uniformDimensionedVectorField", "g",
-                       {"dimensions": of.Raw("[0 1 -2 0 0 0 0]"), "value": (0.0, 0.0, -float(spec.g))})
+                       {"dimensions": of.Raw("[0 1 -2 0 0 0 0]"), "value": tuple(float(spec.g * c) for c in gravity_unit(spec))})
     of.write_foam_file(case / "constant" / "couplingProperties", "dictionary", "couplingProperties",
                        _coupling_properties(spec))
     for name, dims, bc in (("U", "[0 1 -1 0 0 0 0]", _boundary_u), ("p", "[0 2 -2 0 0 0 0]", _boundary_p)):
@@ -241,6 +248,15 @@ def _write_fluid_side(case: Path, spec: CaseSpec) -> None:
                            name, {"dimensions": of.Raw(dims),
                                   "internalField": of.Raw("uniform (0 0 0)" if name == "U" else "uniform 0"),
                                   "boundaryField": {s: bc(spec.patch(s)) for s, _, _ in _SIDES}})
+
+
+def gravity_unit(spec: CaseSpec) -> np.ndarray:
+    """The unit vector of gravity of ``spec`` (``gravity_direction`` normalised)."""
+    v = np.asarray(spec.gravity_direction, float)
+    n = float(np.linalg.norm(v))
+    if not (v.shape == (3,) and np.isfinite(n) and n > 0):
+        raise ValueError(f"gravity_direction {spec.gravity_direction} must be a non-zero 3-vector")
+    return v / n
 
 
 def _generic_dem_files(spec: CaseSpec) -> dict[str, str]:
@@ -268,6 +284,7 @@ def _generic_dem_files(spec: CaseSpec) -> dict[str, str]:
         "pgrid": f'"{spec.dem_grid}"', "bc": f'"{" ".join(bc)}"', "dt": float(spec.dt_dem),
         "skin": max(0.1 * spec.d_mean, 1e-6), "E": float(spec.young_modulus), "nu": float(spec.poisson_ratio),
         "e": float(spec.restitution), "mu": float(spec.friction), "g": float(spec.g),
+        **dict(zip(("gx", "gy", "gz"), map(float, gravity_unit(spec)))),
         "integrate": int(spec.integrate), "hard": hard_particles(spec.young_modulus),
         "nthermo": max(1, int(round(write_interval / spec.dt_dem))),
         "ndump": max(1, int(round((spec.dump_interval or spec.end_time) / spec.dt_dem))),
