@@ -3,7 +3,9 @@
 * :func:`read_coupling_log`: ``postProcessing/coupling.dat``, one row per exchange;
 * :func:`coupling_balance`: the worst force and volume imbalance of the exchanges;
 * :func:`read_probes`: the pressure probes (kinematic pressure less hydrostatic);
-* :func:`basal_pressure_summary`: the basal excess pore pressure of a collapse.
+* :func:`basal_pressure_summary`: the basal excess pore pressure of a collapse;
+* :func:`fluid_layers`: layer-averaged fluid fields of a cell periodic in x and y (an immersed
+  incline), with the drag on the grains per unit volume.
 """
 from __future__ import annotations
 
@@ -14,7 +16,7 @@ from typing import Sequence
 import numpy as np
 
 __all__ = ["CouplingLog", "read_coupling_log", "coupling_balance", "read_probes",
-           "basal_pressure_summary"]
+           "basal_pressure_summary", "fluid_layers"]
 
 
 @dataclass
@@ -108,3 +110,38 @@ def basal_pressure_summary(t: np.ndarray, p_kinematic: np.ndarray, rho_f: float,
            "min_normalized": (excess[after].min(axis=0) / weight).tolist(),
            "max_normalized": (excess[after].max(axis=0) / weight).tolist()}
     return out, np.column_stack([t, excess])
+
+
+def fluid_layers(case: str | Path, cells: Sequence[int], height: float, rho_f: float,
+                 t_from: float = 0.0) -> "pd.DataFrame":
+    """Fluid fields of a uniform block mesh averaged over x and y, one row per cell layer in z,
+    and over the written times >= ``t_from`` (an immersed incline's steady window).
+
+    ``cells``: (nx, ny, nz) of the block mesh (blockMesh numbers x fastest, then y, then z);
+    ``height``: its z extent from z = 0.  Columns: ``z`` (layer centre), ``eps``, ``U`` (the
+    down-slope interstitial velocity), ``f_drag`` (the fluid's drag on the grains along x per
+    unit volume, rho_f (Kf U - KfUs) [N/m^3]), ``n_times``.  Needs the solver's Kf and KfUs
+    fields (written since they were made AUTO_WRITE).
+    """
+    import pandas as pd
+
+    from .foam import read_field, time_dirs
+
+    nx, ny, nz = (int(c) for c in cells)
+    times = [(t, p) for t, p in time_dirs(case) if t >= t_from - 1e-12 and (p / "Kf").is_file()]
+    if not times:
+        raise ValueError(f"{case}: no written time >= {t_from:g} s with the fields Kf and KfUs")
+    acc = {"eps": 0.0, "U": 0.0, "f_drag": 0.0}
+    for _, folder in times:
+        eps = np.broadcast_to(read_field(folder / "voidfraction"), (nx * ny * nz,))
+        U = np.broadcast_to(read_field(folder / "U"), (nx * ny * nz, 3))
+        Kf = np.broadcast_to(read_field(folder / "Kf"), (nx * ny * nz,))
+        KfUs = np.broadcast_to(read_field(folder / "KfUs"), (nx * ny * nz, 3))
+        layer = lambda a: np.asarray(a).reshape(nz, ny * nx).mean(axis=1)   # noqa: E731
+        acc["eps"] = acc["eps"] + layer(eps)
+        acc["U"] = acc["U"] + layer(U[:, 0])
+        acc["f_drag"] = acc["f_drag"] + layer(rho_f * (Kf * U[:, 0] - KfUs[:, 0]))
+    n = len(times)
+    dz = height / nz
+    return pd.DataFrame({"z": (np.arange(nz) + 0.5) * dz, "eps": acc["eps"] / n, "U": acc["U"] / n,
+                         "f_drag": acc["f_drag"] / n, "n_times": n})

@@ -51,7 +51,7 @@ from .cg import CoarseGrainer
 from .contacts import iter_contact_frames
 from .io import dump_files, iter_frames, read_scene
 
-__all__ = ["InclineProfiles", "incline_profiles", "bagnold_fit", "profile_columns", "bulk_mask", "bulk_points",
+__all__ = ["InclineProfiles", "incline_profiles", "immersed_balance", "bagnold_fit", "profile_columns", "bulk_mask", "bulk_points",
            "plot_incline_profiles", "plot_incline_flow", "save_incline_figures", "read_flow",
            "derive_profile"]
 
@@ -243,8 +243,14 @@ def _run_params(run: Path) -> dict:
 
 
 def incline_profiles(run: str | Path, n_blocks: int = 5, width_d: float = 1.0, dz_d: float = 0.25,
-                     margin_d: float = 4.0, max_frames: int | None = None) -> InclineProfiles:
-    """Coarse-grain the steady window of an incline run folder (see the module docstring)."""
+                     margin_d: float = 4.0, max_frames: int | None = None,
+                     rho_f: float = 0.0) -> InclineProfiles:
+    """Coarse-grain the steady window of an incline run folder (see the module docstring).
+
+    ``rho_f``: the density of a liquid that carries part of the weight by buoyancy (an immersed
+    incline), so that the weight check compares P with the buoyant weight (rho_s - rho_f) g
+    cos(theta) * integral of phi; 0 for a dry run.
+    """
     run = Path(run)
     prm = _run_params(run)
     d, rho_s, Lx, W = prm["d"], prm["rho_s"], prm["length"], prm["width"]
@@ -301,7 +307,7 @@ def incline_profiles(run: str | Path, n_blocks: int = 5, width_d: float = 1.0, d
     th = math.radians(prm["angle_deg"])
     above = gz >= zlo
     ph_a, z_a = prof["phi"].to_numpy()[above], gz[above]
-    weight = rho_s * G * math.cos(th) * float(np.sum(0.5 * (ph_a[1:] + ph_a[:-1]) * np.diff(z_a)))
+    weight = (rho_s - rho_f) * G * math.cos(th) * float(np.sum(0.5 * (ph_a[1:] + ph_a[:-1]) * np.diff(z_a)))
     p_lo = float(np.interp(zlo, gz, prof["P"].to_numpy()))
     bag = bagnold_fit(gz, prof["u"].to_numpy(), z_base, surface, d)
     block_mu = blocks_df[np.tile(mask, n_blocks)].groupby("block")["mu"].mean().to_numpy()
@@ -322,6 +328,61 @@ def incline_profiles(run: str | Path, n_blocks: int = 5, width_d: float = 1.0, d
         "bagnold": bag,
     }
     return InclineProfiles(profile=prof, blocks=blocks_df, info=info)
+
+
+def immersed_balance(prof: InclineProfiles, layers: pd.DataFrame, rho_f: float, eta_f: float) -> dict:
+    """The momentum balance of an immersed incline and its viscous numbers (adds columns).
+
+    In a closed tilted tank (the periodic cell), the down-slope force on the grains above a
+    height z is their buoyant weight, phi (rho_s - rho_f) g sin(theta) per unit volume, plus the
+    fluid's drag on them, ``f_drag`` of :func:`analysis.cfddem.fluid_layers`; the contacts carry
+    the rest.  So ``tau_c + tau_fluid = tan(theta) W_n`` at every depth of a steady layer, with
+    ``tau_fluid(z) = -integral_z^top f_drag`` (positive where the liquid holds the grains back)
+    and ``W_n(z) = (rho_s - rho_f) g cos(theta) integral_z^top phi`` the buoyant normal load,
+    which the contact pressure P carries when the excess pore pressure is zero.
+
+    Adds to ``prof.profile`` (and the J column to ``prof.blocks``): ``J = eta_f gamma_dot / P``,
+    ``tau_fluid``, ``W_n`` and ``mu_mixture = (tau + tau_fluid) / P``.  Returns the bulk means:
+    ``J_bulk``, ``mu_mixture_bulk``, ``fluid_shear_share`` (tau_fluid / (tau + tau_fluid)),
+    ``buoyant_load_ratio`` (P / W_n), ``balance_ratio`` ((tau + tau_fluid) / (W_n tan theta)).
+    """
+    info, pf = prof.info, prof.profile
+    z = pf["z"].to_numpy()
+    th = math.radians(info["angle_deg"])
+    rho_s = info["rho_s"]
+    phi = np.nan_to_num(pf["phi"].to_numpy())
+    # integrals from the top of the CG grid down to z (trapezoid, cumulative from above)
+    def from_top(f):
+        seg = 0.5 * (f[1:] + f[:-1]) * np.diff(z)
+        return np.concatenate([np.cumsum(seg[::-1])[::-1], [0.0]])
+    W_n = (rho_s - rho_f) * G * math.cos(th) * from_top(phi)
+    zl, fl = layers["z"].to_numpy(), layers["f_drag"].to_numpy()
+    # the drag profile is piecewise constant per cell layer: integrate it exactly from the top
+    dzl = float(zl[1] - zl[0]) if len(zl) > 1 else float(2 * zl[0])
+    top = zl[-1] + dzl / 2
+    cum_above = np.concatenate([np.cumsum((fl * dzl)[::-1])[::-1], [0.0]])   # at layer bottoms
+    bottoms = np.concatenate([zl - dzl / 2, [top]])
+    tau_fluid = -np.interp(z, bottoms, cum_above)
+    P, tau, gdot = pf["P"].to_numpy(), pf["tau"].to_numpy(), pf["gamma_dot"].to_numpy()
+    ok = (P > 0) & np.isfinite(pf["mu"].to_numpy())
+    with np.errstate(invalid="ignore", divide="ignore"):
+        pf["J"] = np.where(ok, eta_f * np.abs(gdot) / np.where(ok, P, 1.0), np.nan)
+        pf["tau_fluid"] = tau_fluid
+        pf["W_n"] = W_n
+        pf["mu_mixture"] = np.where(ok, (tau + tau_fluid) / np.where(ok, P, 1.0), np.nan)
+        bl = prof.blocks
+        okb = bl["P"].to_numpy() > 0
+        bl["J"] = np.where(okb, eta_f * np.abs(bl["gamma_dot"].to_numpy()) / np.where(okb, bl["P"], 1.0),
+                           np.nan)
+    mask = (z >= info["bulk_z_lo"]) & (z <= info["bulk_z_hi"]) & ok
+    b = pf[mask]
+    out = {"J_bulk": float(b["J"].mean()), "mu_mixture_bulk": float(b["mu_mixture"].mean()),
+           "fluid_shear_share": float((b["tau_fluid"] / (b["tau"] + b["tau_fluid"])).mean()),
+           "buoyant_load_ratio": float((b["P"] / b["W_n"]).mean()),
+           "balance_ratio": float(((b["tau"] + b["tau_fluid"]) / (b["W_n"] * math.tan(th))).mean()),
+           "stokes_bulk": float((rho_s * np.abs(b["gamma_dot"]) * info["d"] ** 2 / eta_f).mean())}
+    info.update(out)
+    return out
 
 
 def bulk_points(prof: InclineProfiles, spacing_d: float = 1.0, invariant: bool = False) -> dict:

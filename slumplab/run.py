@@ -116,7 +116,11 @@ def _done_line(s: dict, run: Path) -> str:
     if s["geometry"] == "incline":
         return (f"  done: bulk mu = {s['mu_bulk']:.4f} vs tan theta = {s['tan_theta']:.4f} "
                 f"({100 * s['mu_error']:+.2f} %), I = {s['I_bulk']:.3f}, phi = {s['phi_bulk']:.3f}, "
-                f"Bagnold R2 = {s['bagnold']['r2']:.3f}, wall {s['wall_time_s']:.0f} s -> {run}/summary.json")
+                f"Bagnold R2 = {s['bagnold']['r2']:.3f}"
+                + (f", J = {s['J_bulk']:.3g}, liquid's share of the shear {100 * s['fluid_shear_share']:.1f} %, "
+                   f"(contact + liquid shear) / (tan theta x buoyant load) = {s['balance_ratio']:.3f}"
+                   if "J_bulk" in s else "")
+                + f", wall {s['wall_time_s']:.0f} s -> {run}/summary.json")
     return (f"  done: runout (L-L0)/L0 = {s['runout_normalized']:.3f}, H/L0 = "
             f"{s['final_height_normalized']:.3f}, phi0 = {s['initial_volume_fraction']:.4f}, "
             f"wall {s['wall_time_s']:.0f} s -> {run}/summary.json")
@@ -271,7 +275,20 @@ def _analyse_incline(run: Path, scene: Scene, plan: Plan, record: EngineRecord, 
         fl = df[df["type"] == 1]
         counts.append(int(len(fl)))
         masses.append(float(fl["mass"].sum()))
-    prof = incline_profiles(run, n_blocks=min(5, len(files)))
+    immersed = "eta_f" in record.values
+    rho_f = record.values["rho_f"] if immersed and plan.includes("buoyancy") else 0.0
+    prof = incline_profiles(run, n_blocks=min(5, len(files)), rho_f=rho_f)
+    extra = {}
+    if immersed:
+        from analysis.cfddem import fluid_layers
+        from analysis.incline import immersed_balance
+        case = record.values["case"]
+        layers = fluid_layers(case, record.summary["cells"], record.values["lid"], record.values["rho_f"],
+                              t_from=record.values["sample_start"])
+        layers.to_csv(run / "fluid_layers.csv", index=False)
+        extra = immersed_balance(prof, layers, rho_f, record.values["eta_f"])
+        extra["fluid_shear_share_note"] = ("the liquid's share of the shear (its drag on the grains "
+                                           "integrated from the top); mu_bulk is the contacts' alone")
     prof.profile.to_csv(run / "incline_profiles.csv", index=False)
     prof.blocks.to_csv(run / "incline_blocks.csv", index=False)
     flow = read_flow(run / "flow.txt")
@@ -296,7 +313,7 @@ def _analyse_incline(run: Path, scene: Scene, plan: Plan, record: EngineRecord, 
         "mu_inv_bulk": info["mu_inv_bulk"], "mu_pairdump_bulk": info["mu_pairdump_bulk"],
         "stress_source": info["stress_source"], "I_bulk": info["I_bulk"], "phi_bulk": info["phi_bulk"],
         "u_surface": info["u_surface"], "weight_ratio": info["weight_ratio"], "bagnold": info["bagnold"],
-        "bulk_z_m": [info["bulk_z_lo"], info["bulk_z_hi"]], "grain_diameter_m": d}
+        "bulk_z_m": [info["bulk_z_lo"], info["bulk_z_hi"]], "grain_diameter_m": d, **extra}
 
 
 _ANALYSES = {"grains": _analyse_grains, "foam": _analyse_foam, "incline": _analyse_incline}

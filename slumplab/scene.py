@@ -18,7 +18,7 @@ import yaml
 
 from slumpcore import FLUIDS, rayleigh_time
 
-__all__ = ["Scene", "SceneError", "load_scene", "parse_yaml", "scene_from_dict", "FLUIDS", "EFFECTS", "DEFAULTS",
+__all__ = ["Scene", "SceneError", "load_scene", "parse_yaml", "scene_from_dict", "FLUIDS", "EFFECTS", "DEFAULTS", "is_liquid",
            "INCLINE_DEFAULTS", "GEOMETRIES", "INCLINE_ANGLE_WINDOW", "CONTINUUM_DEFAULTS"]
 
 
@@ -115,6 +115,22 @@ INCLINE_DEFAULTS: dict[str, Any] = {
 #: rough base: below ~20 deg a layer 10-40 d deep stops (theta_stop(h)), above ~30 deg it accelerates
 #: without bound (Silbert et al. 2001, PRE 64 051302; GDR MiDi 2004, EPJE 14 341).
 INCLINE_ANGLE_WINDOW = (20.0, 30.0)
+
+#: Inclination window of an immersed incline (a liquid scene) [deg]: under a viscous liquid
+#: steady flows exist between atan(mu_1) and atan(mu_2) of mu(J), about 18 to 35 deg for glass
+#: beads (Cassar et al. 2005, Phys. Fluids 17 103301; Boyer et al. 2011: mu_1 0.32, mu_2 0.7),
+#: and the low-J end of the calibration sits near atan(mu_1).
+IMMERSED_INCLINE_ANGLE_WINDOW = (15.0, 35.0)
+
+#: The coupled solver's fidelity keys of an immersed incline (a scene whose fluid is a liquid:
+#: not none or air; merged under its ``fidelity`` so that dry incline scenes keep their YAML).
+#: As in a collapse (DEFAULTS), except the bed stabilisation, off: the closures must be measured
+#: without artificial terms (issue 12), so the coupling interval is held below the bed's own
+#: stability limit instead.
+IMMERSED_INCLINE_FIDELITY: dict[str, Any] = {
+    "cell_size": 3.0, "smoothing_length": 2.5, "coupling_interval": None, "drag_law": "DiFelice",
+    "bed_stabilisation": 0.0,
+}
 
 #: Defaults of the optional ``continuum:`` block of a collapse scene (the mu(I) continuum engine,
 #: slumplab/engines/continuum.py).  The block is stored only when the scene gives it, so scenes without it
@@ -568,15 +584,24 @@ PACKING_PROTOCOLS = ("rain", "sediment")
 DRAG_LAWS = ("DiFelice", "Beetstra", "Gidaspow")
 
 
-def _check_engine_fidelity(d: dict) -> None:
-    """The engines' fidelity keys.  CFD-DEM: cells of 2-20 d (the void fraction needs cells of about 3 d or
+def _check_cfddem_fidelity(d: dict) -> None:
+    """The CFD-DEM fidelity keys: cells of 2-20 d (the void fraction needs cells of about 3 d or
     more; 2 d is the stress-tested minimum), smoothing 1-10 d, coupling interval >= 1 DEM step
-    (its upper limit depends on the grains and fluid: slumplab.cfddem.max_coupling_interval)."""
+    (its upper limit depends on the grains and fluid: slumplab.cfddem.max_coupling_interval),
+    the drag law and the bed stabilisation c."""
     _num(d, "fidelity.cell_size", 2.0, 20.0, lo_open=False)
     _num(d, "fidelity.smoothing_length", 1.0, 10.0, lo_open=False)
     if d["fidelity"]["coupling_interval"] is not None:
         _num(d, "fidelity.coupling_interval", 1, 100000, lo_open=False, integer=True)
     _choice(d["fidelity"]["drag_law"], "fidelity.drag_law", DRAG_LAWS)
+    # c < 1 under-stabilises the 1D bed mode (stable only for c > (G - beta) / (2 beta)); c > 4
+    # only adds lag
+    _num(d, "fidelity.bed_stabilisation", 0.0, 4.0, lo_open=False)
+
+
+def _check_engine_fidelity(d: dict) -> None:
+    """The engines' fidelity keys: CFD-DEM (:func:`_check_cfddem_fidelity`) and the continuum's."""
+    _check_cfddem_fidelity(d)
     _num(d, "fidelity.cells_across_length", 4, 400, lo_open=False, integer=True)
     _num(d, "fidelity.eta_max_factor", 10.0, 1e7, lo_open=False)
     f = {"fidelity": {**CONTINUUM_FIDELITY, **d["fidelity"]}}
@@ -590,9 +615,6 @@ def _check_engine_fidelity(d: dict) -> None:
     if not isinstance(f["fidelity"]["momentum_predictor"], bool):
         raise SceneError("fidelity.momentum_predictor", f["fidelity"]["momentum_predictor"], "true or false")
     _num(f, "fidelity.pressure_tolerance", 1e-14, 1e-3, lo_open=False)
-    # c < 1 under-stabilises the 1D bed mode (stable only for c > (G - beta) / (2 beta)); c > 4
-    # only adds lag
-    _num(d, "fidelity.bed_stabilisation", 0.0, 4.0, lo_open=False)
 
 
 def _check_identity(d: dict) -> None:
@@ -670,12 +692,30 @@ def _common_checks(d: dict) -> None:
     _check_fluid(d)
 
 
+def is_liquid(fluid: Any) -> bool:
+    """True for a scene ``fluid`` that is a liquid for the scene format: anything but none, air
+    and a mapping lighter than 10 kg/m^3 (the planner still decides which of its effects count)."""
+    if isinstance(fluid, str):
+        return fluid not in ("none", "air")
+    if isinstance(fluid, Mapping):
+        rho = fluid.get("density")
+        return not (isinstance(rho, (int, float)) and rho < 10.0)
+    return False
+
+
 def _incline_scene(raw: Mapping) -> Scene:
-    """Validate a ``geometry: incline`` scene (see :data:`INCLINE_DEFAULTS`)."""
-    d = _merge(INCLINE_DEFAULTS, raw, "")
+    """Validate a ``geometry: incline`` scene (see :data:`INCLINE_DEFAULTS`); in a liquid
+    (:func:`is_liquid`) with the coupled solver's keys :data:`IMMERSED_INCLINE_FIDELITY` and the
+    angle window :data:`IMMERSED_INCLINE_ANGLE_WINDOW`."""
+    immersed = is_liquid(raw.get("fluid", INCLINE_DEFAULTS["fluid"])) if isinstance(raw, Mapping) else False
+    defaults = INCLINE_DEFAULTS
+    if immersed:
+        defaults = copy.deepcopy(INCLINE_DEFAULTS)
+        defaults["fidelity"].update(IMMERSED_INCLINE_FIDELITY)
+    d = _merge(defaults, raw, "")
     _common_checks(d)
     dg = d["grains"]["diameter"]
-    lo, hi = INCLINE_ANGLE_WINDOW
+    lo, hi = IMMERSED_INCLINE_ANGLE_WINDOW if immersed else INCLINE_ANGLE_WINDOW
     _num(d, "incline.angle_deg", lo, hi, lo_open=False)
     depth = _num(d, "incline.depth", 0.0, 10.0)
     length = _num(d, "incline.length", 0.0, 10.0)
@@ -704,6 +744,8 @@ def _incline_scene(raw: Mapping) -> Scene:
     del te
     _num(d, "fidelity.timestep_factor", 0.0, 0.3)
     _num(d, "fidelity.stiffness_factor", *STIFFNESS_FACTOR, lo_open=False)
+    if immersed:
+        _check_cfddem_fidelity(d)
     _check_allow_large(d)
     _check_stiffness(d, depth, 0.58, "incline.depth")
     _check_output_interval(d, dg)

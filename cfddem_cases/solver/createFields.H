@@ -80,7 +80,10 @@ volScalarField eps
     epsTypes
 );
 
-// Semi-implicit drag sink of the fluid: -Kf U + KfUs (kinematic)
+// Semi-implicit drag sink of the fluid: -Kf U + KfUs (kinematic).  Written
+// with the fields: rho (Kf U - KfUs) is the drag on the grains per unit
+// volume, whose depth profile is the fluid's share of the shear stress in an
+// immersed incline (analysis.cfddem.fluid_layers)
 volScalarField Kf
 (
     IOobject
@@ -89,7 +92,7 @@ volScalarField Kf
         runTime.timeName(),
         mesh,
         IOobject::NO_READ,
-        IOobject::NO_WRITE
+        IOobject::AUTO_WRITE
     ),
     mesh,
     dimensionedScalar("zero", inv(dimTime), Zero),
@@ -104,7 +107,7 @@ volVectorField KfUs
         runTime.timeName(),
         mesh,
         IOobject::NO_READ,
-        IOobject::NO_WRITE
+        IOobject::AUTO_WRITE
     ),
     mesh,
     dimensionedVector("zero", dimAcceleration, Zero),

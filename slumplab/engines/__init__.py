@@ -61,16 +61,20 @@ class EngineRecord:
 
 #: engine name -> module (imported on first use: an engine's solver need not be built for another)
 ENGINES = {"dem": "slumplab.engines.dem", "incline": "slumplab.engines.incline",
-           "cfddem": "slumplab.engines.cfddem", "continuum": "slumplab.engines.continuum"}
+           "cfddem": "slumplab.engines.cfddem", "continuum": "slumplab.engines.continuum",
+           "immersed_incline": "slumplab.engines.immersed_incline"}
 
 
 def engine_for(scene, plan) -> ModuleType:
-    """The engine module that runs ``scene`` under ``plan`` (incline scenes run the incline
-    engine, the others the plan's engine)."""
-    name = "incline" if scene.geometry == "incline" else plan.engine
-    if name == "incline" and plan.engine != "dem":
-        raise EngineRefused(f"engine '{plan.engine}' does not run incline scenes (geometry: "
-                            "incline); use engine: dem or auto")
+    """The engine module that runs ``scene`` under ``plan``: incline scenes run the incline
+    engine (dry) or, with the plan's engine cfddem, the immersed incline; the others the plan's
+    engine."""
+    name = plan.engine
+    if scene.geometry == "incline":
+        name = {"dem": "incline", "cfddem": "immersed_incline"}.get(plan.engine)
+        if name is None:
+            raise EngineRefused(f"engine '{plan.engine}' does not run incline scenes (geometry: "
+                                "incline); use engine: dem, cfddem or auto")
     return importlib.import_module(ENGINES[name])
 
 
@@ -80,7 +84,7 @@ def check_effects(engine: ModuleType, plan) -> None:
     missing = [e for e in plan.effects if e not in engine.EFFECTS]
     if missing:
         e = missing[0]
-        others = [n for n, mod in ENGINES.items() if n not in (engine.NAME, "incline")
+        others = [n for n, mod in ENGINES.items() if n not in (engine.NAME, "incline", "immersed_incline")
                   and e in importlib.import_module(mod).EFFECTS]
         way = f"engine: {' or '.join(others)}" if others else "no engine models it yet"
         raise EngineRefused(
