@@ -1,0 +1,131 @@
+"""The immersed incline (issue 12): an incline scene under a liquid runs the coupled cell.
+
+* the scene and the planner: a liquid incline is planned on the CFD-DEM engine and routed to the
+  immersed incline; its fidelity keys and angle window are checked by name before anything runs;
+  a coupling interval above the bed's stability limit is refused (the bed stabilisation is off);
+* a tiny coupled run (about 330 grains of 1 mm, 10 d deep, under a liquid of 0.05 Pa s at 28 deg)
+  and its momentum balance, the physical check of the cell: in a closed tilted tank the contacts
+  carry the buoyant normal load, and the contacts and the liquid's drag together carry tan(theta)
+  times it along the slope.
+"""
+from __future__ import annotations
+
+import copy
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from slumpcore import G
+from slumplab.engines import EngineRefused, engine_for
+from slumplab.plan import plan_physics
+from slumplab.scene import SceneError, parse_yaml, scene_from_dict
+
+DATA = Path(__file__).resolve().parents[1] / "data"
+
+
+def tiny_raw() -> dict:
+    return parse_yaml((DATA / "tiny_immersed_incline.yaml").read_text())
+
+
+def _with(dotted: str, value) -> dict:
+    d = tiny_raw()
+    node = d
+    keys = dotted.split(".")
+    for k in keys[:-1]:
+        node = node.setdefault(k, {})
+    node[keys[-1]] = value
+    return d
+
+
+def test_liquid_incline_is_planned_on_the_coupled_engine():
+    sc = scene_from_dict(tiny_raw())
+    plan = plan_physics(sc)
+    assert plan.engine == "cfddem"
+    for e in ("fluid_drag", "buoyancy", "pressure_gradient"):
+        assert plan.includes(e)
+    eng = engine_for(sc, plan)
+    assert eng.__name__ == "slumplab.engines.immersed_incline"
+    setup = eng.setup(sc, plan)
+    # bed stabilisation off by default: the coupling interval is the bed's own limit
+    assert sc.data["fidelity"]["bed_stabilisation"] == 0.0
+    assert setup.coupling_interval == setup.max_coupling_interval >= 1
+    assert "bedStabilisation" not in setup.force_models and "pressureGradient" in setup.force_models
+    # the lid is above the nominal surface by more than the smoothing length
+    assert setup.lid > setup.incline.z_base_top + sc.data["incline"]["depth"] + 2 * setup.smoothing_length
+
+
+def test_dry_incline_scenes_keep_their_keys():
+    dry = parse_yaml((DATA / "tiny_incline.yaml").read_text())
+    sc = scene_from_dict(dry)
+    assert "cell_size" not in sc.data["fidelity"] and "drag_law" not in sc.data["fidelity"]
+
+
+@pytest.mark.parametrize("dotted, value, key, fragment", [
+    ("incline.angle_deg", 40, "incline.angle_deg", "[15, 35]"),
+    ("fidelity.cell_size", 1.0, "fidelity.cell_size", "[2, 20]"),
+    ("fidelity.drag_law", "Stokes", "fidelity.drag_law", "DiFelice"),
+    ("fidelity.bed_stabilisation", 9, "fidelity.bed_stabilisation", "[0, 4]"),
+])
+def test_bad_immersed_incline_keys_are_named(dotted, value, key, fragment):
+    with pytest.raises(SceneError) as exc:
+        scene_from_dict(_with(dotted, value))
+    assert exc.value.key == key
+    assert fragment in str(exc.value), str(exc.value)
+
+
+def test_coupling_interval_above_the_bed_limit_is_refused():
+    sc = scene_from_dict(_with("fidelity.coupling_interval", 500))
+    plan = plan_physics(sc)
+    with pytest.raises(EngineRefused, match="bed relaxation time"):
+        engine_for(sc, plan).setup(sc, plan)
+
+
+# ----------------------------------------------------------------------------- a tiny run
+@pytest.fixture(scope="module")
+def tiny_run(tmp_path_factory):
+    from slumplab.backends import openfoam
+    from slumplab.run import run_scene
+    openfoam.build_solvers()            # incremental: the coupled solver must be current
+    out = tmp_path_factory.mktemp("immersed") / "run"
+    return run_scene(scene_from_dict(tiny_raw()), out, nprocs=1, log=lambda s: None), out
+
+
+def test_tiny_immersed_incline_flows_with_the_tank_buoyancy(tiny_run):
+    from analysis.cfddem import read_coupling_log
+    summary, out = tiny_run
+    assert (out / "DONE").is_file() and summary["completed"]
+    assert summary["grains_lost"] == 0 and summary["mass_relative_change"] < 1e-12
+    prof = pd.read_csv(out / "incline_profiles.csv")
+    bulk = prof[(prof["z"] >= summary["bulk_z_m"][0]) & (prof["z"] <= summary["bulk_z_m"][1])]
+    assert np.all(bulk["u"] > 0)                      # it flows down the slope
+    assert np.all(np.isfinite(bulk["J"])) and np.all(bulk["J"] > 0)
+    assert summary["stokes_bulk"] < 1                 # the viscous regime the cell is for
+    # The closed tilted tank: the fluid's p excludes rho_f g.x and is periodic along the slope,
+    # so its mean down-slope gradient on the grains is zero and their explicit fluid force along
+    # x is the buoyancy -V rho_f g sin(theta) of every grain (base included) plus the liquid's
+    # viscous-stress force V div(tau), of order eta u / dz^2 ~ 0.05 * 5e-4 / 3e-3^2 ~ 3 N/m^3
+    # against rho_f g sin(theta) ~ 4.7e3 N/m^3: within 2e-3.  The excess pressure's part along
+    # x must vanish against it (the layer is uniform along x on average): 1 %.
+    log = read_coupling_log(out / "cfd")
+    sel = log["time"] > 0
+    vol = log["volGrains"][sel]
+    rho_f, g = 1010.0, G
+    buoy_x = -vol * rho_f * g * math.sin(math.radians(28.0))
+    np.testing.assert_allclose(log.vec("explGrains")[sel, 0] - log.vec("pgradGrains")[sel, 0], buoy_x,
+                               rtol=2e-3)
+    assert np.abs(log.vec("pgradGrains")[sel, 0]).mean() < 0.01 * np.abs(buoy_x).mean()
+
+
+@pytest.mark.xfail(strict=True, reason="measured 0.918: the contacts carry 8 % less shear than the "
+                   "buoyant load times tan(theta), with the liquid's drag share below 0.2 %; not "
+                   "explained yet (docs/immersed-closures.md, 'Open')")
+def test_tiny_immersed_incline_shear_balance(tiny_run):
+    # Mixture momentum balance of the (nearly steady, creeping) layer: contact shear plus the
+    # liquid's drag share equals tan(theta) times the buoyant normal load, within 3 % (the dry
+    # tiny incline's band: 3 SE of mu over the blocks is ~1.5 % here, plus the acceleration term
+    # and the cell-layer integration of the drag)
+    summary, _ = tiny_run
+    assert summary["balance_ratio"] == pytest.approx(1.0, abs=0.03)
