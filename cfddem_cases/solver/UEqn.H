@@ -1,8 +1,11 @@
 // Fluid momentum (set II of Zhou et al. 2010, kinematic, hydrostatic part
 // of the pressure taken out):
 //   d(eps U)/dt + div(eps phi U) - div(eps nu (grad U + grad U^T))
-//     = -eps grad p - Kf U + KfUs
-// with the drag sink -Kf U implicit (semi-implicit momentum exchange).
+//     = -eps grad p + eps a - Kf U + KfUs
+// with the drag sink -Kf U implicit (semi-implicit momentum exchange) and
+// eps a the imposed mean pressure gradient (fluidAcceleration).  eps a is a
+// source of UEqn, not of the predictor's right-hand side only, so that it
+// is part of UEqn.H() and so of the flux the pressure equation corrects.
 
 fvVectorMatrix UEqn
 (
@@ -12,7 +15,7 @@ fvVectorMatrix UEqn
   - fvc::div(eps*nu*dev2(T(fvc::grad(U))))
   + fvm::Sp(Kf, U)
  ==
-    KfUs
+    KfUs + eps*fluidAcceleration
 );
 
 UEqn.relax();

@@ -11,15 +11,19 @@ Description
     LIGGGHTS (library_cfd_coupling.h; fixes couple/cfd mpi and
     couple/cfd/force/implicit) on a duplicate of MPI_COMM_WORLD.
 
-    Fluid (kinematic, p = p_t/rho - g.x the pressure less its hydrostatic
-    part):
+    Fluid (kinematic, p = p_t/rho - g.x + a.x the pressure less its
+    hydrostatic part and less an optional imposed uniform mean gradient
+    -rho a, a = fluidAcceleration of couplingProperties, default zero):
         d(eps)/dt + div(eps U) = 0
-        d(eps U)/dt + div(eps U U) - div(eps tau) = -eps grad p - Kf (U - Us)
+        d(eps U)/dt + div(eps U U) - div(eps tau)
+            = -eps grad p + eps a - Kf (U - Us)
     Grain:
         m dv/dt = m g + F_contact + beta (u_f - v) - V grad p_t + V div tau
-    The drag is implicit on both sides (fluid: fvm::Sp; grain: LIGGGHTS
-    applies Ksl (u_f - v) with its current v every DEM step); buoyancy is
-    carried by -V grad p_t only.  See docs/validation-cfddem.md.
+    with grad p_t = rho (grad p + g - a), so both phases feel the imposed
+    gradient (a periodic cell can be driven by it).  The drag is implicit on
+    both sides (fluid: fvm::Sp; grain: LIGGGHTS applies Ksl (u_f - v) with
+    its current v every DEM step); buoyancy is carried by -V grad p_t only.
+    See docs/validation-cfddem.md.
 
     Run in the case folder: constant/couplingProperties, constant/
     transportProperties (rho, nu), constant/g and the LIGGGHTS input.
@@ -54,6 +58,15 @@ int main(int argc, char *argv[])
     autoPtr<cfdDemCoupling> coupling
     (
         new cfdDemCoupling(mesh, rho, nu, g.value())
+    );
+
+    // Imposed mean pressure gradient -rho a (kinematic: the fluid's body
+    // force eps a); the coupling hands g - a to the grains' force models
+    const dimensionedVector fluidAcceleration
+    (
+        "fluidAcceleration",
+        dimAcceleration,
+        coupling->fluidAcceleration()
     );
 
     // The fluid steps one coupling interval at a time
@@ -100,7 +113,7 @@ int main(int argc, char *argv[])
 
         if (runTime.writeTime())
         {
-            pTotal = rho*(p + (g & mesh.C()));
+            pTotal = rho*(p + ((g - fluidAcceleration) & mesh.C()));
         }
         runTime.write();
 

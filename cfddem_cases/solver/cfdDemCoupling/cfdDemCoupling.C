@@ -51,6 +51,10 @@ Foam::cfdDemCoupling::cfdDemCoupling
     rho_(rho.value()),
     mu_(rho.value()*nu.value()),
     g_(g),
+    fluidAcceleration_
+    (
+        dict_.getOrDefault<vector>("fluidAcceleration", Zero)
+    ),
     nDem_(dict_.get<label>("couplingInterval")),
     epsMin_(dict_.getOrDefault<scalar>("epsMin", 0.2)),
     forces_(),
@@ -133,7 +137,16 @@ void Foam::cfdDemCoupling::selectForceModels()
                 << "forceModels lists " << names[i] << " twice"
                 << exit(FatalIOError);
         }
-        forces_.set(i, couplingForce::New(names[i], dict_, rho_, g_));
+        // The grains see the total pressure p_t = rho (p + (g - a).x): its
+        // uniform part balances g - a, not g, when a mean gradient is imposed
+        forces_.set
+        (
+            i,
+            couplingForce::New
+            (
+                names[i], dict_, rho_, g_ - fluidAcceleration_
+            )
+        );
         if (forces_[i].buoyant())
         {
             ++nBuoyant;
@@ -197,6 +210,11 @@ void Foam::cfdDemCoupling::createDem()
     Info<< "Creating LIGGGHTS from " << input << endl;
     dem_.reset(new liggghtsWrapper(demComm_, input, casePath/"log.liggghts"));
 
+    if (mag(fluidAcceleration_) > 0)
+    {
+        Info<< "Imposed fluid acceleration (mean pressure gradient / rho) "
+            << fluidAcceleration_ << " m/s^2" << endl;
+    }
     Info<< "LIGGGHTS: " << dem_->nGrains() << " grains, DEM time step "
         << dem_->timeStep() << " s, " << nDem_ << " DEM steps per fluid step"
         << nl << "Forces on grains: drag (implicit Ksl)";

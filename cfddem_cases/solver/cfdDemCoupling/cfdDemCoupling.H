@@ -37,6 +37,7 @@ Usage
         cutOff          3;
     }
     epsMin            0.2;
+    fluidAcceleration (0 0 0);
     forceModels
     (
         pressureGradient
@@ -61,9 +62,16 @@ Usage
         dragModel         | see Foam::dragModel              | yes      |
         voidFractionModel | see Foam::voidFractionModel      | yes      |
         epsMin            | floor of eps seen by the fluid   | no       | 0.2
+        fluidAcceleration | imposed mean pressure gradient a [m/s^2] | no | (0 0 0)
         forceModels       | see Foam::couplingForce          | yes      |
         demEvents         | LIGGGHTS commands at fluid times | no       | ()
     \endtable
+
+    fluidAcceleration a is a uniform mean pressure gradient imposed on top of
+    the hydrostatic one, -grad p_t/rho = -grad p - g + a (e.g. to drive a flow
+    through a periodic cell): the fluid gets the body force eps a, and the
+    buoyant force model sees g - a instead of g, so that both phases feel
+    the same gradient.
 
     The LIGGGHTS input and the include files of demEvents are read relative
     to the working directory: run in the case folder.
@@ -151,6 +159,10 @@ class cfdDemCoupling
         const scalar rho_;
         const scalar mu_;
         const vector g_;
+
+        //- Imposed uniform mean pressure gradient, as an acceleration a of
+        //  the fluid [m/s^2]: p_t/rho = p + g.x - a.x
+        const vector fluidAcceleration_;
 
         //- DEM steps per fluid step
         const label nDem_;
@@ -328,6 +340,12 @@ public:
 
         //- DEM time step times the coupling interval [s]
         scalar couplingTimeStep() const;
+
+        //- The imposed fluid acceleration a [m/s^2] (zero by default)
+        const vector& fluidAcceleration() const
+        {
+            return fluidAcceleration_;
+        }
 
         //- Run LIGGGHTS for one coupling interval
         void evolveDem();

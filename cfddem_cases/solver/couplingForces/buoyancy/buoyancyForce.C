@@ -37,6 +37,7 @@ Foam::vector Foam::couplingForces::buoyancy::explicitForce
     const grainState& grain
 ) const
 {
+    // g_ is g - a: an imposed mean gradient pushes the grain like the fluid
     return -(grain.volume*rho_*g_);
 }
 

@@ -6,7 +6,10 @@ Class
 
 Description
     The buoyancy of the grain as an explicit force,
-        F_e = -rho V g,
+        F_e = -rho V (g - a),
+    with a the imposed fluid acceleration (fluidAcceleration of
+    couplingProperties, zero by default; g_ holds g - a): the grain feels
+    the uniform part of the total-pressure gradient, hydrostatic and imposed,
     for runs without Foam::couplingForces::pressureGradient, which carries
     it already (the two cannot be combined).
 
@@ -74,7 +77,7 @@ public:
             return true;
         }
 
-        //- -rho V g
+        //- -rho V (g - a)
         virtual vector explicitForce(const grainState& grain) const;
 };
 

@@ -116,7 +116,10 @@ protected:
         //- Fluid density [kg/m^3]
         const scalar rho_;
 
-        //- Gravitational acceleration [m/s^2]
+        //- The acceleration the uniform part of the total pressure balances,
+        //  g - a [m/s^2]: gravity less the imposed fluid acceleration a
+        //  (fluidAcceleration of cfdDemCoupling; zero by default), since
+        //  grad p_t/rho = grad p + g - a
         const vector g_;
 
 
@@ -145,7 +148,8 @@ public:
     // Constructors
 
         //- Construct from the coupling dictionary, the model's type name,
-        //- the fluid density and gravity
+        //- the fluid density and g - a (gravity less the imposed fluid
+        //- acceleration)
         couplingForce
         (
             const dictionary& dict,

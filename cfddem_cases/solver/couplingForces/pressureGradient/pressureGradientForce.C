@@ -37,6 +37,7 @@ Foam::vector Foam::couplingForces::pressureGradient::explicitForce
     const grainState& grain
 ) const
 {
+    // grad p_t/rho = grad p + g - a, with g_ = g - a
     return -(grain.volume*rho_*(grain.gradp + g_));
 }
 

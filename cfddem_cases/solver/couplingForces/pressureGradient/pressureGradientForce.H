@@ -5,10 +5,13 @@ Class
     Foam::couplingForces::pressureGradient
 
 Description
-    The pressure-gradient force of the total pressure p_t = rho (p + g.x),
-        F_e = -V grad(p_t) = -rho V (grad p + g),
+    The pressure-gradient force of the total pressure
+    p_t = rho (p + g.x - a.x),
+        F_e = -V grad(p_t) = -rho V (grad p + g - a),
     which includes the buoyancy -rho V g of the grain (so it cannot be
-    combined with Foam::couplingForces::buoyancy).
+    combined with Foam::couplingForces::buoyancy) and its share -rho V (-a)
+    of an imposed mean pressure gradient rho a (fluidAcceleration a of
+    couplingProperties, zero by default; g_ holds g - a).
 
 Usage
     In constant/couplingProperties (the model has no coefficients):
@@ -74,7 +77,7 @@ public:
             return true;
         }
 
-        //- -rho V (grad p + g)
+        //- -rho V (grad p + g - a)
         virtual vector explicitForce(const grainState& grain) const;
 };
 
