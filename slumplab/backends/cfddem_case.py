@@ -65,6 +65,10 @@ class CaseSpec:
     #: less its hydrostatic part rho g.x, so in a cell periodic along the slope the liquid carries
     #: the mean pressure gradient of a closed tilted tank and is driven only by the grains.
     gravity_direction: tuple = (0.0, 0.0, -1.0)
+    #: imposed uniform mean pressure gradient as an acceleration a of the fluid [m/s^2] (the
+    #: solver's fluidAcceleration): p_t/rho = p + g.x - a.x, the fluid gets eps a and the grains
+    #: -V rho_f (grad p + g - a).  Written only when non-zero (old cases stay byte-identical).
+    fluid_acceleration: tuple = (0.0, 0.0, 0.0)
     patches: dict = field(default_factory=dict)
     dt_dem: float = 1e-5
     coupling_interval: int = 10
@@ -208,6 +212,11 @@ def _coupling_properties(spec: CaseSpec) -> dict:
          "dragModel": of.word(spec.drag), "voidFractionModel": of.word(spec.void_fraction),
          "gaussianCoeffs": {"smoothingLength": float(sl), "cutOff": float(spec.cut_off)},
          "epsMin": float(spec.eps_min), "forceModels": [of.word(m) for m in spec.force_models]}
+    a = tuple(float(c) for c in spec.fluid_acceleration)
+    if len(a) != 3 or not all(np.isfinite(a)):
+        raise ValueError(f"fluid_acceleration {spec.fluid_acceleration} must be a finite 3-vector")
+    if any(a):
+        d["fluidAcceleration"] = a
     if "bedStabilisation" in spec.force_models:
         d["bedStabilisationCoeffs"] = {"coefficient": float(spec.bed_stabilisation),
                                        "grainDensity": float(spec.density)}
