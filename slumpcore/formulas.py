@@ -9,7 +9,8 @@ import math
 from .constants import G
 
 __all__ = ["schiller_naumann_drag", "terminal_velocity", "stokes_settling_speed",
-           "carman_kozeny_permeability", "ergun_gradient", "stokes_number", "fall_time",
+           "carman_kozeny_permeability", "ergun_gradient", "di_felice_voidage_exponent",
+           "di_felice_drag_coefficient", "stokes_number", "fall_time",
            "drain_time", "rayleigh_time"]
 
 
@@ -50,6 +51,37 @@ def ergun_gradient(eps: float, us: float, d: float, rho_f: float, eta: float) ->
     """Ergun (1952) frictional pressure gradient -dP/dz [Pa/m] at superficial velocity ``us``."""
     return (150 * eta * (1 - eps) ** 2 * us / (eps**3 * d * d)
             + 1.75 * rho_f * (1 - eps) * us * us / (eps**3 * d))
+
+
+def di_felice_voidage_exponent(re: float) -> float:
+    """Exponent chi of Di Felice's voidage function eps^(-chi) at the superficial particle
+    Reynolds number ``re`` = rho_f d U / eta: chi = 3.7 - 0.65 exp(-(1.5 - log10 re)^2 / 2)
+    (Di Felice 1994, Int. J. Multiphase Flow 20, 153); 3.7 at low and high re, its
+    minimum 3.05 at re = 10^1.5."""
+    if re <= 0.0:
+        return 3.7
+    return 3.7 - 0.65 * math.exp(-0.5 * (1.5 - math.log10(re)) ** 2)
+
+
+def di_felice_drag_coefficient(eps: float, u_slip: float, d: float, rho_f: float,
+                               eta: float) -> float:
+    """Drag coefficient beta [kg/s] of one grain, F = beta (u_f - v), from Di Felice (1994).
+
+    The paper writes the force on a grain in a suspension of void fraction ``eps`` with the
+    superficial slip velocity U = eps |u_f - v|:  f = f0 eps^(-chi), f0 = C_D0 (rho_f U^2 / 2)
+    (pi d^2 / 4), C_D0 = (0.63 + 4.8 / sqrt(Re))^2 (Dallavalle) with Re = rho_f d U / eta, chi of
+    :func:`di_felice_voidage_exponent`.  ``u_slip`` is the interstitial slip |u_f - v| [m/s];
+    beta = f / |u_f - v|.  Written with Re -> 0 kept finite:
+    beta = (pi / 8) eta d eps^(1 - chi) (0.63 sqrt(Re) + 4.8)^2.
+    """
+    us = eps * u_slip                                  # superficial slip
+    re = rho_f * d * us / eta
+    chi = di_felice_voidage_exponent(re)
+    if us > 0.0:
+        cd0 = (0.63 + 4.8 / math.sqrt(re)) ** 2
+        f = cd0 * 0.5 * rho_f * us * us * math.pi * d * d / 4.0 * eps ** (-chi)
+        return f / u_slip
+    return math.pi / 8.0 * eta * d * eps ** (1.0 - chi) * 4.8**2
 
 
 def stokes_number(d: float, rho_s: float, rho_f: float, eta: float, g: float = G) -> float:
