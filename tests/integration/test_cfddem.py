@@ -1,6 +1,6 @@
 """The coupled CFD-DEM solver (cfddem_cases/solver, slumpCfdDemFoam): builds, runs, conserves.
 
-Tiny cases (at most 200 grains).  Every assertion is a physical fact:
+Tiny cases (at most 300 grains).  Every assertion is a physical fact:
 
 * the drag LIGGGHTS applies to the grains (summed over its own ranks from its own per-atom data)
   equals the momentum the fluid gives up (summed over the fluid cells): Newton's third law, to
@@ -10,7 +10,13 @@ Tiny cases (at most 200 grains).  Every assertion is a physical fact:
 * 0 < eps <= 1, no NaN, no grain lost (LIGGGHTS also stops on a lost grain);
 * at t = 0 (fluid at rest, p = hydrostatic) the only fluid force is buoyancy, rho_f g sum V_p;
 * a dense bed (phi = 0.62, cells of 2 d) at the largest coupling interval the scene allows stays
-  stable: no grain outruns its own free-settling (Stokes) velocity, no NaN, eps bounded.
+  stable: no grain outruns its own free-settling (Stokes) velocity, no NaN, eps bounded;
+* the fluid side of the immersed periodic incline (issue 12), Rondon et al. 2011's liquid and
+  grains: in a cell tilted 25 degrees and periodic along the slope, liquid at rest over a frozen
+  bed stays at rest (max |U| < 1e-9 V_St) and its force on the grains is their tilted buoyancy
+  (1e-12); through a frozen lattice bed in a fully periodic cell, driven by the imposed mean
+  gradient fluidAcceleration, the superficial velocity is the drag law's Darcy velocity (Di
+  Felice, Gidaspow = Ergun; 1e-6) and the grains hold the whole imposed gradient.
 """
 from __future__ import annotations
 
@@ -25,7 +31,7 @@ import pytest
 from analysis.io import dump_files, read_frame
 from analysis.cfddem import CouplingLog, read_coupling_log
 from slumplab.backends import openfoam
-from slumplab.backends.cfddem_case import CaseSpec, Patch, random_grains, run_case, write_case
+from slumplab.backends.cfddem_case import CaseSpec, Patch, lattice_grains, random_grains, run_case, write_case
 from slumplab.engines.cfddem import max_coupling_interval
 
 REPO = openfoam.REPO
@@ -233,3 +239,190 @@ def test_engine_refuses_effects_it_does_not_model(tmp_path):
     with pytest.raises(EngineRefused, match="added_mass"):
         run_scene(scene_from_dict(raw), out, log=lambda *_: None)
     assert not out.exists()
+
+
+# --- the fluid side of the immersed periodic incline cell (issue 12) --------------------------
+# Rondon, Pouliquen & Aussillous 2011's liquid and grains: glass in a water-glycerol mixture.
+# The grains keep their real size, 225 um: with the bed frozen (integrate off) the DEM step
+# plays no part, and the box is counted in grain diameters, so a larger grain would not save
+# cells.
+RONDON_D, RONDON_RHO_S, RONDON_RHO_F, RONDON_ETA = 225e-6, 2500.0, 1010.0, 12.1e-3
+
+
+def _fluid_velocity_max(case) -> float:
+    """max |U| over the cells of every written time after t = 0 [m/s]."""
+    from analysis.foam import read_field, time_dirs
+
+    peaks = [np.linalg.norm(read_field(d / "U").reshape(-1, 3), axis=1).max()
+             for t, d in time_dirs(case) if t > 0]
+    assert peaks, "no fluid time was written"
+    return float(max(peaks))
+
+
+def test_liquid_at_rest_over_a_static_bed_in_a_tilted_periodic_cell(solver, tmp_path):
+    """A closed tilted tank, periodic along the slope: the liquid at rest over a bed at rest
+    stays at rest, and the fluid's only force on the grains is their buoyancy, tilted.
+
+    Cell periodic in x (along the slope) and y, tilted 25 degrees (g = g (sin, 0, -cos)),
+    no-slip base, slip lid; 300 grains frozen in the lower 10 d of a 24 d deep cell (a bed of
+    phi ~ 0.2 under clear liquid: eps varies in z, so the void-fraction gradient is exercised).
+    """
+    from slumpcore import stokes_settling_speed
+
+    d, theta = RONDON_D, math.radians(25.0)
+    gdir = (math.sin(theta), 0.0, -math.cos(theta))
+    rng = np.random.default_rng(12)
+    lo, hi = (0.0, 0.0, 0.0), (12 * d, 6 * d, 24 * d)
+    grains = random_grains(300, (0, 0, 0), (12 * d, 6 * d, 10 * d), d, rng)
+    dt, n_couple, n_steps = 1e-5, 10, 40
+    spec = CaseSpec(lo=lo, hi=hi, cells=(4, 2, 8), grains=grains, density=RONDON_RHO_S,
+                    rho_f=RONDON_RHO_F, nu_f=RONDON_ETA / RONDON_RHO_F, gravity_direction=gdir,
+                    patches={**PERIODIC_XY, "zmin": Patch("wall"), "zmax": Patch("slip")},
+                    dt_dem=dt, coupling_interval=n_couple, end_time=n_steps * n_couple * dt,
+                    write_interval=n_steps * n_couple * dt / 4, integrate=False,
+                    smoothing_length=2.5 * d, drag="DiFelice")
+    case = write_case(tmp_path / "tilted_rest", spec)
+    run_case(case, nprocs=1, timeout=120)
+    log = read_coupling_log(case)
+    assert len(log) == n_steps + 1 and np.all(log["nonFinite"] == 0)
+    assert np.all(log["nClipped"] == 0) and log["epsMin"].min() < 0.9 < log["epsMax"].max()
+
+    # Rest: U stays at round-off.  Scale: the grains' Stokes settling speed V_St (3.4 mm/s).
+    # An unbalanced body force delta g on the liquid (delta = 1 for gravity left in the
+    # momentum equation, or buoyancy counted on the wrong phase) drives a Darcy flow of about
+    # delta V_St through the bed and delta g t above it (t = 4 ms: 0.04 m/s for delta = 1), so
+    # the bound 1e-9 V_St (3e-12 m/s) catches any delta above ~1e-9; the discrete equations
+    # have U = 0, p = 0 as their exact solution, so round-off (1e-16 relative) sits far below.
+    v_st = stokes_settling_speed(d, RONDON_RHO_S, RONDON_RHO_F, RONDON_ETA)
+    u_max = _fluid_velocity_max(case)
+    print(f"\ntilted rest: max|U| = {u_max:.3g} m/s (V_St = {v_st:.3g} m/s)")
+    assert u_max < 1e-9 * v_st
+
+    # Force: what LIGGGHTS applies (drag + explicit forces, summed over its own per-atom data)
+    # is the buoyancy -rho_f g sum V_p, the tilted vector, at every exchange.  1e-12 of
+    # |buoyancy|: the sum of 300 terms of double precision rounds at ~1e-14 of it.
+    g_vec = spec.g * np.asarray(gdir)
+    buoyancy = -RONDON_RHO_F * g_vec * log["volGrains"][:, None]
+    fluid_force = log.vec("dragGrains") + log.vec("explGrains")
+    err = np.linalg.norm(fluid_force - buoyancy, axis=1) / np.linalg.norm(buoyancy, axis=1)
+    print(f"tilted rest: fluid force on the grains {fluid_force[-1]} N, buoyancy {buoyancy[-1]} N,"
+          f" worst relative difference {err.max():.3g}")
+    assert err.max() < 1e-12
+    # and grain by grain in LIGGGHTS' dump (integrate off, no contacts: f = m g + fluid force);
+    # the dump prints 6 significant digits, hence 1e-5 of the grain's weight
+    fr = read_frame(dump_files(case / "post")[-1]).data
+    vol = math.pi / 6 * (2 * fr["radius"].to_numpy()) ** 3
+    f_fluid = fr[["fx", "fy", "fz"]].to_numpy() - fr["mass"].to_numpy()[:, None] * g_vec
+    f_expect = -RONDON_RHO_F * vol[:, None] * g_vec
+    weight = fr["mass"].to_numpy() * spec.g
+    assert np.abs(f_fluid - f_expect).max(axis=1).max() < 1e-5 * weight.min()
+
+
+def _darcy_prediction(drag: str, eps: float, a: float, d: float, rho_f: float,
+                      eta: float) -> float:
+    """Superficial velocity q [m/s] of the steady flow through a frozen uniform bed driven by
+    the mean gradient rho_f a, from the drag law's published formula (independent of the
+    solver's C++).
+
+    Set II (model A): the fluid's force balance per unit volume is eps rho_f a = n beta U, with
+    U = q / eps interstitial and n = (1 - eps) / V_p.  Di Felice: beta(eps, U) of
+    slumpcore.di_felice_drag_coefficient, solved for q by fixed point (beta varies with Re only
+    through sqrt(Re) ~ 0.03 here).  Gidaspow below eps = 0.8 is Ergun's law: in model A,
+    eps dP/dx = n beta U turns its beta into Ergun's gradient dP/dx = rho_f a exactly, solved
+    for q (the quadratic's positive root).
+    """
+    from slumpcore import di_felice_drag_coefficient
+
+    vp = math.pi / 6 * d**3
+    n = (1 - eps) / vp
+    if drag == "DiFelice":
+        q = 0.0
+        for _ in range(100):
+            q = eps * eps * rho_f * a / (n * di_felice_drag_coefficient(eps, q / eps, d, rho_f, eta))
+        return q
+    if drag == "Gidaspow":
+        assert eps < 0.8
+        c1 = 150 * eta * (1 - eps) ** 2 / (eps**3 * d * d)
+        c2 = 1.75 * rho_f * (1 - eps) / (eps**3 * d)
+        return (-c1 + math.sqrt(c1 * c1 + 4 * c2 * rho_f * a)) / (2 * c2)
+    raise ValueError(drag)
+
+
+@pytest.mark.parametrize("drag", ["DiFelice", "Gidaspow"])
+def test_darcy_flow_through_a_static_bed_matches_the_drag_law(solver, tmp_path, drag):
+    """A fully periodic cell holding a frozen simple-cubic lattice (spacing 1.1 d, phi = 0.393),
+    driven along x by the imposed mean gradient rho_f a (fluidAcceleration): at steady state the
+    superficial velocity is the drag law's Darcy velocity, and the grains hold the whole imposed
+    gradient, rho_f a per unit volume of the cell (the fluid's share eps rho_f a through the
+    drag, the grains' own (1 - eps) rho_f a through -V grad p_t)."""
+    from analysis.foam import read_field, time_dirs
+    from slumpcore import carman_kozeny_permeability, stokes_settling_speed
+
+    d, s, m = RONDON_D, 1.1 * RONDON_D, 6           # grain, lattice spacing, grains per side
+    L = m * s
+    grains = lattice_grains((0, 0, 0), (L, L, L), d, s)
+    phi = len(grains) * math.pi / 6 * d**3 / L**3
+    eps_lattice = 1 - phi
+    eta, rho_f = RONDON_ETA, RONDON_RHO_F
+    # a from a target particle Reynolds number rho_f q d / eta ~ 1e-3 (Stokes flow): a = 1 m/s^2
+    a = 1.0
+    q_pred = _darcy_prediction(drag, eps_lattice, a, d, rho_f, eta)
+    re = rho_f * q_pred * d / eta
+    assert re < 2e-3
+    # Steady state: the flow stays uniform (uniform eps, periodic), so no viscous diffusion
+    # across the cell is needed; U relaxes to the Darcy value on the drag time
+    # tau = eps rho_f / (n beta) ~ 1e-4 s.  Implicit drag, fluid step dt = 1e-4 s: the error
+    # shrinks by eps / (eps + dt n beta / rho_f) ~ 0.5 a step (0.49 measured), so 60 steps
+    # leave ~1e-18.
+    dt, n_couple, n_steps = 1e-5, 10, 60
+    spec = CaseSpec(lo=(0, 0, 0), hi=(L, L, L), cells=(3, 3, 3), grains=grains,
+                    density=RONDON_RHO_S, rho_f=rho_f, nu_f=eta / rho_f,
+                    patches={k: Patch("cyclic") for k in ("xmin", "xmax", "ymin", "ymax", "zmin", "zmax")},
+                    dt_dem=dt, coupling_interval=n_couple, end_time=n_steps * n_couple * dt,
+                    integrate=False, smoothing_length=2.5 * d, drag=drag,
+                    fluid_acceleration=(a, 0.0, 0.0))
+    case = write_case(tmp_path / f"darcy_{drag}", spec)
+    assert "fluidAcceleration" in (case / "constant" / "couplingProperties").read_text()
+    run_case(case, nprocs=1, timeout=120)
+    log = read_coupling_log(case)
+    assert np.all(log["nonFinite"] == 0) and np.all(log["nClipped"] == 0)
+
+    # the void fraction is uniform (cells of 2 lattice spacings, the kernel summed over the
+    # periodic images) and is the lattice's
+    last = time_dirs(case)[-1][1]
+    eps = read_field(last / "voidfraction")
+    assert eps.max() - eps.min() < 1e-10
+    assert eps.mean() == pytest.approx(eps_lattice, rel=1e-10)
+
+    # steady: the drag the grains feel no longer changes over the last 10 exchanges (it moves
+    # by 5e-10 between steps 30 and 40, by round-off after step 50)
+    drag_x = log.vec("dragGrains")[:, 0]
+    assert abs(drag_x[-1] - drag_x[-11]) < 1e-10 * abs(drag_x[-1])
+
+    U = read_field(last / "U").reshape(-1, 3)
+    q = eps_lattice * U[:, 0]
+    assert np.abs(q - q.mean()).max() < 1e-9 * abs(q.mean())
+    assert np.abs(U[:, 1:]).max() < 1e-9 * abs(U[:, 0]).max()
+    q = float(q.mean())
+    # Tolerance 1e-6: the fields are uniform, so the interpolation to the grains, the kernel
+    # and the face fluxes are exact; what is left is the approach to steady state (~1e-18
+    # after 60 steps) and the linear solvers' tolerances (1e-12).  Any error of the model
+    # (an eps exponent off by one: a factor eps = 0.6; the imposed gradient missing from the
+    # pressure flux: q = 0) is 1e5 times larger.
+    k_law = q * eta / (rho_f * a)
+    k_ck = carman_kozeny_permeability(d, phi)
+    v_st = stokes_settling_speed(d, RONDON_RHO_S, rho_f, eta)
+    print(f"\nDarcy {drag}: phi {phi:.4f}, q = {q:.6g} m/s, predicted {q_pred:.6g} m/s "
+          f"(rel {q / q_pred - 1:.2g}), Re_p {re:.2g}; permeability k = {k_law:.4g} m^2 = "
+          f"{k_law / d**2:.4g} d^2, Carman-Kozeny {k_ck:.4g} m^2 = {k_ck / d**2:.4g} d^2 "
+          f"(law / CK = {k_law / k_ck:.3f}); q / V_St = {q / v_st:.3g}")
+    assert q == pytest.approx(q_pred, rel=1e-6)
+
+    # The grains hold the whole imposed gradient: fluid force on them, per cell volume, is
+    # rho_f a along x, plus their buoyancy -rho_f g V_p along z (gravity is along -z here).
+    # Same 1e-6 (the drag share carries the error of q).
+    fluid_force = (log.vec("dragGrains") + log.vec("explGrains"))[-1]
+    vol_cells, vol_grains = log["volCells"][-1], log["volGrains"][-1]
+    assert fluid_force[0] == pytest.approx(rho_f * a * vol_cells, rel=1e-6)
+    assert fluid_force[2] == pytest.approx(rho_f * spec.g * vol_grains, rel=1e-6)
+    assert abs(fluid_force[1]) < 1e-9 * abs(fluid_force[0])
