@@ -315,7 +315,9 @@ def test_liquid_at_rest_over_a_static_bed_in_a_tilted_periodic_cell(solver, tmp_
     f_fluid = fr[["fx", "fy", "fz"]].to_numpy() - fr["mass"].to_numpy()[:, None] * g_vec
     f_expect = -RONDON_RHO_F * vol[:, None] * g_vec
     weight = fr["mass"].to_numpy() * spec.g
-    assert np.abs(f_fluid - f_expect).max(axis=1).max() < 1e-5 * weight.min()
+    per_grain = float(np.abs(f_fluid - f_expect).max() / weight.min())
+    print(f"tilted rest: per grain (dump), worst |f - m g + rho_f V g| / (m g) = {per_grain:.2g}")
+    assert per_grain < 1e-5
 
 
 def _darcy_prediction(drag: str, eps: float, a: float, d: float, rho_f: float,
@@ -423,6 +425,9 @@ def test_darcy_flow_through_a_static_bed_matches_the_drag_law(solver, tmp_path, 
     # Same 1e-6 (the drag share carries the error of q).
     fluid_force = (log.vec("dragGrains") + log.vec("explGrains"))[-1]
     vol_cells, vol_grains = log["volCells"][-1], log["volGrains"][-1]
+    print(f"Darcy {drag}: fluid force on the grains / (rho_f a V_cell) - 1 = "
+          f"{fluid_force[0] / (rho_f * a * vol_cells) - 1:.2g}, z / buoyancy - 1 = "
+          f"{fluid_force[2] / (rho_f * spec.g * vol_grains) - 1:.2g}")
     assert fluid_force[0] == pytest.approx(rho_f * a * vol_cells, rel=1e-6)
     assert fluid_force[2] == pytest.approx(rho_f * spec.g * vol_grains, rel=1e-6)
     assert abs(fluid_force[1]) < 1e-9 * abs(fluid_force[0])
