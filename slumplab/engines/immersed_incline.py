@@ -251,8 +251,6 @@ def steady_after(flow: pd.DataFrame, chunk_s: float, tol: float, until: float) -
 def run(folder: Path, scene: Scene, plan: Plan, setup: ImmersedInclineSetup, nprocs: int,
         log: Callable[[str], None], measure=None) -> EngineRecord:
     """Settle the grains, then run the coupled cell; the steady window goes to ``folder/post``."""
-    from analysis.incline import read_flow
-
     t0 = time.perf_counter()
     wall_prep, step0 = _prepare(folder, scene, plan, setup, nprocs, log)
     post = folder / "post"
@@ -267,7 +265,10 @@ def run(folder: Path, scene: Scene, plan: Plan, setup: ImmersedInclineSetup, npr
         f"window; {int(round(setup.end_time / setup.fluid_dt))} fluid steps")
     wall = run_case(case, nprocs=nprocs, timeout=48 * 3600)
     inc = setup.incline
-    flow = read_flow(folder / "flow.txt")
+    # flow.txt: t ke_trans ke_rot vx_mean (fix print of in.incline_coupled); engines do not
+    # import the analysis, so it is read here
+    rows = np.atleast_2d(np.loadtxt(folder / "flow.txt", comments="#"))
+    flow = pd.DataFrame({"t": rows[:, 0], "vx_mean": rows[:, 3]})
     tol = scene.data["run"]["steady_tolerance"]
     t_steady = steady_after(flow, inc.chunk * inc.dt, tol, setup.sample_start)
     fl = scene.fluid
