@@ -54,7 +54,8 @@ from .incline import (InclineSetup, _base_file, _incline_params, _run_materials_
 __all__ = ["NAME", "GEOMETRY", "EFFECTS", "ImmersedInclineSetup", "setup", "describe", "estimate",
            "run", "steady_after", "LIQUID_ABOVE_D"]
 
-NAME = "cfddem"
+#: the registry key (slumplab.engines.ENGINES); the plan's engine is cfddem
+NAME = "immersed_incline"
 GEOMETRY = "incline"
 EFFECTS = ("gravity", "hertz_mindlin_contacts", "base_friction", "rough_base", "rolling_resistance",
            "fluid_drag", "buoyancy", "pressure_gradient", "pore_pressure")
