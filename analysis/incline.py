@@ -51,7 +51,7 @@ from .cg import CoarseGrainer
 from .contacts import iter_contact_frames
 from .io import dump_files, iter_frames, read_scene
 
-__all__ = ["InclineProfiles", "incline_profiles", "immersed_balance", "bagnold_fit", "profile_columns", "bulk_mask", "bulk_points",
+__all__ = ["InclineProfiles", "incline_profiles", "immersed_balance", "grain_fluid_shear", "bagnold_fit", "profile_columns", "bulk_mask", "bulk_points",
            "plot_incline_profiles", "plot_incline_flow", "save_incline_figures", "read_flow",
            "derive_profile"]
 
@@ -330,21 +330,82 @@ def incline_profiles(run: str | Path, n_blocks: int = 5, width_d: float = 1.0, d
     return InclineProfiles(profile=prof, blocks=blocks_df, info=info)
 
 
-def immersed_balance(prof: InclineProfiles, layers: pd.DataFrame, rho_f: float, eta_f: float) -> dict:
+_COUPLING_COLUMNS = ("f_Ksl", "f_uf[1]", "f_dragforce[1]")
+
+
+def grain_fluid_shear(run: str | Path, z: np.ndarray, rho_f: float, max_frames: int | None = None,
+                      normal: bool = False):
+    """The liquid's share of the down-slope load above each height ``z`` [Pa], from the grains.
+
+    The coupling's force on each grain as LIGGGHTS applies it, ``Ksl (uf_x - vx) +
+    dragforce_x`` (implicit drag and the explicit forces: pressure gradient, buoyancy included,
+    and viscous stress), less the grain's buoyancy along the slope ``-rho_f V g_x``, summed over
+    the flowing grains whose centre is above z, per unit base area, averaged over the frames,
+    with the sign of a resisting stress: ``tau_fluid(z) = -sum / A`` (positive where the liquid
+    holds the grains back).  In a steady layer the contacts carry the rest:
+    ``tau_c + tau_fluid = tan(theta) W_n``.  None when the dumps lack the coupling columns (a
+    dry run, or an immersed run from before they were dumped).
+
+    ``normal``: also return the liquid's normal share ``p_fluid(z)`` (the same sum along z, less
+    the buoyancy ``+rho_f V g cos(theta)``, with the sign of a compressive load: positive where
+    the liquid pushes the grains onto the base, e.g. a dilating layer drawing liquid in), so that
+    ``P = W_n + p_fluid``; then the result is ``(tau_fluid, p_fluid)``.
+    """
+    run = Path(run)
+    prm = _run_params(run)
+    th = math.radians(prm["angle_deg"])
+    gx, gz = G * math.sin(th), -G * math.cos(th)
+    area = prm["length"] * prm["width"]
+    files = dump_files(run / "post", "grains_")
+    if max_frames:
+        files = files[-max_frames:]
+    acc = np.zeros(len(z))
+    acc_n = np.zeros(len(z))
+    n = 0
+    for f in files:
+        g = next(iter_frames(f)).data
+        if not all(c in g.columns for c in _COUPLING_COLUMNS):
+            return None
+        fl = g[g["type"] == 1]
+        vol = 4.0 / 3.0 * math.pi * fl["radius"].to_numpy() ** 3
+        fx = (fl["f_Ksl"].to_numpy() * (fl["f_uf[1]"].to_numpy() - fl["vx"].to_numpy())
+              + fl["f_dragforce[1]"].to_numpy() + rho_f * vol * gx)
+        fz = (fl["f_Ksl"].to_numpy() * (fl["f_uf[3]"].to_numpy() - fl["vz"].to_numpy())
+              + fl["f_dragforce[3]"].to_numpy() + rho_f * vol * gz)
+        zi = fl["z"].to_numpy()
+        order = np.argsort(zi)
+        k = np.searchsorted(zi[order], z, side="right")
+        for f_i, a in ((fx, acc), (fz, acc_n)):
+            above = np.concatenate([np.cumsum(f_i[order][::-1])[::-1], [0.0]])   # z_j above z
+            a += -above[k] / area
+        n += 1
+    if normal:
+        return acc / max(n, 1), acc_n / max(n, 1)
+    return acc / max(n, 1)
+
+
+def immersed_balance(prof: InclineProfiles, layers: pd.DataFrame, rho_f: float, eta_f: float,
+                     tau_fluid: np.ndarray | None = None, p_fluid: np.ndarray | None = None) -> dict:
     """The momentum balance of an immersed incline and its viscous numbers (adds columns).
 
     In a closed tilted tank (the periodic cell), the down-slope force on the grains above a
     height z is their buoyant weight, phi (rho_s - rho_f) g sin(theta) per unit volume, plus the
-    fluid's drag on them, ``f_drag`` of :func:`analysis.cfddem.fluid_layers`; the contacts carry
-    the rest.  So ``tau_c + tau_fluid = tan(theta) W_n`` at every depth of a steady layer, with
-    ``tau_fluid(z) = -integral_z^top f_drag`` (positive where the liquid holds the grains back)
-    and ``W_n(z) = (rho_s - rho_f) g cos(theta) integral_z^top phi`` the buoyant normal load,
-    which the contact pressure P carries when the excess pore pressure is zero.
+    liquid's other forces on them; the contacts carry the rest.  So ``tau_c + tau_fluid = tan(theta)
+    W_n`` at every depth of a steady layer, with ``W_n(z) = (rho_s - rho_f) g cos(theta)
+    integral_z^top phi`` the buoyant normal load (which the contact pressure P carries when the
+    excess pore pressure is zero) and ``tau_fluid`` the liquid's share: ``tau_fluid`` from the
+    grains (:func:`grain_fluid_shear`, the forces as applied) when given, else from the fluid's
+    cell layers, ``-integral_z^top f_drag`` of :func:`analysis.cfddem.fluid_layers`.  The latter
+    is the drag as the fluid sees it, spread by the void-fraction kernel: over a layer a few
+    kernel widths deep it smears out the transfer between upper and lower grains, so it is kept
+    as a diagnostic.
 
     Adds to ``prof.profile`` (and the J column to ``prof.blocks``): ``J = eta_f gamma_dot / P``,
     ``tau_fluid``, ``W_n`` and ``mu_mixture = (tau + tau_fluid) / P``.  Returns the bulk means:
     ``J_bulk``, ``mu_mixture_bulk``, ``fluid_shear_share`` (tau_fluid / (tau + tau_fluid)),
-    ``buoyant_load_ratio`` (P / W_n), ``balance_ratio`` ((tau + tau_fluid) / (W_n tan theta)).
+    ``buoyant_load_ratio`` (P / W_n), ``balance_ratio`` ((tau + tau_fluid) / (W_n tan theta));
+    with ``p_fluid`` (the liquid's normal share, :func:`grain_fluid_shear`) also
+    ``normal_balance_ratio`` (P / (W_n + p_fluid)) and the column ``p_fluid``.
     """
     info, pf = prof.info, prof.profile
     z = pf["z"].to_numpy()
@@ -362,12 +423,17 @@ def immersed_balance(prof: InclineProfiles, layers: pd.DataFrame, rho_f: float, 
     top = zl[-1] + dzl / 2
     cum_above = np.concatenate([np.cumsum((fl * dzl)[::-1])[::-1], [0.0]])   # at layer bottoms
     bottoms = np.concatenate([zl - dzl / 2, [top]])
-    tau_fluid = -np.interp(z, bottoms, cum_above)
+    tau_fluid_cells = -np.interp(z, bottoms, cum_above)
+    if tau_fluid is None:
+        tau_fluid = tau_fluid_cells
     P, tau, gdot = pf["P"].to_numpy(), pf["tau"].to_numpy(), pf["gamma_dot"].to_numpy()
     ok = (P > 0) & np.isfinite(pf["mu"].to_numpy())
     with np.errstate(invalid="ignore", divide="ignore"):
         pf["J"] = np.where(ok, eta_f * np.abs(gdot) / np.where(ok, P, 1.0), np.nan)
         pf["tau_fluid"] = tau_fluid
+        pf["tau_fluid_cells"] = tau_fluid_cells
+        if p_fluid is not None:
+            pf["p_fluid"] = p_fluid
         pf["W_n"] = W_n
         pf["mu_mixture"] = np.where(ok, (tau + tau_fluid) / np.where(ok, P, 1.0), np.nan)
         bl = prof.blocks
@@ -380,7 +446,11 @@ def immersed_balance(prof: InclineProfiles, layers: pd.DataFrame, rho_f: float, 
            "fluid_shear_share": float((b["tau_fluid"] / (b["tau"] + b["tau_fluid"])).mean()),
            "buoyant_load_ratio": float((b["P"] / b["W_n"]).mean()),
            "balance_ratio": float(((b["tau"] + b["tau_fluid"]) / (b["W_n"] * math.tan(th))).mean()),
-           "stokes_bulk": float((rho_s * np.abs(b["gamma_dot"]) * info["d"] ** 2 / eta_f).mean())}
+           "stokes_bulk": float((rho_s * np.abs(b["gamma_dot"]) * info["d"] ** 2 / eta_f).mean()),
+           **({} if p_fluid is None else {"normal_balance_ratio": float(
+               (b["P"] / (b["W_n"] + b["p_fluid"])).mean())}),
+           "fluid_share_source": "grains (coupling forces as applied)" if tau_fluid is not tau_fluid_cells
+           else "fluid cell layers (kernel-spread drag)"}
     info.update(out)
     return out
 

@@ -281,14 +281,17 @@ def _analyse_incline(run: Path, scene: Scene, plan: Plan, record: EngineRecord, 
     extra = {}
     if immersed:
         from analysis.cfddem import fluid_layers
-        from analysis.incline import immersed_balance
+        from analysis.incline import grain_fluid_shear, immersed_balance
         case = record.values["case"]
         layers = fluid_layers(case, record.summary["cells"], record.values["lid"], record.values["rho_f"],
                               t_from=record.values["sample_start"])
         layers.to_csv(run / "fluid_layers.csv", index=False)
-        extra = immersed_balance(prof, layers, rho_f, record.values["eta_f"])
-        extra["fluid_shear_share_note"] = ("the liquid's share of the shear (its drag on the grains "
-                                           "integrated from the top); mu_bulk is the contacts' alone")
+        shares = grain_fluid_shear(run, prof.profile["z"].to_numpy(), rho_f, normal=True)
+        tau_fluid, p_fluid = shares if shares is not None else (None, None)
+        extra = immersed_balance(prof, layers, rho_f, record.values["eta_f"], tau_fluid=tau_fluid,
+                                 p_fluid=p_fluid)
+        extra["fluid_shear_share_note"] = ("the liquid's share of the shear: its forces on the grains "
+                                           "above, less buoyancy; mu_bulk is the contacts' alone")
     prof.profile.to_csv(run / "incline_profiles.csv", index=False)
     prof.blocks.to_csv(run / "incline_blocks.csv", index=False)
     flow = read_flow(run / "flow.txt")

@@ -119,13 +119,16 @@ def test_tiny_immersed_incline_flows_with_the_tank_buoyancy(tiny_run):
     assert np.abs(log.vec("pgradGrains")[sel, 0]).mean() < 0.01 * np.abs(buoy_x).mean()
 
 
-@pytest.mark.xfail(strict=True, reason="measured 0.918: the contacts carry 8 % less shear than the "
-                   "buoyant load times tan(theta), with the liquid's drag share below 0.2 %; not "
-                   "explained yet (docs/immersed-closures.md, 'Open')")
-def test_tiny_immersed_incline_shear_balance(tiny_run):
-    # Mixture momentum balance of the (nearly steady, creeping) layer: contact shear plus the
-    # liquid's drag share equals tan(theta) times the buoyant normal load, within 3 % (the dry
-    # tiny incline's band: 3 SE of mu over the blocks is ~1.5 % here, plus the acceleration term
-    # and the cell-layer integration of the drag)
+def test_tiny_immersed_incline_momentum_balance(tiny_run):
+    # The grains' momentum balance, from two independent measurements: the contact stress
+    # (coarse-grained per-grain virial) and the liquid's forces on the grains as the coupling
+    # applies them (Ksl (uf - v) + dragforce, dumped per grain), less buoyancy.  In a steady
+    # (here: creeping, |a| ~ 1e-3 m/s^2 << g' sin(theta)) layer of a closed tilted tank:
+    #   tau_c + tau_fluid = tan(theta) W_n,   P_c = W_n + p_fluid,
+    # W_n the buoyant normal load.  Tolerance 3 % for both, fixed before either was measured
+    # with the grains' coupling forces: the dry tiny incline's band (3 SE of mu over the blocks,
+    # ~1.5 % here, plus the sharp cut at grain centres against the 1 d kernel of the stress).
     summary, _ = tiny_run
+    assert summary["fluid_share_source"].startswith("grains")
     assert summary["balance_ratio"] == pytest.approx(1.0, abs=0.03)
+    assert summary["normal_balance_ratio"] == pytest.approx(1.0, abs=0.03)
