@@ -195,14 +195,77 @@ def dry_closure_entry(res: BootstrapResult, used: Sequence[dict], skipped: Seque
     }
 
 
+def immersed_points(prof: InclineProfiles, spacing_d: float, label0: int) -> pd.DataFrame:
+    """(block, J, mu, phi) of an immersed incline run at bulk depths ``spacing_d`` apart: J with
+    the contact pressure, mu the contact stress ratio (``analysis.incline.immersed_balance``);
+    block labels start at ``label0`` so that several runs can be pooled."""
+    if "J" not in prof.blocks.columns:
+        raise CLIError("the time-block profiles have no J column (not an immersed incline run, or "
+                       "analysed before J was recorded: --recompute)")
+    pts = bulk_points(prof, spacing_d)
+    Jp = prof.blocks.pivot(index="z", columns="block", values="J").loc[pts["z"]].to_numpy().T
+    nb, nz = Jp.shape
+    return pd.DataFrame({"block": np.repeat(np.arange(nb) + label0, nz), "J": Jp.ravel(),
+                         "mu": pts["mu"].ravel(), "phi": pts["phi"].ravel()})
+
+
+def _immersed(a, loaded: list, argv) -> int:
+    """The immersed branch of ``main``: mu(J) (contact part) and phi(J) with the bootstrap of
+    :func:`analysis.viscous.bootstrap_immersed` -> the ``immersed`` entry of the closure file."""
+    from .viscous import bootstrap_immersed, immersed_closure_entry, plot_immersed
+
+    parts, used, skipped = [], [], []
+    for folder, prof, summary in loaded:
+        if not summary.get("steady", False) and not a.include_unsteady:
+            skipped.append({"run": str(folder), "angle_deg": summary["angle_deg"],
+                            "reason": "not steady within run.end_time"})
+            print(f"analysis fit: {folder}: not steady, left out (--include-unsteady to use it)")
+            continue
+        parts.append(immersed_points(prof, a.spacing, 1000 * len(parts)))
+        used.append({"run": str(folder), "angle_deg": float(summary["angle_deg"]),
+                     "J_bulk": float(summary["J_bulk"]), "mu_bulk": float(summary["mu_bulk"]),
+                     "phi_bulk": float(summary["phi_bulk"]), "stokes_bulk": float(summary["stokes_bulk"]),
+                     "fluid_shear_share": float(summary["fluid_shear_share"]),
+                     "balance_ratio": float(summary["balance_ratio"])})
+    if len(parts) < 3:
+        raise CLIError(f"{len(parts)} usable immersed runs; the mu(J) fit needs at least 3 angles")
+    points = pd.concat(parts, ignore_index=True).dropna()
+    fit = bootstrap_immersed(points, n_boot=a.n_boot, seed=a.seed, contact_only=True)
+    entry = immersed_closure_entry(fit, [u["run"] for u in used], definitions=(
+        "steady immersed inclines (slumplab.engines.immersed_incline); J = eta_f gamma_dot / P, P = "
+        "sigma_zz and mu = -sigma_xz / sigma_zz of the coarse-grained CONTACT stress (per-grain "
+        "virial, Gaussian kernel w = 1 d), gamma_dot = du/dz of the grains' mean profile; bulk = "
+        "4 d from base and surface; the liquid's share of the load is not in mu (see runs_used)"))
+    entry.update({"stress": "contact", "runs_used": used, "runs_left_out": skipped,
+                  **measured_on([Path(u["run"]) for u in used]),
+                  "provenance": {"command": "python -m analysis fit " + " ".join(argv or ()),
+                                 "code": _git_commit(),
+                                 "date": datetime.datetime.now(datetime.timezone.utc).strftime(
+                                     "%Y-%m-%dT%H:%M:%SZ")}})
+    out = Path(a.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    write_closure(out, "immersed", entry)
+    plots = Path(a.plots) if a.plots else out.parent
+    plots.mkdir(parents=True, exist_ok=True)
+    png = save_figure(lambda: plot_immersed(points, fit), plots / "mu_phi_of_J.png")
+    for k, v in fit.to_dict().items():
+        print(f"  {k:8s} = {v['value']:.4g} +- {v['std']:.2g}")
+    print(f"analysis fit: {len(parts)} immersed runs -> {out}, {png}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     a = build_parser().parse_args(argv)
     try:
+        loaded = [(Path(n), *load_run(Path(n), a.recompute, a.blocks)) for n in a.runs]
+        kinds = {"J_bulk" in s for _, _, s in loaded}
+        if len(kinds) > 1:
+            raise CLIError("the runs mix dry and immersed inclines: fit them separately")
+        if kinds == {True}:
+            return _immersed(a, loaded, sys.argv[1:] if argv is None else argv)
         t0 = time.perf_counter()
         runs, used, skipped = [], [], []
-        for name in a.runs:
-            folder = Path(name)
-            prof, summary = load_run(folder, a.recompute, a.blocks)
+        for folder, prof, summary in loaded:
             if not summary.get("steady", False) and not a.include_unsteady:
                 why = ("stopped (the angle is below theta_stop for this depth)" if summary.get("stopped")
                        else "not steady within run.end_time")

@@ -5,9 +5,11 @@ the immersed closures mu(J), phi(J) (issue 12).
 Two stages:
 
 1. ``prepare/``: the dry incline protocol (``dem_cases/templates/in.incline`` with
-   ``prepare_only 1``): the random frozen base, N grains inserted and settled normal to the base
-   under the buoyant gravity g (1 - rho_f / rho_s), so that the contacts already carry the load
-   they carry in the liquid; it writes ``prepared.restart``.
+   ``prepare_only 1``): the random frozen base, N grains inserted and deposited normal to the
+   base through the liquid, under the buoyant gravity g (1 - rho_f / rho_s) against the Stokes
+   drag of the ``sediment`` protocol (:func:`slumplab.engines.column.sedimentation`): the gentle
+   deposition of the experiments, a loose bed, whose contacts already carry the load they carry
+   in the liquid; it writes ``prepared.restart``.
 2. ``cfd/``: the coupled cell (:mod:`slumplab.backends.cfddem_case`), periodic in x (down-slope)
    and y, a no-slip base at z = 0 and a slip lid ``LIQUID_ABOVE_D`` grain diameters above the
    nominal surface.  Gravity is tilted by the angle in both the fluid (constant/g) and LIGGGHTS.
@@ -47,7 +49,8 @@ from ..plan import Plan
 from ..scene import Scene
 from . import EngineRecord, EngineRefused
 from .cfddem import COUPLING_FACTOR, FLUID_CELL_STEP_S, bed_relaxation_time, max_coupling_interval
-from .column import DUMP_BYTES_PER_ATOM, PREP_FRACTION, TEMPLATES, grain_file, liggghts_wall_time
+from .column import (DUMP_BYTES_PER_ATOM, TEMPLATES, grain_file, liggghts_wall_time,
+                     sedimentation)
 from .incline import (InclineSetup, _base_file, _incline_params, _run_materials_incline,
                       incline_setup)
 
@@ -82,7 +85,9 @@ class ImmersedInclineSetup:
     fluid_dt: float
     drag: str
     force_models: tuple
-    g_settle: float               # buoyant gravity of the dry settling [m/s^2]
+    g_settle: float               # buoyant gravity of the deposition [m/s^2]
+    gamma_settle: float           # Stokes drag coefficient of the deposition [N s/m]
+    settle_steps: int             # longest deposition [DEM steps]
     sample_start: float           # [s] after the tilt
     end_time: float               # [s] after the tilt
 
@@ -138,11 +143,15 @@ def setup(scene: Scene, plan: Plan) -> ImmersedInclineSetup:
     force_models = tuple(m for m, on in wanted if on)
     buoyant = {"pressureGradient", "buoyancy"} & set(force_models)
     g_settle = G * (1 - fl["density"] / rho_s) if buoyant else G
+    sed = sedimentation(scene, inc)
+    # the deposition takes five Stokes settling times of the insertion cloud, plus 0.5 s
+    settle = int(math.ceil((5 * inc.z_insert_top / sed["speed"] + 0.5) / inc.dt / inc.chunk)) * inc.chunk
     t_flow, t_sample = float(s["run"]["end_time"]), float(s["run"]["sample_time"])
     return ImmersedInclineSetup(
         incline=inc, cell_size=c, cells=cells, lid=lid, smoothing_length=f["smoothing_length"] * d,
         coupling_interval=int(n), max_coupling_interval=n_max, bed_stabilisation=stab,
         fluid_dt=n * inc.dt, drag=f["drag_law"], force_models=force_models, g_settle=g_settle,
+        gamma_settle=sed["gamma"] if buoyant else 0.0, settle_steps=max(settle, inc.settle_steps),
         sample_start=t_flow, end_time=t_flow + t_sample)
 
 
@@ -161,7 +170,7 @@ def estimate(scene: Scene, setup: ImmersedInclineSetup, nprocs: int) -> dict:
     """Settling (a quarter of its limit), the coupled flow and window, dumps, disk and wall time."""
     inc = setup.incline
     atoms = inc.n_grains + inc.n_base
-    prep = int(PREP_FRACTION * inc.settle_steps)
+    prep = int(0.5 * setup.settle_steps)    # a deposition through the liquid ends near its limit
     coupled = int(math.ceil(setup.end_time / inc.dt))
     fluid_steps = int(math.ceil(setup.end_time / setup.fluid_dt))
     cells = int(np.prod(setup.cells))
@@ -185,11 +194,15 @@ def _prepare(folder: Path, scene: Scene, plan: Plan, setup: ImmersedInclineSetup
     atomic_write_text(prep / "materials_run.liggghts", _run_materials_incline(scene, plan, inc))
     atomic_write_text(prep / "grains.liggghts", grain_file(scene, inc))
     atomic_write_text(prep / "base.liggghts", _base_file(scene, inc))
-    extra = index_variables({"prepare_only": 1, "g_settle": setup.g_settle},
-                            "immersed incline: settle under the buoyant gravity, then stop", width=14)
-    atomic_write_text(prep / "params.liggghts", _incline_params(scene, plan, inc, nprocs) + extra)
+    extra = index_variables({"prepare_only": 1, "g_settle": setup.g_settle,
+                             "gamma_prep": setup.gamma_settle, "settle_steps": setup.settle_steps},
+                            "immersed incline: deposit through the liquid (Stokes drag, buoyant "
+                            "gravity), then stop", width=14)
+    # index variables keep their first definition: these go before the incline's own
+    atomic_write_text(prep / "params.liggghts", extra + _incline_params(scene, plan, inc, nprocs))
     shutil.copyfile(TEMPLATES / "in.incline", prep / "in.incline")
-    log(f"  settling {inc.n_grains} grains under g = {setup.g_settle:.4g} m/s^2 (buoyant)")
+    log(f"  depositing {inc.n_grains} grains through the liquid (g = {setup.g_settle:.4g} m/s^2, Stokes "
+        f"drag {setup.gamma_settle:.3g} N s/m; at most {setup.settle_steps * inc.dt:.3g} s)")
     wall = run_liggghts(prep, "in.incline", nprocs, "log.incline")
     text = (prep / "log.incline.screen").read_text()
     if "SLUMPLAB: prepared" not in text or not (prep / "prepared.restart").is_file():

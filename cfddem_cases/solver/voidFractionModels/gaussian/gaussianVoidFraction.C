@@ -58,8 +58,14 @@ void Foam::voidFractionModels::gaussian::kernel
 )
 {
     // The Gaussian is separable: one exponential per axis and offset, not
-    // per cell.  Cut off at rCut along each axis (a cube).
+    // per cell.  Cut off at rCut along each axis (a cube), shifted down by
+    // its value there so that a weight goes to zero continuously when a cell
+    // centre leaves the cut-off: a hard cut makes eps jump as a grain moves,
+    // and d(eps)/dt a spike of size (jump)/deltaT in the pressure equation
+    // (bursts of excess pore pressure, larger at smaller fluid steps, seen in
+    // the immersed incline: docs/immersed-closures.md)
     const scalar inv2s2 = 0.5/(sigma_*sigma_);
+    const scalar wCut = Foam::exp(-rCut_*rCut_*inv2s2);
     FixedList<DynamicList<label>, 3>& idx = idx_;
     FixedList<DynamicList<scalar>, 3>& wa = wa_;
     for (direction a = 0; a < 3; ++a)
@@ -86,7 +92,7 @@ void Foam::voidFractionModels::gaussian::kernel
                 continue;
             }
             idx[a].append(kw);
-            wa[a].append(Foam::exp(-dist*dist*inv2s2));
+            wa[a].append(max(Foam::exp(-dist*dist*inv2s2) - wCut, scalar(0)));
         }
     }
     // linear index i + n.x (j + n.y k), as index() of the base class

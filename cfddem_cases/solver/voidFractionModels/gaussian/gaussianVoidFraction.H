@@ -9,7 +9,8 @@ Description
     diameters), evaluated at the cell centres within cutOff standard
     deviations (default 3) of the grain along each axis (a separable
     kernel: three exponentials per offset, not one per cell) and normalised
-    over the domain.  It
+    over the domain; each axis's weight is shifted down by its value at the
+    cut-off, so that it vanishes there continuously.  It
     smooths the void fraction over several cells, so that a grain moving
     from cell to cell changes eps smoothly and dense packings keep eps well
     above zero even in cells of 2 d.
