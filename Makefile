@@ -1,5 +1,5 @@
 # slumplab: granular column collapse in air and water.  `make` alone lists the targets.
-.PHONY: help setup solvers run test test-unit cg cg-study dem-batch accuracy-dem benchmark-dem calibrate calibrate-small clean-runs continuum continuum-study continuum-numerics continuum-vs-dem
+.PHONY: help setup solvers run test test-unit cg cg-study dem-batch accuracy-dem benchmark-dem calibrate calibrate-immersed calibrate-small clean-runs continuum continuum-study continuum-numerics continuum-vs-dem
 .DEFAULT_GOAL := help
 
 # ---- GLOBALS ----
@@ -63,6 +63,11 @@ calibrate: setup
 	$(PY) -m slumplab batch dem_cases/batches/incline_calibration.yaml --jobs $(JOBS) --np 1
 	$(PY) -m analysis fit runs/incline-calibration/angle_deg_* --out docs/data/closure_incline.yaml --plots runs/incline-calibration
 	$(PY) -m analysis fit runs/incline-calibration/angle_deg_* --invariant --out docs/data/closure_incline_invariant.yaml --plots runs/incline-calibration/invariant
+
+## Immersed closures mu(J), phi(J) from CFD-DEM inclines under Rondon's liquid (issue 12)
+calibrate-immersed: solvers
+	$(PY) -m slumplab batch cfddem_cases/batches/immersed_incline_calibration.yaml --jobs $(JOBS) --np 1
+	$(PY) -m analysis fit runs/immersed-incline-calibration/angle_deg_* --out docs/data/closure_immersed_incline.yaml --plots runs/immersed-incline-calibration
 
 ## A quick, small version of calibrate (12 d deep, 10 d x 3 d cells; a smoke test of the chain)
 calibrate-small: setup

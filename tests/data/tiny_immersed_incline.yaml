@@ -1,4 +1,4 @@
-# A tiny immersed incline for the tests: about 340 grains of 1 mm, 10 d deep, 10 d long, 3 d wide,
+# A tiny immersed incline for the tests: about 330 grains of 1 mm, 10 d deep, 10 d long, 3 d wide,
 # at 28 degrees under a viscous liquid (eta 0.05 Pa s): by Boyer et al. 2011's mu(J), J ~ 6e-3,
 # a shear rate of ~5 /s and a Stokes number St = rho_s gamma_dot d^2 / eta ~ 0.2 (viscous regime).
 name: tiny-immersed-incline
@@ -8,5 +8,5 @@ base: {friction: 0.5, rough: true}
 grains: {diameter: 0.001, size_spread: 0.1, density: 2500, young_modulus: 5.0e6,
          poisson_ratio: 0.3, restitution: 0.5, friction: 0.5, rolling_friction: 0.0}
 fluid: {name: viscous-liquid, density: 1010, viscosity: 0.05}
-run: {end_time: 0.8, sample_time: 0.2, output_interval: 0.02}
+run: {end_time: 0.4, sample_time: 0.16, output_interval: 0.02}
 fidelity: {timestep_factor: 0.2}

@@ -1,0 +1,9 @@
+# Calibration of the immersed closures mu(J), phi(J) on steady flows down a rough incline under
+# Rondon et al. 2011's liquid with their 225 um grains (issue 12; docs/immersed-closures.md, where
+# the acceptance criteria were written before the runs).  `make calibrate-immersed` runs it JOBS
+# at a time on one rank each and fits the closures with `python -m analysis fit`
+# -> docs/data/closure_immersed_incline.yaml and runs/immersed-incline-calibration/mu_phi_of_J.png.
+name: immersed-incline-calibration
+base: ../scenes/immersed_incline_rondon.yaml
+sweep:
+  incline.angle_deg: [24, 27, 30, 33]
