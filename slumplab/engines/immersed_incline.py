@@ -49,7 +49,7 @@ from ..plan import Plan
 from ..scene import Scene
 from . import EngineRecord, EngineRefused
 from .cfddem import COUPLING_FACTOR, FLUID_CELL_STEP_S, bed_relaxation_time, max_coupling_interval
-from .column import (DUMP_BYTES_PER_ATOM, TEMPLATES, grain_file, liggghts_wall_time,
+from .column import (DUMP_BYTES_PER_ATOM, TEMPLATES, grain_file, liggghts_wall_time, materials,
                      sedimentation)
 from .incline import (InclineSetup, _base_file, _incline_params, _run_materials_incline,
                       incline_setup)
@@ -68,6 +68,10 @@ CFD_TEMPLATES = Path(__file__).resolve().parents[2] / "cfddem_cases" / "template
 #: fraction kernel's reach (smoothing 2.5 d, cut-off 3 sigma would be 7.5 d; the kernel's weight
 #: beyond 2 sigma is below 5 %), so the lid sees liquid only
 LIQUID_ABOVE_D = 6.0
+
+#: friction and rolling friction of the grains while they are deposited (the loosest bed the
+#: column protocol makes, q = 1); the coupled flow uses the scene's
+LOOSE_FRICTION, LOOSE_ROLLING = 1.0, 0.3
 
 
 @dataclass(frozen=True)
@@ -191,10 +195,14 @@ def _prepare(folder: Path, scene: Scene, plan: Plan, setup: ImmersedInclineSetup
     if prep.exists():
         shutil.rmtree(prep)
     (prep / "post").mkdir(parents=True)
-    atomic_write_text(prep / "materials_run.liggghts", _run_materials_incline(scene, plan, inc))
+    # the loosest deposition: friction 1 and rolling friction 0.3 while the grains settle (the
+    # column's loosest preparation, q = 1), released to the scene's friction before the tilt
+    atomic_write_text(prep / "materials_run.liggghts",
+                      materials(scene, inc, LOOSE_FRICTION, LOOSE_FRICTION, 0.0, LOOSE_ROLLING))
     atomic_write_text(prep / "grains.liggghts", grain_file(scene, inc))
     atomic_write_text(prep / "base.liggghts", _base_file(scene, inc))
     extra = index_variables({"prepare_only": 1, "g_settle": setup.g_settle,
+                             "rolling_run": "rolling_friction cdt",
                              "gamma_prep": setup.gamma_settle, "settle_steps": setup.settle_steps},
                             "immersed incline: deposit through the liquid (Stokes drag, buoyant "
                             "gravity), then stop", width=14)

@@ -1,6 +1,7 @@
 # A tiny immersed incline for the tests: about 330 grains of 1 mm, 10 d deep, 10 d long, 3 d wide,
-# at 28 degrees under a viscous liquid (eta 0.05 Pa s): by Boyer et al. 2011's mu(J), J ~ 6e-3,
-# a shear rate of ~5 /s and a Stokes number St = rho_s gamma_dot d^2 / eta ~ 0.2 (viscous regime).
+# at 28 degrees under a viscous liquid (eta 0.05 Pa s).  Measured (docs/immersed-closures.md): the
+# loosely deposited bed (phi ~ 0.53) compacts and flows at J ~ 1e-3, St ~ 0.03 (viscous regime),
+# with part of its weight on the pore liquid; not steady within the test's 0.56 s.
 name: tiny-immersed-incline
 geometry: incline
 incline: {angle_deg: 28, depth: 0.01, length: 0.01, width: 0.003}
