@@ -57,6 +57,7 @@ Foam::cfdDemCoupling::cfdDemCoupling
     ),
     nDem_(dict_.get<label>("couplingInterval")),
     epsMin_(dict_.getOrDefault<scalar>("epsMin", 0.2)),
+    meanSlip_(dict_.getOrDefault<word>("dragSlip", "grain") == "mean"),
     forces_(),
     nRows_(0),
     beta_(),
@@ -119,6 +120,14 @@ void Foam::cfdDemCoupling::checkSettings() const
                 << " coefficients in <model>Coeffs"
                 << exit(FatalIOError);
         }
+    }
+
+    const word slip(dict_.getOrDefault<word>("dragSlip", "grain"));
+    if (slip != "grain" && slip != "mean")
+    {
+        FatalIOErrorInFunction(dict_)
+            << "dragSlip must be grain or mean; got " << slip
+            << exit(FatalIOError);
     }
 }
 
@@ -320,7 +329,8 @@ Foam::scalar Foam::cfdDemCoupling::volume(label p) const
 std::vector<double> Foam::cfdDemCoupling::fluidAtGrains
 (
     const volVectorField& U,
-    const volVectorField& gradp
+    const volVectorField& gradp,
+    const vectorField& Us
 ) const
 {
     const dimensionedScalar nu("nu", dimViscosity, mu_/rho_);
@@ -330,10 +340,11 @@ std::vector<double> Foam::cfdDemCoupling::fluidAtGrains
     );
 
     UPtrList<const scalarField> sf(0);
-    UPtrList<const vectorField> vfs(3);
+    UPtrList<const vectorField> vfs(4);
     vfs.set(0, &U.primitiveField());
     vfs.set(1, &gradp.primitiveField());
     vfs.set(2, &divTau.primitiveField());
+    vfs.set(3, &Us);
     return toGrains(sf, vfs);
 }
 
@@ -354,6 +365,7 @@ Foam::couplingForce::grainState Foam::cfdDemCoupling::stateOf
     grain.Uf = vector(fluid[0], fluid[1], fluid[2]);
     grain.gradp = vector(fluid[3], fluid[4], fluid[5]);
     grain.divTau = vector(fluid[6], fluid[7], fluid[8]);
+    grain.Us = vector(fluid[9], fluid[10], fluid[11]);
     grain.dtDem = dem_->timeStep();
     return grain;
 }
@@ -414,6 +426,11 @@ void Foam::cfdDemCoupling::setPullRow
     // uf = (beta U_f + Ke v_x)/Ksl that is beta (U_f - v) + Ke (v_x - v)
     const scalar Ke = implicitCoefficient(grain);
     const scalar Kt = grain.beta + Ke;
+    // The velocity the drag pulls towards: the fluid's (dragSlip grain), or,
+    // on the mean slip (dragSlip mean), the grain's own velocity at this
+    // exchange plus the slip of the fluid against the local mean of the
+    // grains, so that a grain's deviation from its neighbours is not dragged
+    const vector uTarget(meanSlip_ ? grain.v + grain.Uf - grain.Us : grain.Uf);
 
     dem_->Ksl()[q][0] = Kt;
     double* uf = dem_->uf()[q];
@@ -422,8 +439,8 @@ void Foam::cfdDemCoupling::setPullRow
     {
         uf[j] =
             Kt > 0
-          ? (grain.beta*grain.Uf[j] + Ke*grain.v[j])/Kt
-          : grain.Uf[j];
+          ? (grain.beta*uTarget[j] + Ke*grain.v[j])/Kt
+          : uTarget[j];
         fe[j] = f[j];
     }
 }
@@ -445,7 +462,7 @@ void Foam::cfdDemCoupling::assembleGrainForces
         if (r[q][0] <= 0) continue;
         ++tally.nPresent;
 
-        const couplingForce::grainState grain(stateOf(q, &fluid[9*q]));
+        const couplingForce::grainState grain(stateOf(q, &fluid[nFluidCols*q]));
         const vector f(explicitForce(grain));
 
         tally.dragScale += grain.beta*mag(grain.Uf - grain.v);
@@ -714,7 +731,14 @@ void Foam::cfdDemCoupling::grainForces
 {
     const double t0 = wallNow();
     const volVectorField gradp(fvc::grad(p));
-    const std::vector<double> fluid = fluidAtGrains(U, gradp);
+    // The drag-weighted mean velocity of the grains per cell, KfUs/Kf (the
+    // fluid's own velocity where no grain is, so that the mean slip is zero)
+    vectorField Us(U.primitiveField());
+    forAll(Us, c)
+    {
+        if (Kf[c] > VSMALL) Us[c] = KfUs[c]/Kf[c];
+    }
+    const std::vector<double> fluid = fluidAtGrains(U, gradp, Us);
 
     exchangeTally tally;
     std::vector<double> owned(nRows_, 0.0);

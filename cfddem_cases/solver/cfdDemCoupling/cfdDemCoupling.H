@@ -170,6 +170,11 @@ class cfdDemCoupling
         //- Floor of the void fraction
         const scalar epsMin_;
 
+        //- Drag on the mean slip (dragSlip mean): beta (U_f - Us) with Us
+        //- the kernel average of the grains' velocity at the grain, not the
+        //- grain's own velocity (dragSlip grain, the default)
+        const bool meanSlip_;
+
         //- Fluid forces on the grains besides the drag
         PtrList<couplingForce> forces_;
 
@@ -238,12 +243,17 @@ class cfdDemCoupling
         //- Volume of grain row p
         scalar volume(label p) const;
 
-        //- U, grad p and div tau at every grain, [nRows][9]
+        //- U, grad p, div tau and the grains' mean velocity Us at every
+        //  grain, [nRows][nFluidCols]
         std::vector<double> fluidAtGrains
         (
             const volVectorField& U,
-            const volVectorField& gradp
+            const volVectorField& gradp,
+            const vectorField& Us
         ) const;
+
+        //- Columns per grain of fluidAtGrains: U, grad p, div tau, Us
+        static constexpr label nFluidCols = 12;
 
         //- What the force models see of grain row q (fluid: its row of
         //  fluidAtGrains)

@@ -94,6 +94,10 @@ public:
         //- Interstitial fluid velocity at the grain [m/s]
         vector Uf;
 
+        //- Kernel average of the grains' velocity at the grain [m/s]
+        //- (drag-weighted, as the fluid sees the solid; dragSlip mean)
+        vector Us;
+
         //- Gradient of the kinematic pressure p (hydrostatic part taken
         //- out) at the grain [m/s^2]
         vector gradp;
