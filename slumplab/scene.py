@@ -126,11 +126,17 @@ IMMERSED_INCLINE_ANGLE_WINDOW = (15.0, 35.0)
 #: not none or air; merged under its ``fidelity`` so that dry incline scenes keep their YAML).
 #: As in a collapse (DEFAULTS), except the bed stabilisation, off: the closures must be measured
 #: without artificial terms (issue 12), so the coupling interval is held below the bed's own
-#: stability limit instead.
+#: stability limit instead; and the drag on the mean slip (``drag_slip: mean``): on each grain's
+#: own slip, the kernel-smoothed liquid velocity drags every grain towards its neighbours' mean
+#: with a stress ~ 200 eta gamma_dot, which locked the tiny cell into a creep 40 times slower
+#: (docs/immersed-closures.md, finding 7); the closure then measures the contact part of mu(J).
 IMMERSED_INCLINE_FIDELITY: dict[str, Any] = {
     "cell_size": 3.0, "smoothing_length": 2.5, "coupling_interval": None, "drag_law": "DiFelice",
-    "bed_stabilisation": 0.0,
+    "bed_stabilisation": 0.0, "drag_slip": "mean",
 }
+#: the slip the coupled drag acts on (docs/immersed-closures.md, finding 7): the grain's own
+#: velocity, or the kernel average of the grains' velocity
+DRAG_SLIPS = ("grain", "mean")
 
 #: Defaults of the optional ``continuum:`` block of a collapse scene (the mu(I) continuum engine,
 #: slumplab/engines/continuum.py).  The block is stored only when the scene gives it, so scenes without it
@@ -746,6 +752,7 @@ def _incline_scene(raw: Mapping) -> Scene:
     _num(d, "fidelity.stiffness_factor", *STIFFNESS_FACTOR, lo_open=False)
     if immersed:
         _check_cfddem_fidelity(d)
+        _choice(d["fidelity"]["drag_slip"], "fidelity.drag_slip", DRAG_SLIPS)
     _check_allow_large(d)
     _check_stiffness(d, depth, 0.58, "incline.depth")
     _check_output_interval(d, dg)

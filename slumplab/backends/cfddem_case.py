@@ -75,6 +75,9 @@ class CaseSpec:
     end_time: float = 0.01
     write_interval: float | None = None
     drag: str = "DiFelice"
+    #: the slip the drag acts on: ``grain`` (the grain's own velocity) or ``mean`` (the
+    #: kernel average of the grains' velocity; written only when not the default)
+    drag_slip: str = "grain"
     void_fraction: str = "gaussian"
     smoothing_length: float | None = None   # [m]; default 2.5 d
     cut_off: float = 3.0
@@ -212,6 +215,10 @@ def _coupling_properties(spec: CaseSpec) -> dict:
          "dragModel": of.word(spec.drag), "voidFractionModel": of.word(spec.void_fraction),
          "gaussianCoeffs": {"smoothingLength": float(sl), "cutOff": float(spec.cut_off)},
          "epsMin": float(spec.eps_min), "forceModels": [of.word(m) for m in spec.force_models]}
+    if spec.drag_slip not in ("grain", "mean"):
+        raise ValueError(f"drag_slip must be grain or mean (got {spec.drag_slip!r})")
+    if spec.drag_slip != "grain":
+        d["dragSlip"] = of.word(spec.drag_slip)
     a = tuple(float(c) for c in spec.fluid_acceleration)
     if len(a) != 3 or not all(np.isfinite(a)):
         raise ValueError(f"fluid_acceleration {spec.fluid_acceleration} must be a finite 3-vector")
