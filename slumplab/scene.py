@@ -126,13 +126,12 @@ IMMERSED_INCLINE_ANGLE_WINDOW = (15.0, 35.0)
 #: not none or air; merged under its ``fidelity`` so that dry incline scenes keep their YAML).
 #: As in a collapse (DEFAULTS), except the bed stabilisation, off: the closures must be measured
 #: without artificial terms (issue 12), so the coupling interval is held below the bed's own
-#: stability limit instead; and the drag on the mean slip (``drag_slip: mean``): on each grain's
-#: own slip, the kernel-smoothed liquid velocity drags every grain towards its neighbours' mean
-#: with a stress ~ 200 eta gamma_dot, which locked the tiny cell into a creep 40 times slower
-#: (docs/immersed-closures.md, finding 7); the closure then measures the contact part of mu(J).
+#: stability limit instead.  ``drag_slip``: the drag on each grain's own slip (``grain``, the
+#: usual unresolved coupling) or on the slip against the kernel average of the grains' velocity
+#: (``mean``); neither is right in a sheared dense bed (docs/immersed-closures.md, findings 7-8).
 IMMERSED_INCLINE_FIDELITY: dict[str, Any] = {
     "cell_size": 3.0, "smoothing_length": 2.5, "coupling_interval": None, "drag_law": "DiFelice",
-    "bed_stabilisation": 0.0, "drag_slip": "mean",
+    "bed_stabilisation": 0.0, "drag_slip": "grain",
 }
 #: the slip the coupled drag acts on (docs/immersed-closures.md, finding 7): the grain's own
 #: velocity, or the kernel average of the grains' velocity
@@ -326,6 +325,9 @@ CONTINUUM_FIDELITY: dict[str, Any] = {
     "pressure_tolerance": 1e-8,
 }
 OPTIONAL.update({f"fidelity.{k}": v for k, v in CONTINUUM_FIDELITY.items()})
+#: the coupled drag's slip in a collapse (optional, stored only when given: the submerged scenes
+#: keep their YAML and runs); immersed inclines carry it in IMMERSED_INCLINE_FIDELITY
+OPTIONAL["fidelity.drag_slip"] = "grain"
 
 
 def _merge(defaults: Mapping, user: Mapping, prefix: str) -> dict:
@@ -600,6 +602,7 @@ def _check_cfddem_fidelity(d: dict) -> None:
     if d["fidelity"]["coupling_interval"] is not None:
         _num(d, "fidelity.coupling_interval", 1, 100000, lo_open=False, integer=True)
     _choice(d["fidelity"]["drag_law"], "fidelity.drag_law", DRAG_LAWS)
+    _choice(d["fidelity"].get("drag_slip", "grain"), "fidelity.drag_slip", DRAG_SLIPS)
     # c < 1 under-stabilises the 1D bed mode (stable only for c > (G - beta) / (2 beta)); c > 4
     # only adds lag
     _num(d, "fidelity.bed_stabilisation", 0.0, 4.0, lo_open=False)

@@ -3,7 +3,7 @@
 * the scene and the planner: a liquid incline is planned on the CFD-DEM engine and routed to the
   immersed incline; its fidelity keys and angle window are checked by name before anything runs;
   a coupling interval above the bed's stability limit is refused (the bed stabilisation is off);
-* a tiny coupled run (about 330 grains of 1 mm, 10 d deep, under a liquid of 0.05 Pa s at 24 deg, drag on the mean slip)
+* a tiny coupled run (about 330 grains of 1 mm, 10 d deep, under a liquid of 0.05 Pa s at 28 deg)
   and its momentum balance, the physical check of the cell: in a closed tilted tank the contacts
   carry the buoyant normal load, and the contacts and the liquid's drag together carry tan(theta)
   times it along the slope.
@@ -53,11 +53,13 @@ def test_liquid_incline_is_planned_on_the_coupled_engine():
     assert sc.data["fidelity"]["bed_stabilisation"] == 0.0
     assert setup.coupling_interval == setup.max_coupling_interval >= 1
     assert "bedStabilisation" not in setup.force_models and "pressureGradient" in setup.force_models
-    # the drag on the mean slip by default, written for the solver
-    assert sc.data["fidelity"]["drag_slip"] == "mean"
-    spec = eng.case_spec(sc, plan, setup, 1)
+    # the drag on each grain's slip by default; the mean slip is written for the solver
     from slumplab.backends.cfddem_case import _coupling_properties
-    assert _coupling_properties(spec)["dragSlip"] == "mean"
+    assert sc.data["fidelity"]["drag_slip"] == "grain"
+    assert "dragSlip" not in _coupling_properties(eng.case_spec(sc, plan, setup, 1))
+    sm = scene_from_dict(_with("fidelity.drag_slip", "mean"))
+    pm = plan_physics(sm)
+    assert _coupling_properties(eng.case_spec(sm, pm, eng.setup(sm, pm), 1))["dragSlip"] == "mean"
     # the lid is above the nominal surface by more than the smoothing length
     assert setup.lid > setup.incline.z_base_top + sc.data["incline"]["depth"] + 2 * setup.smoothing_length
 
@@ -121,7 +123,7 @@ def test_tiny_immersed_incline_flows_with_the_tank_buoyancy(tiny_run):
     sel = log["time"] > 0
     vol = log["volGrains"][sel]
     rho_f, g = 1010.0, G
-    buoy_x = -vol * rho_f * g * math.sin(math.radians(24.0))
+    buoy_x = -vol * rho_f * g * math.sin(math.radians(28.0))
     np.testing.assert_allclose(log.vec("explGrains")[sel, 0] - log.vec("pgradGrains")[sel, 0], buoy_x,
                                rtol=1.5e-2)
     assert np.abs(log.vec("pgradGrains")[sel, 0]).mean() < 0.01 * np.abs(buoy_x).mean()
@@ -138,15 +140,15 @@ def test_tiny_immersed_incline_momentum_balance(tiny_run):
     # ~1.5 % here, plus the sharp cut at grain centres against the 1 d kernel of the stress).
     # Along the slope the layer's acceleration a (the slope of vx_mean over the window) adds
     # rho_s a / ((rho_s - rho_f) g sin(theta)) per unit of the buoyant weight, allowed on top
-    # (added before this layer, which flows on the mean-slip drag, was run; the creeping layers
-    # of docs/immersed-closures.md had |a| ~ 1e-3 m/s^2, a 0.04 % term).
+    # (added after the runs of docs/immersed-closures.md, whose layers had |a| ~ 1e-3 to 2e-2
+    # m/s^2, a 0.04-0.6 % term, and before this test was rerun).
     from analysis.incline import read_flow
     summary, out = tiny_run
     assert summary["fluid_share_source"].startswith("grains")
     flow = read_flow(out / "flow.txt")
-    win = flow[flow["t"] >= flow["t"].max() - 0.16 - 0.01]
+    win = flow[flow["t"] >= flow["t"].max() - 0.2 - 0.01]
     a = float(np.polyfit(win["t"], win["vx_mean"], 1)[0])
-    th = math.radians(24.0)
+    th = math.radians(28.0)
     inertia = 2500.0 * abs(a) / ((2500.0 - 1010.0) * G * math.sin(th))
     assert summary["balance_ratio"] == pytest.approx(1.0, abs=0.03 + inertia), (summary["balance_ratio"], a)
     assert summary["normal_balance_ratio"] == pytest.approx(1.0, abs=0.03)
