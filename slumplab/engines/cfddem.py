@@ -27,7 +27,7 @@ from .column import (DUMP_BYTES_PER_ATOM, DemSetup, Measure, collapse_estimate, 
                      liggghts_wall_time, prepare_column, run_materials)
 
 __all__ = ["NAME", "GEOMETRY", "EFFECTS", "CollapseSetup", "setup", "describe", "estimate", "run",
-           "bed_relaxation_time", "max_coupling_interval"]
+           "bed_relaxation_time", "max_coupling_interval", "choose_coupling_interval", "solver_force_models"]
 
 NAME = "cfddem"
 GEOMETRY = "collapse"
@@ -60,6 +60,41 @@ def max_coupling_interval(dt_dem: float, d: float, rho_s: float, rho_f: float, m
     """
     eps = 1.0 - 0.64
     return max(1, int(eps * bed_relaxation_time(d, rho_s, rho_f, mu) / dt_dem))
+
+
+def choose_coupling_interval(f: dict, dt: float, d: float, rho_s: float, fluid: dict, cell: float,
+                      u_ref: float, u_ref_name: str) -> tuple[int, int, float]:
+    """DEM steps per fluid step of a coupled run: ``(n, n_max, c)``, c the bed stabilisation.
+
+    Two limits on the fluid step: the dense bed's explicit pressure coupling
+    (:func:`max_coupling_interval`) and a fluid Courant number of 0.5 at ``u_ref`` (named
+    ``u_ref_name`` in the message).  With the bed stabilisation on (``fidelity.bed_stabilisation``
+    > 0) the bed limit is lifted and only the Courant limit stays (docs/accuracy-cost.md).
+    ``fidelity.coupling_interval`` (null: the largest allowed) above the limit is refused.
+    """
+    n_cfl = max(1, int(0.5 * cell / u_ref / dt))
+    stab = float(f["bed_stabilisation"])
+    n_bed = max_coupling_interval(dt, d, rho_s, fluid["density"], fluid["viscosity"])
+    n_max = n_cfl if stab > 0 else min(n_bed, n_cfl)
+    n = f["coupling_interval"] if f["coupling_interval"] is not None else n_max
+    if n > n_max:
+        why = (f"a Courant number of 0.5 at {u_ref_name}" if stab > 0 else
+               f"0.36 x the bed relaxation time "
+               f"{bed_relaxation_time(d, rho_s, fluid['density'], fluid['viscosity']):.3g} s (no "
+               f"fidelity.bed_stabilisation) or a Courant number of 0.5 at {u_ref_name}")
+        raise EngineRefused(f"fidelity.coupling_interval = {n} exceeds the limit {n_max} DEM steps: "
+                            f"the fluid step would exceed {why}")
+    return int(n), n_max, stab
+
+
+def solver_force_models(plan: Plan, stabilisation: float) -> tuple:
+    """The plan's fluid forces as the solver's ``forceModels``: buoyancy once, through the
+    pressure gradient when that is in the plan; the bed stabilisation when c > 0."""
+    wanted = (("pressureGradient", plan.includes("pressure_gradient")),
+              ("viscousStress", plan.includes("fluid_drag")),
+              ("buoyancy", plan.includes("buoyancy") and not plan.includes("pressure_gradient")),
+              ("bedStabilisation", stabilisation > 0))
+    return tuple(m for m, on in wanted if on)
 
 
 @dataclass(frozen=True)
@@ -101,31 +136,12 @@ def setup(scene: Scene, plan: Plan) -> CollapseSetup:
     # sqrt(2 g H0) of the column
     c = f["cell_size"] * d
     u_ref = math.sqrt(2 * G * s["column"]["height"])
-    n_cfl = max(1, int(0.5 * c / u_ref / ds.dt))
-    # With the bed stabilisation on (fidelity.bed_stabilisation > 0, the default) the bed limit
-    # is lifted and only the Courant limit stays; measured in docs/accuracy-cost.md
-    stab = float(f["bed_stabilisation"])
-    n_bed = max_coupling_interval(ds.dt, d, rho_s, fl["density"], fl["viscosity"])
-    n_max = n_cfl if stab > 0 else min(n_bed, n_cfl)
-    n = f["coupling_interval"] if f["coupling_interval"] is not None else n_max
-    if n > n_max:
-        why = ("a Courant number of 0.5 at sqrt(2 g H0)" if stab > 0 else
-               f"0.36 x the bed relaxation time "
-               f"{bed_relaxation_time(d, rho_s, fl['density'], fl['viscosity']):.3g} s (no "
-               f"fidelity.bed_stabilisation) or a Courant number of 0.5 at sqrt(2 g H0)")
-        raise EngineRefused(f"fidelity.coupling_interval = {n} exceeds the limit {n_max} DEM steps: "
-                            f"the fluid step would exceed {why}")
+    n, n_max, stab = choose_coupling_interval(f, ds.dt, d, rho_s, fl, c, u_ref, "sqrt(2 g H0)")
     Lx, W, Lz = s["domain"]["length"], s["domain"]["thickness"], s["domain"]["height"]
     cells = tuple(max(1, int(round(L / c))) for L in (Lx, W, Lz))
     L0 = s["column"]["length"]
     probes = tuple(x for x in (0.25 * L0, 0.5 * L0, 0.75 * L0, 1.5 * L0, 2.5 * L0) if x < Lx)
-    # the plan's fluid forces as the solver's models: buoyancy once, through the pressure
-    # gradient when that is in the plan
-    wanted = (("pressureGradient", plan.includes("pressure_gradient")),
-              ("viscousStress", plan.includes("fluid_drag")),
-              ("buoyancy", plan.includes("buoyancy") and not plan.includes("pressure_gradient")),
-              ("bedStabilisation", stab > 0))
-    force_models = tuple(m for m, on in wanted if on)
+    force_models = solver_force_models(plan, stab)
     # behind the gate the fluid settles around the column (the contacts were relaxed to the
     # buoyant load beforehand: in.collapse_coupled) for twice the grain-scale time sqrt(d/g), at
     # least 20 fluid steps

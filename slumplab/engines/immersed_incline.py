@@ -48,7 +48,7 @@ from ..backends.liggghts import hard_particles, index_variables, run_liggghts
 from ..plan import Plan
 from ..scene import Scene
 from . import EngineRecord, EngineRefused
-from .cfddem import COUPLING_FACTOR, FLUID_CELL_STEP_S, bed_relaxation_time, max_coupling_interval
+from .cfddem import COUPLING_FACTOR, FLUID_CELL_STEP_S, choose_coupling_interval, solver_force_models
 from .column import (DUMP_BYTES_PER_ATOM, TEMPLATES, grain_file, liggghts_wall_time, materials,
                      sedimentation)
 from .incline import (InclineSetup, _base_file, _incline_params, _run_materials_incline,
@@ -122,29 +122,13 @@ def setup(scene: Scene, plan: Plan) -> ImmersedInclineSetup:
     d, rho_s = inc.d_mean, s["grains"]["density"]
     c = f["cell_size"] * d
     depth = s["incline"]["depth"]
-    u_ref = math.sqrt(G * depth)
-    n_cfl = max(1, int(0.5 * c / u_ref / inc.dt))
-    stab = float(f["bed_stabilisation"])
-    n_bed = max_coupling_interval(inc.dt, d, rho_s, fl["density"], fl["viscosity"])
-    n_max = n_cfl if stab > 0 else min(n_bed, n_cfl)
-    n = f["coupling_interval"] if f["coupling_interval"] is not None else n_max
-    if n > n_max:
-        why = ("a Courant number of 0.5 at sqrt(g h)" if stab > 0 else
-               f"0.36 x the bed relaxation time "
-               f"{bed_relaxation_time(d, rho_s, fl['density'], fl['viscosity']):.3g} s (without "
-               "fidelity.bed_stabilisation) or a Courant number of 0.5 at sqrt(g h)")
-        raise EngineRefused(f"fidelity.coupling_interval = {n} exceeds the limit {n_max} DEM steps: "
-                            f"the fluid step would exceed {why}")
+    n, n_max, stab = choose_coupling_interval(f, inc.dt, d, rho_s, fl, c, math.sqrt(G * depth), "sqrt(g h)")
     Lx, W = s["incline"]["length"], s["incline"]["width"]
     lid_nominal = inc.z_base_top + depth + LIQUID_ABOVE_D * d
     nz = max(2, int(math.ceil(lid_nominal / c)))
     cells = (max(1, int(round(Lx / c))), max(1, int(round(W / c))), nz)
     lid = nz * (lid_nominal / nz if lid_nominal / nz >= c else c)
-    wanted = (("pressureGradient", plan.includes("pressure_gradient")),
-              ("viscousStress", plan.includes("fluid_drag")),
-              ("buoyancy", plan.includes("buoyancy") and not plan.includes("pressure_gradient")),
-              ("bedStabilisation", stab > 0))
-    force_models = tuple(m for m, on in wanted if on)
+    force_models = solver_force_models(plan, stab)
     buoyant = {"pressureGradient", "buoyancy"} & set(force_models)
     g_settle = G * (1 - fl["density"] / rho_s) if buoyant else G
     sed = sedimentation(scene, inc)

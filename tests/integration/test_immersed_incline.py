@@ -19,6 +19,7 @@ import pandas as pd
 import pytest
 
 from slumpcore import G
+from tests.conftest import with_changes
 from slumplab.engines import EngineRefused, engine_for
 from slumplab.plan import plan_physics
 from slumplab.scene import SceneError, parse_yaml, scene_from_dict
@@ -31,13 +32,7 @@ def tiny_raw() -> dict:
 
 
 def _with(dotted: str, value) -> dict:
-    d = tiny_raw()
-    node = d
-    keys = dotted.split(".")
-    for k in keys[:-1]:
-        node = node.setdefault(k, {})
-    node[keys[-1]] = value
-    return d
+    return with_changes(tiny_raw(), **{dotted.replace(".", "__"): value})
 
 
 def test_liquid_incline_is_planned_on_the_coupled_engine():
