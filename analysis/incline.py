@@ -330,12 +330,13 @@ def incline_profiles(run: str | Path, n_blocks: int = 5, width_d: float = 1.0, d
     return InclineProfiles(profile=prof, blocks=blocks_df, info=info)
 
 
-_COUPLING_COLUMNS = ("f_Ksl", "f_uf[1]", "f_dragforce[1]")
+_COUPLING_COLUMNS = ("f_Ksl", "f_uf[1]", "f_uf[3]", "f_dragforce[1]", "f_dragforce[3]")
 
 
-def grain_fluid_shear(run: str | Path, z: np.ndarray, rho_f: float, max_frames: int | None = None,
-                      normal: bool = False):
-    """The liquid's share of the down-slope load above each height ``z`` [Pa], from the grains.
+def grain_fluid_shear(run: str | Path, z: np.ndarray, rho_f: float,
+                      max_frames: int | None = None) -> tuple[np.ndarray, np.ndarray] | None:
+    """The liquid's shares ``(tau_fluid, p_fluid)`` of the load above each height ``z`` [Pa],
+    from the grains.
 
     The coupling's force on each grain as LIGGGHTS applies it, ``Ksl (uf_x - vx) +
     dragforce_x`` (implicit drag and the explicit forces: pressure gradient, buoyancy included,
@@ -343,13 +344,11 @@ def grain_fluid_shear(run: str | Path, z: np.ndarray, rho_f: float, max_frames: 
     the flowing grains whose centre is above z, per unit base area, averaged over the frames,
     with the sign of a resisting stress: ``tau_fluid(z) = -sum / A`` (positive where the liquid
     holds the grains back).  In a steady layer the contacts carry the rest:
-    ``tau_c + tau_fluid = tan(theta) W_n``.  None when the dumps lack the coupling columns (a
-    dry run, or an immersed run from before they were dumped).
-
-    ``normal``: also return the liquid's normal share ``p_fluid(z)`` (the same sum along z, less
-    the buoyancy ``+rho_f V g cos(theta)``, with the sign of a compressive load: positive where
-    the liquid pushes the grains onto the base, e.g. a dilating layer drawing liquid in), so that
-    ``P = W_n + p_fluid``; then the result is ``(tau_fluid, p_fluid)``.
+    ``tau_c + tau_fluid = tan(theta) W_n``.  ``p_fluid(z)`` is the liquid's normal share: the
+    same sum along z, less the buoyancy ``+rho_f V g cos(theta)``, with the sign of a compressive
+    load (positive where the liquid pushes the grains onto the base, e.g. a dilating layer
+    drawing liquid in), so that ``P = W_n + p_fluid``.  None when the dumps lack the coupling
+    columns (a dry run, or an immersed run from before they were dumped).
     """
     run = Path(run)
     prm = _run_params(run)
@@ -379,9 +378,7 @@ def grain_fluid_shear(run: str | Path, z: np.ndarray, rho_f: float, max_frames: 
             above = np.concatenate([np.cumsum(f_i[order][::-1])[::-1], [0.0]])   # z_j above z
             a += -above[k] / area
         n += 1
-    if normal:
-        return acc / max(n, 1), acc_n / max(n, 1)
-    return acc / max(n, 1)
+    return acc / max(n, 1), acc_n / max(n, 1)
 
 
 def immersed_balance(prof: InclineProfiles, layers: pd.DataFrame, rho_f: float, eta_f: float,
@@ -424,7 +421,8 @@ def immersed_balance(prof: InclineProfiles, layers: pd.DataFrame, rho_f: float, 
     cum_above = np.concatenate([np.cumsum((fl * dzl)[::-1])[::-1], [0.0]])   # at layer bottoms
     bottoms = np.concatenate([zl - dzl / 2, [top]])
     tau_fluid_cells = -np.interp(z, bottoms, cum_above)
-    if tau_fluid is None:
+    from_grains = tau_fluid is not None
+    if not from_grains:
         tau_fluid = tau_fluid_cells
     P, tau, gdot = pf["P"].to_numpy(), pf["tau"].to_numpy(), pf["gamma_dot"].to_numpy()
     ok = (P > 0) & np.isfinite(pf["mu"].to_numpy())
@@ -449,7 +447,7 @@ def immersed_balance(prof: InclineProfiles, layers: pd.DataFrame, rho_f: float, 
            "stokes_bulk": float((rho_s * np.abs(b["gamma_dot"]) * info["d"] ** 2 / eta_f).mean()),
            **({} if p_fluid is None else {"normal_balance_ratio": float(
                (b["P"] / (b["W_n"] + b["p_fluid"])).mean())}),
-           "fluid_share_source": "grains (coupling forces as applied)" if tau_fluid is not tau_fluid_cells
+           "fluid_share_source": "grains (coupling forces as applied)" if from_grains
            else "fluid cell layers (kernel-spread drag)"}
     info.update(out)
     return out

@@ -286,7 +286,7 @@ def _analyse_incline(run: Path, scene: Scene, plan: Plan, record: EngineRecord, 
         layers = fluid_layers(case, record.summary["cells"], record.values["lid"], record.values["rho_f"],
                               t_from=record.values["sample_start"])
         layers.to_csv(run / "fluid_layers.csv", index=False)
-        shares = grain_fluid_shear(run, prof.profile["z"].to_numpy(), rho_f, normal=True)
+        shares = grain_fluid_shear(run, prof.profile["z"].to_numpy(), rho_f)
         tau_fluid, p_fluid = shares if shares is not None else (None, None)
         extra = immersed_balance(prof, layers, rho_f, record.values["eta_f"], tau_fluid=tau_fluid,
                                  p_fluid=p_fluid)

@@ -127,7 +127,7 @@ def setup(scene: Scene, plan: Plan) -> ImmersedInclineSetup:
     lid_nominal = inc.z_base_top + depth + LIQUID_ABOVE_D * d
     nz = max(2, int(math.ceil(lid_nominal / c)))
     cells = (max(1, int(round(Lx / c))), max(1, int(round(W / c))), nz)
-    lid = nz * (lid_nominal / nz if lid_nominal / nz >= c else c)
+    lid = nz * c                  # whole cells of the requested size, at or above the nominal lid
     force_models = solver_force_models(plan, stab)
     buoyant = {"pressureGradient", "buoyancy"} & set(force_models)
     g_settle = G * (1 - fl["density"] / rho_s) if buoyant else G
