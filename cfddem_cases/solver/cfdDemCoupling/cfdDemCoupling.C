@@ -340,11 +340,14 @@ std::vector<double> Foam::cfdDemCoupling::fluidAtGrains
     );
 
     UPtrList<const scalarField> sf(0);
-    UPtrList<const vectorField> vfs(4);
+    UPtrList<const vectorField> vfs(meanSlip_ ? 4 : 3);
     vfs.set(0, &U.primitiveField());
     vfs.set(1, &gradp.primitiveField());
     vfs.set(2, &divTau.primitiveField());
-    vfs.set(3, &Us);
+    if (meanSlip_)
+    {
+        vfs.set(3, &Us);
+    }
     return toGrains(sf, vfs);
 }
 
@@ -365,7 +368,8 @@ Foam::couplingForce::grainState Foam::cfdDemCoupling::stateOf
     grain.Uf = vector(fluid[0], fluid[1], fluid[2]);
     grain.gradp = vector(fluid[3], fluid[4], fluid[5]);
     grain.divTau = vector(fluid[6], fluid[7], fluid[8]);
-    grain.Us = vector(fluid[9], fluid[10], fluid[11]);
+    grain.Us =
+        meanSlip_ ? vector(fluid[9], fluid[10], fluid[11]) : grain.Uf;
     grain.dtDem = dem_->timeStep();
     return grain;
 }
@@ -462,7 +466,7 @@ void Foam::cfdDemCoupling::assembleGrainForces
         if (r[q][0] <= 0) continue;
         ++tally.nPresent;
 
-        const couplingForce::grainState grain(stateOf(q, &fluid[nFluidCols*q]));
+        const couplingForce::grainState grain(stateOf(q, &fluid[nFluidCols()*q]));
         const vector f(explicitForce(grain));
 
         tally.dragScale += grain.beta*mag(grain.Uf - grain.v);
@@ -733,10 +737,13 @@ void Foam::cfdDemCoupling::grainForces
     const volVectorField gradp(fvc::grad(p));
     // The drag-weighted mean velocity of the grains per cell, KfUs/Kf (the
     // fluid's own velocity where no grain is, so that the mean slip is zero)
-    vectorField Us(U.primitiveField());
-    forAll(Us, c)
+    vectorField Us(meanSlip_ ? U.primitiveField() : vectorField());
+    if (meanSlip_)
     {
-        if (Kf[c] > VSMALL) Us[c] = KfUs[c]/Kf[c];
+        forAll(Us, c)
+        {
+            if (Kf[c] > VSMALL) Us[c] = KfUs[c]/Kf[c];
+        }
     }
     const std::vector<double> fluid = fluidAtGrains(U, gradp, Us);
 

@@ -252,8 +252,12 @@ class cfdDemCoupling
             const vectorField& Us
         ) const;
 
-        //- Columns per grain of fluidAtGrains: U, grad p, div tau, Us
-        static constexpr label nFluidCols = 12;
+        //- Columns per grain of fluidAtGrains: U, grad p, div tau, and Us
+        //- only on the mean slip (the interpolation is the coupling's hot path)
+        label nFluidCols() const
+        {
+            return meanSlip_ ? 12 : 9;
+        }
 
         //- What the force models see of grain row q (fluid: its row of
         //  fluidAtGrains)
