@@ -17,6 +17,9 @@ submerged
     (see ``analysis.submerged``; also ``python -m analysis.submerged``).
 submerged-maps
     phi and excess pore-pressure maps of cfddem runs (see ``analysis.submerged_maps``).
+kernel
+    The liquid of an immersed incline rebuilt from its grains with the coupling's kernel, and the
+    kernel's viscosity (see ``analysis.coupling_kernel``).
 
 The command line chooses the plotting backend, once: :func:`use_batch_backend` selects Agg (no
 display) before any figure is made.  The library modules never select one.
@@ -32,7 +35,8 @@ _COMMANDS = {"cg": "coarse-grained fields (rho, phi, V, strain rate, stress, mu,
              "maps": "maps of phi, I, mu, gamma_dot and the (I, mu), (I, phi) points of a collapse",
              "viscous": "fit mu(J), phi(J) and the dilatancy K to fields of submerged runs",
              "submerged": "loose/dense contrast of two submerged runs against Rondon et al. 2011",
-             "submerged-maps": "phi and excess pore-pressure maps of cfddem runs"}
+             "submerged-maps": "phi and excess pore-pressure maps of cfddem runs",
+             "kernel": "an immersed incline's liquid rebuilt from its grains; the kernel viscosity"}
 
 
 def use_batch_backend() -> None:
@@ -54,6 +58,8 @@ def _command(cmd: str):
         from .submerged import main
     elif cmd == "submerged-maps":
         from .submerged_maps import main
+    elif cmd == "kernel":
+        from .coupling_kernel import main
     else:
         raise KeyError(cmd)
     return main
