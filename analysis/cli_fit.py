@@ -209,6 +209,24 @@ def immersed_points(prof: InclineProfiles, spacing_d: float, label0: int) -> pd.
                          "mu": pts["mu"].ravel(), "phi": pts["phi"].ravel()})
 
 
+#: The acceptance of an immersed run (docs/immersed-closures.md, "Calibration criteria", fixed
+#: before the calibration runs): both momentum balances within 3 % of 1, the viscous regime.
+IMMERSED_BALANCE_BAND = 0.03
+IMMERSED_MAX_STOKES = 0.1
+
+
+def _immersed_rejection(summary: dict) -> str:
+    """Why an immersed run fails the acceptance criteria, or "" when it passes."""
+    for key in ("balance_ratio", "normal_balance_ratio"):
+        r = summary.get(key)
+        if r is None or not abs(float(r) - 1.0) <= IMMERSED_BALANCE_BAND:
+            return f"{key} {r} outside 1 +- {IMMERSED_BALANCE_BAND:g}"
+    st = summary.get("stokes_bulk")
+    if st is None or not float(st) < IMMERSED_MAX_STOKES:
+        return f"stokes_bulk {st} not below {IMMERSED_MAX_STOKES:g} (not the viscous regime)"
+    return ""
+
+
 def _immersed(a, loaded: list, argv) -> int:
     """The immersed branch of ``main``: mu(J) (contact part) and phi(J) with the bootstrap of
     :func:`analysis.viscous.bootstrap_immersed` -> the ``immersed`` entry of the closure file."""
@@ -220,6 +238,11 @@ def _immersed(a, loaded: list, argv) -> int:
             skipped.append({"run": str(folder), "angle_deg": summary["angle_deg"],
                             "reason": "not steady within run.end_time"})
             print(f"analysis fit: {folder}: not steady, left out (--include-unsteady to use it)")
+            continue
+        why = _immersed_rejection(summary)
+        if why:
+            skipped.append({"run": str(folder), "angle_deg": summary["angle_deg"], "reason": why})
+            print(f"analysis fit: {folder}: {why}, left out")
             continue
         parts.append(immersed_points(prof, a.spacing, 1000 * len(parts)))
         used.append({"run": str(folder), "angle_deg": float(summary["angle_deg"]),

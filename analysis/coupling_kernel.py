@@ -36,7 +36,8 @@ import pandas as pd
 
 from .io import dump_files, iter_frames, read_scene
 
-__all__ = ["kernel_weights", "rebuilt_fluid_velocity", "kernel_viscosity", "kernel_share", "main"]
+__all__ = ["kernel_weights", "rebuilt_fluid_velocity", "kernel_viscosity", "kernel_share",
+           "kernel_terms", "main"]
 
 
 def kernel_weights(x: np.ndarray, lo, hi, cells, sigma: float, cutoff: float = 3.0,
@@ -134,6 +135,18 @@ def kernel_share(A: float, J: float, mu_c: float) -> float:
     return A * J / (mu_c + A * J)
 
 
+def kernel_terms(run: str | Path, phi: float, J: float, mu_c: float) -> dict:
+    """The kernel viscosity of an immersed incline run and the share of the shear it predicts, for
+    its summary: ``kernel_viscosity_ratio`` (A = eta_k / eta, with the flowing grains' mean Ksl of
+    the last dumped frame) and ``kernel_share`` (A J / (mu_c + A J))."""
+    run = Path(run)
+    k = _case_kernel(run)
+    g = next(iter_frames(dump_files(run / "post", "grains_")[-1])).data
+    beta = float(g.loc[g["type"] == 1, "f_Ksl"].mean())
+    A = kernel_viscosity(phi, beta, k["sigma"], k["d"]) / k["eta"]
+    return {"kernel_viscosity_ratio": A, "kernel_share": kernel_share(A, J, mu_c)}
+
+
 def check_run(run: str | Path, max_frames: int = 10) -> dict:
     """The rebuilt liquid against the dumped one, and the kernel's share against the measured one."""
     run = Path(run)
@@ -143,7 +156,7 @@ def check_run(run: str | Path, max_frames: int = 10) -> dict:
     slip = fl["uf"] - fl["vx"]
     s = json.loads((run / "summary.json").read_text())
     beta = float(fl["beta"].mean())
-    A = kernel_viscosity(s["phi_bulk"], beta, k["sigma"], k["d"]) / k["eta"]
+    A = kernel_viscosity(s["phi_bulk"], beta, k["sigma"], k["d"]) / k["eta"]   # over the frames
     # the liquid's share above each height, from the dumped and the rebuilt velocity
     nf = df["frame"].nunique()
     zq = np.quantile(fl["z"], [0.25, 0.5, 0.75])

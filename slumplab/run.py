@@ -292,6 +292,10 @@ def _analyse_incline(run: Path, scene: Scene, plan: Plan, record: EngineRecord, 
                                  p_fluid=p_fluid)
         extra["fluid_shear_share_note"] = ("the liquid's share of the shear: its forces on the grains "
                                            "above, less buoyancy; mu_bulk is the contacts' alone")
+        if shares is not None and np.isfinite(extra.get("J_bulk", np.nan)):
+            # what part of that share the coupling kernel's own viscosity explains (finding 10)
+            from analysis.coupling_kernel import kernel_terms
+            extra.update(kernel_terms(run, prof.info["phi_bulk"], extra["J_bulk"], prof.info["mu_bulk"]))
     prof.profile.to_csv(run / "incline_profiles.csv", index=False)
     prof.blocks.to_csv(run / "incline_blocks.csv", index=False)
     flow = read_flow(run / "flow.txt")

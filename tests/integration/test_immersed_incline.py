@@ -147,3 +147,22 @@ def test_tiny_immersed_incline_momentum_balance(tiny_run):
     inertia = 2500.0 * abs(a) / ((2500.0 - 1010.0) * G * math.sin(th))
     assert summary["balance_ratio"] == pytest.approx(1.0, abs=0.03 + inertia), (summary["balance_ratio"], a)
     assert summary["normal_balance_ratio"] == pytest.approx(1.0, abs=0.03)
+
+
+def test_tiny_immersed_incline_liquid_is_the_kernel_mean_of_the_grains(tiny_run):
+    # In a dense bed under a viscous liquid the drag relaxes the liquid towards the grains at
+    # Kf ~ n beta / rho_f ~ 4e3 1/s, about 1e3 times its viscous rate nu/dx^2 (~5 1/s) and the
+    # rate at which the layer's flow changes: each cell's velocity is then the drag-weighted
+    # kernel mean of the grain velocities, and the velocity each grain is dragged towards is that
+    # field interpolated back (docs/immersed-closures.md, finding 10).  Rebuilt from the dumped
+    # grains alone with the kernel's definition, it must match the dumped one.  Tolerance: 10 %
+    # of the rms slip, fixed before the out-of-sample run of finding 10 (the rebuilt field ignores
+    # the one-exchange lag of beta and v, the excess pressure gradient and the liquid's viscosity
+    # and inertia; the six runs of the finding gave 1.7-7.4 %).
+    from analysis.coupling_kernel import rebuilt_fluid_velocity
+    _, out = tiny_run
+    df = rebuilt_fluid_velocity(out, max_frames=5)
+    fl = df[df["type"] == 1]
+    slip = np.sqrt(((fl["uf"] - fl["vx"]) ** 2).mean())
+    err = np.sqrt(((fl["uf"] - fl["uf_kernel"]) ** 2).mean())
+    assert slip > 0 and err < 0.10 * slip, (err, slip)
