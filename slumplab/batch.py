@@ -9,6 +9,11 @@ A batch spec (YAML)::
       aspect_ratio: [0.5, 1, 2]             # special key: sets column.height = a L0 and sizes the domain
       fidelity.timestep_factor: [0.1, 0.4]  # any dotted scene key
     reference: {fidelity.timestep_factor: 0.05}   # optional extra run, named "reference"
+    cases:                                  # optional named runs, several keys each
+      loose: {packing.state: loose, column.height: 0.048}
+      dense: {packing.state: dense, column.height: 0.042}
+
+A spec needs ``sweep`` or ``cases`` (or both).
 
 Every run is an independent ``python -m slumplab run`` process writing its own folder; a folder
 with ``DONE`` is skipped, so a killed batch continues where it stopped, and a half-written run
@@ -35,7 +40,7 @@ from slumpcore import atomic_write_text
 from .rundir import is_finished, lock_folder
 from .scene import _NAME_RE, SceneError, load_scene, read_yaml_file, scene_from_dict
 
-__all__ = ["expand_batch", "run_batch", "report", "sized_for_aspect"]
+__all__ = ["expand_batch", "run_batch", "report", "sized_for_aspect", "write_scenes"]
 
 
 def set_dotted(d: dict, dotted: str, value) -> None:
@@ -82,7 +87,7 @@ def sized_for_aspect(data: dict, a: float) -> dict:
 
 _LABEL_BAD = re.compile(r"[^A-Za-z0-9_.+-]+")
 _KEY_RE = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*$")
-_SPEC_KEYS = ("name", "base", "overrides", "sweep", "reference", "reference_values")
+_SPEC_KEYS = ("name", "base", "overrides", "sweep", "cases", "reference", "reference_values")
 
 
 def _label(key: str, value) -> str:
@@ -100,9 +105,11 @@ def _check_spec(spec) -> None:
     if not isinstance(spec, dict):
         raise SceneError("batch", type(spec).__name__ if spec is not None else "empty",
                          "a mapping with name, base and sweep (see slumplab/batch.py)")
-    for key in ("name", "base", "sweep"):
+    for key in ("name", "base"):
         if key not in spec:
             raise SceneError(f"batch.{key}", None, "required key of a batch spec")
+    if "sweep" not in spec and "cases" not in spec:
+        raise SceneError("batch.sweep", None, "required key of a batch spec (or batch.cases)")
     extra = sorted(map(str, set(spec) - set(_SPEC_KEYS)))
     if extra:
         raise SceneError(f"batch.{extra[0]}", spec[extra[0]] if extra[0] in spec else None,
@@ -114,6 +121,23 @@ def _check_spec(spec) -> None:
     for key in ("overrides", "reference", "reference_values"):
         if spec.get(key) is not None and not isinstance(spec[key], dict):
             raise SceneError(f"batch.{key}", spec[key], "a mapping")
+    cases = spec.get("cases")
+    if cases is not None:
+        if not isinstance(cases, dict) or not cases:
+            raise SceneError("batch.cases", cases, "a mapping of run name to a mapping of dotted scene keys")
+        for name, keys in cases.items():
+            if (not isinstance(name, str) or not name or len(name) > 64 or _LABEL_BAD.search(name)
+                    or name.startswith(".") or name == "reference"):
+                raise SceneError(f"batch.cases.{name}", keys, "a run name of A-Z a-z 0-9 _ . + - "
+                                 "(not 'reference')")
+            if not isinstance(keys, dict) or not keys:
+                raise SceneError(f"batch.cases.{name}", keys, "a non-empty mapping of dotted scene keys")
+            for k in keys:
+                if not isinstance(k, str) or not _KEY_RE.fullmatch(k) or k == "aspect_ratio":
+                    raise SceneError(f"batch.cases.{name}.{k}", keys[k], "a dotted scene key")
+    if "sweep" not in spec:
+        spec["sweep"] = {}
+        return
     sweep = spec["sweep"]
     if not isinstance(sweep, dict) or not sweep:
         raise SceneError("batch.sweep", sweep, "a mapping of scene key (dotted) or aspect_ratio to a "
@@ -152,11 +176,16 @@ def expand_batch(spec_path: Path) -> tuple[dict, dict]:
     spec["aliases"] = {}
     spec["runs_of"] = {}          # sweep key -> [(value, run folder name)]
     variants = [(k, v, i) for k, vals in spec["sweep"].items() for i, v in enumerate(vals)]
+    variants += [("case", (name, keys), None) for name, keys in (spec.get("cases") or {}).items()]
     if spec.get("reference"):
         variants.append(("reference", spec["reference"], None))
     for key, value, index in variants:
         data = copy.deepcopy(base)
-        if key == "reference":
+        if key == "case":
+            name, keys = value
+            for k, v in keys.items():
+                set_dotted(data, k, v)
+        elif key == "reference":
             name = "reference"
             for k, v in value.items():
                 data = sized_for_aspect(data, v) if k == "aspect_ratio" else data
@@ -176,10 +205,12 @@ def expand_batch(spec_path: Path) -> tuple[dict, dict]:
                 raise SceneError("name", full, "batch.name and the run label together: at most 64 "
                                  "characters; shorten batch.name")
         except SceneError as exc:
-            where = "batch.reference" if key == "reference" else f"batch.sweep.{key}[{index}]"
+            where = ("batch.reference" if key == "reference" else f"batch.cases.{value[0]}"
+                     if key == "case" else f"batch.sweep.{key}[{index}]")
             raise SceneError(f"{where}: {exc.key}", exc.value, exc.valid) from None
         fingerprint = yaml.safe_dump(checked, sort_keys=True)
-        spec["runs_of"].setdefault(key, []).append((value, seen.get(fingerprint, name)))
+        if key != "case":                   # named cases are not a sweep of one key
+            spec["runs_of"].setdefault(key, []).append((value, seen.get(fingerprint, name)))
         if fingerprint in seen:
             spec["aliases"][name] = seen[fingerprint]
             continue
@@ -221,15 +252,25 @@ def _check_runs(runs: dict, nprocs: int) -> None:
             raise EngineRefused(f"run {name}: {exc}") from None
 
 
-def _run_batch(spec: dict, runs: dict, out: Path, jobs: int, nprocs: int) -> int:
+def write_scenes(runs: dict, out: Path) -> dict[str, Path]:
+    """Each run's checked scene as ``out/scenes/<run>.yaml`` (rewritten only when it changed);
+    returns {run name: scene file}."""
     (out / "scenes").mkdir(parents=True, exist_ok=True)
-    (out / "logs").mkdir(exist_ok=True)
-    todo = []
+    files = {}
     for name, data in runs.items():
         scene_file = out / "scenes" / f"{name}.yaml"
         text = yaml.safe_dump(data, sort_keys=False)
         if not scene_file.is_file() or scene_file.read_text() != text:
             atomic_write_text(scene_file, text)
+        files[name] = scene_file
+    return files
+
+
+def _run_batch(spec: dict, runs: dict, out: Path, jobs: int, nprocs: int) -> int:
+    write_scenes(runs, out)
+    (out / "logs").mkdir(exist_ok=True)
+    todo = []
+    for name, data in runs.items():
         if is_finished(out / name):
             print(f"batch: {name}: finished, skipped")
         else:

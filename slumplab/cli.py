@@ -66,6 +66,20 @@ def _cmd_batch(a) -> int:
     return run_batch(Path(a.spec), Path(a.out) if a.out else None, jobs=a.jobs, nprocs=a.np)
 
 
+def _cmd_slurm(a) -> int:
+    from .slurm import write_slurm
+    sdir, rows = write_slurm(a.spec, a.ntasks, a.out, partition=a.partition, account=a.account,
+                             max_hours=a.max_hours, python=a.python)
+    for r in rows:
+        print(f"  {r['run']}: {r['engine']}, {r['grains'] or r['cells']:.3g} {'grains' if r['grains'] else 'cells'}, "
+              f"about {r['wall_h']:.3g} h on {r['ntasks']} ranks = {r['core_hours']:.3g} core-hours; "
+              f"time limit {r['time_limit']}")
+    total = sum(r["core_hours"] for r in rows)
+    print(f"slumplab slurm: {len(rows)} job scripts in {sdir}, about {total:.3g} core-hours in all; "
+          f"submit with {sdir / 'submit.sh'} (again after a failure: finished runs are skipped)")
+    return 0
+
+
 def _cmd_report(a) -> int:
     from .batch import report
     report(Path(a.spec), Path(a.out) if a.out else None)
@@ -103,6 +117,16 @@ def _parser() -> argparse.ArgumentParser:
             b.add_argument("--jobs", type=int, default=1, help="runs at once (default 1)")
             b.add_argument("--np", type=int, default=1, help="MPI ranks per run (default 1)")
         b.set_defaults(fn=fn)
+    s = sub.add_parser("slurm", help="write Slurm batch scripts for a batch spec (one job per run)")
+    s.add_argument("spec", help="batch spec YAML")
+    s.add_argument("--out", help="batch folder (default runs/<batch name>)")
+    s.add_argument("--ntasks", type=int, required=True, help="MPI ranks (Slurm tasks) per run")
+    s.add_argument("--partition", help="Slurm partition (#SBATCH --partition)")
+    s.add_argument("--account", help="Slurm account (#SBATCH --account)")
+    s.add_argument("--max-hours", type=float, default=48.0,
+                   help="longest job the partition allows [h] (default 48)")
+    s.add_argument("--python", help="the Python of the installed slumplab (default: this one)")
+    s.set_defaults(fn=_cmd_slurm)
     for sp in sub.choices.values():         # --debug after the command works too
         sp.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
                         help="show the traceback of an error")

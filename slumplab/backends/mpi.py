@@ -25,5 +25,8 @@ def mpi_prefix(nprocs: int) -> list[str]:
     """
     if nprocs <= 1:
         return []
+    # inside a Slurm allocation mpirun takes its slots from the scheduler, across nodes: this
+    # node's core count says nothing about them
+    in_allocation = "SLURM_JOB_ID" in os.environ
     return ["mpirun", "-np", str(nprocs), "--bind-to", "none"] + (
-        ["--oversubscribe"] if nprocs > (os.cpu_count() or 1) else [])
+        ["--oversubscribe"] if nprocs > (os.cpu_count() or 1) and not in_allocation else [])
