@@ -127,15 +127,17 @@ IMMERSED_INCLINE_ANGLE_WINDOW = (15.0, 35.0)
 #: As in a collapse (DEFAULTS), except the bed stabilisation, off: the closures must be measured
 #: without artificial terms (issue 12), so the coupling interval is held below the bed's own
 #: stability limit instead.  ``drag_slip``: the drag on each grain's own slip (``grain``, the
-#: usual unresolved coupling) or on the slip against the kernel average of the grains' velocity
-#: (``mean``); neither is right in a sheared dense bed (docs/immersed-closures.md, findings 7-8).
+#: usual unresolved coupling), on the slip against the kernel average of the grains' velocity
+#: (``mean``), or on the grain's own slip less the kernel's bias of it (``debiased``); the first
+#: adds a kernel viscosity n beta sigma^2 to a sheared bed, the second drops every drag on a grain's
+#: motion about its neighbours (docs/immersed-closures.md, findings 8, 10 and 11).
 IMMERSED_INCLINE_FIDELITY: dict[str, Any] = {
     "cell_size": 3.0, "smoothing_length": 2.5, "coupling_interval": None, "drag_law": "DiFelice",
     "bed_stabilisation": 0.0, "drag_slip": "grain",
 }
-#: the slip the coupled drag acts on (docs/immersed-closures.md, finding 7): the grain's own
-#: velocity, or the kernel average of the grains' velocity
-DRAG_SLIPS = ("grain", "mean")
+#: the slip the coupled drag acts on (docs/immersed-closures.md, findings 7-11): the grain's own
+#: velocity, the kernel average of the grains' velocity, or the grain's own less the kernel's bias
+DRAG_SLIPS = ("grain", "mean", "debiased")      # = slumplab.backends.cfddem_case.DRAG_SLIPS
 
 #: Defaults of the optional ``continuum:`` block of a collapse scene (the mu(I) continuum engine,
 #: slumplab/engines/continuum.py).  The block is stored only when the scene gives it, so scenes without it

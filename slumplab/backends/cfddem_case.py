@@ -21,6 +21,9 @@ from slumpcore import G
 from . import openfoam as of
 from .liggghts import hard_particles, index_variables
 
+#: the solver's dragSlip words (couplingProperties; the scene's fidelity.drag_slip takes the same)
+DRAG_SLIPS = ("grain", "mean", "debiased")
+
 __all__ = ["CaseSpec", "Patch", "gravity_unit", "write_case", "run_case", "random_grains", "lattice_grains",
            "SOLVER", "TEMPLATES", "CfdDemError"]
 
@@ -215,8 +218,8 @@ def _coupling_properties(spec: CaseSpec) -> dict:
          "dragModel": of.word(spec.drag), "voidFractionModel": of.word(spec.void_fraction),
          "gaussianCoeffs": {"smoothingLength": float(sl), "cutOff": float(spec.cut_off)},
          "epsMin": float(spec.eps_min), "forceModels": [of.word(m) for m in spec.force_models]}
-    if spec.drag_slip not in ("grain", "mean"):
-        raise ValueError(f"drag_slip must be grain or mean (got {spec.drag_slip!r})")
+    if spec.drag_slip not in DRAG_SLIPS:
+        raise ValueError(f"drag_slip must be one of {', '.join(DRAG_SLIPS)} (got {spec.drag_slip!r})")
     if spec.drag_slip != "grain":
         d["dragSlip"] = of.word(spec.drag_slip)
     a = tuple(float(c) for c in spec.fluid_acceleration)

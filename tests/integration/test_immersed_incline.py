@@ -70,7 +70,7 @@ def test_dry_incline_scenes_keep_their_keys():
     ("fidelity.cell_size", 1.0, "fidelity.cell_size", "[2, 20]"),
     ("fidelity.drag_law", "Stokes", "fidelity.drag_law", "DiFelice"),
     ("fidelity.bed_stabilisation", 9, "fidelity.bed_stabilisation", "[0, 4]"),
-    ("fidelity.drag_slip", "fluid", "fidelity.drag_slip", "grain, mean"),
+    ("fidelity.drag_slip", "fluid", "fidelity.drag_slip", "grain, mean, debiased"),
 ])
 def test_bad_immersed_incline_keys_are_named(dotted, value, key, fragment):
     with pytest.raises(SceneError) as exc:

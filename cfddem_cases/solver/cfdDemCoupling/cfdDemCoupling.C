@@ -58,6 +58,8 @@ Foam::cfdDemCoupling::cfdDemCoupling
     nDem_(dict_.get<label>("couplingInterval")),
     epsMin_(dict_.getOrDefault<scalar>("epsMin", 0.2)),
     meanSlip_(dict_.getOrDefault<word>("dragSlip", "grain") == "mean"),
+    debiased_(dict_.getOrDefault<word>("dragSlip", "grain") == "debiased"),
+    slipBias_(),
     forces_(),
     nRows_(0),
     beta_(),
@@ -123,10 +125,10 @@ void Foam::cfdDemCoupling::checkSettings() const
     }
 
     const word slip(dict_.getOrDefault<word>("dragSlip", "grain"));
-    if (slip != "grain" && slip != "mean")
+    if (slip != "grain" && slip != "mean" && slip != "debiased")
     {
         FatalIOErrorInFunction(dict_)
-            << "dragSlip must be grain or mean; got " << slip
+            << "dragSlip must be grain, mean or debiased; got " << slip
             << exit(FatalIOError);
     }
 }
@@ -340,11 +342,11 @@ std::vector<double> Foam::cfdDemCoupling::fluidAtGrains
     );
 
     UPtrList<const scalarField> sf(0);
-    UPtrList<const vectorField> vfs(meanSlip_ ? 4 : 3);
+    UPtrList<const vectorField> vfs(needsUs() ? 4 : 3);
     vfs.set(0, &U.primitiveField());
     vfs.set(1, &gradp.primitiveField());
     vfs.set(2, &divTau.primitiveField());
-    if (meanSlip_)
+    if (needsUs())
     {
         vfs.set(3, &Us);
     }
@@ -369,7 +371,7 @@ Foam::couplingForce::grainState Foam::cfdDemCoupling::stateOf
     grain.gradp = vector(fluid[3], fluid[4], fluid[5]);
     grain.divTau = vector(fluid[6], fluid[7], fluid[8]);
     grain.Us =
-        meanSlip_ ? vector(fluid[9], fluid[10], fluid[11]) : grain.Uf;
+        needsUs() ? vector(fluid[9], fluid[10], fluid[11]) : grain.Uf;
     grain.dtDem = dem_->timeStep();
     return grain;
 }
@@ -434,7 +436,18 @@ void Foam::cfdDemCoupling::setPullRow
     // on the mean slip (dragSlip mean), the grain's own velocity at this
     // exchange plus the slip of the fluid against the local mean of the
     // grains, so that a grain's deviation from its neighbours is not dragged
-    const vector uTarget(meanSlip_ ? grain.v + grain.Uf - grain.Us : grain.Uf);
+    // On the debiased slip, the grain's own slip less the kernel's bias D
+    // of its deviation from its neighbours (computeSlipBias)
+    vector uTarget(grain.Uf);
+    if (meanSlip_)
+    {
+        uTarget = grain.v + grain.Uf - grain.Us;
+    }
+    else if (debiased_)
+    {
+        const double* D = &slipBias_[3*q];
+        uTarget -= vector(D[0], D[1], D[2]);
+    }
 
     dem_->Ksl()[q][0] = Kt;
     double* uf = dem_->uf()[q];
@@ -737,8 +750,8 @@ void Foam::cfdDemCoupling::grainForces
     const volVectorField gradp(fvc::grad(p));
     // The drag-weighted mean velocity of the grains per cell, KfUs/Kf (the
     // fluid's own velocity where no grain is, so that the mean slip is zero)
-    vectorField Us(meanSlip_ ? U.primitiveField() : vectorField());
-    if (meanSlip_)
+    vectorField Us(needsUs() ? U.primitiveField() : vectorField());
+    if (needsUs())
     {
         forAll(Us, c)
         {
@@ -746,6 +759,10 @@ void Foam::cfdDemCoupling::grainForces
         }
     }
     const std::vector<double> fluid = fluidAtGrains(U, gradp, Us);
+    if (debiased_)
+    {
+        computeSlipBias(fluid, Kf);
+    }
 
     exchangeTally tally;
     std::vector<double> owned(nRows_, 0.0);
@@ -756,6 +773,54 @@ void Foam::cfdDemCoupling::grainForces
     tally.nonFinite += nonFiniteCells(U, p, eps);
     writeBalance(U, eps, Kf, KfUs, gradp, tally);
     tCouple_ += wallNow() - t0;
+}
+
+
+void Foam::cfdDemCoupling::computeSlipBias
+(
+    const std::vector<double>& fluid,
+    const volScalarField& Kf
+)
+{
+    // A grain's deviation from the kernel mean of its neighbours, e = Us - v,
+    // is biased by the kernel in a sheared bed: by sigma^2 v'' in the bulk
+    // and by about sigma dv/dz at a free surface.  The drag on it carries a
+    // stress n beta sigma^2 gamma_dot, a viscosity of the kernel
+    // (docs/immersed-closures.md, finding 10).  Its own drag-weighted kernel
+    // mean D, interpolated back, is that bias to O(sigma^4); the drag on the
+    // grain's own slip less D keeps the damping of each grain's motion about
+    // its neighbours and drops the bias.  sum_g beta_g D_g = sum_g beta_g e_g
+    // = 0 exactly (Us is the same weighted mean), so the correction moves
+    // momentum between grains within a kernel and gives the fluid none.
+    const label nCols = nFluidCols();
+    const double* const* v = dem_->v();
+    const double* const* r = dem_->r();
+    const labelList& off = vf_->offsets();
+    const labelUList& cells = vf_->cells();
+    const scalarUList& w = vf_->weights();
+    const scalarField& V = mesh_.V().field();
+
+    vectorField D(mesh_.nCells(), Zero);
+    for (label p = 0; p < nRows_; ++p)
+    {
+        if (r[p][0] <= 0) continue;
+        const double* a = &fluid[nCols*p];
+        const vector e(a[9] - v[p][0], a[10] - v[p][1], a[11] - v[p][2]);
+        for (label k = off[p]; k < off[p + 1]; ++k)
+        {
+            const label c = cells[k];
+            D[c] += (w[k]*beta_[p]/(rho_*V[c]))*e;
+        }
+    }
+    forAll(D, c)
+    {
+        D[c] = Kf[c] > VSMALL ? vector(D[c]/Kf[c]) : vector(Zero);
+    }
+
+    UPtrList<const scalarField> sf(0);
+    UPtrList<const vectorField> vfs(1);
+    vfs.set(0, &D);
+    slipBias_ = toGrains(sf, vfs);
 }
 
 

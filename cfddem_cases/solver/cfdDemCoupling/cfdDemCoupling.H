@@ -175,6 +175,14 @@ class cfdDemCoupling
         //- grain's own velocity (dragSlip grain, the default)
         const bool meanSlip_;
 
+        //- Drag on the grain's own slip less the kernel's bias of it
+        //- (dragSlip debiased): beta (U_f - v - D), D the drag-weighted
+        //- kernel mean of the grains' deviations Us - v, interpolated back
+        const bool debiased_;
+
+        //- D of each grain row on the debiased slip, [nRows][3]
+        std::vector<double> slipBias_;
+
         //- Fluid forces on the grains besides the drag
         PtrList<couplingForce> forces_;
 
@@ -256,8 +264,22 @@ class cfdDemCoupling
         //- only on the mean slip (the interpolation is the coupling's hot path)
         label nFluidCols() const
         {
-            return meanSlip_ ? 12 : 9;
+            return needsUs() ? 12 : 9;
         }
+
+        //- Whether the drag needs the grains' kernel-mean velocity Us
+        bool needsUs() const
+        {
+            return meanSlip_ || debiased_;
+        }
+
+        //- slipBias_ from the interpolated fluid rows (Us at each grain)
+        //  and the cells' drag coefficient Kf
+        void computeSlipBias
+        (
+            const std::vector<double>& fluid,
+            const volScalarField& Kf
+        );
 
         //- What the force models see of grain row q (fluid: its row of
         //  fluidAtGrains)
