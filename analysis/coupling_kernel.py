@@ -92,14 +92,29 @@ def _case_kernel(run: Path) -> dict:
             "eta": float(scene["fluid"]["viscosity"]), "area": float(inc["length"]) * float(inc["width"])}
 
 
-def rebuilt_fluid_velocity(run: str | Path, max_frames: int = 10) -> pd.DataFrame:
-    """The liquid velocity along the slope at each grain, rebuilt from the grains alone, beside the
-    dumped one (an immersed incline run folder with the coupling columns in ``post/``).
+def _kernel_mean(w, beta, values, ncell) -> np.ndarray:
+    """The drag-weighted kernel mean of per-grain ``values`` in each cell, interpolated back to the
+    grains with the same weights (the coupling's smoothing S)."""
+    K, KU = np.zeros(ncell), np.zeros(ncell)
+    for (idx, wi), b, v in zip(w, beta, values):
+        np.add.at(K, idx, wi * b)
+        np.add.at(KU, idx, wi * b * v)
+    U = np.divide(KU, K, out=np.zeros(ncell), where=K > 0)
+    return np.array([float(np.dot(wi, U[idx])) for idx, wi in w])
 
-    Columns: ``frame, type, z, vx, beta, uf`` (dumped: the velocity the drag pulls towards; equal
-    to the interpolated liquid velocity when no other force is implicit) and ``uf_kernel``
-    (``sum_c w_gc U_c`` with ``U_c = sum_g' w_g'c beta_g' v_g' / sum_g' w_g'c beta_g'``).
+
+def rebuilt_fluid_velocity(run: str | Path, max_frames: int = 10, slip: str = "grain",
+                           passes: int = 1) -> pd.DataFrame:
+    """The velocity along the slope each grain is dragged towards, rebuilt from the grains alone,
+    beside the dumped one (an immersed incline run folder with the coupling columns in ``post/``).
+
+    Columns: ``frame, type, z, vx, beta, uf`` (dumped) and ``uf_kernel``: on the grain's own slip
+    the liquid slaved to the grains, ``S v`` (S: the drag-weighted kernel mean, interpolated back);
+    on the debiased slip ``S v - D`` with ``D = sum_j S e_j`` over ``passes`` passes, ``e_1 = S v - v``
+    and ``e_(j+1) = e_j - S e_j`` (``cfdDemCoupling::computeSlipBias``).
     """
+    if slip not in ("grain", "debiased"):
+        raise ValueError(f"slip must be grain or debiased, not {slip!r}")
     run = Path(run)
     k = _case_kernel(run)
     ncell = int(np.prod(k["cells"]))
@@ -111,14 +126,15 @@ def rebuilt_fluid_velocity(run: str | Path, max_frames: int = 10) -> pd.DataFram
         w = kernel_weights(g[["x", "y", "z"]].to_numpy(), k["lo"], k["hi"], k["cells"], k["sigma"],
                            k["cutoff"])
         beta, vx = g["f_Ksl"].to_numpy(), g["vx"].to_numpy()
-        K, KU = np.zeros(ncell), np.zeros(ncell)
-        for (idx, wi), b, v in zip(w, beta, vx):
-            np.add.at(K, idx, wi * b)
-            np.add.at(KU, idx, wi * b * v)
-        U = np.divide(KU, K, out=np.zeros(ncell), where=K > 0)
+        u = _kernel_mean(w, beta, vx, ncell)
+        if slip == "debiased":
+            e, D = u - vx, np.zeros_like(u)
+            for _ in range(passes):
+                s = _kernel_mean(w, beta, e, ncell)
+                D, e = D + s, e - s
+            u = u - D
         rows.append(pd.DataFrame({"frame": i, "type": g["type"].to_numpy(), "z": g["z"].to_numpy(),
-                                  "vx": vx, "beta": beta, "uf": g["f_uf[1]"].to_numpy(),
-                                  "uf_kernel": [float(np.dot(wi, U[idx])) for idx, wi in w]}))
+                                  "vx": vx, "beta": beta, "uf": g["f_uf[1]"].to_numpy(), "uf_kernel": u}))
     return pd.concat(rows, ignore_index=True)
 
 

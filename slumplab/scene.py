@@ -330,6 +330,9 @@ OPTIONAL.update({f"fidelity.{k}": v for k, v in CONTINUUM_FIDELITY.items()})
 #: the coupled drag's slip in a collapse (optional, stored only when given: the submerged scenes
 #: keep their YAML and runs); immersed inclines carry it in IMMERSED_INCLINE_FIDELITY
 OPTIONAL["fidelity.drag_slip"] = "grain"
+#: passes of the bias removal on the debiased slip (each takes out the kernel mean of the
+#: deviation the previous left; docs/immersed-closures.md, finding 11)
+OPTIONAL["fidelity.debias_passes"] = 1
 
 
 def _merge(defaults: Mapping, user: Mapping, prefix: str) -> dict:
@@ -605,6 +608,8 @@ def _check_cfddem_fidelity(d: dict) -> None:
         _num(d, "fidelity.coupling_interval", 1, 100000, lo_open=False, integer=True)
     _choice(d["fidelity"]["drag_law"], "fidelity.drag_law", DRAG_LAWS)
     _choice(d["fidelity"].get("drag_slip", "grain"), "fidelity.drag_slip", DRAG_SLIPS)
+    if "debias_passes" in d["fidelity"]:
+        _num(d, "fidelity.debias_passes", 1, 10, lo_open=False, integer=True)
     # c < 1 under-stabilises the 1D bed mode (stable only for c > (G - beta) / (2 beta)); c > 4
     # only adds lag
     _num(d, "fidelity.bed_stabilisation", 0.0, 4.0, lo_open=False)

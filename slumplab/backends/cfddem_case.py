@@ -81,6 +81,7 @@ class CaseSpec:
     #: the slip the drag acts on: ``grain`` (the grain's own velocity) or ``mean`` (the
     #: kernel average of the grains' velocity; written only when not the default)
     drag_slip: str = "grain"
+    debias_passes: int = 1
     void_fraction: str = "gaussian"
     smoothing_length: float | None = None   # [m]; default 2.5 d
     cut_off: float = 3.0
@@ -222,6 +223,10 @@ def _coupling_properties(spec: CaseSpec) -> dict:
         raise ValueError(f"drag_slip must be one of {', '.join(DRAG_SLIPS)} (got {spec.drag_slip!r})")
     if spec.drag_slip != "grain":
         d["dragSlip"] = of.word(spec.drag_slip)
+    if spec.drag_slip == "debiased":
+        if not (isinstance(spec.debias_passes, int) and 1 <= spec.debias_passes <= 20):
+            raise ValueError(f"debias_passes must be an integer in [1, 20] (got {spec.debias_passes!r})")
+        d["debiasPasses"] = int(spec.debias_passes)
     a = tuple(float(c) for c in spec.fluid_acceleration)
     if len(a) != 3 or not all(np.isfinite(a)):
         raise ValueError(f"fluid_acceleration {spec.fluid_acceleration} must be a finite 3-vector")

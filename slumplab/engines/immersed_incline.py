@@ -231,6 +231,7 @@ def case_spec(scene: Scene, plan: Plan, setup: ImmersedInclineSetup, nprocs: int
         gravity_direction=(inc.gx, 0.0, inc.gz), patches=patches, dt_dem=inc.dt,
         coupling_interval=setup.coupling_interval, end_time=setup.end_time,
         write_interval=t_sample / 5, drag=setup.drag, drag_slip=s["fidelity"]["drag_slip"],
+        debias_passes=int(s["fidelity"].get("debias_passes", 1)),
         smoothing_length=setup.smoothing_length,
         bed_stabilisation=setup.bed_stabilisation, force_models=setup.force_models,
         foam_decomposition=(nprocs, 1, 1), dem_events=[(setup.sample_start, "include in.incline_sample")],

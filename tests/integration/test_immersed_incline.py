@@ -166,3 +166,36 @@ def test_tiny_immersed_incline_liquid_is_the_kernel_mean_of_the_grains(tiny_run)
     slip = np.sqrt(((fl["uf"] - fl["vx"]) ** 2).mean())
     err = np.sqrt(((fl["uf"] - fl["uf_kernel"]) ** 2).mean())
     assert slip > 0 and err < 0.10 * slip, (err, slip)
+
+
+@pytest.fixture(scope="module")
+def tiny_debiased_run(tmp_path_factory):
+    from slumplab.backends import openfoam
+    from slumplab.run import run_scene
+    openfoam.build_solvers()
+    raw = with_changes(tiny_raw(), fidelity__drag_slip="debiased", fidelity__debias_passes=2,
+                       run__end_time=0.3, run__sample_time=0.1)
+    out = tmp_path_factory.mktemp("immersed_debiased") / "run"
+    return run_scene(scene_from_dict(raw), out, nprocs=1, log=lambda s: None), out
+
+
+def test_debiased_slip_is_its_definition_and_conserves_momentum(tiny_debiased_run):
+    # The debiased slip (finding 11): each grain is dragged towards S v - D, S the drag-weighted
+    # kernel mean interpolated back, D the kernel mean of the deviations S v - v taken out in
+    # passes.  Rebuilt from the dumped grains with that definition it must match what the coupling
+    # applied (the same 10 % of the rms slip as the grain slip's test above, for the same
+    # neglected terms); the grain slip's rebuild must not (the correction is not negligible).  The
+    # correction sums to zero over the grains (sum beta D = sum beta e = 0), so the exchange stays
+    # balanced to round-off: the drag on the grains equals what the fluid gives up.
+    from analysis.cfddem import coupling_balance, read_coupling_log
+    from analysis.coupling_kernel import rebuilt_fluid_velocity
+    summary, out = tiny_debiased_run
+    assert summary["completed"]
+    errs = {}
+    for slip in ("debiased", "grain"):
+        fl = rebuilt_fluid_velocity(out, max_frames=5, slip=slip, passes=2)
+        fl = fl[fl["type"] == 1]
+        slip_rms = np.sqrt(((fl["uf"] - fl["vx"]) ** 2).mean())
+        errs[slip] = np.sqrt(((fl["uf"] - fl["uf_kernel"]) ** 2).mean()) / slip_rms
+    assert errs["debiased"] < 0.10 and errs["grain"] > 0.3, errs
+    assert coupling_balance(read_coupling_log(out / "cfd"))["coupling_force_imbalance_max"] < 1e-9

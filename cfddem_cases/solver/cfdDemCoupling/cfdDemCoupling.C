@@ -59,6 +59,7 @@ Foam::cfdDemCoupling::cfdDemCoupling
     epsMin_(dict_.getOrDefault<scalar>("epsMin", 0.2)),
     meanSlip_(dict_.getOrDefault<word>("dragSlip", "grain") == "mean"),
     debiased_(dict_.getOrDefault<word>("dragSlip", "grain") == "debiased"),
+    debiasPasses_(dict_.getOrDefault<label>("debiasPasses", 1)),
     slipBias_(),
     forces_(),
     nRows_(0),
@@ -125,6 +126,12 @@ void Foam::cfdDemCoupling::checkSettings() const
     }
 
     const word slip(dict_.getOrDefault<word>("dragSlip", "grain"));
+    if (debiasPasses_ < 1 || debiasPasses_ > 20)
+    {
+        FatalIOErrorInFunction(dict_)
+            << "debiasPasses must be in [1, 20]; got " << debiasPasses_
+            << exit(FatalIOError);
+    }
     if (slip != "grain" && slip != "mean" && slip != "debiased")
     {
         FatalIOErrorInFunction(dict_)
@@ -800,27 +807,50 @@ void Foam::cfdDemCoupling::computeSlipBias
     const scalarUList& w = vf_->weights();
     const scalarField& V = mesh_.V().field();
 
-    vectorField D(mesh_.nCells(), Zero);
+    // The residual deviation of each grain, less the bias found so far: each
+    // pass takes out the kernel mean of what is left, a mode of the layer
+    // by its factor 1 - S (S the kernel's smoothing of it): about 0.5 for
+    // a layer 4 sigma deep, 0.15 for 8 sigma (finding 11)
+    std::vector<double> res(3*nRows_, 0.0);
     for (label p = 0; p < nRows_; ++p)
     {
         if (r[p][0] <= 0) continue;
         const double* a = &fluid[nCols*p];
-        const vector e(a[9] - v[p][0], a[10] - v[p][1], a[11] - v[p][2]);
-        for (label k = off[p]; k < off[p + 1]; ++k)
+        for (direction j = 0; j < 3; ++j)
         {
-            const label c = cells[k];
-            D[c] += (w[k]*beta_[p]/(rho_*V[c]))*e;
+            res[3*p + j] = a[9 + j] - v[p][j];
         }
     }
-    forAll(D, c)
-    {
-        D[c] = Kf[c] > VSMALL ? vector(D[c]/Kf[c]) : vector(Zero);
-    }
+    slipBias_.assign(3*nRows_, 0.0);
 
     UPtrList<const scalarField> sf(0);
     UPtrList<const vectorField> vfs(1);
+    vectorField D(mesh_.nCells(), Zero);
     vfs.set(0, &D);
-    slipBias_ = toGrains(sf, vfs);
+    for (label pass = 0; pass < debiasPasses_; ++pass)
+    {
+        D = Zero;
+        for (label p = 0; p < nRows_; ++p)
+        {
+            if (r[p][0] <= 0) continue;
+            const vector e(res[3*p], res[3*p + 1], res[3*p + 2]);
+            for (label k = off[p]; k < off[p + 1]; ++k)
+            {
+                const label c = cells[k];
+                D[c] += (w[k]*beta_[p]/(rho_*V[c]))*e;
+            }
+        }
+        forAll(D, c)
+        {
+            D[c] = Kf[c] > VSMALL ? vector(D[c]/Kf[c]) : vector(Zero);
+        }
+        const std::vector<double> Dg = toGrains(sf, vfs);
+        forAll(res, i)
+        {
+            slipBias_[i] += Dg[i];
+            res[i] -= Dg[i];
+        }
+    }
 }
 
 

@@ -180,6 +180,10 @@ class cfdDemCoupling
         //- kernel mean of the grains' deviations Us - v, interpolated back
         const bool debiased_;
 
+        //- Passes of the bias removal (debiasPasses, default 1): each takes
+        //- out the kernel mean of the deviation left by the previous ones
+        const label debiasPasses_;
+
         //- D of each grain row on the debiased slip, [nRows][3]
         std::vector<double> slipBias_;
 
