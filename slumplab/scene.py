@@ -333,6 +333,10 @@ OPTIONAL["fidelity.drag_slip"] = "grain"
 #: passes of the bias removal on the debiased slip (each takes out the kernel mean of the
 #: deviation the previous left; docs/immersed-closures.md, finding 11)
 OPTIONAL["fidelity.debias_passes"] = 1
+#: the liquid's viscosity in a bed: its own (none) or Boyer et al. 2011's hydrodynamic viscosity of
+#: the suspension, eta (1 + 2.5 phi_m phi / (phi_m - phi)) (docs/immersed-closures.md, finding 12)
+OPTIONAL["fidelity.suspension_viscosity"] = "none"
+SUSPENSION_VISCOSITIES = ("none", "boyer")
 
 
 def _merge(defaults: Mapping, user: Mapping, prefix: str) -> dict:
@@ -610,6 +614,8 @@ def _check_cfddem_fidelity(d: dict) -> None:
     _choice(d["fidelity"].get("drag_slip", "grain"), "fidelity.drag_slip", DRAG_SLIPS)
     if "debias_passes" in d["fidelity"]:
         _num(d, "fidelity.debias_passes", 1, 10, lo_open=False, integer=True)
+    _choice(d["fidelity"].get("suspension_viscosity", "none"), "fidelity.suspension_viscosity",
+            SUSPENSION_VISCOSITIES)
     # c < 1 under-stabilises the 1D bed mode (stable only for c > (G - beta) / (2 beta)); c > 4
     # only adds lag
     _num(d, "fidelity.bed_stabilisation", 0.0, 4.0, lo_open=False)

@@ -1,8 +1,9 @@
 // Fluid momentum (set II of Zhou et al. 2010, kinematic, hydrostatic part
 // of the pressure taken out):
-//   d(eps U)/dt + div(eps phi U) - div(eps nu (grad U + grad U^T))
+//   d(eps U)/dt + div(eps phi U) - div(nuEps (grad U + grad U^T))
 //     = -eps grad p + eps a - Kf U + KfUs
-// with the drag sink -Kf U implicit (semi-implicit momentum exchange) and
+// with nuEps = eps nu (or a suspension viscosity: suspensionViscosity in
+// couplingProperties), the drag sink -Kf U implicit (semi-implicit momentum exchange) and
 // eps a the imposed mean pressure gradient (fluidAcceleration).  eps a is a
 // source of UEqn, not of the predictor's right-hand side only, so that it
 // is part of UEqn.H() and so of the flux the pressure equation corrects.
@@ -11,8 +12,8 @@ fvVectorMatrix UEqn
 (
     fvm::ddt(eps, U)
   + fvm::div(epsPhi, U)
-  - fvm::laplacian(eps*nu, U)
-  - fvc::div(eps*nu*dev2(T(fvc::grad(U))))
+  - fvm::laplacian(nuEps, U)
+  - fvc::div(nuEps*dev2(T(fvc::grad(U))))
   + fvm::Sp(Kf, U)
  ==
     KfUs + eps*fluidAcceleration

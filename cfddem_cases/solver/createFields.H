@@ -80,6 +80,24 @@ volScalarField eps
     epsTypes
 );
 
+// The liquid's viscous coefficient eps nu_eff of the momentum equation (eps nu,
+// or a suspension viscosity: cfdDemCoupling::liquidViscosity)
+volScalarField nuEps
+(
+    IOobject
+    (
+        "nuEps",
+        runTime.timeName(),
+        mesh,
+        IOobject::NO_READ,
+        IOobject::NO_WRITE
+    ),
+    mesh,
+    dimensionedScalar("nuEps", dimViscosity, nu.value()),
+    epsTypes
+);
+nuEps = eps*nu;
+
 // Semi-implicit drag sink of the fluid: -Kf U + KfUs (kinematic).  Written
 // with the fields: rho (Kf U - KfUs) is the drag on the grains per unit
 // volume, whose depth profile is the fluid's share of the shear stress in an

@@ -81,6 +81,7 @@ int main(int argc, char *argv[])
     // Initial exchange: eps from the grains, forces for the first DEM run
     coupling->voidFraction(eps);
     eps.oldTime();
+    coupling->liquidViscosity(eps, nu, nuEps);
     surfaceScalarField epsf("epsf", fvc::interpolate(eps));
     surfaceScalarField epsPhi("epsPhi", epsf*phi);
     coupling->dragCoefficients(U, eps, Kf, KfUs);
@@ -95,6 +96,7 @@ int main(int argc, char *argv[])
         coupling->evolveDem();
 
         coupling->voidFraction(eps);
+        coupling->liquidViscosity(eps, nu, nuEps);
         epsf = fvc::interpolate(eps);
         epsPhi = epsf*phi;
 

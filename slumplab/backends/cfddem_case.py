@@ -82,6 +82,7 @@ class CaseSpec:
     #: kernel average of the grains' velocity; written only when not the default)
     drag_slip: str = "grain"
     debias_passes: int = 1
+    suspension_viscosity: str = "none"
     void_fraction: str = "gaussian"
     smoothing_length: float | None = None   # [m]; default 2.5 d
     cut_off: float = 3.0
@@ -227,6 +228,10 @@ def _coupling_properties(spec: CaseSpec) -> dict:
         if not (isinstance(spec.debias_passes, int) and 1 <= spec.debias_passes <= 20):
             raise ValueError(f"debias_passes must be an integer in [1, 20] (got {spec.debias_passes!r})")
         d["debiasPasses"] = int(spec.debias_passes)
+    if spec.suspension_viscosity not in ("none", "boyer"):
+        raise ValueError(f"suspension_viscosity must be none or boyer (got {spec.suspension_viscosity!r})")
+    if spec.suspension_viscosity == "boyer":
+        d["suspensionViscosity"] = of.word("Boyer")
     a = tuple(float(c) for c in spec.fluid_acceleration)
     if len(a) != 3 or not all(np.isfinite(a)):
         raise ValueError(f"fluid_acceleration {spec.fluid_acceleration} must be a finite 3-vector")

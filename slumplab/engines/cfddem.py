@@ -205,6 +205,7 @@ def case_spec(scene: Scene, plan: Plan, setup: CollapseSetup, nprocs: int) -> Ca
         end_time=setup.end_time, write_interval=s["run"]["output_interval"] * 10,
         drag=setup.drag, drag_slip=s["fidelity"].get("drag_slip", "grain"),
         debias_passes=int(s["fidelity"].get("debias_passes", 1)),
+        suspension_viscosity=s["fidelity"].get("suspension_viscosity", "none"),
         smoothing_length=setup.smoothing_length,
         bed_stabilisation=setup.bed_stabilisation, force_models=setup.force_models,
         foam_decomposition=(nprocs, 1, 1), probes=probes,

@@ -232,6 +232,7 @@ def case_spec(scene: Scene, plan: Plan, setup: ImmersedInclineSetup, nprocs: int
         coupling_interval=setup.coupling_interval, end_time=setup.end_time,
         write_interval=t_sample / 5, drag=setup.drag, drag_slip=s["fidelity"]["drag_slip"],
         debias_passes=int(s["fidelity"].get("debias_passes", 1)),
+        suspension_viscosity=s["fidelity"].get("suspension_viscosity", "none"),
         smoothing_length=setup.smoothing_length,
         bed_stabilisation=setup.bed_stabilisation, force_models=setup.force_models,
         foam_decomposition=(nprocs, 1, 1), dem_events=[(setup.sample_start, "include in.incline_sample")],

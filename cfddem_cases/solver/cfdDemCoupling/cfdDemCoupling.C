@@ -61,6 +61,24 @@ Foam::cfdDemCoupling::cfdDemCoupling
     debiased_(dict_.getOrDefault<word>("dragSlip", "grain") == "debiased"),
     debiasPasses_(dict_.getOrDefault<label>("debiasPasses", 1)),
     slipBias_(),
+    boyerViscosity_
+    (
+        dict_.getOrDefault<word>("suspensionViscosity", "none") == "Boyer"
+    ),
+    boyerPhiMax_
+    (
+        dict_.optionalSubDict("BoyerCoeffs").getOrDefault<scalar>("phiMax", 0.585)
+    ),
+    boyerCoefficient_
+    (
+        dict_.optionalSubDict("BoyerCoeffs")
+            .getOrDefault<scalar>("coefficient", 2.5)
+    ),
+    boyerMaxFactor_
+    (
+        dict_.optionalSubDict("BoyerCoeffs")
+            .getOrDefault<scalar>("maxFactor", 500)
+    ),
     forces_(),
     nRows_(0),
     beta_(),
@@ -126,6 +144,31 @@ void Foam::cfdDemCoupling::checkSettings() const
     }
 
     const word slip(dict_.getOrDefault<word>("dragSlip", "grain"));
+    const word susp(dict_.getOrDefault<word>("suspensionViscosity", "none"));
+    if (susp != "none" && susp != "Boyer")
+    {
+        FatalIOErrorInFunction(dict_)
+            << "suspensionViscosity must be none or Boyer; got " << susp
+            << exit(FatalIOError);
+    }
+    if (boyerViscosity_)
+    {
+        if
+        (
+            boyerPhiMax_ <= 0.3 || boyerPhiMax_ >= 0.74
+         || boyerCoefficient_ < 0 || boyerMaxFactor_ < 1
+        )
+        {
+            FatalIOErrorInFunction(dict_)
+                << "BoyerCoeffs: phiMax in (0.3, 0.74), coefficient >= 0 and"
+                << " maxFactor >= 1; got " << boyerPhiMax_ << ' '
+                << boyerCoefficient_ << ' ' << boyerMaxFactor_
+                << exit(FatalIOError);
+        }
+        Info<< "suspension viscosity Boyer: nu (1 + " << boyerCoefficient_
+            << " phi_m phi/(phi_m - phi)), phi_m " << boyerPhiMax_
+            << ", at most " << boyerMaxFactor_ << " nu" << endl;
+    }
     if (debiasPasses_ < 1 || debiasPasses_ > 20)
     {
         FatalIOErrorInFunction(dict_)
@@ -851,6 +894,40 @@ void Foam::cfdDemCoupling::computeSlipBias
             res[i] -= Dg[i];
         }
     }
+}
+
+
+void Foam::cfdDemCoupling::liquidViscosity
+(
+    const volScalarField& eps,
+    const dimensionedScalar& nu,
+    volScalarField& nuEps
+) const
+{
+    if (!boyerViscosity_)
+    {
+        nuEps = eps*nu;
+        return;
+    }
+    // In a dense viscous bed the liquid is slaved to the grains (the
+    // drag-weighted kernel mean of their velocities: docs/immersed-
+    // closures.md, finding 10), so a stress given to it is a stress on the
+    // grains' velocity field.  Boyer et al. 2011's hydrodynamic part,
+    // eta gamma_dot (1 + 2.5 phi_m J^-1/2), on their branch
+    // phi = phi_m/(1 + J^1/2) is eta gamma_dot (1 + 2.5 phi_m phi/(phi_m -
+    // phi)): a viscosity of phi alone, the mixture's, which replaces the
+    // liquid's own eps eta (the "1" is the liquid)
+    const scalar pm = boyerPhiMax_;
+    const scalar c = boyerCoefficient_;
+    const scalar fMax = boyerMaxFactor_;
+    scalarField& nf = nuEps.primitiveFieldRef();
+    forAll(nf, i)
+    {
+        const scalar phi = max(1 - eps[i], scalar(0));
+        const scalar gap = pm - phi;
+        nf[i] = nu.value()*(gap > 0 ? min(1 + c*pm*phi/gap, fMax) : fMax);
+    }
+    nuEps.correctBoundaryConditions();
 }
 
 

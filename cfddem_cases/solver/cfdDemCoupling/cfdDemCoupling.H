@@ -187,6 +187,16 @@ class cfdDemCoupling
         //- D of each grain row on the debiased slip, [nRows][3]
         std::vector<double> slipBias_;
 
+        //- The liquid's viscosity in a bed (suspensionViscosity): none (the
+        //- liquid's own, eps nu) or Boyer (Boyer, Guazzelli & Pouliquen
+        //- 2011's hydrodynamic stress on their phi(J) branch)
+        const bool boyerViscosity_;
+
+        //- phi_m, the coefficient (2.5) and the cap of its factor
+        const scalar boyerPhiMax_;
+        const scalar boyerCoefficient_;
+        const scalar boyerMaxFactor_;
+
         //- Fluid forces on the grains besides the drag
         PtrList<couplingForce> forces_;
 
@@ -380,6 +390,17 @@ public:
 
         //- DEM time step times the coupling interval [s]
         scalar couplingTimeStep() const;
+
+        //- The liquid's viscous coefficient eps nu_eff [m^2/s] of the
+        //  momentum equation's stress div(eps nu_eff grad U): eps nu, or on
+        //  suspensionViscosity Boyer nu (1 + c phi_m phi/(phi_m - phi)),
+        //  phi = 1 - eps, capped at nu maxFactor
+        void liquidViscosity
+        (
+            const volScalarField& eps,
+            const dimensionedScalar& nu,
+            volScalarField& nuEps
+        ) const;
 
         //- The imposed fluid acceleration a [m/s^2] (zero by default)
         const vector& fluidAcceleration() const
