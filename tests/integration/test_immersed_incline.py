@@ -55,6 +55,13 @@ def test_liquid_incline_is_planned_on_the_coupled_engine():
     sm = scene_from_dict(_with("fidelity.drag_slip", "mean"))
     pm = plan_physics(sm)
     assert _coupling_properties(eng.case_spec(sm, pm, eng.setup(sm, pm), 1))["dragSlip"] == "mean"
+    # the debiased slip with its passes, and the suspension viscosity, reach the solver's words
+    sd = scene_from_dict(with_changes(tiny_raw(), fidelity__drag_slip="debiased", fidelity__debias_passes=3,
+                                      fidelity__suspension_viscosity="boyer"))
+    pd_ = plan_physics(sd)
+    cp = _coupling_properties(eng.case_spec(sd, pd_, eng.setup(sd, pd_), 1))
+    assert (cp["dragSlip"], cp["debiasPasses"], cp["suspensionViscosity"]) == ("debiased", 3, "Boyer")
+    assert "suspensionViscosity" not in _coupling_properties(eng.case_spec(sc, plan, setup, 1))
     # the lid is above the nominal surface by more than the smoothing length
     assert setup.lid > setup.incline.z_base_top + sc.data["incline"]["depth"] + 2 * setup.smoothing_length
 
@@ -71,6 +78,8 @@ def test_dry_incline_scenes_keep_their_keys():
     ("fidelity.drag_law", "Stokes", "fidelity.drag_law", "DiFelice"),
     ("fidelity.bed_stabilisation", 9, "fidelity.bed_stabilisation", "[0, 4]"),
     ("fidelity.drag_slip", "fluid", "fidelity.drag_slip", "grain, mean, debiased"),
+    ("fidelity.debias_passes", 0, "fidelity.debias_passes", "[1, 10]"),
+    ("fidelity.suspension_viscosity", "einstein", "fidelity.suspension_viscosity", "none, boyer"),
 ])
 def test_bad_immersed_incline_keys_are_named(dotted, value, key, fragment):
     with pytest.raises(SceneError) as exc:
