@@ -888,7 +888,7 @@ void Foam::cfdDemCoupling::computeSlipBias
             D[c] = Kf[c] > VSMALL ? vector(D[c]/Kf[c]) : vector(Zero);
         }
         const std::vector<double> Dg = toGrains(sf, vfs);
-        forAll(res, i)
+        for (std::size_t i = 0; i < res.size(); ++i)
         {
             slipBias_[i] += Dg[i];
             res[i] -= Dg[i];
