@@ -242,6 +242,10 @@ def run(folder: Path, scene: Scene, plan: Plan, setup: CollapseSetup, nprocs: in
                             "fluid_stress_divergence": "viscousStress" in setup.force_models,
                             "bed_stabilisation": "bedStabilisation" in setup.force_models,
                             "solver_force_models": list(setup.force_models),
+                            "drag_slip": scene.data["fidelity"].get("drag_slip", "grain"),
+                            "debias_passes": (int(scene.data["fidelity"].get("debias_passes", 1))
+                                              if scene.data["fidelity"].get("drag_slip") == "debiased" else None),
+                            "suspension_viscosity": scene.data["fidelity"].get("suspension_viscosity", "none"),
                             "added_mass": False, "lift": False,
                             "formulation": "set II (Zhou et al. 2010), PISO, d(eps)/dt in continuity, "
                                            "semi-implicit drag (fluid), implicit drag (grains)"},

@@ -294,4 +294,9 @@ def run(folder: Path, scene: Scene, plan: Plan, setup: ImmersedInclineSetup, npr
                  "timestep_s": inc.dt, "fluid_timestep_s": setup.fluid_dt,
                  "coupling_interval": setup.coupling_interval, "cells": list(setup.cells),
                  "force_terms": {"drag": setup.drag, "solver_force_models": list(setup.force_models),
-                                 "bed_stabilisation": "bedStabilisation" in setup.force_models}})
+                                 "bed_stabilisation": "bedStabilisation" in setup.force_models,
+                                 "drag_slip": scene.data["fidelity"]["drag_slip"],
+                                 "debias_passes": (int(scene.data["fidelity"].get("debias_passes", 1))
+                                                   if scene.data["fidelity"]["drag_slip"] == "debiased" else None),
+                                 "suspension_viscosity": scene.data["fidelity"].get("suspension_viscosity",
+                                                                                    "none")}})
