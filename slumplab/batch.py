@@ -135,11 +135,8 @@ def _check_spec(spec) -> None:
             for k in keys:
                 if not isinstance(k, str) or not _KEY_RE.fullmatch(k) or k == "aspect_ratio":
                     raise SceneError(f"batch.cases.{name}.{k}", keys[k], "a dotted scene key")
-    if "sweep" not in spec:
-        spec["sweep"] = {}
-        return
-    sweep = spec["sweep"]
-    if not isinstance(sweep, dict) or not sweep:
+    sweep = spec.setdefault("sweep", {})   # a cases-only spec sweeps nothing
+    if not isinstance(sweep, dict) or (not sweep and "cases" not in spec):
         raise SceneError("batch.sweep", sweep, "a mapping of scene key (dotted) or aspect_ratio to a "
                          "list of values")
     for k, vals in sweep.items():

@@ -336,7 +336,7 @@ OPTIONAL["fidelity.debias_passes"] = 1
 #: the liquid's viscosity in a bed: its own (none) or Boyer et al. 2011's hydrodynamic viscosity of
 #: the suspension, eta (1 + 2.5 phi_m phi / (phi_m - phi)) (docs/immersed-closures.md, finding 12)
 OPTIONAL["fidelity.suspension_viscosity"] = "none"
-SUSPENSION_VISCOSITIES = ("none", "boyer")
+SUSPENSION_VISCOSITIES = ("none", "boyer")     # = slumplab.backends.cfddem_case.SUSPENSION_VISCOSITIES
 
 
 def _merge(defaults: Mapping, user: Mapping, prefix: str) -> dict:

@@ -23,6 +23,8 @@ from .liggghts import hard_particles, index_variables
 
 #: the solver's dragSlip words (couplingProperties; the scene's fidelity.drag_slip takes the same)
 DRAG_SLIPS = ("grain", "mean", "debiased")
+#: the liquid's viscosity in a bed (the solver's suspensionViscosity: none | Boyer)
+SUSPENSION_VISCOSITIES = ("none", "boyer")
 
 __all__ = ["CaseSpec", "Patch", "gravity_unit", "write_case", "run_case", "random_grains", "lattice_grains",
            "SOLVER", "TEMPLATES", "CfdDemError"]
@@ -81,7 +83,7 @@ class CaseSpec:
     #: the slip the drag acts on: ``grain`` (the grain's own velocity) or ``mean`` (the
     #: kernel average of the grains' velocity; written only when not the default)
     drag_slip: str = "grain"
-    debias_passes: int = 1
+    debias_passes: int | None = 1     # read on the debiased slip only
     suspension_viscosity: str = "none"
     void_fraction: str = "gaussian"
     smoothing_length: float | None = None   # [m]; default 2.5 d
@@ -228,8 +230,9 @@ def _coupling_properties(spec: CaseSpec) -> dict:
         if not (isinstance(spec.debias_passes, int) and 1 <= spec.debias_passes <= 20):
             raise ValueError(f"debias_passes must be an integer in [1, 20] (got {spec.debias_passes!r})")
         d["debiasPasses"] = int(spec.debias_passes)
-    if spec.suspension_viscosity not in ("none", "boyer"):
-        raise ValueError(f"suspension_viscosity must be none or boyer (got {spec.suspension_viscosity!r})")
+    if spec.suspension_viscosity not in SUSPENSION_VISCOSITIES:
+        raise ValueError(f"suspension_viscosity must be one of {', '.join(SUSPENSION_VISCOSITIES)} "
+                         f"(got {spec.suspension_viscosity!r})")
     if spec.suspension_viscosity == "boyer":
         d["suspensionViscosity"] = of.word("Boyer")
     a = tuple(float(c) for c in spec.fluid_acceleration)

@@ -26,7 +26,7 @@ from . import EngineRecord, EngineRefused
 from .column import (DUMP_BYTES_PER_ATOM, DemSetup, Measure, collapse_estimate, column_params, dem_setup,
                      liggghts_wall_time, prepare_column, run_materials)
 
-__all__ = ["NAME", "GEOMETRY", "EFFECTS", "CollapseSetup", "setup", "describe", "estimate", "run",
+__all__ = ["NAME", "GEOMETRY", "EFFECTS", "CollapseSetup", "setup", "describe", "estimate", "run", "drag_options",
            "bed_relaxation_time", "max_coupling_interval", "choose_coupling_interval", "solver_force_models"]
 
 NAME = "cfddem"
@@ -168,6 +168,16 @@ FLUID_CELL_STEP_S = 2e-6
 COUPLING_FACTOR = 2.0
 
 
+def drag_options(fidelity: dict) -> dict:
+    """The coupled drag's options of a scene's ``fidelity`` (shared with the immersed incline): the
+    slip it acts on, the passes of the debiased slip, the liquid's viscosity in a bed.  The same
+    names as the case's (CaseSpec) and as the summary's ``force_terms`` record them."""
+    slip = fidelity.get("drag_slip", "grain")
+    return {"drag_slip": slip,
+            "debias_passes": int(fidelity.get("debias_passes", 1)) if slip == "debiased" else None,
+            "suspension_viscosity": fidelity.get("suspension_viscosity", "none")}
+
+
 def estimate(scene: Scene, setup: CollapseSetup, nprocs: int) -> dict:
     """The column's DEM estimate with the coupled run's length, plus the fluid side (rough)."""
     ds = setup.dem
@@ -203,9 +213,7 @@ def case_spec(scene: Scene, plan: Plan, setup: CollapseSetup, nprocs: int) -> Ca
         density=s["grains"]["density"], rho_f=fl["density"], nu_f=fl["viscosity"] / fl["density"],
         patches=patches, dt_dem=ds.dt, coupling_interval=setup.coupling_interval,
         end_time=setup.end_time, write_interval=s["run"]["output_interval"] * 10,
-        drag=setup.drag, drag_slip=s["fidelity"].get("drag_slip", "grain"),
-        debias_passes=int(s["fidelity"].get("debias_passes", 1)),
-        suspension_viscosity=s["fidelity"].get("suspension_viscosity", "none"),
+        drag=setup.drag, **drag_options(s["fidelity"]),
         smoothing_length=setup.smoothing_length,
         bed_stabilisation=setup.bed_stabilisation, force_models=setup.force_models,
         foam_decomposition=(nprocs, 1, 1), probes=probes,
@@ -242,10 +250,7 @@ def run(folder: Path, scene: Scene, plan: Plan, setup: CollapseSetup, nprocs: in
                             "fluid_stress_divergence": "viscousStress" in setup.force_models,
                             "bed_stabilisation": "bedStabilisation" in setup.force_models,
                             "solver_force_models": list(setup.force_models),
-                            "drag_slip": scene.data["fidelity"].get("drag_slip", "grain"),
-                            "debias_passes": (int(scene.data["fidelity"].get("debias_passes", 1))
-                                              if scene.data["fidelity"].get("drag_slip") == "debiased" else None),
-                            "suspension_viscosity": scene.data["fidelity"].get("suspension_viscosity", "none"),
+                            **drag_options(scene.data["fidelity"]),
                             "added_mass": False, "lift": False,
                             "formulation": "set II (Zhou et al. 2010), PISO, d(eps)/dt in continuity, "
                                            "semi-implicit drag (fluid), implicit drag (grains)"},

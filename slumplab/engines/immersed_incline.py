@@ -48,7 +48,8 @@ from ..backends.liggghts import hard_particles, index_variables, run_liggghts
 from ..plan import Plan
 from ..scene import Scene
 from . import EngineRecord, EngineRefused
-from .cfddem import COUPLING_FACTOR, FLUID_CELL_STEP_S, choose_coupling_interval, solver_force_models
+from .cfddem import (COUPLING_FACTOR, FLUID_CELL_STEP_S, choose_coupling_interval, drag_options,
+                     solver_force_models)
 from .column import (DUMP_BYTES_PER_ATOM, TEMPLATES, grain_file, liggghts_wall_time, materials,
                      sedimentation)
 from .incline import (InclineSetup, _base_file, _incline_params, _run_materials_incline,
@@ -230,9 +231,7 @@ def case_spec(scene: Scene, plan: Plan, setup: ImmersedInclineSetup, nprocs: int
         density=s["grains"]["density"], rho_f=fl["density"], nu_f=fl["viscosity"] / fl["density"],
         gravity_direction=(inc.gx, 0.0, inc.gz), patches=patches, dt_dem=inc.dt,
         coupling_interval=setup.coupling_interval, end_time=setup.end_time,
-        write_interval=t_sample / 5, drag=setup.drag, drag_slip=s["fidelity"]["drag_slip"],
-        debias_passes=int(s["fidelity"].get("debias_passes", 1)),
-        suspension_viscosity=s["fidelity"].get("suspension_viscosity", "none"),
+        write_interval=t_sample / 5, drag=setup.drag, **drag_options(s["fidelity"]),
         smoothing_length=setup.smoothing_length,
         bed_stabilisation=setup.bed_stabilisation, force_models=setup.force_models,
         foam_decomposition=(nprocs, 1, 1), dem_events=[(setup.sample_start, "include in.incline_sample")],
@@ -295,8 +294,4 @@ def run(folder: Path, scene: Scene, plan: Plan, setup: ImmersedInclineSetup, npr
                  "coupling_interval": setup.coupling_interval, "cells": list(setup.cells),
                  "force_terms": {"drag": setup.drag, "solver_force_models": list(setup.force_models),
                                  "bed_stabilisation": "bedStabilisation" in setup.force_models,
-                                 "drag_slip": scene.data["fidelity"]["drag_slip"],
-                                 "debias_passes": (int(scene.data["fidelity"].get("debias_passes", 1))
-                                                   if scene.data["fidelity"]["drag_slip"] == "debiased" else None),
-                                 "suspension_viscosity": scene.data["fidelity"].get("suspension_viscosity",
-                                                                                    "none")}})
+                                 **drag_options(scene.data["fidelity"])}})
