@@ -114,6 +114,19 @@ const dimensionedScalar etaMax
 const scalar dilatancyK(rheoDict.get<scalar>("K"));
 const scalar phiC(rheoDict.get<scalar>("phiC"));
 const scalar phiEqB(rheoDict.lookupOrDefault<scalar>("b", 1.0));
+// The contact pressure added in J = etaF gammaDot/(ps + psMin) [Pa]: about
+// one grain layer's buoyant weight (the case writer's default).  It keeps J
+// finite where the skeleton is liquefied (ps = 0)
+const dimensionedScalar psMin
+(
+    "psMin", dimPressure, rheoDict.lookupOrDefault<scalar>("psMin", 0.0)
+);
+if (psMin.value() < 0)
+{
+    FatalIOErrorInFunction(rheoDict)
+        << "psMin " << psMin.value() << ": valid is >= 0 [Pa]"
+        << exit(FatalIOError);
+}
 
 // As in the dry solver: an optional uniform acceleration (periodic
 // directions), the explicit transpose stress, the divergence limit
@@ -143,6 +156,7 @@ Info<< "slumpMixtureFoam: rhoS " << rhoS.value() << " rhoF " << rhoF.value()
     << " mv " << mv.value() << " permeability " << permModel
     << " mu1 " << mu1 << " mu2 " << mu2 << " J0 " << J0
     << " K " << dilatancyK << " phiC " << phiC << " b " << phiEqB
+    << " psMin " << psMin.value()
     << " etaMax " << etaMax.value()
     << " initialExcessPressure " << initialExcess << endl;
 
@@ -264,6 +278,15 @@ volScalarField tanPsi
         IOobject::NO_READ, IOobject::AUTO_WRITE),
     mesh,
     dimensionedScalar(dimless, Zero)
+);
+
+// d tan(psi)/d pe at fixed load (updateMixtureViscosity.H)
+volScalarField dTanPsiDpe
+(
+    IOobject("dTanPsiDpe", runTime.timeName(), mesh,
+        IOobject::NO_READ, IOobject::NO_WRITE),
+    mesh,
+    dimensionedScalar(dimless/dimPressure, Zero)
 );
 
 volScalarField muEff

@@ -4,7 +4,8 @@
 // ps = sigmaBar - pe:
 //     mv Dpe/Dt - div((k/etaF) grad pe) = mv DsigmaBar/Dt - gammaDot tan(psi),
 // D/Dt following the grains.  Without contacts pe = sigmaBar (the liquid
-// carries everything), held by a penalty.  Walls: zero gradient
+// carries everything), held by a penalty.  The dilatancy source is linearised
+// in pe about the last iterate (Newton on tan(psi)(J(sigmaBar - pe))).  Walls: zero gradient
 // (impermeable); an open boundary: pe = sigmaBar there (the case's BC).
 {
     // The load from this iteration's pressure: its change over the step is
@@ -63,7 +64,8 @@
       - fvm::laplacian(kf, pe)
      ==
         mvc*loading
-      - contact*gammaDot*tanPsi
+      - contact*gammaDot*(tanPsi - dTanPsiDpe*pe)
+      - fvm::Sp(contact*gammaDot*dTanPsiDpe, pe)
       + penalty*sigmaBar
       - fvm::Sp(penalty, pe)
     );

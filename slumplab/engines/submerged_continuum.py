@@ -23,8 +23,8 @@ from slumpcore import G
 from ..backends import openfoam as of
 from .continuum import _block_mesh, _field, _gravity, _sig
 
-__all__ = ["SOLVER", "MixtureProperties", "write_column_case", "write_incline_case", "run_solver",
-           "solver_path"]
+__all__ = ["SOLVER", "MixtureProperties", "write_column_case", "write_incline_case",
+           "write_collapse_case", "BASAL_PROBES_X", "run_solver", "solver_path"]
 
 SOLVER = "slumpMixtureFoam"
 #: the permeability laws of the solver: KozenyCarman (d^2 (1-phi)^3 / (A phi^2)) or the Stokes
@@ -58,6 +58,10 @@ class MixtureProperties:
         tan psi = K (phi - phi_c/(1 + b J^1/2)).
     eta_max : float
         Cap of the frictional viscosity [Pa s].
+    ps_min : float or None
+        The contact pressure added in J = eta_f gammaDot/(p_s + ps_min) [Pa]; None: one grain
+        layer's buoyant weight, phi_c (rho_s - rho_f) g d.  It keeps J finite in a liquefied
+        cell (p_s = 0).
     initial_excess : str
         ``read`` (the written p_excess, 0: the buoyant weight on the contacts) or ``undrained``.
     """
@@ -77,6 +81,7 @@ class MixtureProperties:
     phi_c: float = 0.585
     b: float = 1.0
     eta_max: float = 1e3
+    ps_min: float | None = None
     initial_excess: str = "read"
     body_acceleration: tuple = (0.0, 0.0, 0.0)
 
@@ -86,8 +91,17 @@ class MixtureProperties:
                              f"{', '.join(PERMEABILITY_MODELS)}")
         if self.initial_excess not in ("read", "undrained"):
             raise ValueError(f"initial_excess {self.initial_excess!r}: valid are read, undrained")
+        if self.ps_min is not None and not self.ps_min >= 0:
+            raise ValueError(f"ps_min {self.ps_min}: valid is >= 0 [Pa] (or None: one grain layer)")
         if not 0 < self.phi_contact < self.phi_max < 1:
             raise ValueError(f"need 0 < phi_contact ({self.phi_contact}) < phi_max ({self.phi_max}) < 1")
+
+    @property
+    def contact_pressure_floor(self) -> float:
+        """ps_min [Pa], or one grain layer's buoyant weight phi_c (rho_s - rho_f) g d."""
+        if self.ps_min is not None:
+            return self.ps_min
+        return self.phi_c * (self.rho_s - self.rho_f) * G * self.d
 
     def permeability_over_viscosity(self, phi: float) -> float:
         """k(phi)/eta_f [m^3 s/kg], the solver's law (updatePermeability.H)."""
@@ -111,12 +125,14 @@ def _properties(case: Path, mp: MixtureProperties) -> None:
         "permeability": perm,
         "rheology": {"mu1": _sig(mp.mu1, 10), "mu2": _sig(mp.mu2, 10), "J0": _sig(mp.J0, 10),
                      "etaMax": _sig(mp.eta_max, 10), "K": _sig(mp.K, 10),
-                     "phiC": _sig(mp.phi_c, 10), "b": _sig(mp.b, 10)}})
+                     "phiC": _sig(mp.phi_c, 10), "b": _sig(mp.b, 10),
+                     "psMin": _sig(mp.contact_pressure_floor, 10)}})
 
 
 def _system(case: Path, end_time: float, write_interval: float, max_dt: float, max_co: float,
-            outer: int = 3, correctors: int = 6) -> None:
+            outer: int = 3, correctors: int = 6, functions: dict | None = None) -> None:
     of.write_foam_file(case / "system" / "controlDict", "dictionary", "controlDict", {
+        **({"functions": functions} if functions else {}),
         "application": SOLVER, "startFrom": "startTime", "startTime": 0, "stopAt": "endTime",
         "endTime": _sig(end_time, 10), "deltaT": _sig(min(1e-4, max_dt), 6),
         "writeControl": "adjustableRunTime", "writeInterval": _sig(write_interval, 10),
@@ -234,6 +250,72 @@ def write_incline_case(case: str | Path, mp: MixtureProperties, angle_deg: float
     mp = MixtureProperties(**{**mp.__dict__, "body_acceleration": (G * math.sin(th), 0.0, 0.0)})
     _properties(case, mp)
     _system(case, end_time, write_interval, max_dt=max_dt or write_interval / 4, max_co=max_co)
+    return case
+
+
+#: Rondon et al. 2011's basal pore-pressure probes, distance from the back wall [m] (issue 13)
+BASAL_PROBES_X = (0.01, 0.02, 0.03, 0.045)
+
+
+def write_collapse_case(case: str | Path, mp: MixtureProperties, L0: float, H0: float, phi0: float,
+                        Lx: float, liquid_above: float, cells_across: int, end_time: float,
+                        write_interval: float, probes_x=BASAL_PROBES_X, max_co: float = 0.5,
+                        outer: int = 3, correctors: int = 6) -> Path:
+    """A 2-D collapse in a tank of liquid: a block [0, L0] x [0, H0] of solid fraction ``phi0``
+    at rest (its buoyant weight on the contacts, p_e = 0), the gate removed at t = 0.
+
+    Square cells of L0 / ``cells_across``.  The base is a no-slip impermeable wall (Rondon's
+    glued beads), the back wall (x = 0) a slip mirror, the end wall (x = ``Lx``) no-slip, and the
+    top, ``liquid_above`` over the block, the liquid's open surface (p = 0, p_e = 0: the tank's
+    liquid is much deeper than the grains' reach; what this leaves out is in the doc).  The
+    basal excess pore pressure is sampled at ``probes_x`` (half a cell above the base) by
+    OpenFOAM's ``probes`` function object, every time step.
+    """
+    case = Path(case)
+    if case.exists():
+        shutil.rmtree(case)
+    if not (0 < H0 and 0 < L0 < Lx and liquid_above > 0):
+        raise ValueError(f"need 0 < L0 ({L0}) < Lx ({Lx}), H0 ({H0}) > 0, liquid_above ({liquid_above}) > 0")
+    if not mp.phi_contact < phi0 <= mp.phi_max:
+        raise ValueError(f"phi0 {phi0}: valid is (phi_contact {mp.phi_contact}, phi_max {mp.phi_max}]")
+    dx = L0 / cells_across
+    nx, nz = int(round(Lx / dx)), int(math.ceil((H0 + liquid_above) / dx - 1e-9))
+    _block_mesh(case, nx * dx, nz * dx, nx, nz, dx,
+                {"base": {"type": "wall", "sides": ["bottom"]},
+                 "backWall": {"type": "wall", "sides": ["left"]},
+                 "endWall": {"type": "wall", "sides": ["right"]},
+                 "surface": {"type": "patch", "sides": ["top"]}})
+    zero = of.Raw("uniform 0")
+    zg = {"type": "zeroGradient"}
+    walls = ("base", "backWall", "endWall")
+    _field(case, "U", "volVectorField", "[0 1 -1 0 0 0 0]", "uniform (0 0 0)",
+           {"base": {"type": "noSlip"}, "backWall": {"type": "slip"}, "endWall": {"type": "noSlip"},
+            "surface": {"type": "pressureInletOutletVelocity", "value": of.Raw("uniform (0 0 0)")}})
+    ffp = {"type": "fixedFluxPressure", "value": zero}
+    _field(case, "p_rgh", "volScalarField", "[1 -1 -2 0 0 0 0]", "uniform 0",
+           {**{w: ffp for w in walls}, "surface": {"type": "totalPressure", "p0": zero, "value": zero}})
+    _field(case, "p_excess", "volScalarField", "[1 -1 -2 0 0 0 0]", "uniform 0",
+           {**{w: zg for w in walls}, "surface": {"type": "fixedValue", "value": zero}})
+    # the block by cell centres, as the dry writer; the cells are square and L0, H0 whole or cut
+    values = []
+    for k in range(nz):
+        zc = (k + 0.5) * dx
+        for i in range(nx):
+            xc = (i + 0.5) * dx
+            values.append(phi0 if (xc < L0 and zc < H0) else 0.0)
+    _field(case, "alpha.solid", "volScalarField", "[0 0 0 0 0 0 0]",
+           f"nonuniform List<scalar> {len(values)}\n(\n" + "\n".join(f"{v:.12g}" for v in values) + "\n)",
+           {**{w: zg for w in walls},
+            "surface": {"type": "inletOutlet", "inletValue": zero, "value": zero}})
+    _gravity(case, (0.0, 0.0, -G), nz * dx)
+    _properties(case, mp)
+    probes = of.Raw("(" + " ".join(f"({_sig(x, 12)} {_sig(0.5 * dx, 12)} {_sig(0.5 * dx, 12)})"
+                                   for x in probes_x) + ")")
+    _system(case, end_time, write_interval, max_dt=write_interval / 4, max_co=max_co,
+            outer=outer, correctors=correctors, functions={"basalPressure": {
+                "type": "probes", "libs": of.Raw('("libsampling.so")'), "writeControl": "timeStep",
+                "writeInterval": 1, "fields": of.Raw("(p_excess p_contact)"),
+                "probeLocations": probes}})
     return case
 
 
