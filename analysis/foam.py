@@ -94,14 +94,15 @@ def _grid(C: np.ndarray) -> tuple[np.ndarray, np.ndarray, float, float]:
     return xs, zs, dx, dz
 
 
-def height_profile(C: np.ndarray, alpha: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Equivalent deposit height h(x) = sum_z alpha dz over each column of cells.
+def height_profile(C: np.ndarray, alpha: np.ndarray, cap: float | None = 1.0) -> tuple[np.ndarray, np.ndarray]:
+    """Equivalent deposit height h(x) = sum_z alpha dz over each column of cells (alpha clipped
+    to [0, ``cap``]; None: no upper bound).
 
     Returns (x centres, h) on the mesh's columns.
     """
     xs, _, _, dz = _grid(C)
     ix = np.searchsorted(xs, np.round(C[:, 0], 12))
-    h = np.bincount(ix, weights=np.clip(alpha, 0.0, 1.0) * dz, minlength=len(xs))
+    h = np.bincount(ix, weights=np.clip(alpha, 0.0, cap) * dz, minlength=len(xs))
     return xs, h
 
 
@@ -123,15 +124,23 @@ def front_position(xs: np.ndarray, h: np.ndarray, dx: float, threshold: float) -
 
 
 def collapse_history(case: str | Path, rho_bulk: float, thickness: float,
-                     front_threshold: float, every: int = 1) -> CollapseHistory:
+                     front_threshold: float, every: int = 1, field: str = "alpha.granular",
+                     solid_fraction: float | None = None) -> CollapseHistory:
     """Front, height at the back wall, kinetic energy and mass of the granular phase per write time.
 
     Parameters
     ----------
     case : path
-        The case folder (time folders with ``alpha.granular`` and ``U``).
+        The case folder (time folders with ``field`` and ``U``).
     rho_bulk : float
         Density of the granular phase [kg/m^3] (mass and kinetic energy).
+    field : str
+        The phase field: ``alpha.granular`` (slumpMuIFoam: the granular phase of fixed φ, in
+        [0, 1]) or ``alpha.solid`` (slumpMixtureFoam: the solid fraction φ itself).
+    solid_fraction : float, optional
+        With ``alpha.solid``: the initial φ0.  The field is read as φ/φ0, not capped at 1 (a
+        compacting pile exceeds it), so heights are those of the pile at φ0 and the mass is
+        ``rho_bulk`` = φ0 ρs times the volume at φ0.
     thickness : float
         Slab thickness [m] the 2-D results are scaled to (mass, energy of the DEM slab).
     front_threshold : float
@@ -145,16 +154,16 @@ def collapse_history(case: str | Path, rho_bulk: float, thickness: float,
     for k, (t, folder) in enumerate(time_dirs(case)):
         if k % every and k != len(time_dirs(case)) - 1:
             continue
-        if not (folder / "alpha.granular").is_file():
+        if not (folder / field).is_file():
             continue
-        a = read_field(folder / "alpha.granular")
+        a = read_field(folder / field)
         if len(a) == 1:
             a = np.full(len(C), a[0])
         U = read_field(folder / "U") if (folder / "U").is_file() else np.zeros((1, 3))
         if len(U) == 1:
             U = np.repeat(U, len(C), axis=0)
-        ac = np.clip(a, 0.0, 1.0)
-        x_h, h = height_profile(C, ac)
+        ac = np.clip(a, 0.0, 1.0) if solid_fraction is None else np.clip(a / solid_fraction, 0.0, None)
+        x_h, h = height_profile(C, ac, cap=1.0 if solid_fraction is None else None)
         m = rho_bulk * np.sum(ac * V) * scale
         ke = 0.5 * rho_bulk * np.sum(ac * V * np.sum(U**2, axis=1)) * scale
         rows.append({"t": t, "front": front_position(x_h, h, dx, front_threshold),
@@ -162,7 +171,7 @@ def collapse_history(case: str | Path, rho_bulk: float, thickness: float,
                      "mass": float(m), "x_max": float(np.max(C[ac > 0.5, 0]) + 0.5 * dx) if np.any(ac > 0.5) else 0.0})
         profiles[t] = (x_h, h)
     if not rows:
-        raise ValueError(f"no alpha.granular in the time folders of {case}")
+        raise ValueError(f"no {field} in the time folders of {case}")
     return CollapseHistory(pd.DataFrame(rows).sort_values("t", ignore_index=True), profiles)
 
 

@@ -37,7 +37,7 @@ import yaml
 from slumpcore import (G, carman_kozeny_permeability, drain_time, fall_time, schiller_naumann_drag,
                        stokes_number, terminal_velocity)
 
-from .scene import Scene, SceneError
+from .scene import Scene, SceneError, is_liquid
 
 __all__ = ["Plan", "plan_physics", "dimensionless_numbers", "RUN_LIMITS", "check_size", "describe_estimate"]
 _NEGLIGIBLE = 0.03         # a force below 3 % of the grain weight is left out
@@ -214,6 +214,7 @@ def plan_physics(scene: Scene) -> Plan:
         fluid_needed = any(e in inc for e in fluid_terms)
 
     requested = sd["engine"]
+    in_gas = n.get("fluid") == "none" or n["buoyancy_ratio"] <= _NEGLIGIBLE
     if requested == "auto":
         engine = "cfddem" if fluid_needed else "dem"
         why = ("fluid effects needed: " + ", ".join(e for e in fluid_terms if e in inc)) if fluid_needed \
@@ -225,18 +226,25 @@ def plan_physics(scene: Scene) -> Plan:
         why = f"requested by scene engine: {requested}"
         # dry DEM asked for: the fluid effects are dropped and said so (a dry reference of a
         # submerged case is a legitimate run); the continuum drops them only in a gas, whose
-        # effects are weak: in a liquid they stay in the plan and the engine refuses them
-        # (slumplab.engines.check_effects), since a single phase without its pore liquid gets
-        # even the contact pressure at rest wrong
-        in_gas = n.get("fluid") == "none" or n["buoyancy_ratio"] <= _NEGLIGIBLE
+        # effects are weak: in a liquid they stay in the plan and the mixture-Darcy engine
+        # (slumplab.engines.submerged_continuum) carries them, since a single phase without its
+        # pore liquid gets even the contact pressure at rest wrong
         if fluid_needed and (requested == "dem" or (requested not in _FLUID_ENGINES and in_gas)):
             for e in fluid_terms:
                 if e in inc:
                     exc[e] = f"dropped: engine {requested} has no fluid ({inc.pop(e)})"
             why += " (fluid effects that the regime calls for are dropped; see excluded)"
-    closure = continuum_closure(scene) if engine == "continuum" else {}
+    immersed = engine == "continuum" and is_liquid(scene.data["fluid"]) and not in_gas
+    closure = ({} if engine != "continuum" else
+               immersed_continuum_closure(scene) if immersed else continuum_closure(scene))
     reasons = {"engine": why, **inc, **exc}
-    if closure:
+    if immersed:
+        reasons["engine"] += ("; in a liquid: the mixture-Darcy solver slumpMixtureFoam (pore "
+                              "pressure, drag as Darcy flow, buoyancy in the mixture density)")
+        reasons["rheology"] = (f"mu(J) and dilatancy closure from {closure['source']}")
+        if closure["warnings"]:
+            reasons["rheology"] += " (WARNING: " + "; ".join(closure["warnings"]) + ")"
+    elif closure:
         reasons["rheology"] = f"mu(I) closure from {closure['source']}"
         if closure["warnings"]:
             reasons["rheology"] += " (WARNING: " + "; ".join(closure["warnings"]) + ")"
@@ -252,6 +260,50 @@ DEFAULT_DRY_CLOSURE = Path(__file__).resolve().parents[1] / "docs" / "data" / "c
 #: size spread), compared between a continuum scene and the grains its closure was measured on;
 #: the diameter and density do not enter (mu(I) is scale-free, I carries d and rho_s)
 CLOSURE_GRAIN_KEYS = ("friction", "rolling_friction", "restitution", "size_spread")
+
+
+#: The immersed closure a liquid continuum scene uses when it names none: mu(J), phi(J) and K from
+#: the coarse-grained CFD-DEM collapses (docs/data/closure_immersed.yaml; issue 12 measures it on
+#: the experiment's own grains)
+DEFAULT_IMMERSED_CLOSURE = Path(__file__).resolve().parents[1] / "docs" / "data" / "closure_immersed.yaml"
+
+
+def immersed_continuum_closure(scene: Scene) -> dict:
+    """The mu(J)-dilatancy closure of a liquid continuum run: ``mu_1, mu_2, J0, phi_c, K`` from
+    ``continuum.immersed.closure`` (default :data:`DEFAULT_IMMERSED_CLOSURE`), each overridden by
+    the same key of ``continuum.immersed``; ``source`` says which came from where.
+
+    ``warnings``: a file that fits the total stress ratio (the solver adds the liquid's own
+    viscous stress to the contact part).
+    """
+    from analysis.closures import read_closure
+
+    m = dict(scene.data.get("continuum", {}).get("immersed") or {})
+    keys = ("mu_1", "mu_2", "J0", "phi_c", "K")
+    out: dict = {}
+    given = [k for k in keys if k in m]
+    warnings: list[str] = []
+    path = m.get("closure")
+    if len(given) < len(keys):
+        path = path or str(DEFAULT_IMMERSED_CLOSURE)
+        try:
+            vals = read_closure(path, require=("mu_1", "mu_2", "J0", "phi_m", "K"), kind="immersed")
+        except (ValueError, TypeError, OSError, yaml.YAMLError) as exc:
+            raise SceneError("continuum.immersed.closure", path,
+                             f"a readable immersed closure file ({type(exc).__name__}: {exc})") from None
+        out = {"mu_1": vals["mu_1"], "mu_2": vals["mu_2"], "J0": vals["J0"], "phi_c": vals["phi_m"],
+               "K": vals["K"]}
+        if vals.get("contact_only") is False:
+            warnings.append(f"closure {path} fits the total stress ratio; the solver adds the "
+                            "liquid's own viscous stress to it")
+    out.update({k: float(m[k]) for k in given})
+    if not out["mu_2"] > out["mu_1"]:
+        raise SceneError("continuum.immersed.mu_2", out["mu_2"], f"a number above mu_1 = {out['mu_1']:g}")
+    source = (f"closure {path}" if path and len(given) < len(keys) else "") + \
+        (("; " if path and len(given) < len(keys) else "") + "scene continuum.immersed."
+         + "/".join(given) if given else "")
+    return {**{k: float(v) for k, v in out.items()}, "kind": "immersed", "source": source,
+            "warnings": warnings}
 
 
 def continuum_closure(scene: Scene) -> dict:

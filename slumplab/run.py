@@ -261,6 +261,54 @@ def _analyse_foam(run: Path, scene: Scene, plan: Plan, record: EngineRecord, log
             "well_posedness_warnings": vals.get("warnings")}
 
 
+def _analyse_mixture(run: Path, scene: Scene, plan: Plan, record: EngineRecord, log) -> dict:
+    """A submerged continuum collapse: the observables from the solid fraction (heights at the
+    initial packing phi0), and the basal excess pore pressure at its probes, written as
+    ``pore_pressure.csv`` (t_s, x_m, p_excess_Pa; every time step)."""
+    from analysis import foam
+    from analysis.cfddem import read_probes
+    from analysis.plots import save_collapse_figures
+
+    s = scene.data
+    v = record.values
+    L0, H0, W = s["column"]["length"], s["column"]["height"], s["domain"]["thickness"]
+    phi0 = v["phi0"]
+    hist = foam.collapse_history(record.raw, phi0 * v["rho_s"], W, front_threshold=v["front_threshold"],
+                                 field="alpha.solid", solid_fraction=phi0)
+    obs = foam.final_observables(hist, L0)
+    hist.series.to_csv(run / "timeseries.csv", index=False)
+    save_collapse_figures(hist, L0, H0, run, title=scene.name + " (submerged continuum)")
+    basal = _basal_pore_pressure(run, read_probes(record.raw, "p_excess"), v, H0, phi0, log)
+    mp = v["mixture"]
+    return {"n_particles": None, "initial_volume_fraction": phi0, "target_volume_fraction": phi0,
+            "packing_state": s["packing"].get("state"), "initial_height_m": float(hist.series["wall_height"].iloc[0]),
+            **_collapse_checks(scene, hist, obs, record, log), "grains_lost": None,
+            "rheology": {"model": "mu(J) + Pailha-Pouliquen dilatancy (slumpMixtureFoam)",
+                         **{k: mp[k] for k in ("mu1", "mu2", "J0", "K", "phi_c", "b", "eta_max",
+                                               "compressibility", "phi_contact", "permeability")},
+                         "source": record.summary.get("closure_source")},
+            "basal_pressure": basal}
+
+
+def _basal_pore_pressure(run: Path, probes, v: dict, H0: float, phi0: float, log) -> dict:
+    """``pore_pressure.csv`` and the summary of the basal excess pore pressure: at each probe its
+    extremes, the times of them, and the sign under the column while the pile moves."""
+    xs = v["probes_x"]
+    if probes is None:
+        log("  WARNING: no basal pore-pressure probes were written (postProcessing/probes)")
+        return {"x_m": xs}
+    t, p = probes
+    rows = np.column_stack([np.repeat(t, len(xs)), np.tile(xs, len(t)), p.reshape(-1)])
+    np.savetxt(run / "pore_pressure.csv", rows, delimiter=",", header="t_s,x_m,p_excess_Pa",
+               comments="", fmt="%.9g")
+    weight = phi0 * (v["rho_s"] - v["rho_f"]) * G * H0
+    return {"x_m": xs, "buoyant_weight_Pa": weight,
+            "max_Pa": [float(c) for c in p.max(axis=0)], "min_Pa": [float(c) for c in p.min(axis=0)],
+            "t_max_s": [float(t[i]) for i in p.argmax(axis=0)],
+            "t_min_s": [float(t[i]) for i in p.argmin(axis=0)],
+            "final_Pa": [float(c) for c in p[-1]]}
+
+
 def _analyse_incline(run: Path, scene: Scene, plan: Plan, record: EngineRecord, log) -> dict:
     """A steady incline flow: the depth profiles of the steady window and their bulk values."""
     from analysis.incline import incline_profiles, read_flow, save_incline_figures
@@ -323,4 +371,5 @@ def _analyse_incline(run: Path, scene: Scene, plan: Plan, record: EngineRecord, 
         "bulk_z_m": [info["bulk_z_lo"], info["bulk_z_hi"]], "grain_diameter_m": d, **extra}
 
 
-_ANALYSES = {"grains": _analyse_grains, "foam": _analyse_foam, "incline": _analyse_incline}
+_ANALYSES = {"grains": _analyse_grains, "foam": _analyse_foam, "mixture": _analyse_mixture,
+             "incline": _analyse_incline}

@@ -155,6 +155,17 @@ CONTINUUM_DEFAULTS: dict[str, Any] = {
     "back_wall": "slip",
 }
 CONTINUUM_REGULARISATIONS = ("lagree", "barker-gray", "none")
+#: The optional ``continuum.immersed`` block of a liquid collapse scene (the mixture-Darcy engine,
+#: slumplab/engines/submerged_continuum.py; stored only when given).  ``closure``: an immersed
+#: closure file (``mu_1, mu_2, J0, phi_m, K``; default ``slumplab.plan.DEFAULT_IMMERSED_CLOSURE``);
+#: any of ``mu_1, mu_2, J0, phi_c, K`` overrides the file's value (phi_c: its phi_m);
+#: ``compressibility``: the skeleton's m_v [1/Pa]; ``phi_contact``: the solid fraction below which
+#: the grains do not touch.
+IMMERSED_CONTINUUM_KEYS: dict[str, tuple[float, float]] = {
+    "mu_1": (0.0, 2.0), "mu_2": (0.0, 3.0), "J0": (0.0, 10.0), "phi_c": (0.3, 0.74),
+    "K": (0.0, 100.0), "compressibility": (0.0, 1e-2), "phi_contact": (0.05, 0.55),
+}
+IMMERSED_CONTINUUM_DEFAULTS = {"compressibility": 1e-6, "phi_contact": 0.4}
 CONTINUUM_INERTIAL_DENSITIES = ("grain", "bulk")
 
 
@@ -313,7 +324,8 @@ class Scene:
 #: keys stored only when a scene gives them (so that the scenes without them keep their YAML and
 #: run-folder hash): ``fidelity.allow_large`` lifts the run-size limits of slumplab.plan;
 #: ``continuum.inertial_density`` picks the density in I (see CONTINUUM_DEFAULTS)
-OPTIONAL = {"fidelity.allow_large": False, "continuum.inertial_density": "grain"}
+OPTIONAL = {"fidelity.allow_large": False, "continuum.inertial_density": "grain",
+            "continuum.immersed": None}
 
 #: The continuum engine's solver controls (optional ``fidelity`` keys, stored only when given, so
 #: that the grain engines' scenes keep their YAML): the viscosity floor in units of
@@ -573,6 +585,8 @@ def _check_continuum(c: Any) -> dict:
     _choice(out["back_wall"], "continuum.back_wall", ("slip", "noslip"))
     if "inertial_density" in out:
         _choice(out["inertial_density"], "continuum.inertial_density", CONTINUUM_INERTIAL_DENSITIES)
+    if "immersed" in out:
+        _check_immersed_continuum(out["immersed"])
     given = [k for k in ("mu_s", "mu_2", "I0") if out[k] is not None]
     if given and len(given) < 3:
         missing = sorted({"mu_s", "mu_2", "I0"} - set(given))[0]
@@ -592,6 +606,28 @@ def _check_continuum(c: Any) -> dict:
             raise SceneError("continuum.closure", out["closure"],
                              "an existing closure file (YAML of `python -m analysis fit`)")
     return out
+
+
+def _check_immersed_continuum(m: Any) -> None:
+    """The ``continuum.immersed`` block (see :data:`IMMERSED_CONTINUUM_KEYS`)."""
+    if not isinstance(m, Mapping):
+        raise SceneError("continuum.immersed", m, "a mapping of closure, "
+                         + ", ".join(IMMERSED_CONTINUUM_KEYS))
+    for k, v in m.items():
+        key = f"continuum.immersed.{k}"
+        if k == "closure":
+            if not isinstance(v, str) or not _PATH_RE.fullmatch(v) or not Path(v).is_file():
+                raise SceneError(key, v, "an existing immersed closure file (YAML with an immersed "
+                                 "block: mu_1, mu_2, J0, phi_m, K), a path of letters, digits and _ . - + /")
+        elif k in IMMERSED_CONTINUUM_KEYS:
+            lo, hi = IMMERSED_CONTINUUM_KEYS[k]
+            _num({"continuum": {"immersed": m}}, key, lo, hi,
+                 lo_open=(k not in ("K", "compressibility")))
+        else:
+            raise SceneError(key, v, "unknown key; valid keys here: closure, "
+                             + ", ".join(IMMERSED_CONTINUUM_KEYS))
+    if "mu_1" in m and "mu_2" in m and not m["mu_2"] > m["mu_1"]:
+        raise SceneError("continuum.immersed.mu_2", m["mu_2"], f"a number above mu_1 = {m['mu_1']}")
 
 
 #: Packing protocols (slumplab.dem.prepare_column): ``rain``, grains dropped through air behind the

@@ -62,14 +62,20 @@ class EngineRecord:
 #: engine name -> module (imported on first use: an engine's solver need not be built for another)
 ENGINES = {"dem": "slumplab.engines.dem", "incline": "slumplab.engines.incline",
            "cfddem": "slumplab.engines.cfddem", "continuum": "slumplab.engines.continuum",
-           "immersed_incline": "slumplab.engines.immersed_incline"}
+           "immersed_incline": "slumplab.engines.immersed_incline",
+           "submerged_continuum": "slumplab.engines.submerged_continuum"}
+#: engines the router picks from the scene (never a scene's ``engine:`` value)
+ROUTED = ("incline", "immersed_incline", "submerged_continuum")
 
 
 def engine_for(scene, plan) -> ModuleType:
     """The engine module that runs ``scene`` under ``plan``: incline scenes run the incline
-    engine (dry) or, with the plan's engine cfddem, the immersed incline; the others the plan's
+    engine (dry) or, with the plan's engine cfddem, the immersed incline; a continuum collapse
+    in a liquid (the plan's closure is immersed) the mixture-Darcy engine; the others the plan's
     engine."""
     name = plan.engine
+    if name == "continuum" and plan.closure.get("kind") == "immersed":
+        name = "submerged_continuum"
     if scene.geometry == "incline":
         name = {"dem": "incline", "cfddem": "immersed_incline"}.get(plan.engine)
         if name is None:
@@ -84,7 +90,7 @@ def check_effects(engine: ModuleType, plan) -> None:
     missing = [e for e in plan.effects if e not in engine.EFFECTS]
     if missing:
         e = missing[0]
-        others = [n for n, mod in ENGINES.items() if n not in (engine.NAME, "incline", "immersed_incline")
+        others = [n for n, mod in ENGINES.items() if n != engine.NAME and n not in ROUTED
                   and e in importlib.import_module(mod).EFFECTS]
         way = f"engine: {' or '.join(others)}" if others else "no engine models it yet"
         raise EngineRefused(

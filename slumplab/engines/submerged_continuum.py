@@ -1,35 +1,66 @@
-"""Case writers of the submerged continuum solver ``slumpMixtureFoam`` (continuum_reference/mixture_solver).
+"""The submerged continuum engine: the mixture–Darcy solver ``slumpMixtureFoam``
+(continuum_reference/mixture_solver) and its case writers.
 
-The solver is a mixture–Darcy model (docs/submerged-continuum.md): a divergence-free mixture
-velocity, the solid fraction carried by the grains' own flux, an excess pore pressure from the
-skeleton's dilatancy and compressibility with Darcy drainage, and μ(J) friction with
-Pailha & Pouliquen's tan ψ on the contact pressure.  This module writes its cases; the engine
-that runs liquid collapse scenes on it is not wired yet (issue 13), so ``engine: continuum``
-still refuses a liquid scene.
+The solver (docs/submerged-continuum.md): a divergence-free mixture velocity, the solid fraction
+carried by the grains' own flux, an excess pore pressure from the skeleton's dilatancy and
+compressibility with Darcy drainage, and μ(J) friction with Pailha & Pouliquen's tan ψ on the
+contact pressure.
+
+A collapse scene with ``engine: continuum`` in a liquid runs here (:func:`slumplab.engines.engine_for`
+routes it when the plan's closure is immersed): φ0 is the scene's ``packing.volume_fraction``,
+μ(J), φ_c and K come from the plan (:func:`slumplab.plan.immersed_continuum_closure`), the
+permeability from ``fidelity.drag_law`` (the law the CFD-DEM grains feel), the mesh and solver
+controls from the same ``fidelity`` keys as the dry continuum.  The raw output is the case's
+solid fraction and its basal excess pore pressure probes.
 
 :func:`write_column_case` builds the 1-D vertical column of the verification tests
 (tests/integration/test_mixture_column.py): hydrostatic rest, Terzaghi consolidation and
-hindered settling; :func:`write_incline_case` the periodic immersed incline (steady μ(J) flow).
+hindered settling; :func:`write_incline_case` the periodic immersed incline (steady μ(J) flow);
+:func:`write_collapse_case` the 2-D collapse in a tank.
 """
 from __future__ import annotations
 
 import math
+import os
 import shutil
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
+from typing import Callable
 
 from slumpcore import G
 
 from ..backends import openfoam as of
-from .continuum import _block_mesh, _field, _gravity, _sig
+from ..plan import Plan
+from ..scene import CONTINUUM_FIDELITY, IMMERSED_CONTINUUM_DEFAULTS, Scene
+from . import EngineRecord, EngineRefused
+from .continuum import _block_mesh, _field, _gravity, _sig, continuum_options
 
-__all__ = ["SOLVER", "MixtureProperties", "write_column_case", "write_incline_case",
-           "write_collapse_case", "BASAL_PROBES_X", "run_solver", "solver_path"]
+__all__ = ["NAME", "GEOMETRY", "EFFECTS", "SOLVER", "MixtureProperties", "SubmergedSetup", "setup",
+           "describe", "estimate", "run", "write_column_case", "write_incline_case",
+           "write_collapse_case", "BASAL_PROBES_X", "PERMEABILITY_OF_DRAG", "run_solver",
+           "solver_path"]
 
+NAME = "submerged_continuum"
+GEOMETRY = "collapse"
+#: plan effects this engine implements: contacts by the mu(J) rheology on the contact pressure,
+#: the rough base by a no-slip wall; the liquid's drag as Darcy flow through the pile, buoyancy
+#: and the pressure-gradient force in the mixture's momentum, the pore pressure by its own
+#: equation.  Not added mass or lift (they matter only at St > 1), side walls or rolling resistance
+EFFECTS = ("gravity", "hertz_mindlin_contacts", "base_friction", "rough_base", "fluid_drag",
+           "buoyancy", "pressure_gradient", "pore_pressure")
+#: effects the mixture cannot leave out: they are its equations
+BUILT_IN = ("buoyancy", "pressure_gradient", "pore_pressure", "fluid_drag")
 SOLVER = "slumpMixtureFoam"
 #: the permeability laws of the solver: KozenyCarman (d^2 (1-phi)^3 / (A phi^2)) or the Stokes
 #: limit of the CFD-DEM engine's DiFelice drag (d^2 (1-phi)^(1+chi) / (17.28 phi))
 PERMEABILITY_MODELS = ("KozenyCarman", "DiFelice")
+#: scene ``fidelity.drag_law`` -> the permeability with the same dense, slow-flow limit:
+#: Di Felice's own Stokes limit; Gidaspow's dense branch is Ergun, whose viscous term is
+#: Kozeny–Carman with A = 150; Beetstra et al. 2007's F0 is 10 phi/(1 - phi)^2 + O((1 - phi)^2),
+#: Carman's A = 180
+PERMEABILITY_OF_DRAG = {"DiFelice": {"model": "DiFelice", "chi": 3.7},
+                        "Gidaspow": {"model": "KozenyCarman", "A": 150.0},
+                        "Beetstra": {"model": "KozenyCarman", "A": 180.0}}
 
 
 def solver_path() -> Path:
@@ -260,7 +291,7 @@ BASAL_PROBES_X = (0.01, 0.02, 0.03, 0.045)
 def write_collapse_case(case: str | Path, mp: MixtureProperties, L0: float, H0: float, phi0: float,
                         Lx: float, liquid_above: float, cells_across: int, end_time: float,
                         write_interval: float, probes_x=BASAL_PROBES_X, max_co: float = 0.5,
-                        outer: int = 3, correctors: int = 6) -> Path:
+                        outer: int = 3, correctors: int = 6, back_wall: str = "slip") -> Path:
     """A 2-D collapse in a tank of liquid: a block [0, L0] x [0, H0] of solid fraction ``phi0``
     at rest (its buoyant weight on the contacts, p_e = 0), the gate removed at t = 0.
 
@@ -269,7 +300,8 @@ def write_collapse_case(case: str | Path, mp: MixtureProperties, L0: float, H0: 
     top, ``liquid_above`` over the block, the liquid's open surface (p = 0, p_e = 0: the tank's
     liquid is much deeper than the grains' reach; what this leaves out is in the doc).  The
     basal excess pore pressure is sampled at ``probes_x`` (half a cell above the base) by
-    OpenFOAM's ``probes`` function object, every time step.
+    OpenFOAM's ``probes`` function object, every time step.  ``back_wall: noslip`` makes the
+    back wall no-slip.
     """
     case = Path(case)
     if case.exists():
@@ -289,7 +321,8 @@ def write_collapse_case(case: str | Path, mp: MixtureProperties, L0: float, H0: 
     zg = {"type": "zeroGradient"}
     walls = ("base", "backWall", "endWall")
     _field(case, "U", "volVectorField", "[0 1 -1 0 0 0 0]", "uniform (0 0 0)",
-           {"base": {"type": "noSlip"}, "backWall": {"type": "slip"}, "endWall": {"type": "noSlip"},
+           {"base": {"type": "noSlip"}, "backWall": {"type": "slip" if back_wall == "slip" else "noSlip"},
+            "endWall": {"type": "noSlip"},
             "surface": {"type": "pressureInletOutletVelocity", "value": of.Raw("uniform (0 0 0)")}})
     ffp = {"type": "fixedFluxPressure", "value": zero}
     _field(case, "p_rgh", "volScalarField", "[1 -1 -2 0 0 0 0]", "uniform 0",
@@ -312,7 +345,7 @@ def write_collapse_case(case: str | Path, mp: MixtureProperties, L0: float, H0: 
     probes = of.Raw("(" + " ".join(f"({_sig(x, 12)} {_sig(0.5 * dx, 12)} {_sig(0.5 * dx, 12)})"
                                    for x in probes_x) + ")")
     _system(case, end_time, write_interval, max_dt=write_interval / 4, max_co=max_co,
-            outer=outer, correctors=correctors, functions={"basalPressure": {
+            outer=outer, correctors=correctors, functions={"probes": {
                 "type": "probes", "libs": of.Raw('("libsampling.so")'), "writeControl": "timeStep",
                 "writeInterval": 1, "fields": of.Raw("(p_excess p_contact)"),
                 "probeLocations": probes}})
@@ -323,3 +356,136 @@ def run_solver(case: str | Path, timeout: float | None = 600) -> tuple[int, str,
     """blockMesh, then ``slumpMixtureFoam`` in ``case``: (exit status, log, wall time [s])."""
     return of.run_application(case, SOLVER, nprocs=1, pre=("blockMesh",), timeout=timeout,
                               reconstruct=False, log_name=f"log.{SOLVER}", check=False)
+
+
+# ---- the engine ------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class SubmergedSetup:
+    """Numbers of a submerged continuum collapse derived from the scene and the plan."""
+
+    mixture: MixtureProperties
+    phi0: float
+    liquid_above_m: float
+    cells_across_length: int
+    cell_size_m: float
+    cell_size_d: float
+    nx: int
+    nz: int
+    n_cells: int
+    back_wall: str
+    max_courant: float
+    outer_correctors: int
+    pressure_correctors: int
+    closure_source: str
+    solver: str
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def setup(scene: Scene, plan: Plan) -> SubmergedSetup:
+    """The mixture, the mesh and the solver controls (raises before any folder exists).
+
+    The viscosity cap is ``fidelity.eta_max_factor`` times φ0 ρs sqrt(g H0) H0, as in the dry
+    continuum.
+    """
+    if scene.geometry != GEOMETRY:
+        raise EngineRefused("the submerged continuum runs collapse scenes (geometry: collapse)")
+    s = scene.data
+    for e in BUILT_IN:
+        if s["physics"].get(e) is False:
+            raise EngineRefused(f"physics.{e}: false, but the submerged continuum cannot leave {e} "
+                                "out (it is one of its equations): remove the key, or use engine: dem "
+                                "for a dry reference")
+    if not solver_path().is_file():
+        raise EngineRefused(f"{solver_path()} is missing: run `make solvers`")
+    phi0 = s["packing"].get("volume_fraction")
+    imm = {**IMMERSED_CONTINUUM_DEFAULTS, **(s.get("continuum", {}).get("immersed") or {})}
+    phi_contact = float(imm["phi_contact"])
+    phi_max = 0.65
+    if phi0 is None or not phi_contact < float(phi0) < phi_max:
+        raise EngineRefused(f"packing.volume_fraction = {phi0}: a liquid continuum scene needs its "
+                            f"initial solid fraction in ({phi_contact:g}, {phi_max:g}), above "
+                            "continuum.immersed.phi_contact (Rondon et al. 2011: loose 0.55, dense 0.60)")
+    phi0 = float(phi0)
+    fluid = scene.fluid
+    c = continuum_options(scene)
+    fid = {**CONTINUUM_FIDELITY, **s["fidelity"]}
+    H0, L0 = float(s["column"]["height"]), float(s["column"]["length"])
+    liquid_above = float(s["domain"]["height"]) - H0
+    if liquid_above <= 0:
+        raise EngineRefused(f"domain.height = {s['domain']['height']} m: it must exceed column.height "
+                            f"({H0} m): the liquid stands above the pile in the tank")
+    rho_s = float(s["grains"]["density"])
+    mu = plan.closure
+    mp = MixtureProperties(
+        rho_s=rho_s, rho_f=float(fluid["density"]), eta_f=float(fluid["viscosity"]),
+        d=scene.diameter, phi_contact=phi_contact, phi_max=phi_max,
+        compressibility=float(imm["compressibility"]),
+        permeability=dict(PERMEABILITY_OF_DRAG[s["fidelity"]["drag_law"]]),
+        mu1=mu["mu_1"], mu2=mu["mu_2"], J0=mu["J0"], K=mu["K"], phi_c=mu["phi_c"],
+        eta_max=float(s["fidelity"]["eta_max_factor"]) * phi0 * rho_s * math.sqrt(G * H0) * H0)
+    n = int(s["fidelity"]["cells_across_length"])
+    dx = L0 / n
+    nx = int(round(float(s["domain"]["length"]) / dx))
+    nz = int(math.ceil(float(s["domain"]["height"]) / dx - 1e-9))
+    return SubmergedSetup(mixture=mp, phi0=phi0, liquid_above_m=liquid_above, cells_across_length=n,
+                          cell_size_m=dx, cell_size_d=dx / mp.d, nx=nx, nz=nz, n_cells=nx * nz,
+                          back_wall=c["back_wall"], max_courant=float(fid["courant_number"]),
+                          outer_correctors=int(fid["outer_correctors"]),
+                          pressure_correctors=int(fid["pressure_correctors"]),
+                          closure_source=mu["source"], solver=str(solver_path()))
+
+
+#: rough cost per cell and time step of slumpMixtureFoam [s] (3 outer x 6 pressure correctors and
+#: the pore-pressure equation: 65 s for 4,000 steps of a 80 x 27 mesh on one core, measured)
+CELL_STEP_S = 7.5e-6
+#: bytes per cell of one written time (the solver's fields, ASCII)
+WRITE_BYTES_PER_CELL = 300
+
+
+def estimate(scene: Scene, setup: SubmergedSetup, nprocs: int) -> dict:
+    """Cells, time steps (the Courant number at the free-fall speed sqrt(2 g H0), an upper bound
+    in a liquid), written times, disk and wall time (rough)."""
+    s = scene.data
+    u = math.sqrt(2 * G * float(s["column"]["height"]))
+    steps = int(math.ceil(float(s["run"]["end_time"]) / (setup.max_courant * setup.cell_size_m / u)))
+    dumps = int(math.ceil(float(s["run"]["end_time"]) / float(s["run"]["output_interval"]))) + 1
+    return {"grains": None, "cells": setup.n_cells, "steps": steps, "dumps": dumps,
+            "disk_bytes": dumps * setup.n_cells * WRITE_BYTES_PER_CELL,
+            "wall_time_s": steps * setup.n_cells * CELL_STEP_S}
+
+
+def describe(scene: Scene, setup: SubmergedSetup, nprocs: int) -> str:
+    mp = setup.mixture
+    return (f"  {SOLVER}, {setup.nx} x {setup.nz} cells of {setup.cell_size_m:.3g} m "
+            f"({setup.cells_across_length} across L0, {setup.cell_size_d:.3g} d), phi0 {setup.phi0:.4g}, "
+            f"mu(J) {mp.mu1:.4g}/{mp.mu2:.4g}/{mp.J0:.4g}, phi_c {mp.phi_c:.4g}, K {mp.K:.4g} "
+            f"({setup.closure_source}), permeability {mp.permeability['model']}, "
+            f"m_v {mp.compressibility:.3g} 1/Pa, 1 rank" + (f" (of {nprocs} asked: the solver runs "
+                                                             "serial)" if nprocs > 1 else ""))
+
+
+def run(folder: Path, scene: Scene, plan: Plan, setup: SubmergedSetup, nprocs: int,
+        log: Callable[[str], None], measure=None) -> EngineRecord:
+    """Write ``case/`` and run ``slumpMixtureFoam`` (blockMesh, the solver), serial."""
+    s = scene.data
+    mp = setup.mixture
+    case = write_collapse_case(folder / "case", mp, float(s["column"]["length"]),
+                               float(s["column"]["height"]), setup.phi0, float(s["domain"]["length"]),
+                               setup.liquid_above_m, setup.cells_across_length,
+                               end_time=float(s["run"]["end_time"]),
+                               write_interval=float(s["run"]["output_interval"]),
+                               max_co=setup.max_courant, outer=setup.outer_correctors,
+                               correctors=setup.pressure_correctors, back_wall=setup.back_wall)
+    rc, text, solver_time = run_solver(case, timeout=None)
+    if rc != 0:
+        fatal = text[text.find("FOAM FATAL"):][:600] if "FOAM FATAL" in text else text[-600:]
+        raise of.FoamError(f"{SOLVER} failed (exit {rc}) in {case}: {fatal.strip()}")
+    return EngineRecord(
+        output="mixture", raw=case, timing={"solver_time_s": solver_time},
+        values={"d": mp.d, "phi0": setup.phi0, "rho_s": mp.rho_s, "rho_f": mp.rho_f,
+                "ke_rest_J": None, "probes_x": list(BASAL_PROBES_X), "mixture": asdict(mp),
+                "front_margin_m": 2 * setup.cell_size_m, "front_threshold": mp.d / 4},
+        summary={"n_cells": setup.n_cells, "cells_across_length": setup.cells_across_length,
+                 "cell_size_m": setup.cell_size_m, "closure_source": setup.closure_source})

@@ -22,6 +22,8 @@ from slumplab.scene import parse_yaml
 
 DATA = Path(__file__).resolve().parents[1] / "data"
 TINY = parse_yaml((DATA / "tiny_collapse.yaml").read_text())
+#: Rondon et al. 2011's liquid (the mixture engine's scenes)
+RONDON_LIQUID = {"density": 1010.0, "viscosity": 0.0121, "name": "rondon-liquid"}
 INCLINE = parse_yaml((DATA / "tiny_incline.yaml").read_text())
 
 
@@ -131,10 +133,27 @@ SCENES = [
      "continuum.inertial_density"),
     ("continuum-moved-key", tiny(engine="continuum", continuum={"eta_max_factor": 10}),
      "continuum.eta_max_factor"),
-    ("liquid-on-the-continuum", tiny(engine="continuum", fluid="water",
-                                     grains={**TINY["grains"], "diameter": 0.0005},
-                                     fidelity={"timestep_factor": 0.2, "cells_across_length": 8}),
-     "physics."),
+    # a liquid on the continuum: the mixture engine has no added mass (0.5 mm glass in water, St > 1)
+    ("liquid-inertial-on-the-continuum", tiny(engine="continuum", fluid="water",
+                                              grains={**TINY["grains"], "diameter": 0.0005},
+                                              packing={"volume_fraction": 0.58},
+                                              fidelity={"timestep_factor": 0.2, "cells_across_length": 8}),
+     "physics.added_mass"),
+    ("liquid-continuum-without-phi0", tiny(engine="continuum", fluid=RONDON_LIQUID,
+                                           grains={**TINY["grains"], "diameter": 0.000225}),
+     "packing.volume_fraction"),
+    ("liquid-continuum-without-pore-pressure",
+     tiny(engine="continuum", fluid=RONDON_LIQUID, grains={**TINY["grains"], "diameter": 0.000225},
+          packing={"volume_fraction": 0.58}, physics={"pore_pressure": False}),
+     "physics.pore_pressure"),
+    ("immersed-K-negative", tiny(engine="continuum", continuum={"immersed": {"K": -1}}),
+     "continuum.immersed.K"),
+    ("immersed-unknown-key", tiny(engine="continuum", continuum={"immersed": {"dilatancy": 1}}),
+     "continuum.immersed.dilatancy"),
+    ("immersed-closure-missing", tiny(engine="continuum", continuum={"immersed": {"closure": "no/such.yaml"}}),
+     "continuum.immersed.closure"),
+    ("immersed-mu2-below-mu1", tiny(engine="continuum", continuum={"immersed": {"mu_1": 0.5, "mu_2": 0.4}}),
+     "continuum.immersed.mu_2"),
     # incline
     ("incline-steep", incline(incline__angle_deg=35), "incline.angle_deg"),
     ("incline-flat-base", incline(base__rough=False), "base.rough"),

@@ -8,7 +8,7 @@ import pytest
 from slumplab.engines import ENGINES, EngineRefused, check_effects, engine_for
 from slumplab.plan import plan_physics
 from slumplab.run import prepare_run
-from slumplab.scene import parse_yaml, scene_from_dict
+from slumplab.scene import load_scene, parse_yaml, scene_from_dict
 
 from conftest import REPO
 
@@ -24,15 +24,40 @@ def test_every_engine_has_the_protocol(name):
         assert callable(getattr(mod, fn)), (name, fn)
 
 
-def test_a_liquid_scene_on_the_continuum_is_refused_before_anything_is_written(tmp_path):
+def test_a_liquid_scene_on_the_continuum_runs_the_mixture_engine():
     """slumpMuIFoam is one phase without its pore liquid: under water it would get even the
-    contact pressure at rest wrong, so a liquid scene cannot silently drop drag and pore pressure."""
-    raw = parse_yaml(RONDON.read_text())
+    contact pressure at rest wrong.  A liquid continuum scene goes to the mixture-Darcy engine,
+    which carries drag, buoyancy and pore pressure; nothing the plan includes is dropped."""
+    sc = load_scene(REPO / "continuum_reference" / "scenes" / "rondon_loose.yaml")
+    plan = plan_physics(sc)
+    eng = engine_for(sc, plan)
+    assert eng.NAME == "submerged_continuum" and plan.engine == "continuum"
+    assert {"fluid_drag", "pore_pressure", "buoyancy"} <= set(plan.effects)
+    check_effects(eng, plan)
+    st = eng.setup(sc, plan) if eng.solver_path().is_file() else None
+    if st is not None:
+        assert st.mixture.permeability["model"] == "DiFelice"     # fidelity.drag_law: DiFelice
+        assert st.mixture.K == plan.closure["K"] and st.phi0 == 0.55
+
+
+def test_a_liquid_continuum_scene_without_its_phi0_is_refused_before_anything_is_written(tmp_path):
+    raw = parse_yaml(RONDON.read_text())           # packing: {state: loose, protocol: sediment}
     raw["engine"] = "continuum"
     sc = scene_from_dict(raw)
-    with pytest.raises(EngineRefused, match=r"fluid_drag .* physics\.fluid_drag: false .* engine: cfddem"):
+    if not importlib.import_module(ENGINES["submerged_continuum"]).solver_path().is_file():
+        pytest.skip("slumpMixtureFoam is not built")
+    with pytest.raises(EngineRefused, match=r"packing\.volume_fraction"):
         prepare_run(sc, tmp_path / "run")
     assert not (tmp_path / "run").exists()
+
+
+def test_the_immersed_closure_keys_override_the_file():
+    raw = parse_yaml((REPO / "continuum_reference" / "scenes" / "rondon_dense.yaml").read_text())
+    raw["continuum"] = {"immersed": {"K": 4.09, "phi_c": 0.582}}
+    plan = plan_physics(scene_from_dict(raw))
+    assert plan.closure["K"] == 4.09 and plan.closure["phi_c"] == 0.582
+    assert plan.closure["mu_1"] > 0 and "continuum.immersed.phi_c/K" in plan.closure["source"]
+    assert "closure_immersed.yaml" in plan.closure["source"]
 
 
 def test_the_continuum_drops_the_weak_effects_of_air_and_says_so(raw_scene):
