@@ -125,7 +125,8 @@ def front_position(xs: np.ndarray, h: np.ndarray, dx: float, threshold: float) -
 
 def collapse_history(case: str | Path, rho_bulk: float, thickness: float,
                      front_threshold: float, every: int = 1, field: str = "alpha.granular",
-                     solid_fraction: float | None = None) -> CollapseHistory:
+                     solid_fraction: float | None = None,
+                     min_fraction: float | None = None) -> CollapseHistory:
     """Front, height at the back wall, kinetic energy and mass of the granular phase per write time.
 
     Parameters
@@ -141,6 +142,9 @@ def collapse_history(case: str | Path, rho_bulk: float, thickness: float,
         With ``alpha.solid``: the initial φ0.  The field is read as φ/φ0, not capped at 1 (a
         compacting pile exceeds it), so heights are those of the pile at φ0 and the mass is
         ``rho_bulk`` = φ0 ρs times the volume at φ0.
+    min_fraction : float, optional
+        With ``alpha.solid``: cells below this φ do not count (the pile is where the grains
+        touch, φ >= φ_contact; a suspension is not deposit).
     thickness : float
         Slab thickness [m] the 2-D results are scaled to (mass, energy of the DEM slab).
     front_threshold : float
@@ -162,6 +166,8 @@ def collapse_history(case: str | Path, rho_bulk: float, thickness: float,
         U = read_field(folder / "U") if (folder / "U").is_file() else np.zeros((1, 3))
         if len(U) == 1:
             U = np.repeat(U, len(C), axis=0)
+        if min_fraction is not None:
+            a = np.where(a >= min_fraction, a, 0.0)
         ac = np.clip(a, 0.0, 1.0) if solid_fraction is None else np.clip(a / solid_fraction, 0.0, None)
         x_h, h = height_profile(C, ac, cap=1.0 if solid_fraction is None else None)
         m = rho_bulk * np.sum(ac * V) * scale

@@ -273,20 +273,36 @@ def _analyse_mixture(run: Path, scene: Scene, plan: Plan, record: EngineRecord, 
     v = record.values
     L0, H0, W = s["column"]["length"], s["column"]["height"], s["domain"]["thickness"]
     phi0 = v["phi0"]
-    hist = foam.collapse_history(record.raw, phi0 * v["rho_s"], W, front_threshold=v["front_threshold"],
-                                 field="alpha.solid", solid_fraction=phi0)
+    mp = v["mixture"]
+    # the pile: cells where the grains touch (phi >= phi_contact), at least one grain high; the
+    # suspension that the flow throws off is reported apart (its reach, its share of the grains)
+    hist = foam.collapse_history(record.raw, phi0 * v["rho_s"], W, front_threshold=mp["d"],
+                                 field="alpha.solid", solid_fraction=phi0,
+                                 min_fraction=mp["phi_contact"])
+    every = foam.collapse_history(record.raw, phi0 * v["rho_s"], W, front_threshold=v["front_threshold"],
+                                  field="alpha.solid", solid_fraction=phi0)
     obs = foam.final_observables(hist, L0)
-    hist.series.to_csv(run / "timeseries.csv", index=False)
+    ser = hist.series.copy()
+    ser["front_with_suspension"] = every.series["front"].to_numpy()
+    ser["suspended_fraction"] = 1.0 - ser["mass"].to_numpy() / every.series["mass"].to_numpy()
+    ser.to_csv(run / "timeseries.csv", index=False)
     save_collapse_figures(hist, L0, H0, run, title=scene.name + " (submerged continuum)")
     basal = _basal_pore_pressure(run, read_probes(record.raw, "p_excess"), v, H0, phi0, log)
-    mp = v["mixture"]
+    checks = _collapse_checks(scene, hist, obs, record, log)
+    m_all = every.series["mass"].to_numpy()      # conservation: every grain, suspended or not
+    checks["mass_relative_change"] = float(abs(m_all[-1] - m_all[0]) / m_all[0])
     return {"n_particles": None, "initial_volume_fraction": phi0, "target_volume_fraction": phi0,
             "packing_state": s["packing"].get("state"), "initial_height_m": float(hist.series["wall_height"].iloc[0]),
-            **_collapse_checks(scene, hist, obs, record, log), "grains_lost": None,
+            **checks, "grains_lost": None,
             "rheology": {"model": "mu(J) + Pailha-Pouliquen dilatancy (slumpMixtureFoam)",
                          **{k: mp[k] for k in ("mu1", "mu2", "J0", "K", "phi_c", "b", "eta_max",
                                                "compressibility", "phi_contact", "permeability")},
                          "source": record.summary.get("closure_source")},
+            "front_definition": f"cells with phi >= phi_contact {mp['phi_contact']:g}, deposit at "
+                                "least one grain high at phi0",
+            "suspension_reach_m": float(ser["front_with_suspension"].max()),
+            "suspended_fraction_final": float(ser["suspended_fraction"].iloc[-1]),
+            "suspended_fraction_max": float(ser["suspended_fraction"].max()),
             "basal_pressure": basal}
 
 
