@@ -1,5 +1,5 @@
 # slumplab: granular column collapse in air and water.  `make` alone lists the targets.
-.PHONY: help setup solvers run test test-unit cg cg-study dem-batch accuracy-dem benchmark-dem calibrate calibrate-immersed calibrate-small clean-runs continuum continuum-study continuum-numerics continuum-vs-dem
+.PHONY: help setup solvers run test test-unit cg cg-study dem-batch accuracy-dem benchmark-dem calibrate calibrate-immersed calibrate-small clean-runs continuum continuum-study continuum-numerics continuum-vs-dem submerged-continuum
 .DEFAULT_GOAL := help
 
 # ---- GLOBALS ----
@@ -122,6 +122,10 @@ cg-wall-stress: setup
 ## Submerged Rondon collapse: loose (sedimented) and dense piles side by side, contrast, maps, immersed closure fit
 submerged: solvers
 	$(PY) -m studies.submerged pair figures closure --jobs $(JOBS)
+
+## Submerged continuum: Rondon 2011 loose and dense at full scale, 3 meshes, 2 closures; docs/data/submerged_continuum_*
+submerged-continuum: solvers
+	$(PY) -m studies.submerged_continuum --jobs $(JOBS)
 
 ## Submerged sensitivity (phi0, grain size, Stokes number, drag law) and the coupling-interval checks of the bed stabilisation
 submerged-study: submerged

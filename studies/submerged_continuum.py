@@ -1,0 +1,277 @@
+"""Rondon et al. 2011's loose and dense collapses at full scale on the submerged continuum
+(``make submerged-continuum``; docs/submerged-continuum.md, issue 13).
+
+    python -m studies.submerged_continuum [runs] [tables] [figures] [--jobs N] [--meshes 20 30 40]
+
+(default: all, in that order)
+
+* ``runs``: the scenes continuum_reference/scenes/rondon_{loose,dense}.yaml for each closure of
+  :data:`CLOSURES` and each mesh (cells across L0), one run folder each under
+  runs/submerged-continuum/ (finished ones are reused; a run whose solver stopped is recorded in
+  its ``FAILED`` file and reported, not retried).
+* ``tables``: docs/data/submerged_continuum_runs.csv (one row per run), the pre-registered
+  targets evaluated on the finest mesh of the default closure
+  (docs/data/submerged_continuum_targets.csv), and the committed results of that pair:
+  docs/data/submerged_continuum_rondon.json (``loose``, ``dense``: their summaries) and
+  docs/data/submerged_continuum_{loose,dense}_pore_pressure.csv (t_s, x_m, p_excess_Pa, every
+  5 ms).
+* ``figures``: docs/figures/submerged_continuum_fronts.png (front against time on every mesh,
+  with Rondon's data) and submerged_continuum_maps.png (φ and p_e of the pair at equal times).
+"""
+from __future__ import annotations
+
+import json
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from slumplab.run import run_scene
+from slumplab.scene import parse_yaml, scene_from_dict
+from studies._study import DOCS_DATA, DOCS_FIGURES, REPO, RUNS, run_stages
+
+OUT = RUNS / "submerged-continuum"
+SCENES = {s: REPO / "continuum_reference" / "scenes" / f"rondon_{s}.yaml" for s in ("loose", "dense")}
+DATA = REPO / "docs" / "data" / "rondon2011"
+#: closures (docs/submerged-continuum.md): A the file from grains, B the same with Pailha &
+#: Pouliquen 2009's K
+CLOSURES = {"A": {}, "B": {"K": 4.09}}
+MESHES = (20, 30, 40)
+#: Rondon et al. 2011 (the issue's targets)
+RONDON_RUNOUT = {"loose": 2.53, "dense": 1.02}
+#: front-displacement checkpoints [s] of the targets
+CHECKPOINTS = {"loose": (1.0,), "dense": (3.0, 6.0)}
+#: probes under the column for the sign target [m]
+UNDER = (0.01, 0.02, 0.03)
+L0 = 0.06
+
+
+def _scene(state: str, closure: str, n: int) -> dict:
+    raw = parse_yaml(SCENES[state].read_text())
+    raw["fidelity"]["cells_across_length"] = n
+    if CLOSURES[closure]:
+        raw["continuum"] = {"immersed": dict(CLOSURES[closure])}
+    raw["name"] = f"{raw['name']}-{closure}-n{n}"
+    return raw
+
+
+def _folder(state: str, closure: str, n: int) -> Path:
+    return OUT / f"{closure}_{state}_n{n}"
+
+
+def run_one(state: str, closure: str, n: int) -> dict:
+    """One run (reused when finished); ``{"failed": message}`` when the solver stopped."""
+    from slumplab.backends.openfoam import FoamError
+
+    folder = _folder(state, closure, n)
+    if (folder / "DONE").is_file():
+        return json.loads((folder / "summary.json").read_text())
+    if (folder / "FAILED").is_file():
+        return {"failed": (folder / "FAILED").read_text().strip()}
+    try:
+        return run_scene(scene_from_dict(_scene(state, closure, n)), folder, nprocs=1, force=True)
+    except FoamError as exc:
+        msg = str(exc).splitlines()[0][:300]
+        folder.mkdir(parents=True, exist_ok=True)
+        (folder / "FAILED").write_text(msg + "\n")
+        return {"failed": msg}
+
+
+def stage_runs(a) -> None:
+    # the finest meshes first: the longest runs do not wait at the end
+    todo = [(s, c, n) for n in sorted(a.meshes, reverse=True) for c in CLOSURES for s in SCENES]
+    with ThreadPoolExecutor(max(1, a.jobs)) as ex:
+        for (s, c, n), res in zip(todo, ex.map(lambda t: run_one(*t), todo)):
+            print(f"  {c} {s} n{n}: " + (f"FAILED {res['failed']}" if "failed" in res else
+                  f"runout {res['runout_normalized']:.3f}, duration {res['duration_s']:.3g} s, "
+                  f"suspended {res['suspended_fraction_max']:.2f}, solver {res['solver_time_s']:.0f} s"),
+                  flush=True)
+
+
+def _rondon(state: str) -> pd.DataFrame:
+    f = {"loose": "loose_L6_H4.8_front.tsv", "dense": "dense_L6_H4.2_front.tsv"}[state]
+    return pd.read_csv(DATA / f, sep="\t")
+
+
+def _series(state: str, closure: str, n: int) -> pd.DataFrame | None:
+    f = _folder(state, closure, n) / "timeseries.csv"
+    return pd.read_csv(f) if (_folder(state, closure, n) / "DONE").is_file() else None
+
+
+def _sign_ok(state: str, closure: str, n: int, duration: float) -> tuple[bool, float]:
+    """Whether p_e under the column has the pile's sign at every step from 0.05 s to the
+    duration, and the share of such samples."""
+    pp = pd.read_csv(_folder(state, closure, n) / "pore_pressure.csv")
+    sel = pp[pp["x_m"].round(6).isin(UNDER) & (pp["t_s"] >= 0.05) & (pp["t_s"] <= duration)]
+    sign = 1.0 if state == "loose" else -1.0
+    good = (sign * sel["p_excess_Pa"] > 0).to_numpy()
+    return bool(good.all()), float(good.mean()) if len(good) else float("nan")
+
+
+def stage_tables(a) -> None:
+    rows = []
+    for c in CLOSURES:
+        for n in sorted(a.meshes):
+            for s in SCENES:
+                res = run_one(s, c, n) if (_folder(s, c, n) / "DONE").is_file() else \
+                    {"failed": (_folder(s, c, n) / "FAILED").read_text().strip()} \
+                    if (_folder(s, c, n) / "FAILED").is_file() else None
+                if res is None:
+                    continue
+                row = {"closure": c, "state": s, "cells_across_length": n}
+                if "failed" in res:
+                    rows.append({**row, "failed": res["failed"]})
+                    continue
+                ser = _series(s, c, n)
+                data = _rondon(s)
+                row.update({
+                    "cell_size_mm": 1e3 * res["cell_size_m"], "runout": res["runout_normalized"],
+                    "runout_rondon": RONDON_RUNOUT[s], "duration_s": res["duration_s"],
+                    "suspension_reach_m": res["suspension_reach_m"],
+                    "suspended_fraction_max": res["suspended_fraction_max"],
+                    "suspended_fraction_final": res["suspended_fraction_final"],
+                    "basal_pe_max_Pa": max(res["basal_pressure"]["max_Pa"][:3]),
+                    "basal_pe_min_Pa": min(res["basal_pressure"]["min_Pa"][:3]),
+                    "buoyant_weight_Pa": res["basal_pressure"]["buoyant_weight_Pa"],
+                    "sign_share": _sign_ok(s, c, n, res["duration_s"])[1],
+                    "mass_relative_change": res["mass_relative_change"],
+                    "solver_time_s": res["solver_time_s"], "failed": ""})
+                for t in (1.0, 3.0, 6.0):
+                    row[f"front_disp_{t:g}s_cm"] = 100 * (np.interp(t, ser["t"], ser["front"]) - L0)
+                    row[f"front_disp_{t:g}s_rondon_cm"] = 100 * (np.interp(t, data["time_s"], data["front_cm"] / 100) - L0)
+                rows.append(row)
+    df = pd.DataFrame(rows)
+    DOCS_DATA.mkdir(parents=True, exist_ok=True)
+    df.to_csv(DOCS_DATA / "submerged_continuum_runs.csv", index=False, float_format="%.6g")
+    print(df.to_string(index=False))
+    ok = df[(df["closure"] == "A") & (df["failed"] == "")] if "failed" in df else df.iloc[:0]
+    if ok.empty:
+        print("  no finished run of closure A: no targets")
+        return
+    n_best = int(ok["cells_across_length"].max())
+    _targets(df, n_best)
+    _commit_pair(n_best)
+
+
+def _targets(df: pd.DataFrame, n: int) -> None:
+    """The pre-registered targets (docs/submerged-continuum.md) on closure A at mesh ``n``."""
+    r = {s: df[(df.closure == "A") & (df.state == s) & (df.cells_across_length == n)].iloc[0] for s in SCENES}
+    out = []
+    for s in SCENES:
+        err = r[s]["runout"] / RONDON_RUNOUT[s] - 1
+        out.append({"target": f"{s} runout within 15 % of {RONDON_RUNOUT[s]}", "value": r[s]["runout"],
+                    "error": err, "met": abs(err) <= 0.15})
+    ratio = r["loose"]["runout"] / r["dense"]["runout"]
+    out.append({"target": "loose/dense runout ratio 2.5 +- 0.4", "value": ratio, "error": ratio - 2.5,
+                "met": abs(ratio - 2.5) <= 0.4})
+    for s, ts in CHECKPOINTS.items():
+        for t in ts:
+            got, want = r[s][f"front_disp_{t:g}s_cm"], r[s][f"front_disp_{t:g}s_rondon_cm"]
+            out.append({"target": f"{s} front displacement at {t:g} s within 20 % of {want:.2f} cm",
+                        "value": got, "error": got / want - 1, "met": abs(got / want - 1) <= 0.2})
+    for s in SCENES:
+        ok, share = _sign_ok(s, "A", n, r[s]["duration_s"])
+        out.append({"target": f"{s}: basal p_e sign under the column right at every step of the flow",
+                    "value": share, "error": share - 1, "met": ok})
+    dr = r["dense"]["duration_s"] / r["loose"]["duration_s"]
+    out.append({"target": "dense duration >= 3 x loose", "value": dr, "error": dr - 3, "met": dr >= 3})
+    for s in SCENES:
+        out.append({"target": f"{s}: solver within 20 min on the finest mesh", "value": r[s]["solver_time_s"],
+                    "error": r[s]["solver_time_s"] / 1200 - 1, "met": r[s]["solver_time_s"] <= 1200})
+    t = pd.DataFrame(out)
+    t.insert(0, "cells_across_length", n)
+    t.to_csv(DOCS_DATA / "submerged_continuum_targets.csv", index=False, float_format="%.4g")
+    print(t.to_string(index=False))
+
+
+def _commit_pair(n: int) -> None:
+    """The committed results of closure A on mesh ``n`` (issue 13, deliverable 6)."""
+    pair = {}
+    for s in SCENES:
+        folder = _folder(s, "A", n)
+        pair[s] = json.loads((folder / "summary.json").read_text())
+        pp = pd.read_csv(folder / "pore_pressure.csv")
+        grid = np.arange(0.0, pp["t_s"].max() + 1e-12, 0.005)
+        rows = []
+        for x, g in pp.groupby("x_m"):
+            rows.append(pd.DataFrame({"t_s": grid, "x_m": x, "p_excess_Pa": np.interp(grid, g["t_s"], g["p_excess_Pa"])}))
+        pd.concat(rows).sort_values(["t_s", "x_m"]).to_csv(
+            DOCS_DATA / f"submerged_continuum_{s}_pore_pressure.csv", index=False, float_format="%.6g")
+    (DOCS_DATA / "submerged_continuum_rondon.json").write_text(json.dumps(pair, indent=1, default=str) + "\n")
+
+
+def stage_figures(a) -> None:
+    import matplotlib.pyplot as plt
+
+    DOCS_FIGURES.mkdir(parents=True, exist_ok=True)
+    fig, axs = plt.subplots(2, 2, figsize=(11, 7), sharex="col")
+    for j, s in enumerate(SCENES):
+        data = _rondon(s)
+        for i, c in enumerate(CLOSURES):
+            ax = axs[i, j]
+            ax.plot(data["time_s"], data["front_cm"], "ko", ms=4, label="Rondon et al. 2011")
+            for n in sorted(a.meshes):
+                ser = _series(s, c, n)
+                if ser is None:
+                    continue
+                ln, = ax.plot(ser["t"], 100 * ser["front"], label=f"{n} across (pile)")
+                ax.plot(ser["t"], 100 * ser["front_with_suspension"], ":", color=ln.get_color(),
+                        label=f"{n} across (with suspension)")
+            ax.set_title(f"{s}, closure {c}" + (" (K 4.09)" if c == "B" else " (file from grains)"), fontsize=9)
+            ax.set_ylabel("front [cm]")
+            ax.grid(alpha=0.3)
+            if i == 1:
+                ax.set_xlabel("t [s]")
+    axs[0, 0].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(DOCS_FIGURES / "submerged_continuum_fronts.png", dpi=90)
+    plt.close(fig)
+    _maps(max(a.meshes))
+
+
+def _maps(n: int) -> None:
+    import matplotlib.pyplot as plt
+
+    from analysis import foam
+
+    times = (0.5, 1.0, 3.0)
+    fig, axs = plt.subplots(len(times), 4, figsize=(16, 1.9 * len(times)), squeeze=False)
+    for j, s in enumerate(SCENES):
+        case = _folder(s, "A", n) / "case"
+        if not (_folder(s, "A", n) / "DONE").is_file():
+            continue
+        C, _ = foam.read_centres(case)
+        xs, zs, dx, dz = foam._grid(C)
+        ix, iz = np.searchsorted(xs, np.round(C[:, 0], 12)), np.searchsorted(zs, np.round(C[:, 2], 12))
+        dirs = dict(foam.time_dirs(case))
+        for k, t in enumerate(times):
+            folder = dirs[min(dirs, key=lambda u: abs(u - t))]
+            for m, (f, cmap) in enumerate((("alpha.solid", "viridis"), ("p_excess", "RdBu_r"))):
+                v = foam.read_field(folder / f)
+                v = np.full(len(C), v[0]) if len(v) == 1 else v
+                M = np.full((len(zs), len(xs)), np.nan)
+                M[iz, ix] = v
+                lim = (0, 0.62) if m == 0 else (-np.nanmax(abs(M)), np.nanmax(abs(M)))
+                ax = axs[k, 2 * j + m]
+                im = ax.imshow(M, origin="lower", cmap=cmap, vmin=lim[0], vmax=lim[1],
+                               extent=(0, 100 * (xs[-1] + dx / 2), 0, 100 * (zs[-1] + dz / 2)))
+                ax.set_title(f"{s}: {'phi' if m == 0 else 'p_e [Pa]'} at t = {t:g} s", fontsize=8)
+                fig.colorbar(im, ax=ax, fraction=0.02)
+    fig.tight_layout()
+    fig.savefig(DOCS_FIGURES / "submerged_continuum_maps.png", dpi=80)
+    plt.close(fig)
+
+
+def _args(p) -> None:
+    p.add_argument("--meshes", type=int, nargs="+", default=list(MESHES),
+                   help="cells across L0 (default: 20 30 40)")
+
+
+def main(argv=None) -> int:
+    return run_stages(__doc__, {"runs": stage_runs, "tables": stage_tables, "figures": stage_figures},
+                      argv, add_arguments=_args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
