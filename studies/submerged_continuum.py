@@ -1,7 +1,7 @@
 """Rondon et al. 2011's loose and dense collapses at full scale on the submerged continuum
 (``make submerged-continuum``; docs/submerged-continuum.md, issue 13).
 
-    python -m studies.submerged_continuum [runs] [tables] [figures] [--jobs N] [--meshes 20 30 40]
+    python -m studies.submerged_continuum [runs] [tables] [figures] [--jobs N] [--meshes 20 25 30]
 
 (default: all, in that order)
 
@@ -37,7 +37,8 @@ DATA = REPO / "docs" / "data" / "rondon2011"
 #: closures (docs/submerged-continuum.md): A the file from grains, B the same with Pailha &
 #: Pouliquen 2009's K
 CLOSURES = {"A": {}, "B": {"K": 4.09}}
-MESHES = (20, 30, 40)
+#: 20, 30, 40 were registered first; the dense pile diverges at 40 (docs/submerged-continuum.md)
+MESHES = (20, 25, 30)
 #: Rondon et al. 2011 (the issue's targets)
 RONDON_RUNOUT = {"loose": 2.53, "dense": 1.02}
 #: front-displacement checkpoints [s] of the targets
@@ -265,7 +266,7 @@ def _maps(n: int) -> None:
 
 def _args(p) -> None:
     p.add_argument("--meshes", type=int, nargs="+", default=list(MESHES),
-                   help="cells across L0 (default: 20 30 40)")
+                   help="cells across L0 (default: 20 25 30)")
 
 
 def main(argv=None) -> int:
