@@ -351,6 +351,10 @@ OPTIONAL["fidelity.debias_passes"] = 1
 #: the suspension, eta (1 + 2.5 phi_m phi / (phi_m - phi)) (docs/immersed-closures.md, finding 12)
 OPTIONAL["fidelity.suspension_viscosity"] = "none"
 SUSPENSION_VISCOSITIES = ("none", "boyer")     # = slumplab.backends.cfddem_case.SUSPENSION_VISCOSITIES
+#: the submerged continuum's compression of the pile's surface in the advection of phi
+#: (interFoam's cAlpha on phi/phi_max, only where a face has a side below phi_contact; 0 off):
+#: without it the smeared surface slides off as a suspension (docs/submerged-continuum.md)
+OPTIONAL["fidelity.surface_compression"] = 1.0
 
 
 def _merge(defaults: Mapping, user: Mapping, prefix: str) -> dict:
@@ -676,6 +680,8 @@ def _check_engine_fidelity(d: dict) -> None:
         raise SceneError("fidelity.momentum_predictor", f["fidelity"]["momentum_predictor"], "true or false")
     _num(f, "fidelity.pressure_tolerance", 1e-14, 1e-3, lo_open=False)
     _choice(f["fidelity"]["pressure_coupling"], "fidelity.pressure_coupling", PRESSURE_COUPLINGS)
+    if "surface_compression" in d["fidelity"]:
+        _num(d, "fidelity.surface_compression", 0.0, 4.0, lo_open=False)
 
 
 def _check_identity(d: dict) -> None:

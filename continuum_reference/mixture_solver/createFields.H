@@ -59,6 +59,19 @@ const scalar dGrain(mixtureProperties.get<scalar>("d"));
 // Contacts exist above phiContact; MULES keeps phi in [0, phiMax]
 const scalar phiContact(mixtureProperties.get<scalar>("phiContact"));
 const scalar phiMax(mixtureProperties.get<scalar>("phiMax"));
+// Compression of the pile's surface in the advection of phi (solidEqn.H):
+// interFoam's cAlpha, 0 (off) to about 1
+const scalar cAlpha(mixtureProperties.lookupOrDefault<scalar>("cAlpha", 0.0));
+if (cAlpha < 0 || cAlpha > 4)
+{
+    FatalIOErrorInFunction(mixtureProperties)
+        << "cAlpha " << cAlpha << ": valid is [0, 4]" << exit(FatalIOError);
+}
+// interFoam's stabilisation of the interface normal, 1e-8 over a cell size
+const dimensionedScalar deltaN
+(
+    "deltaN", 1e-8/pow(average(mesh.V()), 1.0/3.0)
+);
 
 // Skeleton compressibility mv [1/Pa] (Terzaghi's coefficient of volume
 // compressibility).  The initial excess pore pressure: "read" (the file;
@@ -153,6 +166,7 @@ const scalar penaltyFactor
 Info<< "slumpMixtureFoam: rhoS " << rhoS.value() << " rhoF " << rhoF.value()
     << " etaF " << etaF.value() << " d " << dGrain
     << " phiContact " << phiContact << " phiMax " << phiMax
+    << " cAlpha " << cAlpha
     << " mv " << mv.value() << " permeability " << permModel
     << " mu1 " << mu1 << " mu2 " << mu2 << " J0 " << J0
     << " K " << dilatancyK << " phiC " << phiC << " b " << phiEqB
@@ -313,6 +327,27 @@ auto kOverEta = [&](const scalar phiFloor) -> tmp<volScalarField>
 };
 
 #include "updatePermeability.H"
+
+// The Darcy conductance at the faces, the harmonic mean of k/etaF (a face is
+// as permeable as its tighter side), and the grains' volume flux
+// phi + kf snGrad(pe) |Sf| (us = U + (k/etaF) grad pe) from the current pe
+auto faceKByEta = [&]() -> tmp<surfaceScalarField>
+{
+    return tmp<surfaceScalarField>
+    (
+        new surfaceScalarField("kf", 1.0/fvc::interpolate(1.0/kByEta))
+    );
+};
+auto grainFlux = [&]() -> tmp<surfaceScalarField>
+{
+    return tmp<surfaceScalarField>
+    (
+        new surfaceScalarField
+        (
+            "phiUs", phi + faceKByEta()*fvc::snGrad(pe)*mesh.magSf()
+        )
+    );
+};
 
 // A cell's squared size, V^(2/3) (the 2-D meshes are one square cell thick)
 volScalarField cellArea

@@ -12,11 +12,8 @@
     // the loading of the skeleton
     sigmaBar = p_rgh + (rho - rhoF)*gh;
 
-    const surfaceScalarField kf(1.0/fvc::interpolate(1.0/kByEta));
-    const surfaceScalarField phiUs
-    (
-        phi + kf*fvc::snGrad(pe)*mesh.magSf()
-    );
+    const surfaceScalarField kf(faceKByEta());
+    const surfaceScalarField phiUs(grainFlux());
     const volScalarField divUs(fvc::div(phiUs));
 
     if (firstStep && initialExcess == "undrained")

@@ -2,11 +2,7 @@
 // (the explicit MULES advection of alpha.solid needs it below 1)
 scalar solidCoNum = 0;
 {
-    const surfaceScalarField kf(1.0/fvc::interpolate(1.0/kByEta));
-    const surfaceScalarField phiUs
-    (
-        phi + kf*fvc::snGrad(pe)*mesh.magSf()
-    );
+    const surfaceScalarField phiUs(grainFlux());
     solidCoNum =
         0.5*gMax(fvc::surfaceSum(mag(phiUs))().primitiveField()/mesh.V().field())
        *runTime.deltaTValue();

@@ -43,27 +43,26 @@
 
     // The pressure equation's coefficient: 1/A (PISO) or 1/(A - H1) (SIMPLEC).
     // A - H1 is floored at half the row's inertia rho/deltaT, which it equals
-    // up to wall terms (positive) and the convective row sum (small).
-    volScalarField rAtU("rAtU", rAU);
+    // up to wall terms (positive) and the convective row sum (small).  The
+    // SIMPLEC fields exist only in that mode.
+    surfaceScalarField rAtUf("rAtUf", rAUf);
+    autoPtr<volScalarField> rAtUPtr;
+    autoPtr<volScalarField> p_rghStarPtr;
     if (pimple.consistent())
     {
-        rAtU = 1.0/max
+        rAtUPtr.reset
         (
-            1.0/rAU - UEqn.H1(),
-            0.5*rho/runTime.deltaT()
+            new volScalarField
+            (
+                "rAtU",
+                1.0/max(1.0/rAU - UEqn.H1(), 0.5*rho/runTime.deltaT())
+            )
         );
-    }
-    surfaceScalarField rAtUf("rAtUf", fvc::interpolate(rAtU));
+        rAtUf = fvc::interpolate(rAtUPtr());
 
-    // SIMPLEC: the predictor's pressure p* enters with (1/A - 1/(A - H1))
-    const volScalarField p_rghStar("p_rghStar", p_rgh);
-    const surfaceScalarField phiPStar
-    (
-        (rAtUf - rAUf)*fvc::snGrad(p_rgh)*mesh.magSf()
-    );
-    if (pimple.consistent())
-    {
-        phiHbyA += phiPStar;
+        // The predictor's pressure p* enters with (1/A - 1/(A - H1))
+        p_rghStarPtr.reset(new volScalarField("p_rghStar", p_rgh));
+        phiHbyA += (rAtUf - rAUf)*fvc::snGrad(p_rgh)*mesh.magSf();
     }
 
     constrainPressure(p_rgh, U, phiHbyA, rAtUf);
@@ -90,8 +89,9 @@
                 // U = HbyA + (1/A - 1/(A - H1)) (-grad p*) + G/A - grad(p)/(A - H1):
                 // cell coefficients times forces reconstructed from the faces,
                 // as in the PISO form (1/A jumps by decades at the surface)
+                const volScalarField& rAtU = rAtUPtr();
                 U = HbyA
-                  + (rAtU - rAU)*fvc::reconstruct(fvc::snGrad(p_rghStar)*mesh.magSf())
+                  + (rAtU - rAU)*fvc::reconstruct(fvc::snGrad(p_rghStarPtr())*mesh.magSf())
                   + rAU*fvc::reconstruct(phig/rAUf)
                   - rAtU*fvc::reconstruct(p_rghEqn.flux()/rAtUf);
             }

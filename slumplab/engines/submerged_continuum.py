@@ -31,7 +31,7 @@ from slumpcore import G
 
 from ..backends import openfoam as of
 from ..plan import Plan
-from ..scene import CONTINUUM_FIDELITY, IMMERSED_CONTINUUM_DEFAULTS, Scene
+from ..scene import CONTINUUM_FIDELITY, IMMERSED_CONTINUUM_DEFAULTS, OPTIONAL, Scene
 from . import EngineRecord, EngineRefused
 from .continuum import _block_mesh, _field, _gravity, _sig, continuum_options
 
@@ -89,6 +89,8 @@ class MixtureProperties:
         tan psi = K (phi - phi_c/(1 + b J^1/2)).
     eta_max : float
         Cap of the frictional viscosity [Pa s].
+    c_alpha : float
+        Compression of the pile's surface in the advection of phi (interFoam's cAlpha; 0 off).
     ps_min : float or None
         The contact pressure added in J = eta_f gammaDot/(p_s + ps_min) [Pa]; None: one grain
         layer's buoyant weight, phi_c (rho_s - rho_f) g d.  It keeps J finite in a liquefied
@@ -112,6 +114,7 @@ class MixtureProperties:
     phi_c: float = 0.585
     b: float = 1.0
     eta_max: float = 1e3
+    c_alpha: float = 0.0
     ps_min: float | None = None
     initial_excess: str = "read"
     body_acceleration: tuple = (0.0, 0.0, 0.0)
@@ -151,6 +154,7 @@ def _properties(case: Path, mp: MixtureProperties) -> None:
     of.write_foam_file(case / "constant" / "mixtureProperties", "dictionary", "mixtureProperties", {
         "rhoS": _sig(mp.rho_s, 10), "rhoF": _sig(mp.rho_f, 10), "etaF": _sig(mp.eta_f, 10),
         "d": _sig(mp.d, 10), "phiContact": _sig(mp.phi_contact, 10), "phiMax": _sig(mp.phi_max, 10),
+        "cAlpha": _sig(mp.c_alpha, 10),
         "compressibility": _sig(mp.compressibility, 10), "initialExcessPressure": mp.initial_excess,
         "bodyAcceleration": tuple(_sig(a, 12) for a in mp.body_acceleration), "uMaxAllowed": 100,
         "permeability": perm,
@@ -173,7 +177,8 @@ def _system(case: Path, end_time: float, write_interval: float, max_dt: float, m
     of.write_foam_file(case / "system" / "fvSchemes", "dictionary", "fvSchemes", {
         "ddtSchemes": {"default": "Euler"}, "gradSchemes": {"default": "Gauss linear"},
         "divSchemes": {"default": "none", "div(rhoPhi,U)": "Gauss linearUpwind grad(U)",
-                       "div(phiUs,alpha)": "Gauss vanLeer", "div(phiUs,p)": "Gauss upwind",
+                       "div(phiUs,alpha)": "Gauss vanLeer", "div(phirb,alpha)": "Gauss linear",
+                       "div(phiUs,p)": "Gauss upwind",
                        of.Raw("div((muEff*dev2(T(grad(U)))))"): "Gauss linear"},
         "laplacianSchemes": {"default": "Gauss linear corrected"},
         "interpolationSchemes": {"default": "linear"}, "snGradSchemes": {"default": "corrected"}})
@@ -387,7 +392,7 @@ def setup(scene: Scene, plan: Plan) -> SubmergedSetup:
     """The mixture, the mesh and the solver controls (raises before any folder exists).
 
     The viscosity cap is ``fidelity.eta_max_factor`` times φ0 ρs sqrt(g H0) H0, as in the dry
-    continuum.
+    continuum; ``fidelity.surface_compression`` (default 1) is the solver's cAlpha.
     """
     if scene.geometry != GEOMETRY:
         raise EngineRefused("the submerged continuum runs collapse scenes (geometry: collapse)")
@@ -424,7 +429,8 @@ def setup(scene: Scene, plan: Plan) -> SubmergedSetup:
         compressibility=float(imm["compressibility"]),
         permeability=dict(PERMEABILITY_OF_DRAG[s["fidelity"]["drag_law"]]),
         mu1=mu["mu_1"], mu2=mu["mu_2"], J0=mu["J0"], K=mu["K"], phi_c=mu["phi_c"],
-        eta_max=float(s["fidelity"]["eta_max_factor"]) * phi0 * rho_s * math.sqrt(G * H0) * H0)
+        eta_max=float(s["fidelity"]["eta_max_factor"]) * phi0 * rho_s * math.sqrt(G * H0) * H0,
+        c_alpha=float(s["fidelity"].get("surface_compression", OPTIONAL["fidelity.surface_compression"])))
     n = int(s["fidelity"]["cells_across_length"])
     dx = L0 / n
     nx = int(round(float(s["domain"]["length"]) / dx))
@@ -462,7 +468,7 @@ def describe(scene: Scene, setup: SubmergedSetup, nprocs: int) -> str:
             f"({setup.cells_across_length} across L0, {setup.cell_size_d:.3g} d), phi0 {setup.phi0:.4g}, "
             f"mu(J) {mp.mu1:.4g}/{mp.mu2:.4g}/{mp.J0:.4g}, phi_c {mp.phi_c:.4g}, K {mp.K:.4g} "
             f"({setup.closure_source}), permeability {mp.permeability['model']}, "
-            f"m_v {mp.compressibility:.3g} 1/Pa, 1 rank" + (f" (of {nprocs} asked: the solver runs "
+            f"m_v {mp.compressibility:.3g} 1/Pa, surface compression {mp.c_alpha:g}, 1 rank" + (f" (of {nprocs} asked: the solver runs "
                                                              "serial)" if nprocs > 1 else ""))
 
 

@@ -146,6 +146,8 @@ SCENES = [
      tiny(engine="continuum", fluid=RONDON_LIQUID, grains={**TINY["grains"], "diameter": 0.000225},
           packing={"volume_fraction": 0.58}, physics={"pore_pressure": False}),
      "physics.pore_pressure"),
+    ("surface-compression-high", tiny(engine="continuum", fidelity={"surface_compression": 9}),
+     "fidelity.surface_compression"),
     ("immersed-K-negative", tiny(engine="continuum", continuum={"immersed": {"K": -1}}),
      "continuum.immersed.K"),
     ("immersed-unknown-key", tiny(engine="continuum", continuum={"immersed": {"dilatancy": 1}}),
