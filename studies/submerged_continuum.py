@@ -1,7 +1,7 @@
 """Rondon et al. 2011's loose and dense collapses at full scale on the submerged continuum
 (``make submerged-continuum``; docs/submerged-continuum.md, issue 13).
 
-    python -m studies.submerged_continuum [runs] [tables] [figures] [--jobs N] [--meshes 20 25 30]
+    python -m studies.submerged_continuum [runs] [tables] [sensitivity] [figures] [--jobs N] [--meshes 20 25 30]
 
 (default: all, in that order)
 
@@ -15,6 +15,12 @@
   docs/data/submerged_continuum_rondon.json (``loose``, ``dense``: their summaries) and
   docs/data/submerged_continuum_{loose,dense}_pore_pressure.csv (t_s, x_m, p_excess_Pa, every
   5 ms).
+* ``sensitivity``: closure A on 20 cells across with one parameter at a time at the ends of its
+  measured 68 % interval (the closure file's ``ci``) or, for the permeability law and m_v, the
+  alternatives of :data:`SENSITIVITY` -> docs/data/submerged_continuum_sensitivity.csv (runout,
+  duration, front at 1 and 3 s, basal p_e extremes; each against the base run).  20 across is
+  not mesh-converged (the results section of the doc): the table ranks the parameters, it does
+  not give converged values.
 * ``figures``: docs/figures/submerged_continuum_fronts.png (front against time on every mesh,
   with Rondon's data) and submerged_continuum_maps.png (φ and p_e of the pair at equal times).
 """
@@ -39,6 +45,19 @@ DATA = REPO / "docs" / "data" / "rondon2011"
 CLOSURES = {"A": {}, "B": {"K": 4.09}}
 #: 20, 30, 40 were registered first; the dense pile diverges at 40 (docs/submerged-continuum.md)
 MESHES = (20, 25, 30)
+#: the sensitivity runs: (name, continuum.immersed keys, fidelity keys); the closure's 68 %
+#: intervals (docs/data/closure_immersed.yaml, ci) for mu_2, J0, phi_m, K; the Beetstra
+#: permeability (Carman A = 180) instead of Di Felice's; m_v a decade either side
+SENSITIVITY = (
+    ("base", {}, {}),
+    ("K_low", {"K": 0.1116}, {}), ("K_high", {"K": 1.2431}, {}),
+    ("mu_2_low", {"mu_2": 0.5564}, {}), ("mu_2_high", {"mu_2": 0.5862}, {}),
+    ("J0_low", {"J0": 0.001658}, {}), ("J0_high", {"J0": 0.002394}, {}),
+    ("phi_c_low", {"phi_c": 0.5928}, {}), ("phi_c_high", {"phi_c": 0.5950}, {}),
+    ("permeability_carman", {}, {"drag_law": "Beetstra"}),
+    ("m_v_low", {"compressibility": 1e-7}, {}), ("m_v_high", {"compressibility": 1e-5}, {}),
+)
+SENSITIVITY_MESH = 20
 #: Rondon et al. 2011 (the issue's targets)
 RONDON_RUNOUT = {"loose": 2.53, "dense": 1.02}
 #: front-displacement checkpoints [s] of the targets
@@ -77,6 +96,54 @@ def run_one(state: str, closure: str, n: int) -> dict:
         folder.mkdir(parents=True, exist_ok=True)
         (folder / "FAILED").write_text(msg + "\n")
         return {"failed": msg}
+
+
+def _sensitivity_folder(state: str, name: str) -> Path:
+    return OUT / "sensitivity" / f"{state}_{name}"
+
+
+def run_sensitivity(state: str, name: str, imm: dict, fid: dict) -> dict:
+    from slumplab.backends.openfoam import FoamError
+
+    folder = _sensitivity_folder(state, name)
+    if (folder / "DONE").is_file():
+        return json.loads((folder / "summary.json").read_text())
+    raw = _scene(state, "A", SENSITIVITY_MESH)
+    raw["name"] += f"-{name}"
+    raw["fidelity"].update(fid)
+    if imm:
+        raw["continuum"] = {"immersed": dict(imm)}
+    try:
+        return run_scene(scene_from_dict(raw), folder, nprocs=1, force=True)
+    except FoamError as exc:
+        return {"failed": str(exc).splitlines()[0][:300]}
+
+
+def stage_sensitivity(a) -> None:
+    todo = [(s, n, imm, fid) for n, imm, fid in SENSITIVITY for s in SCENES]
+    with ThreadPoolExecutor(max(1, a.jobs)) as ex:
+        res = list(ex.map(lambda t: run_sensitivity(*t), todo))
+    rows = []
+    for (s, n, imm, fid), r in zip(todo, res):
+        row = {"state": s, "run": n, "change": json.dumps({**imm, **fid})}
+        if "failed" in r:
+            rows.append({**row, "failed": r["failed"]})
+            continue
+        ser = pd.read_csv(_sensitivity_folder(s, n) / "timeseries.csv")
+        row.update({"runout": r["runout_normalized"], "duration_s": r["duration_s"],
+                    "front_disp_1s_cm": 100 * (np.interp(1.0, ser["t"], ser["front"]) - L0),
+                    "front_disp_3s_cm": 100 * (np.interp(3.0, ser["t"], ser["front"]) - L0),
+                    "basal_pe_max_Pa": max(r["basal_pressure"]["max_Pa"][:3]),
+                    "basal_pe_min_Pa": min(r["basal_pressure"]["min_Pa"][:3]),
+                    "suspended_fraction_max": r["suspended_fraction_max"], "failed": ""})
+        rows.append(row)
+    df = pd.DataFrame(rows)
+    for s in SCENES:
+        base = df[(df.state == s) & (df.run == "base")].iloc[0]
+        for k in ("runout", "duration_s", "front_disp_1s_cm", "front_disp_3s_cm"):
+            df.loc[df.state == s, f"{k}_change"] = df.loc[df.state == s, k] / base[k] - 1
+    df.to_csv(DOCS_DATA / "submerged_continuum_sensitivity.csv", index=False, float_format="%.4g")
+    print(df.to_string(index=False))
 
 
 def stage_runs(a) -> None:
@@ -270,8 +337,8 @@ def _args(p) -> None:
 
 
 def main(argv=None) -> int:
-    return run_stages(__doc__, {"runs": stage_runs, "tables": stage_tables, "figures": stage_figures},
-                      argv, add_arguments=_args)
+    return run_stages(__doc__, {"runs": stage_runs, "tables": stage_tables, "sensitivity": stage_sensitivity,
+                                "figures": stage_figures}, argv, add_arguments=_args)
 
 
 if __name__ == "__main__":
