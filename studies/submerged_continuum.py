@@ -1,7 +1,7 @@
 """Rondon et al. 2011's loose and dense collapses at full scale on the submerged continuum
 (``make submerged-continuum``; docs/submerged-continuum.md, issue 13).
 
-    python -m studies.submerged_continuum [runs] [tables] [sensitivity] [figures] [--jobs N] [--meshes 20 25 30]
+    python -m studies.submerged_continuum [runs] [tables] [sensitivity] [cfddem_scale] [figures] [--jobs N] [--meshes 20 25 30]
 
 (default: all, in that order)
 
@@ -21,6 +21,9 @@
   duration, front at 1 and 3 s, basal p_e extremes; each against the base run).  20 across is
   not mesh-converged (the results section of the doc): the table ranks the parameters, it does
   not give converged values.
+* ``cfddem_scale``: the continuum on the CFD-DEM pair's own scenes (2 mm grains in the
+  0.3212 Pa s liquid, the pair's measured phi0) against the pair's committed summary
+  (docs/data/submerged_contrast.json) -> docs/data/submerged_continuum_cfddem_scale.csv.
 * ``figures``: docs/figures/submerged_continuum_fronts.png (front against time on every mesh,
   with Rondon's data) and submerged_continuum_maps.png (φ and p_e of the pair at equal times).
 """
@@ -143,6 +146,56 @@ def stage_sensitivity(a) -> None:
         for k in ("runout", "duration_s", "front_disp_1s_cm", "front_disp_3s_cm"):
             df.loc[df.state == s, f"{k}_change"] = df.loc[df.state == s, k] / base[k] - 1
     df.to_csv(DOCS_DATA / "submerged_continuum_sensitivity.csv", index=False, float_format="%.4g")
+    print(df.to_string(index=False))
+
+
+CFDDEM_SCENES = {s: REPO / "cfddem_cases" / "scenes" / f"rondon_{s}.yaml" for s in ("loose", "dense")}
+CONTRAST = DOCS_DATA / "submerged_contrast.json"
+
+
+def run_cfddem_scale(state: str) -> dict:
+    from slumplab.backends.openfoam import FoamError
+
+    folder = OUT / "cfddem-scale" / state
+    if (folder / "DONE").is_file():
+        return json.loads((folder / "summary.json").read_text())
+    ref = json.loads(CONTRAST.read_text())[state]
+    raw = parse_yaml(CFDDEM_SCENES[state].read_text())
+    raw.update(engine="continuum", name=raw["name"] + "-continuum")
+    raw["packing"] = {"volume_fraction": round(ref["phi0"], 4)}
+    raw["fidelity"] = {"cells_across_length": SENSITIVITY_MESH, "drag_law": raw["fidelity"]["drag_law"]}
+    raw["run"]["output_interval"] = 0.1
+    try:
+        return run_scene(scene_from_dict(raw), folder, nprocs=1, force=True)
+    except FoamError as exc:
+        return {"failed": str(exc).splitlines()[0][:300]}
+
+
+def stage_cfddem_scale(a) -> None:
+    ref = json.loads(CONTRAST.read_text())
+    with ThreadPoolExecutor(max(1, a.jobs)) as ex:
+        res = dict(zip(SCENES, ex.map(run_cfddem_scale, SCENES)))
+    rows = []
+    for s, r in res.items():
+        c = ref[s]
+        if "failed" in r:
+            rows.append({"state": s, "failed": r["failed"]})
+            continue
+        pp = pd.read_csv(OUT / "cfddem-scale" / s / "pore_pressure.csv")
+        w0, w1 = c["start_window_s"]
+        start = float(pp[(pp["x_m"] <= 0.0451) & (pp["t_s"] >= w0) & (pp["t_s"] <= w1)]["p_excess_Pa"].mean())
+        row = {"state": s, "runout": r["runout_normalized"], "runout_cfddem": c["runout_normalized"],
+               "duration_s": r["duration_s"], "t95_cfddem_s": c["t95_s"],
+               "start_pe_Pa": start, "start_pe_cfddem_Pa": c["start_mean_under_column_Pa"],
+               "suspended_fraction_max": r["suspended_fraction_max"], "solver_time_s": r["solver_time_s"],
+               "failed": ""}
+        row["runout_met"] = abs(row["runout"] / row["runout_cfddem"] - 1) <= 0.2
+        row["duration_met"] = abs(row["duration_s"] / row["t95_cfddem_s"] - 1) <= 0.3
+        ratio = row["start_pe_Pa"] / row["start_pe_cfddem_Pa"]
+        row["start_pe_met"] = 0.5 <= ratio <= 2.0
+        rows.append(row)
+    df = pd.DataFrame(rows)
+    df.to_csv(DOCS_DATA / "submerged_continuum_cfddem_scale.csv", index=False, float_format="%.4g")
     print(df.to_string(index=False))
 
 
@@ -338,7 +391,7 @@ def _args(p) -> None:
 
 def main(argv=None) -> int:
     return run_stages(__doc__, {"runs": stage_runs, "tables": stage_tables, "sensitivity": stage_sensitivity,
-                                "figures": stage_figures}, argv, add_arguments=_args)
+                                "cfddem_scale": stage_cfddem_scale, "figures": stage_figures}, argv, add_arguments=_args)
 
 
 if __name__ == "__main__":
