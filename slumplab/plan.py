@@ -299,9 +299,10 @@ def immersed_continuum_closure(scene: Scene) -> dict:
     out.update({k: float(m[k]) for k in given})
     if not out["mu_2"] > out["mu_1"]:
         raise SceneError("continuum.immersed.mu_2", out["mu_2"], f"a number above mu_1 = {out['mu_1']:g}")
-    source = (f"closure {path}" if path and len(given) < len(keys) else "") + \
-        (("; " if path and len(given) < len(keys) else "") + "scene continuum.immersed."
-         + "/".join(given) if given else "")
+    parts = [f"closure {path}"] if len(given) < len(keys) else []
+    if given:
+        parts.append("scene continuum.immersed." + "/".join(given))
+    source = "; ".join(parts)
     return {**{k: float(v) for k, v in out.items()}, "kind": "immersed", "source": source,
             "warnings": warnings}
 

@@ -308,7 +308,7 @@ def _analyse_mixture(run: Path, scene: Scene, plan: Plan, record: EngineRecord, 
 
 def _basal_pore_pressure(run: Path, probes, v: dict, H0: float, phi0: float, log) -> dict:
     """``pore_pressure.csv`` and the summary of the basal excess pore pressure: at each probe its
-    extremes, the times of them, and the sign under the column while the pile moves."""
+    extremes, the times of them and its final value, and the column's buoyant weight."""
     xs = v["probes_x"]
     if probes is None:
         log("  WARNING: no basal pore-pressure probes were written (postProcessing/probes)")

@@ -335,6 +335,24 @@ def run_solver(case: str | Path, log_name: str = "log.slumpMuIFoam", timeout: fl
 
 
 # ---- the engine ------------------------------------------------------------------------------
+def collapse_mesh(scene: Scene) -> tuple[int, float, int, int]:
+    """The collapse mesh of both continuum engines: (cells across L0, cell size [m], nx, nz)."""
+    s = scene.data
+    n = int(s["fidelity"]["cells_across_length"])
+    dx = float(s["column"]["length"]) / n
+    return n, dx, int(round(float(s["domain"]["length"]) / dx)), int(math.ceil(float(s["domain"]["height"]) / dx - 1e-9))
+
+
+def collapse_steps_and_dumps(scene: Scene, max_courant: float, dx: float) -> tuple[int, int]:
+    """Time steps at ``max_courant`` with the free-fall speed sqrt(2 g H0) (an upper bound), and
+    written times, of a continuum collapse run."""
+    s = scene.data
+    u = math.sqrt(2 * G * float(s["column"]["height"]))
+    steps = int(math.ceil(float(s["run"]["end_time"]) / (max_courant * dx / u)))
+    dumps = int(math.ceil(float(s["run"]["end_time"]) / float(s["run"]["output_interval"]))) + 1
+    return steps, dumps
+
+
 def continuum_options(scene: Scene) -> dict:
     """The scene's ``continuum:`` block with its defaults (a scene may leave it out)."""
     return {**CONTINUUM_DEFAULTS, "inertial_density": OPTIONAL["continuum.inertial_density"],
@@ -385,10 +403,7 @@ def setup(scene: Scene, plan: Plan) -> ContinuumSetup:
                   phi=float(phi), regularisation=c["regularisation"], eta_max=eta_max,
                   eta_min_coeff=float(fid["eta_min_factor"]), source=mu["source"],
                   inertial_density=c["inertial_density"])
-    n = int(s["fidelity"]["cells_across_length"])
-    dx = float(s["column"]["length"]) / n
-    nx = int(round(float(s["domain"]["length"]) / dx))
-    nz = int(math.ceil(float(s["domain"]["height"]) / dx - 1e-9))
+    n, dx, nx, nz = collapse_mesh(scene)
     return ContinuumSetup(rheology=rh, rho_bulk=rh.rho_bulk, cells_across_length=n, cell_size_m=dx,
                           cell_size_d=dx / rh.d, n_cells=nx * nz, nx=nx, nz=nz,
                           back_wall=c["back_wall"], numerics=Numerics.from_fidelity(fid),
@@ -405,10 +420,7 @@ WRITE_BYTES_PER_CELL = 200
 def estimate(scene: Scene, setup: ContinuumSetup, nprocs: int) -> dict:
     """Cells, time steps (the Courant number ``fidelity.courant_number`` at the free-fall speed sqrt(2 g H0)),
     written times, disk and wall time (rough)."""
-    s = scene.data
-    u = math.sqrt(2 * G * float(s["column"]["height"]))
-    steps = int(math.ceil(float(s["run"]["end_time"]) / (setup.numerics.max_courant * setup.cell_size_m / u)))
-    dumps = int(math.ceil(float(s["run"]["end_time"]) / float(s["run"]["output_interval"]))) + 1
+    steps, dumps = collapse_steps_and_dumps(scene, setup.numerics.max_courant, setup.cell_size_m)
     return {"grains": None, "cells": setup.n_cells, "steps": steps, "dumps": dumps,
             "disk_bytes": dumps * setup.n_cells * WRITE_BYTES_PER_CELL,
             "wall_time_s": steps * setup.n_cells * CELL_STEP_S / max(1, min(nprocs, os.cpu_count() or 1))}

@@ -21,7 +21,6 @@ hindered settling; :func:`write_incline_case` the periodic immersed incline (ste
 from __future__ import annotations
 
 import math
-import os
 import shutil
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -33,7 +32,8 @@ from ..backends import openfoam as of
 from ..plan import Plan
 from ..scene import CONTINUUM_FIDELITY, IMMERSED_CONTINUUM_DEFAULTS, OPTIONAL, Scene
 from . import EngineRecord, EngineRefused
-from .continuum import _block_mesh, _field, _gravity, _sig, continuum_options
+from .continuum import (_block_mesh, _field, _gravity, _sig, collapse_mesh, collapse_steps_and_dumps,
+                        continuum_options)
 
 __all__ = ["NAME", "GEOMETRY", "EFFECTS", "SOLVER", "MixtureProperties", "SubmergedSetup", "setup",
            "describe", "estimate", "run", "write_column_case", "write_incline_case",
@@ -431,10 +431,7 @@ def setup(scene: Scene, plan: Plan) -> SubmergedSetup:
         mu1=mu["mu_1"], mu2=mu["mu_2"], J0=mu["J0"], K=mu["K"], phi_c=mu["phi_c"],
         eta_max=float(s["fidelity"]["eta_max_factor"]) * phi0 * rho_s * math.sqrt(G * H0) * H0,
         c_alpha=float(s["fidelity"].get("surface_compression", OPTIONAL["fidelity.surface_compression"])))
-    n = int(s["fidelity"]["cells_across_length"])
-    dx = L0 / n
-    nx = int(round(float(s["domain"]["length"]) / dx))
-    nz = int(math.ceil(float(s["domain"]["height"]) / dx - 1e-9))
+    n, dx, nx, nz = collapse_mesh(scene)
     return SubmergedSetup(mixture=mp, phi0=phi0, liquid_above_m=liquid_above, cells_across_length=n,
                           cell_size_m=dx, cell_size_d=dx / mp.d, nx=nx, nz=nz, n_cells=nx * nz,
                           back_wall=c["back_wall"], max_courant=float(fid["courant_number"]),
@@ -443,9 +440,10 @@ def setup(scene: Scene, plan: Plan) -> SubmergedSetup:
                           closure_source=mu["source"], solver=str(solver_path()))
 
 
-#: rough cost per cell and time step of slumpMixtureFoam [s] (3 outer x 6 pressure correctors and
-#: the pore-pressure equation: 65 s for 4,000 steps of a 80 x 27 mesh on one core, measured)
-CELL_STEP_S = 7.5e-6
+#: cost per cell and time step of slumpMixtureFoam [s] (3 outer x 6 pressure correctors and the
+#: pore-pressure equation; measured: 559 steps of 2,340 cells in 52 s on one core, Rondon's loose
+#: pile at 20 across).  The estimate's step count, at the free-fall speed, is an upper bound
+CELL_STEP_S = 4e-5
 #: bytes per cell of one written time (the solver's fields, ASCII)
 WRITE_BYTES_PER_CELL = 300
 
@@ -453,10 +451,7 @@ WRITE_BYTES_PER_CELL = 300
 def estimate(scene: Scene, setup: SubmergedSetup, nprocs: int) -> dict:
     """Cells, time steps (the Courant number at the free-fall speed sqrt(2 g H0), an upper bound
     in a liquid), written times, disk and wall time (rough)."""
-    s = scene.data
-    u = math.sqrt(2 * G * float(s["column"]["height"]))
-    steps = int(math.ceil(float(s["run"]["end_time"]) / (setup.max_courant * setup.cell_size_m / u)))
-    dumps = int(math.ceil(float(s["run"]["end_time"]) / float(s["run"]["output_interval"]))) + 1
+    steps, dumps = collapse_steps_and_dumps(scene, setup.max_courant, setup.cell_size_m)
     return {"grains": None, "cells": setup.n_cells, "steps": steps, "dumps": dumps,
             "disk_bytes": dumps * setup.n_cells * WRITE_BYTES_PER_CELL,
             "wall_time_s": steps * setup.n_cells * CELL_STEP_S}
