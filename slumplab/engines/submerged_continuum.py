@@ -416,7 +416,7 @@ def setup(scene: Scene, plan: Plan) -> SubmergedSetup:
     fluid = scene.fluid
     c = continuum_options(scene)
     fid = {**CONTINUUM_FIDELITY, **s["fidelity"]}
-    H0, L0 = float(s["column"]["height"]), float(s["column"]["length"])
+    H0 = float(s["column"]["height"])
     liquid_above = float(s["domain"]["height"]) - H0
     if liquid_above <= 0:
         raise EngineRefused(f"domain.height = {s['domain']['height']} m: it must exceed column.height "
