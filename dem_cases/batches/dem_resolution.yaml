@@ -9,7 +9,10 @@ overrides:
   packing: {state: loose}
   run: {output_interval: 0.02}
 cases:
-  n40_w4: {fidelity.grains_across_length: 40, domain.thickness: 0.004}
+  # at d = 1 mm the planner counts the air's drag and pore pressure (pore-pressure ratio above its
+  # threshold) and routes the column to CFD-DEM; this is a study of the dry DEM's resolution, so
+  # the engine is named and the plan records the air's effects as dropped
+  n40_w4: {fidelity.grains_across_length: 40, domain.thickness: 0.004, engine: dem}
   n28_w4: {fidelity.grains_across_length: 28, domain.thickness: 0.0057142857}
   n20_w4: {fidelity.grains_across_length: 20, domain.thickness: 0.008}
   n20_w4_seed2: {fidelity.grains_across_length: 20, domain.thickness: 0.008, seed: 32452843}
