@@ -108,7 +108,9 @@ def measure_prepared_column(dump: str | Path, L0: float, W: float, d: float, rou
     -------
     dict
         ``volume_fraction`` [-] (:func:`volume_fraction_in_box`, sampling spacing 0.15 d),
-        ``height_m`` (the mean top [m]) and ``n_grains``.
+        ``height_m`` (the mean top [m]), ``n_grains``, and the profile with height:
+        ``volume_fraction_layers`` in equal layers of the bulk box (at least 3 d thick, at most
+        8) whose tops are ``layer_tops_m``, and their ``volume_fraction_spread`` (max - min).
 
     Raises
     ------
@@ -125,6 +127,14 @@ def measure_prepared_column(dump: str | Path, L0: float, W: float, d: float, rou
     hi = [L0 - d, W if periodic else W - d, h_top - 1.5 * d]
     if hi[2] - lo[2] < d:
         raise ValueError(f"column too low to measure its volume fraction (top {h_top:.4g} m)")
-    phi = volume_fraction_in_box(np.column_stack([x, y, z]), r, lo, hi, spacing=0.15 * d,
-                                 periodic_y=W if periodic else None)
-    return {"volume_fraction": phi, "height_m": h_top, "n_grains": int(len(df))}
+    pos = np.column_stack([x, y, z])
+    phi = volume_fraction_in_box(pos, r, lo, hi, spacing=0.15 * d, periodic_y=W if periodic else None)
+    # the profile with height: equal layers at least 3 d thick, at most 8
+    n_layers = int(np.clip((hi[2] - lo[2]) // (3 * d), 1, 8))
+    edges = np.linspace(lo[2], hi[2], n_layers + 1)
+    layers = [volume_fraction_in_box(pos, r, [lo[0], lo[1], a], [hi[0], hi[1], b], spacing=0.15 * d,
+                                     periodic_y=W if periodic else None)
+              for a, b in zip(edges[:-1], edges[1:])]
+    return {"volume_fraction": phi, "height_m": h_top, "n_grains": int(len(df)),
+            "layer_tops_m": [float(b) for b in edges[1:]], "volume_fraction_layers": layers,
+            "volume_fraction_spread": float(max(layers) - min(layers))}

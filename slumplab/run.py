@@ -203,6 +203,10 @@ def _analyse_grains(run: Path, scene: Scene, plan: Plan, record: EngineRecord, l
     out = {"n_particles": n0, "initial_volume_fraction": prep["volume_fraction"],
            "target_volume_fraction": s["packing"].get("volume_fraction"),
            "packing_state": s["packing"].get("state"), "initial_height_m": prep["height_m"],
+           # the deposit before its friction was released, and the profile with height
+           "deposit_volume_fraction": prep.get("volume_fraction_deposit"),
+           "initial_volume_fraction_layers": prep.get("volume_fraction_layers"),
+           "initial_volume_fraction_spread": prep.get("volume_fraction_spread"),
            **_collapse_checks(scene, hist, obs, record, log),
            "grains_lost": n0 - int(ser["n"].iloc[-1])}
     if (run / "energy.txt").is_file():

@@ -355,6 +355,10 @@ SUSPENSION_VISCOSITIES = ("none", "boyer")     # = slumplab.backends.cfddem_case
 #: (interFoam's cAlpha on phi/phi_max, only where a face has a side below phi_contact; 0 off):
 #: without it the smeared surface slides off as a suspension (docs/submerged-continuum.md)
 OPTIONAL["fidelity.surface_compression"] = 1.0
+#: steps in which a loose (frictional) deposit's friction is released to the scene's before the
+#: gate opens, each relaxed to rest under damping (0: at once, the protocol before issue 15;
+#: docs/dry-packing.md)
+OPTIONAL["fidelity.release_stages"] = 6
 
 
 def _merge(defaults: Mapping, user: Mapping, prefix: str) -> dict:
@@ -488,6 +492,8 @@ def scene_from_dict(raw: Mapping) -> Scene:
     _num(d, "fidelity.timestep_factor", 0.0, 0.3)
     _num(d, "fidelity.stiffness_factor", *STIFFNESS_FACTOR, lo_open=False)
     _num(d, "fidelity.packing_tolerance", 0.001, 0.05, lo_open=False)
+    if "release_stages" in d["fidelity"]:
+        _num(d, "fidelity.release_stages", 0, 20, lo_open=False, integer=True)
     if d["fidelity"]["grains_across_length"] is not None:
         n = _num(d, "fidelity.grains_across_length", 5, 1000, lo_open=False, integer=True)
         dg = L0 / n

@@ -44,6 +44,9 @@ __all__ = ["GrainSetup", "DemSetup", "dem_setup", "prepare_column", "PackingErro
 TEMPLATES = Path(__file__).resolve().parents[2] / "dem_cases" / "templates"
 _NOMINAL_PHI = {"loose": 0.56, "dense": 0.61}
 _N_CLASSES = 5
+#: steps in which a frictional deposit's friction is released to the scene's (in.prepare stage 3;
+#: the default of the optional ``fidelity.release_stages``)
+RELEASE_STAGES = 6
 REST = 1e-4             # rest: mean kinetic energy per grain below this fraction of m g d
 PHI_INSERT = 0.25      # volume fraction of the random cloud the grains are inserted in
 _TRIM_MARGIN = 1.15     # insert 15 % more grains than H0 holds at the nominal packing, then trim to H0
@@ -166,13 +169,31 @@ def materials(scene: Scene, setup, mu_grain: float, mu_base: float, mu_wall: flo
                            roll if rolling > 0 else None, _TYPES)
 
 
-def run_materials(scene: Scene, plan: Plan, setup) -> str:
-    """The material tables of the run itself (the scene's friction, side walls as planned)."""
+def run_friction(scene: Scene, plan: Plan) -> tuple[float, float, float, float]:
+    """(grain, base, side-wall, rolling) friction of the run itself, side walls as planned."""
     s = scene.data
     walled = plan.includes("sidewall_friction")
     rolling = s["grains"]["rolling_friction"] if plan.includes("rolling_resistance") else 0.0
-    return materials(scene, setup, s["grains"]["friction"], s["base"]["friction"],
-                     s["domain"]["sidewall_friction"] if walled else 0.0, rolling)
+    return (s["grains"]["friction"], s["base"]["friction"],
+            s["domain"]["sidewall_friction"] if walled else 0.0, rolling)
+
+
+def run_materials(scene: Scene, plan: Plan, setup) -> str:
+    """The material tables of the run itself (the scene's friction, side walls as planned)."""
+    return materials(scene, setup, *run_friction(scene, plan))
+
+
+def release_materials(scene: Scene, plan: Plan, setup, q: float, k: int, n: int) -> str:
+    """Stage ``k`` of ``n`` of the friction's release: the preparation friction (q everywhere,
+    rolling 0.3 q) moved linearly to the run's; the last stage is the run's.  The rolling table
+    is always written (the release runs the rolling model; 0 is none)."""
+    w = k / n
+    prep = (q, q, q, 0.3 * q)
+    mu, base, wall, roll = (a + w * (b - a) for a, b in zip(prep, run_friction(scene, plan)))
+    g = scene.data["grains"]
+    fr = [[mu, base, wall, 0.0], [base, 0.0, 0.0, 0.0], [wall, 0.0, 0.0, 0.0], [0.0] * 4]
+    rl = [[roll, roll, roll, 0.0], [roll, 0, 0, 0], [roll, 0, 0, 0], [0, 0, 0, 0]]
+    return material_tables(setup.young_modulus, g["poisson_ratio"], g["restitution"], fr, rl, _TYPES)
 
 
 def grain_file(scene: Scene, setup) -> str:
@@ -293,17 +314,30 @@ def _prepare_once(folder: Path, scene: Scene, plan: Plan, setup: DemSetup, q: fl
     atomic_write_text(folder / "materials_prep.liggghts",
                       materials(scene, setup, mu_prep, mu_prep, mu_prep, rolling_prep))
     atomic_write_text(folder / "materials_run.liggghts", run_materials(scene, plan, setup))
-    extra = {"nprocs": nprocs, "relax_steps": setup.nout,
+    # a frictional (loose) deposit has its friction released in steps, damped (in.prepare, stage 3)
+    # the sediment protocol keeps its one-step release unless the scene asks: the submerged piles
+    # and their checks were measured with it (docs/dry-packing.md)
+    sediment = s["packing"].get("protocol") == "sediment"
+    n_release = int(s["fidelity"].get("release_stages", 0 if sediment else RELEASE_STAGES)) if q > 0 else 0
+    for k in range(1, n_release + 1):
+        atomic_write_text(folder / f"materials_release_{k}.liggghts",
+                          release_materials(scene, plan, setup, q, k, n_release))
+    extra = {"nprocs": nprocs, "relax_steps": setup.nout, "n_release": n_release,
+             "gamma_release": setup.m_mean / math.sqrt(setup.d_mean / G) if n_release else 0.0,
              "rolling_prep": "rolling_friction cdt" if rolling_prep > 0 else '""'}
-    if s["packing"].get("protocol") == "sediment":
+    if sediment:
         sed = sedimentation(scene, setup)
-        extra.update(g_prep=sed["g_buoyant"], g_relax=sed["g_buoyant"], gamma_prep=sed["gamma"])
+        # the liquid's drag already damps the release
+        extra.update(g_prep=sed["g_buoyant"], g_relax=sed["g_buoyant"], gamma_prep=sed["gamma"],
+                     gamma_release=0.0)
     extra["max_steps"] = preparation_max_steps(scene, setup)
     atomic_write_text(folder / "params.liggghts", column_params(scene, plan, setup, extra))
     shutil.copyfile(TEMPLATES / "in.prepare", folder / "in.prepare")
     wall = run_liggghts(folder, "in.prepare", nprocs, "log.prepare")
     try:
         m = measure(folder / "prepared.dump", scene, setup)
+        # the deposit before its friction was released: the release's compaction is reported
+        m["volume_fraction_deposit"] = measure(folder / "settled.dump", scene, setup)["volume_fraction"]
     except ValueError as exc:
         raise PackingError(str(exc)) from None
     m["q"] = q
