@@ -1,5 +1,5 @@
 # slumplab: granular column collapse in air and water.  `make` alone lists the targets.
-.PHONY: help setup solvers run test test-unit cg cg-study dem-batch accuracy-dem benchmark-dem calibrate calibrate-immersed calibrate-small clean-runs continuum continuum-study continuum-numerics continuum-vs-dem submerged-continuum
+.PHONY: help setup solvers run test test-unit cg cg-study dem-batch accuracy-dem loose-packing dem-resolution benchmark-dem calibrate calibrate-immersed calibrate-small clean-runs continuum continuum-study continuum-numerics continuum-vs-dem submerged-continuum
 .DEFAULT_GOAL := help
 
 # ---- GLOBALS ----
@@ -48,6 +48,14 @@ dem-batch: setup
 accuracy-dem: setup
 	$(PY) -m slumplab batch dem_cases/batches/accuracy_dem.yaml --jobs $(JOBS) --np 1
 	$(PY) -m slumplab report dem_cases/batches/accuracy_dem.yaml
+
+## The loosest dry column per grain friction and rolling friction, the release steps, tall columns (issue 15; docs/dry-packing.md)
+loose-packing: setup
+	$(PY) -m studies.dry_packing --jobs $(JOBS)
+
+## Dry runout against grains across L0 (20, 28, 40) and slab thickness, Richardson limit (issue 15; docs/dem-resolution.md; about 70 min with JOBS=2)
+dem-resolution: setup
+	$(PY) -m studies.dem_resolution --jobs $(JOBS)
 
 ## LIGGGHTS throughput at 1 and 2 MPI ranks for the default scene (docs/benchmarks.md)
 benchmark-dem: setup

@@ -109,7 +109,7 @@ def measure_prepared_column(dump: str | Path, L0: float, W: float, d: float, rou
     dict
         ``volume_fraction`` [-] (:func:`volume_fraction_in_box`, sampling spacing 0.15 d),
         ``height_m`` (the mean top [m]), ``n_grains``, and the profile with height:
-        ``volume_fraction_layers`` in equal layers of the bulk box (at least 3 d thick, at most
+        ``volume_fraction_layers`` in equal layers of the bulk box (at least 6 d thick, at most
         8) whose tops are ``layer_tops_m``, and their ``volume_fraction_spread`` (max - min).
 
     Raises
@@ -129,8 +129,9 @@ def measure_prepared_column(dump: str | Path, L0: float, W: float, d: float, rou
         raise ValueError(f"column too low to measure its volume fraction (top {h_top:.4g} m)")
     pos = np.column_stack([x, y, z])
     phi = volume_fraction_in_box(pos, r, lo, hi, spacing=0.15 * d, periodic_y=W if periodic else None)
-    # the profile with height: equal layers at least 3 d thick, at most 8
-    n_layers = int(np.clip((hi[2] - lo[2]) // (3 * d), 1, 8))
+    # the profile with height: equal layers at least 6 d thick, at most 8 (3 d layers of a tiny
+    # column hold ~50 grains and scatter by about 0.01 from sampling alone)
+    n_layers = int(np.clip((hi[2] - lo[2]) // (6 * d), 1, 8))
     edges = np.linspace(lo[2], hi[2], n_layers + 1)
     layers = [volume_fraction_in_box(pos, r, [lo[0], lo[1], a], [hi[0], hi[1], b], spacing=0.15 * d,
                                      periodic_y=W if periodic else None)

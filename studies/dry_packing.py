@@ -1,0 +1,137 @@
+"""The loosest dry column per grain friction, and what the friction's release costs in volume
+fraction (issue 15, item 1; predictions in docs/dry-packing.md, written before the runs).
+
+Stages:
+
+* ``run``: the batch ``dem_cases/batches/loose_packing.yaml`` into ``runs/loose-packing``
+  (resumable, ``--jobs`` runs at once, one MPI rank each);
+* ``tables``: per run the scene's friction and rolling friction, the release steps, the aspect
+  ratio, the deposit's and the prepared column's volume fraction, its layers and their spread
+  (``docs/data/dry_packing_limits.csv``), and the six predictions checked
+  (``docs/data/dry_packing_predictions.json``);
+* ``figures``: ``docs/figures/dry_packing_limits.png``.
+
+``python -m studies.dry_packing [run] [tables] [figures] [--jobs N]``
+"""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pandas as pd
+
+from studies._study import DOCS_DATA, DOCS_FIGURES, REPO, RUNS, run_stages
+
+BATCH = REPO / "dem_cases" / "batches" / "loose_packing.yaml"
+RUN_DIR = RUNS / "loose-packing"
+CSV = DOCS_DATA / "dry_packing_limits.csv"
+JSON = DOCS_DATA / "dry_packing_predictions.json"
+FIGURE = DOCS_FIGURES / "dry_packing_limits.png"
+
+
+def _run(a) -> None:
+    subprocess.run([sys.executable, "-m", "slumplab", "batch", str(BATCH), "--jobs", str(a.jobs),
+                    "--np", "1", "--out", str(RUN_DIR)], check=True, cwd=REPO)
+
+
+def _rows() -> pd.DataFrame:
+    from analysis.packing import measure_prepared_column
+    from slumplab.batch import expand_batch
+    from slumplab.engines.column import RELEASE_STAGES
+    _, runs = expand_batch(BATCH)
+    rows = []
+    for name, scene in runs.items():
+        f = RUN_DIR / name / "summary.json"
+        if not f.is_file():
+            raise SystemExit(f"study: {f} is missing; run the stage 'run' first")
+        s = json.loads(f.read_text())
+        g = scene["grains"]
+        # the profile is measured again here, so every run has the same layers whatever the
+        # version of the measurement that ran with it
+        geo = dict(L0=scene["column"]["length"], W=scene["domain"]["thickness"],
+                   d=scene["grains"]["diameter"], rough=True, periodic=True)
+        m = measure_prepared_column(RUN_DIR / name / "prepared.dump", **geo)
+        dep = measure_prepared_column(RUN_DIR / name / "prep" / "try1" / "settled.dump", **geo)
+        rows.append({"case": name, "friction": g["friction"], "rolling_friction": g["rolling_friction"],
+                     "release_stages": scene["fidelity"].get("release_stages", RELEASE_STAGES),
+                     "aspect_ratio": scene["column"]["height"] / scene["column"]["length"],
+                     "n_particles": s["n_particles"], "phi_deposit": dep["volume_fraction"],
+                     "phi0": m["volume_fraction"],
+                     "compaction": m["volume_fraction"] - dep["volume_fraction"],
+                     "layer_min": min(m["volume_fraction_layers"]),
+                     "layer_max": max(m["volume_fraction_layers"]),
+                     "spread": m["volume_fraction_spread"],
+                     "layers": " ".join(f"{p:.4f}" for p in m["volume_fraction_layers"]),
+                     "preparation_time_s": s["preparation_time_s"]})
+    return pd.DataFrame(rows)
+
+
+def _tables(a) -> None:
+    df = _rows()
+    DOCS_DATA.mkdir(parents=True, exist_ok=True)
+    df.to_csv(CSV, index=False, float_format="%.5g")
+    by = df.set_index("case")
+    phi = by["phi0"]
+    same = df[(df["aspect_ratio"] == 1.5)]
+    mu_series = [phi[c] for c in ("mu0.3_r0", "mu0.4_r0", "mu0.5_r0", "mu0.7_r0")]
+    roll_series = [phi[c] for c in ("mu0.5_r0", "mu0.5_r0.05", "mu0.5_r0.1")]
+    da8 = float(phi["mu0.5_r0.05_a8"] - phi["mu0.5_r0.05"])
+    pred = {
+        "1_same_deposit": {"spread": float(same["phi_deposit"].max() - same["phi_deposit"].min()),
+                           "passed": bool(same["phi_deposit"].max() - same["phi_deposit"].min() <= 1e-3)},
+        "2_monotone": {"friction": mu_series, "rolling": roll_series,
+                       "passed": bool(all(x > y for x, y in zip(mu_series, mu_series[1:]))
+                                      and all(x > y for x, y in zip(roll_series, roll_series[1:])))},
+        "3_limits": {"mu0.5_r0.05": float(phi["mu0.5_r0.05"]), "mu0.5_r0": float(phi["mu0.5_r0"]),
+                     "passed": bool(0.55 <= phi["mu0.5_r0.05"] <= 0.57 and phi["mu0.5_r0"] > 0.57)},
+        "4_release_steps": {"stages0": float(phi["mu0.4_r0_stages0"]), "stages6": float(phi["mu0.4_r0"]),
+                            "stages12": float(phi["mu0.4_r0_stages12"]),
+                            "passed": bool(abs(phi["mu0.4_r0_stages12"] - phi["mu0.4_r0"]) <= 0.003
+                                           and phi["mu0.4_r0_stages0"] - phi["mu0.4_r0"] >= 0.005)},
+        "5_tall_columns": {"a4_minus_a1.5": float(phi["mu0.5_r0.05_a4"] - phi["mu0.5_r0.05"]),
+                           "a8_minus_a1.5": da8, "passed": bool(0.006 <= da8 <= 0.024)},
+        "6_layer_spread": {"max": float(df["spread"].max()), "passed": bool(df["spread"].max() < 0.02)},
+    }
+    JSON.write_text(json.dumps(pred, indent=2) + "\n")
+    print(df.drop(columns="layers").to_string(index=False))
+    print(json.dumps(pred, indent=2))
+
+
+def _figures(a) -> None:
+    import matplotlib.pyplot as plt
+    df = _rows()
+    base = df[(df["aspect_ratio"] == 1.5) & (df["release_stages"] == 6)]
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(9.5, 3.8))
+    for mr, m in (("0", "o"), ("0.05", "s"), ("0.1", "^")):
+        sub = base[base["rolling_friction"] == float(mr)].sort_values("friction")
+        ax1.plot(sub["friction"], sub["phi0"], m + "-", label=f"prepared, rolling friction {mr}")
+    ax1.axhline(base["phi_deposit"].mean(), color="grey", ls="--",
+                label="deposit before the release (friction 1, rolling 0.3)")
+    st = df[(df["friction"] == 0.4) & (df["rolling_friction"] == 0) & (df["aspect_ratio"] == 1.5)]
+    for _, r in st.iterrows():
+        if r["release_stages"] != 6:
+            ax1.plot([0.4], [r["phi0"]], "x", color="k")
+            ax1.annotate(f"{int(r['release_stages'])} steps", (0.4, r["phi0"]), fontsize=7,
+                         xytext=(4, 0), textcoords="offset points")
+    ax1.axhspan(0.55, 0.57, color="C2", alpha=0.12, label="issue 15's loose target")
+    ax1.set_xlabel("grain friction of the scene")
+    ax1.set_ylabel("volume fraction of the prepared column")
+    ax1.legend(fontsize=7)
+    tall = df[(df["friction"] == 0.5) & (df["rolling_friction"] == 0.05)].sort_values("aspect_ratio")
+    ax2.plot(tall["aspect_ratio"], tall["phi0"], "s-", label="bulk")
+    ax2.fill_between(tall["aspect_ratio"], tall["layer_min"], tall["layer_max"], alpha=0.25,
+                     label="layers, min to max")
+    ax2.set_xlabel("aspect ratio a (L0 3 cm; friction 0.5, rolling 0.05)")
+    ax2.set_ylabel("volume fraction")
+    ax2.legend(fontsize=7)
+    fig.suptitle("The loosest dry column: 2 mm grains, periodic slab 4 d, E = 5 MPa", fontsize=10)
+    fig.tight_layout()
+    DOCS_FIGURES.mkdir(parents=True, exist_ok=True)
+    fig.savefig(FIGURE, dpi=120)
+    print(f"study: wrote {FIGURE}")
+
+
+if __name__ == "__main__":
+    raise SystemExit(run_stages(__doc__, {"run": _run, "tables": _tables, "figures": _figures},
+                                default=("run", "tables", "figures")))
