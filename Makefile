@@ -1,5 +1,5 @@
 # slumplab: granular column collapse in air and water.  `make` alone lists the targets.
-.PHONY: help setup solvers run test test-unit cg cg-study dem-batch accuracy-dem loose-packing dem-resolution benchmark-dem calibrate calibrate-immersed calibrate-small clean-runs continuum continuum-study continuum-numerics continuum-vs-dem submerged-continuum
+.PHONY: help setup solvers run test test-unit cg cg-study dem-batch accuracy-dem loose-packing dry-pair dem-resolution benchmark-dem calibrate calibrate-immersed calibrate-small clean-runs continuum continuum-study continuum-numerics continuum-vs-dem submerged-continuum
 .DEFAULT_GOAL := help
 
 # ---- GLOBALS ----
@@ -52,6 +52,10 @@ accuracy-dem: setup
 ## The loosest dry column per grain friction and rolling friction, the release steps, tall columns (issue 15; docs/dry-packing.md)
 loose-packing: setup
 	$(PY) -m studies.dry_packing --jobs $(JOBS)
+
+## A loose and a dense dry column at a = 2, three insertions each, maps of dilation and compaction (issue 15; docs/dry-packing.md)
+dry-pair: setup
+	$(PY) -m studies.dry_pair --jobs $(JOBS)
 
 ## Dry runout against grains across L0 (20, 28, 40) and slab thickness, Richardson limit (issue 15; docs/dem-resolution.md; about 70 min with JOBS=2)
 dem-resolution: setup

@@ -48,8 +48,13 @@ def _cmd_plan(a) -> int:
     run (exit 2) when the engine refuses it or it is too large."""
     from .plan import RUN_LIMITS
     from .run import check_run
-    _, plan, _, est = check_run(load_scene(a.scene), a.np)
-    print(json.dumps({**plan.to_dict(), "estimate": est, "limits": RUN_LIMITS}, indent=2))
+    sc = load_scene(a.scene)
+    engine, plan, _, est = check_run(sc, a.np)
+    out = {**plan.to_dict(), "estimate": est, "limits": RUN_LIMITS}
+    if sc.geometry == "collapse" and engine.NAME in ("dem", "cfddem"):
+        from .engines.column import packing_range      # what the grains' preparation can reach
+        out["packing_range"] = packing_range(sc)
+    print(json.dumps(out, indent=2))
     return 0
 
 

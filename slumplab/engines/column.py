@@ -39,7 +39,8 @@ from . import EngineRefused
 __all__ = ["GrainSetup", "DemSetup", "dem_setup", "prepare_column", "PackingError", "processor_grid",
            "column_params", "run_materials", "grain_file", "sedimentation", "TEMPLATES",
            "Measure", "contact_times", "grain_classes", "primes_from", "REST", "collapse_estimate",
-           "liggghts_wall_time", "preparation_max_steps", "DUMP_BYTES_PER_ATOM"]
+           "liggghts_wall_time", "preparation_max_steps", "DUMP_BYTES_PER_ATOM", "packing_range",
+           "RELEASE_STAGES"]
 
 TEMPLATES = Path(__file__).resolve().parents[2] / "dem_cases" / "templates"
 _NOMINAL_PHI = {"loose": 0.56, "dense": 0.61}
@@ -286,6 +287,47 @@ def collapse_estimate(scene: Scene, setup: DemSetup, nprocs: int) -> dict:
             "wall_time_s": liggghts_wall_time(atoms, prep + run, nprocs)}
 
 
+# ---- what the preparation can reach --------------------------------------------------------------
+#: the loosest columns measured per grain friction (``make loose-packing``, docs/dry-packing.md)
+LOOSE_LIMITS = Path(__file__).resolve().parents[2] / "docs" / "data" / "dry_packing_limits.csv"
+
+
+def packing_range(scene: Scene, limits: Path = LOOSE_LIMITS) -> dict:
+    """The loosest volume fraction the loose preparation is expected to reach for this scene's
+    grains, from the measured limits (:data:`LOOSE_LIMITS`), before any run.
+
+    The measurements are of the a = 1.5 column in a periodic slab 4 d thick (2 mm grains,
+    E = 5 MPa, 6 release steps).  The estimate interpolates them in the grain friction (without
+    rolling friction), adds the shift of the rolling friction measured at friction 0.5, and the
+    shift of taller columns measured at friction 0.5 and rolling 0.05; it is an estimate (about
+    +- 0.01), and a value outside the measured ranges is flagged as extrapolated.
+    """
+    import csv
+    if not limits.is_file():
+        return {"loosest_estimate": None, "basis": f"{limits.name} missing: run make loose-packing"}
+    with open(limits, newline="") as fh:
+        rows = [r for r in csv.DictReader(fh) if int(float(r["release_stages"])) == RELEASE_STAGES]
+    num = [{k: float(r[k]) for k in ("friction", "rolling_friction", "aspect_ratio", "phi0")} for r in rows]
+    short = [r for r in num if r["aspect_ratio"] == 1.5]
+    by_mu = sorted((r["friction"], r["phi0"]) for r in short if r["rolling_friction"] == 0)
+    by_roll = sorted((r["rolling_friction"], r["phi0"]) for r in short if r["friction"] == 0.5)
+    by_a = sorted((r["aspect_ratio"], r["phi0"]) for r in num
+                  if r["friction"] == 0.5 and r["rolling_friction"] == 0.05)
+    g = scene.data["grains"]
+    mu, roll, a = float(g["friction"]), float(g["rolling_friction"]), scene.aspect_ratio
+    interp = lambda x, pts: float(np.interp(x, [p[0] for p in pts], [p[1] for p in pts]))  # noqa: E731
+    phi = (interp(mu, by_mu) + interp(roll, by_roll) - interp(0.0, by_roll)
+           + interp(a, by_a) - interp(1.5, by_a))
+    outside = [name for name, x, pts in (("grains.friction", mu, by_mu),
+                                         ("grains.rolling_friction", roll, by_roll),
+                                         ("aspect ratio", a, by_a))
+               if not pts[0][0] <= x <= pts[-1][0]]
+    return {"loosest_estimate": round(phi, 3), "extrapolated": outside,
+            "basis": f"{limits.name} (make loose-packing): a = 1.5 column, "
+                     "periodic slab 4 d, 2 mm grains, E = 5 MPa; about +-0.01",
+            "densest": "frictionless settling (packing: {state: dense}): about 0.62-0.64"}
+
+
 # ---- the preparation ---------------------------------------------------------------------------
 def sedimentation(scene: Scene, setup: DemSetup) -> dict:
     """Drag and gravity of the ``sediment`` protocol: grains settle under their buoyant weight
@@ -360,6 +402,12 @@ def prepare_column(run: Path, scene: Scene, plan: Plan, setup: DemSetup, nprocs:
         return res
     p = scene.data["packing"]
     tol = scene.data["fidelity"]["packing_tolerance"]
+    if p.get("protocol") != "sediment":
+        rng = packing_range(scene)
+        if rng["loosest_estimate"] is not None:
+            log(f"  packing: the loosest column these grains hold is about {rng['loosest_estimate']:.3f} "
+                f"(measured limits, docs/dry-packing.md"
+                + (f"; extrapolated in {', '.join(rng['extrapolated'])}" if rng["extrapolated"] else "") + ")")
     tries: list[dict] = []
     wall = 0.0
 
@@ -407,8 +455,9 @@ def _search_packing(attempt: Callable[[float], dict], target: float, tol: float)
         if q == 1.0 and phi > target:
             raise PackingError(
                 f"packing.volume_fraction = {target:g} cannot be reached: the loosest preparation "
-                f"(friction 1, rolling friction 0.3 while settling) gives {phi:.3f}; valid here: "
-                f"[{phi - tol:.3f}, 0.64]")
+                f"(friction 1, rolling friction 0.3 while settling, released to the scene's) gives "
+                f"{phi:.3f}; valid here: [{phi - tol:.3f}, 0.64] (a looser column needs grains that "
+                "hold it: more grains.friction or grains.rolling_friction, docs/dry-packing.md)")
         if q == 0.0 and phi < target:
             raise PackingError(
                 f"packing.volume_fraction = {target:g} cannot be reached: the densest preparation "

@@ -167,7 +167,11 @@ def test_measure_prepared_column_of_a_lattice(tmp_path, periodic):
     from analysis.packing import measure_prepared_column
     L0, W, d, n = _column_dump(tmp_path / "prepared.dump")
     m = measure_prepared_column(tmp_path / "prepared.dump", L0, W, d, rough=False, periodic=periodic)
-    assert set(m) == {"volume_fraction", "height_m", "n_grains"}
+    assert set(m) == {"volume_fraction", "height_m", "n_grains", "layer_tops_m",
+                      "volume_fraction_layers", "volume_fraction_spread"}
+    # a lattice is uniform: every layer of the profile is the lattice's fraction
+    assert m["volume_fraction_layers"] == pytest.approx([PHI_SC] * len(m["volume_fraction_layers"]), abs=0.02)
+    assert m["volume_fraction_spread"] < 0.03
     assert m["n_grains"] == n                                 # the base (type 2) is not counted
     assert m["height_m"] == pytest.approx(12 * d, rel=1e-12)  # the top of the column
     assert m["volume_fraction"] == pytest.approx(PHI_SC, abs=0.01)

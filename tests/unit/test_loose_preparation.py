@@ -1,0 +1,64 @@
+"""The loose preparation's inputs (no solver): the friction's release and the reachable range."""
+from pathlib import Path
+
+import pytest
+
+from conftest import with_changes
+from slumplab.engines.column import (RELEASE_STAGES, dem_setup, packing_range, release_materials,
+                                     run_materials)
+from slumplab.plan import plan_physics
+from slumplab.scene import parse_yaml, scene_from_dict
+
+DATA = Path(__file__).resolve().parents[1] / "data"
+
+
+def _scene(**changes):
+    return scene_from_dict(with_changes(parse_yaml((DATA / "tiny_collapse.yaml").read_text()), **changes))
+
+
+def _friction(table: str) -> list[float]:
+    line = next(l for l in table.splitlines() if "coefficientFriction" in l)
+    return [float(v) for v in line.split()[7:]]
+
+
+def test_last_release_step_is_the_run_itself():
+    sc = _scene(grains__rolling_friction=0.05)
+    plan, setup = plan_physics(sc), dem_setup(sc)
+    last = release_materials(sc, plan, setup, 1.0, RELEASE_STAGES, RELEASE_STAGES)
+    assert _friction(last) == _friction(run_materials(sc, plan, setup))
+
+
+def test_release_moves_friction_monotonically_from_preparation_to_run():
+    sc = _scene()
+    plan, setup = plan_physics(sc), dem_setup(sc)
+    grain = [_friction(release_materials(sc, plan, setup, 1.0, k, 6))[0] for k in range(1, 7)]
+    assert grain == pytest.approx([1.0 - k * (1.0 - 0.5) / 6 for k in range(1, 7)])
+
+
+def _limits(tmp_path: Path) -> Path:
+    f = tmp_path / "limits.csv"
+    rows = ["case,friction,rolling_friction,release_stages,aspect_ratio,phi0",
+            "a,0.3,0,6,1.5,0.59", "b,0.7,0,6,1.5,0.55",              # 0.1 per 1 of friction
+            "c,0.5,0,6,1.5,0.57", "d,0.5,0.1,6,1.5,0.55",            # rolling: -0.2 per 1
+            "e,0.5,0.05,6,1.5,0.56", "f,0.5,0.05,6,8,0.60",           # taller: +0.04 at a = 8
+            "g,0.4,0,0,1.5,0.70"]                                     # other release: ignored
+    f.write_text("\n".join(rows) + "\n")
+    return f
+
+
+def test_packing_range_interpolates_the_measured_limits(tmp_path):
+    # friction 0.5 on the line 0.3 -> 0.59, 0.7 -> 0.55: 0.57; rolling 0.05: -0.01;
+    # a = 1.5 of the tiny column: no height shift
+    r = packing_range(_scene(grains__rolling_friction=0.05), _limits(tmp_path))
+    assert r["loosest_estimate"] == pytest.approx(0.56, abs=1e-9)
+    assert r["extrapolated"] == []
+
+
+def test_packing_range_flags_extrapolation(tmp_path):
+    r = packing_range(_scene(grains__friction=0.9), _limits(tmp_path))
+    assert r["extrapolated"] == ["grains.friction"]
+
+
+def test_packing_range_without_measurements_says_so(tmp_path):
+    r = packing_range(_scene(), tmp_path / "none.csv")
+    assert r["loosest_estimate"] is None and "make loose-packing" in r["basis"]
