@@ -6,7 +6,7 @@ import time
 from pathlib import Path
 from typing import Callable, Mapping, Sequence
 
-__all__ = ["REPO", "DOCS_DATA", "DOCS_FIGURES", "RUNS", "run_stages"]
+__all__ = ["REPO", "DOCS_DATA", "DOCS_FIGURES", "RUNS", "run_stages", "run_batch", "batch_results"]
 
 REPO = Path(__file__).resolve().parents[1]
 DOCS_DATA = REPO / "docs" / "data"
@@ -54,3 +54,24 @@ def run_stages(doc: str, stages: Mapping[str, Stage], argv: Sequence[str] | None
         print(f"study: stage {name} done in {time.perf_counter() - t0:.0f} s", flush=True)
     return 0
 
+
+
+def run_batch(spec: Path, out: Path, jobs: int) -> None:
+    """Run a batch spec into ``out`` (resumable: finished runs are kept), one MPI rank per run."""
+    import subprocess
+    import sys
+    subprocess.run([sys.executable, "-m", "slumplab", "batch", str(spec), "--jobs", str(jobs),
+                    "--np", "1", "--out", str(out)], check=True, cwd=REPO)
+
+
+def batch_results(spec: Path, out: Path):
+    """(name, expanded scene, summary) of every run of a finished batch, in the spec's order;
+    stops with a message naming the first run that has no summary."""
+    import json
+    from slumplab.batch import expand_batch
+    _, runs = expand_batch(spec)
+    for name, scene in runs.items():
+        f = out / name / "summary.json"
+        if not f.is_file():
+            raise SystemExit(f"study: {f} is missing; run the stage 'run' first")
+        yield name, scene, json.loads(f.read_text())

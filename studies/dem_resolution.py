@@ -17,13 +17,11 @@ from __future__ import annotations
 
 import json
 import math
-import subprocess
-import sys
 
 import numpy as np
 import pandas as pd
 
-from studies._study import DOCS_DATA, DOCS_FIGURES, REPO, RUNS, run_stages
+from studies._study import DOCS_DATA, DOCS_FIGURES, REPO, RUNS, batch_results, run_batch, run_stages
 
 BATCH = REPO / "dem_cases" / "batches" / "dem_resolution.yaml"
 RUN_DIR = RUNS / "dem-resolution"
@@ -37,19 +35,12 @@ C1_BOUND = 0.05                                     # converged within 5 % (docs
 
 
 def _run(a) -> None:
-    subprocess.run([sys.executable, "-m", "slumplab", "batch", str(BATCH), "--jobs", str(a.jobs),
-                    "--np", "1", "--out", str(RUN_DIR)], check=True, cwd=REPO)
+    run_batch(BATCH, RUN_DIR, a.jobs)
 
 
 def _rows() -> pd.DataFrame:
-    from slumplab.batch import expand_batch
-    spec, runs = expand_batch(BATCH)
     rows = []
-    for name, scene in runs.items():
-        f = RUN_DIR / name / "summary.json"
-        if not f.is_file():
-            raise SystemExit(f"study: {f} is missing; run the stage 'run' first")
-        s = json.loads(f.read_text())
+    for name, scene, s in batch_results(BATCH, RUN_DIR):
         n = int(scene["fidelity"]["grains_across_length"])
         d = scene["column"]["length"] / n
         rows.append({"case": name, "grains_across": n, "thickness_grains": round(scene["domain"]["thickness"] / d, 2),

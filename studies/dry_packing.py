@@ -16,12 +16,10 @@ Stages:
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 
 import pandas as pd
 
-from studies._study import DOCS_DATA, DOCS_FIGURES, REPO, RUNS, run_stages
+from studies._study import DOCS_DATA, DOCS_FIGURES, REPO, RUNS, batch_results, run_batch, run_stages
 
 BATCH = REPO / "dem_cases" / "batches" / "loose_packing.yaml"
 RUN_DIR = RUNS / "loose-packing"
@@ -31,21 +29,14 @@ FIGURE = DOCS_FIGURES / "dry_packing_limits.png"
 
 
 def _run(a) -> None:
-    subprocess.run([sys.executable, "-m", "slumplab", "batch", str(BATCH), "--jobs", str(a.jobs),
-                    "--np", "1", "--out", str(RUN_DIR)], check=True, cwd=REPO)
+    run_batch(BATCH, RUN_DIR, a.jobs)
 
 
 def _rows() -> pd.DataFrame:
     from analysis.packing import measure_prepared_column
-    from slumplab.batch import expand_batch
     from slumplab.engines.column import RELEASE_STAGES
-    _, runs = expand_batch(BATCH)
     rows = []
-    for name, scene in runs.items():
-        f = RUN_DIR / name / "summary.json"
-        if not f.is_file():
-            raise SystemExit(f"study: {f} is missing; run the stage 'run' first")
-        s = json.loads(f.read_text())
+    for name, scene, s in batch_results(BATCH, RUN_DIR):
         g = scene["grains"]
         # the profile is measured again here, so every run has the same layers whatever the
         # version of the measurement that ran with it

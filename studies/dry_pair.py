@@ -24,7 +24,7 @@ import sys
 import numpy as np
 import pandas as pd
 
-from studies._study import DOCS_DATA, DOCS_FIGURES, REPO, RUNS, run_stages
+from studies._study import DOCS_DATA, DOCS_FIGURES, REPO, RUNS, batch_results, run_batch, run_stages
 
 BATCH = REPO / "dem_cases" / "batches" / "dry_pair.yaml"
 RUN_DIR = RUNS / "dry-pair"
@@ -38,8 +38,7 @@ PHI_BULK = 0.3          # cells of the pile (the surface's smeared cells left ou
 
 
 def _run(a) -> None:
-    subprocess.run([sys.executable, "-m", "slumplab", "batch", str(BATCH), "--jobs", str(a.jobs),
-                    "--np", "1", "--out", str(RUN_DIR)], check=True, cwd=REPO)
+    run_batch(BATCH, RUN_DIR, a.jobs)
 
 
 def _cg(a) -> None:
@@ -50,14 +49,8 @@ def _cg(a) -> None:
 
 
 def _summaries() -> pd.DataFrame:
-    from slumplab.batch import expand_batch
-    _, runs = expand_batch(BATCH)
     rows = []
-    for name, scene in runs.items():
-        f = RUN_DIR / name / "summary.json"
-        if not f.is_file():
-            raise SystemExit(f"study: {f} is missing; run the stage 'run' first")
-        s = json.loads(f.read_text())
+    for name, scene, s in batch_results(BATCH, RUN_DIR):
         rows.append({"case": name, "packing": scene["packing"]["state"], "seed": scene.get("seed"),
                      "n_particles": s["n_particles"], "phi0": s["initial_volume_fraction"],
                      "runout": s["runout_normalized"], "final_height": s["final_height_normalized"],
