@@ -46,6 +46,7 @@ def _rows() -> pd.DataFrame:
         dep = measure_prepared_column(RUN_DIR / name / "prep" / "try1" / "settled.dump", **geo)
         rows.append({"case": name, "friction": g["friction"], "rolling_friction": g["rolling_friction"],
                      "release_stages": scene["fidelity"].get("release_stages", RELEASE_STAGES),
+                     "stiffness_factor": scene["fidelity"]["stiffness_factor"],
                      "aspect_ratio": scene["column"]["height"] / scene["column"]["length"],
                      "n_particles": s["n_particles"], "phi_deposit": dep["volume_fraction"],
                      "phi0": m["volume_fraction"],
@@ -64,7 +65,7 @@ def _tables(a) -> None:
     df.to_csv(CSV, index=False, float_format="%.5g")
     by = df.set_index("case")
     phi = by["phi0"]
-    same = df[(df["aspect_ratio"] == 1.5)]
+    same = df[(df["aspect_ratio"] == 1.5) & (df["stiffness_factor"] == 1.0)]
     mu_series = [phi[c] for c in ("mu0.3_r0", "mu0.4_r0", "mu0.5_r0", "mu0.7_r0")]
     roll_series = [phi[c] for c in ("mu0.5_r0", "mu0.5_r0.05", "mu0.5_r0.1")]
     da8 = float(phi["mu0.5_r0.05_a8"] - phi["mu0.5_r0.05"])
@@ -84,6 +85,12 @@ def _tables(a) -> None:
                            "a8_minus_a1.5": da8, "passed": bool(0.006 <= da8 <= 0.024)},
         "6_layer_spread": {"max": float(df["spread"].max()), "passed": bool(df["spread"].max() < 0.02)},
     }
+    if "mu0.5_r0.05_a4_E4" in by.index:
+        dep = by["phi_deposit"]
+        d4 = float(dep["mu0.5_r0.05_a4_E4"] - dep["mu0.5_r0.05_E4"])
+        drop = float(phi["mu0.5_r0.05_a4"] - phi["mu0.5_r0.05_a4_E4"])
+        pred["7_stiffer_contacts"] = {"deposit_a4_minus_a1.5": d4, "phi0_a4_drop": drop,
+                                      "passed": bool(abs(d4 - 0.0026) <= 0.0015 and drop >= 0.003)}
     JSON.write_text(json.dumps(pred, indent=2) + "\n")
     print(df.drop(columns="layers").to_string(index=False))
     print(json.dumps(pred, indent=2))
@@ -92,7 +99,7 @@ def _tables(a) -> None:
 def _figures(a) -> None:
     import matplotlib.pyplot as plt
     df = _rows()
-    base = df[(df["aspect_ratio"] == 1.5) & (df["release_stages"] == 6)]
+    base = df[(df["aspect_ratio"] == 1.5) & (df["release_stages"] == 6) & (df["stiffness_factor"] == 1.0)]
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(9.5, 3.8))
     for mr, m in (("0", "o"), ("0.05", "s"), ("0.1", "^")):
         sub = base[base["rolling_friction"] == float(mr)].sort_values("friction")
@@ -109,7 +116,8 @@ def _figures(a) -> None:
     ax1.set_xlabel("grain friction of the scene")
     ax1.set_ylabel("volume fraction of the prepared column")
     ax1.legend(fontsize=7)
-    tall = df[(df["friction"] == 0.5) & (df["rolling_friction"] == 0.05)].sort_values("aspect_ratio")
+    tall = df[(df["friction"] == 0.5) & (df["rolling_friction"] == 0.05)
+              & (df["stiffness_factor"] == 1.0)].sort_values("aspect_ratio")
     ax2.plot(tall["aspect_ratio"], tall["phi0"], "s-", label="bulk")
     ax2.fill_between(tall["aspect_ratio"], tall["layer_min"], tall["layer_max"], alpha=0.25,
                      label="layers, min to max")

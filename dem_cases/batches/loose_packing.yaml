@@ -26,3 +26,7 @@ cases:
   # taller columns of the same grains: a = 4 and 8
   mu0.5_r0.05_a4: {grains.friction: 0.5, grains.rolling_friction: 0.05, column.height: 0.12, domain.height: 0.15}
   mu0.5_r0.05_a8: {grains.friction: 0.5, grains.rolling_friction: 0.05, column.height: 0.24, domain.height: 0.28}
+  # contacts 4 times stiffer (E = 20 MPa): the Hertz compaction of the taller column should shrink
+  # by 4^(-2/3) (docs/dry-packing.md, prediction 7, written before these two runs)
+  mu0.5_r0.05_E4: {grains.friction: 0.5, grains.rolling_friction: 0.05, fidelity.stiffness_factor: 4.0}
+  mu0.5_r0.05_a4_E4: {grains.friction: 0.5, grains.rolling_friction: 0.05, column.height: 0.12, domain.height: 0.15, fidelity.stiffness_factor: 4.0}

@@ -306,7 +306,8 @@ def packing_range(scene: Scene, limits: Path = LOOSE_LIMITS) -> dict:
     if not limits.is_file():
         return {"loosest_estimate": None, "basis": f"{limits.name} missing: run make loose-packing"}
     with open(limits, newline="") as fh:
-        rows = [r for r in csv.DictReader(fh) if int(float(r["release_stages"])) == RELEASE_STAGES]
+        rows = [r for r in csv.DictReader(fh) if int(float(r["release_stages"])) == RELEASE_STAGES
+                and float(r.get("stiffness_factor", 1.0)) == 1.0]
     num = [{k: float(r[k]) for k in ("friction", "rolling_friction", "aspect_ratio", "phi0")} for r in rows]
     short = [r for r in num if r["aspect_ratio"] == 1.5]
     by_mu = sorted((r["friction"], r["phi0"]) for r in short if r["rolling_friction"] == 0)
