@@ -9,6 +9,7 @@ overrides:
   grains: {rolling_friction: 0.05}
   packing: {state: loose}
   run: {output_interval: 0.02}
+  fidelity: {release_stages: 6}     # the damped release (the base scene pins 0)
 cases:
   loose_s1: {packing: {state: loose}}
   dense_s1: {packing: {state: dense}}

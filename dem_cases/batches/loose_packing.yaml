@@ -12,6 +12,7 @@ overrides:
   grains: {size_spread: 0.15, friction: 0.4}
   packing: {state: loose}
   run: {end_time: 0.05, output_interval: 0.01}
+  fidelity: {release_stages: 6}     # the damped release (the base scene pins 0)
 cases:
   mu0.3_r0: {grains.friction: 0.3}
   mu0.4_r0: {grains.friction: 0.4}

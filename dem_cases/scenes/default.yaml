@@ -10,5 +10,8 @@ grains: {diameter: 0.002, size_spread: 0.1, density: 2500, young_modulus: 5.0e6,
 packing: {volume_fraction: 0.60}
 fluid: air
 run: {end_time: 1.5, output_interval: 0.01}
-fidelity: {timestep_factor: 0.2}
+# release_stages 0: the loose preparation's friction released at once, as every committed result
+# on this scene and its batches was measured (new scenes default to 6 damped steps, which reach
+# looser columns: docs/dry-packing.md)
+fidelity: {timestep_factor: 0.2, release_stages: 0}
 physics: {}
