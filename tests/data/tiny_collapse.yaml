@@ -8,4 +8,4 @@ grains: {diameter: 0.002, size_spread: 0.1, density: 2500, young_modulus: 5.0e6,
 packing: {state: loose}
 fluid: air
 run: {end_time: 0.8, output_interval: 0.01}
-fidelity: {timestep_factor: 0.2}
+fidelity: {timestep_factor: 0.2, release_stages: 0}   # one-step release: the tests of other things stay quick

@@ -31,7 +31,7 @@ def tall_loose(tmp_path_factory):
     data = with_changes(parse_yaml((DATA / "tiny_collapse.yaml").read_text()),
                         column={"length": 0.016, "height": 0.064}, domain__height=0.075,
                         grains__rolling_friction=0.05, packing={"volume_fraction": TARGET},
-                        run__end_time=0.02)
+                        run__end_time=0.02, fidelity__release_stages=6)
     out = tmp_path_factory.mktemp("loose") / "run"
     scene = scene_from_dict(data)
     summary = run_scene(scene, out, nprocs=1, log=lambda s: None)
