@@ -306,8 +306,10 @@ def packing_range(scene: Scene, limits: Path = LOOSE_LIMITS) -> dict:
     if not limits.is_file():
         return {"loosest_estimate": None, "basis": f"{limits.name} missing: run make loose-packing"}
     with open(limits, newline="") as fh:
-        rows = [r for r in csv.DictReader(fh) if int(float(r["release_stages"])) == RELEASE_STAGES
-                and float(r.get("stiffness_factor", 1.0)) == 1.0]
+        every = [r for r in csv.DictReader(fh) if float(r.get("stiffness_factor", 1.0)) == 1.0]
+    rows = [r for r in every if int(float(r["release_stages"])) == RELEASE_STAGES]
+    at_once = [float(r["phi0"]) for r in every if int(float(r["release_stages"])) == 0]
+    ref = [float(r["phi0"]) for r in rows if r["case"] == "mu0.4_r0"]
     num = [{k: float(r[k]) for k in ("friction", "rolling_friction", "aspect_ratio", "phi0")} for r in rows]
     short = [r for r in num if r["aspect_ratio"] == 1.5]
     by_mu = sorted((r["friction"], r["phi0"]) for r in short if r["rolling_friction"] == 0)
@@ -319,6 +321,9 @@ def packing_range(scene: Scene, limits: Path = LOOSE_LIMITS) -> dict:
     interp = lambda x, pts: float(np.interp(x, [p[0] for p in pts], [p[1] for p in pts]))  # noqa: E731
     phi = (interp(mu, by_mu) + interp(roll, by_roll) - interp(0.0, by_roll)
            + interp(a, by_a) - interp(1.5, by_a))
+    stages = int(scene.data["fidelity"].get("release_stages", RELEASE_STAGES))
+    if stages == 0 and at_once and ref:      # the one-step release, measured at friction 0.4
+        phi += at_once[0] - ref[0]
     outside = [name for name, x, pts in (("grains.friction", mu, by_mu),
                                          ("grains.rolling_friction", roll, by_roll),
                                          ("aspect ratio", a, by_a))

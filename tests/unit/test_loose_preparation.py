@@ -41,7 +41,8 @@ def _limits(tmp_path: Path) -> Path:
             "a,0.3,0,6,1.5,0.59", "b,0.7,0,6,1.5,0.55",              # 0.1 per 1 of friction
             "c,0.5,0,6,1.5,0.57", "d,0.5,0.1,6,1.5,0.55",            # rolling: -0.2 per 1
             "e,0.5,0.05,6,1.5,0.56", "f,0.5,0.05,6,8,0.60",           # taller: +0.04 at a = 8
-            "g,0.4,0,0,1.5,0.70"]                                     # other release: ignored
+            "mu0.4_r0,0.4,0,6,1.5,0.58",                              # on the friction line
+            "g,0.4,0,0,1.5,0.70"]                                     # released at once: +0.12
     f.write_text("\n".join(rows) + "\n")
     return f
 
@@ -49,9 +50,14 @@ def _limits(tmp_path: Path) -> Path:
 def test_packing_range_interpolates_the_measured_limits(tmp_path):
     # friction 0.5 on the line 0.3 -> 0.59, 0.7 -> 0.55: 0.57; rolling 0.05: -0.01;
     # a = 1.5 of the tiny column: no height shift
-    r = packing_range(_scene(grains__rolling_friction=0.05), _limits(tmp_path))
+    r = packing_range(_scene(grains__rolling_friction=0.05, fidelity__release_stages=6), _limits(tmp_path))
     assert r["loosest_estimate"] == pytest.approx(0.56, abs=1e-9)
     assert r["extrapolated"] == []
+
+
+def test_packing_range_of_the_one_step_release_adds_its_measured_shift(tmp_path):
+    r = packing_range(_scene(grains__rolling_friction=0.05, fidelity__release_stages=0), _limits(tmp_path))
+    assert r["loosest_estimate"] == pytest.approx(0.56 + 0.12, abs=1e-9)
 
 
 def test_packing_range_flags_extrapolation(tmp_path):
