@@ -34,7 +34,7 @@ FIGURE = DOCS_FIGURES / "dry_pair_maps.png"
 TIMES = (0.1, 0.2, 0.3)
 MAPPED = ("loose_s1", "dense_s1")
 MOVED = 0.05            # cells that have moved: speed above MOVED sqrt(g d)
-PHI_BULK = 0.3          # cells of the pile (the surface's smeared cells left out)
+PHI_BULK = 0.45         # cells of the pile: the smeared surface (phi below it) left out
 
 
 def _run(a) -> None:
@@ -60,13 +60,13 @@ def _summaries() -> pd.DataFrame:
 
 
 def _change(name: str, d: float) -> pd.DataFrame:
-    """phi - phi0 per cell and time, with the cell's speed in units of sqrt(g d)."""
+    """phi - phi0 per cell and time (phi0: the prepared column's measured bulk fraction), with
+    the cell's speed in units of sqrt(g d)."""
     f = pd.read_csv(RUN_DIR / name / "cg" / "fields.csv")
-    t0 = f["t"].min()
-    ref = f[f["t"] == t0].set_index(["x", "z"])["phi"]
-    f = f[f["t"] > t0].copy()
-    f["phi0"] = ref.reindex(pd.MultiIndex.from_frame(f[["x", "z"]])).to_numpy()
-    f["dphi"] = f["phi"] - f["phi0"]
+    phi0 = json.loads((RUN_DIR / name / "summary.json").read_text())["initial_volume_fraction"]
+    f = f[f["t"] > f["t"].min()].copy()
+    f["phi0"] = phi0
+    f["dphi"] = f["phi"] - phi0
     f["speed"] = np.hypot(f["vx"], f["vz"]) / math.sqrt(9.81 * d)
     return f
 
@@ -87,7 +87,7 @@ def _tables(a) -> None:
     for name in MAPPED:
         f = _change(name, d)
         for t in sorted(f["t"].unique()):
-            sel = f[(f["t"] == t) & (f["speed"] > MOVED) & (f["phi"] > PHI_BULK) & (f["phi0"] > PHI_BULK)]
+            sel = f[(f["t"] == t) & (f["speed"] > MOVED) & (f["phi"] > PHI_BULK)]
             out["maps"].setdefault(name, {})[f"{t:.2f}"] = {
                 "mean_dphi_moved": float(sel["dphi"].mean()) if len(sel) else None, "cells": int(len(sel))}
     dl = out["maps"]["loose_s1"]["0.10"]["mean_dphi_moved"]
@@ -111,7 +111,7 @@ def _figures(a) -> None:
             grid = c.pivot_table(index="z", columns="x", values="dphi")
             pile = c.pivot_table(index="z", columns="x", values="phi")
             z = grid.where((pile > PHI_BULK).to_numpy())
-            im = ax.pcolormesh(grid.columns, grid.index, z, cmap="RdBu_r", vmin=-0.08, vmax=0.08,
+            im = ax.pcolormesh(grid.columns, grid.index, z, cmap="RdBu_r", vmin=-0.1, vmax=0.1,
                                shading="nearest")
             ax.set_title(f"{name.split('_')[0]}, t = {t:.2f} s", fontsize=9)
             ax.set_aspect("equal")
@@ -121,7 +121,7 @@ def _figures(a) -> None:
         ax.set_xlabel("x [m]")
     for ax in axes[:, 0]:
         ax.set_ylabel("z [m]")
-    fig.colorbar(im, ax=axes, shrink=0.8, label="φ − φ(t = 0)  (red: compaction, blue: dilation)")
+    fig.colorbar(im, ax=axes, shrink=0.8, label="φ − φ0 of the prepared column (red: compaction, blue: dilation)")
     DOCS_FIGURES.mkdir(parents=True, exist_ok=True)
     fig.savefig(FIGURE, dpi=110)
     print(f"study: wrote {FIGURE}")

@@ -331,7 +331,8 @@ def packing_range(scene: Scene, limits: Path = LOOSE_LIMITS) -> dict:
     return {"loosest_estimate": round(phi, 3), "extrapolated": outside,
             "basis": f"{limits.name} (make loose-packing): a = 1.5 column, "
                      "periodic slab 4 d, 2 mm grains, E = 5 MPa; about +-0.01",
-            "densest": "frictionless settling (packing: {state: dense}): about 0.62-0.64"}
+            "densest": "frictionless settling (packing: {state: dense}): about 0.65 (0.652 measured "
+                       "at a = 2, size spread 0.1, E = 5 MPa)"}
 
 
 # ---- the preparation ---------------------------------------------------------------------------
