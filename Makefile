@@ -57,7 +57,7 @@ loose-packing: setup
 dry-pair: setup
 	$(PY) -m studies.dry_pair --jobs $(JOBS)
 
-## Dry runout against grains across L0 (20, 28, 40) and slab thickness, Richardson limit (issue 15; docs/dem-resolution.md; about 70 min with JOBS=2)
+## Dry runout against grains across L0 (20, 28, 40) and slab thickness, Richardson limit (issue 15; docs/dem-resolution.md; about 85 min with JOBS=2, measured on a shared machine)
 dem-resolution: setup
 	$(PY) -m studies.dem_resolution --jobs $(JOBS)
 
