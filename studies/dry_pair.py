@@ -59,6 +59,12 @@ def _summaries() -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def _diameter() -> float:
+    from slumplab.batch import expand_batch
+    _, runs = expand_batch(BATCH)
+    return float(runs[MAPPED[0]]["grains"]["diameter"])
+
+
 def _change(name: str, d: float) -> pd.DataFrame:
     """phi - phi0 per cell and time (phi0: the prepared column's measured bulk fraction), with
     the cell's speed in units of sqrt(g d)."""
@@ -83,7 +89,7 @@ def _tables(a) -> None:
            "phi0_mean": df.groupby("packing")["phi0"].mean().to_dict(),
            "difference_loose_minus_dense": diff, "standard_error": se,
            "resolved": bool(abs(diff) > 2 * se), "maps": {}}
-    d = 0.002
+    d = _diameter()
     for name in MAPPED:
         f = _change(name, d)
         for t in sorted(f["t"].unique()):
@@ -101,7 +107,7 @@ def _tables(a) -> None:
 
 def _figures(a) -> None:
     import matplotlib.pyplot as plt
-    d = 0.002
+    d = _diameter()
     fig, axes = plt.subplots(len(MAPPED), len(TIMES), figsize=(11, 4.6), sharex=True, sharey=True)
     for i, name in enumerate(MAPPED):
         f = _change(name, d)

@@ -307,10 +307,12 @@ def packing_range(scene: Scene, limits: Path = LOOSE_LIMITS) -> dict:
         return {"loosest_estimate": None, "basis": f"{limits.name} missing: run make loose-packing"}
     with open(limits, newline="") as fh:
         every = [r for r in csv.DictReader(fh) if float(r.get("stiffness_factor", 1.0)) == 1.0]
-    rows = [r for r in every if int(float(r["release_stages"])) == RELEASE_STAGES]
-    at_once = [float(r["phi0"]) for r in every if int(float(r["release_stages"])) == 0]
-    ref = [float(r["phi0"]) for r in rows if r["case"] == "mu0.4_r0"]
-    num = [{k: float(r[k]) for k in ("friction", "rolling_friction", "aspect_ratio", "phi0")} for r in rows]
+    keys = ("friction", "rolling_friction", "aspect_ratio", "release_stages", "phi0")
+    every = [{k: float(r[k]) for k in keys} for r in every]
+    num = [r for r in every if r["release_stages"] == RELEASE_STAGES]
+    # the one-step release's shift: each at-once row against the default row of the same grains
+    same = lambda r, o: all(r[k] == o[k] for k in keys[:3])  # noqa: E731
+    shifts = [r["phi0"] - o["phi0"] for r in every if r["release_stages"] == 0 for o in num if same(r, o)]
     short = [r for r in num if r["aspect_ratio"] == 1.5]
     by_mu = sorted((r["friction"], r["phi0"]) for r in short if r["rolling_friction"] == 0)
     by_roll = sorted((r["rolling_friction"], r["phi0"]) for r in short if r["friction"] == 0.5)
@@ -322,8 +324,8 @@ def packing_range(scene: Scene, limits: Path = LOOSE_LIMITS) -> dict:
     phi = (interp(mu, by_mu) + interp(roll, by_roll) - interp(0.0, by_roll)
            + interp(a, by_a) - interp(1.5, by_a))
     stages = int(scene.data["fidelity"].get("release_stages", RELEASE_STAGES))
-    if stages == 0 and at_once and ref:      # the one-step release, measured at friction 0.4
-        phi += at_once[0] - ref[0]
+    if stages == 0 and shifts:              # the one-step release, measured at friction 0.4
+        phi += float(np.mean(shifts))
     outside = [name for name, x, pts in (("grains.friction", mu, by_mu),
                                          ("grains.rolling_friction", roll, by_roll),
                                          ("aspect ratio", a, by_a))
