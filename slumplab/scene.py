@@ -329,12 +329,14 @@ OPTIONAL = {"fidelity.allow_large": False, "continuum.inertial_density": "grain"
 
 #: The continuum engine's solver controls (optional ``fidelity`` keys, stored only when given, so
 #: that the grain engines' scenes keep their YAML): the viscosity floor in units of
-#: phi rho_s d sqrt(g d) (Lagree et al. 2011), the Courant numbers (all cells; interface cells,
-#: null = the same), the PIMPLE outer and PISO pressure correctors, the momentum predictor and
-#: the final p_rgh tolerance.  The defaults are the cheapest setting within 2 % of the reference
+#: phi rho_s d sqrt(g d) (Lagree et al. 2011), the Courant numbers (the granular cells; the
+#: interface cells and the ambient cells, null = the same), the largest time step (null = half
+#: the output interval), the PIMPLE outer and PISO pressure correctors, the momentum predictor
+#: and the final p_rgh tolerance.  The defaults are the cheapest setting within 2 % of the reference
 #: in runout and height (docs/accuracy-cost.md, ``make continuum-numerics``).
 CONTINUUM_FIDELITY: dict[str, Any] = {
     "eta_min_factor": 1.0, "courant_number": 0.5, "interface_courant_number": None,
+    "ambient_courant_number": None, "max_time_step": None,
     "outer_correctors": 3, "pressure_correctors": 6, "momentum_predictor": True,
     "pressure_tolerance": 1e-8, "pressure_coupling": "piso",
 }
@@ -691,6 +693,11 @@ def _check_engine_fidelity(d: dict) -> None:
     co = _num(f, "fidelity.courant_number", 0.01, 1.0, lo_open=False)
     if f["fidelity"]["interface_courant_number"] is not None:
         _num(f, "fidelity.interface_courant_number", 0.01, co, lo_open=False)
+    # the ambient's momentum is implicit and its alpha is below 0.01: no MULES bound of 1
+    if f["fidelity"]["ambient_courant_number"] is not None:
+        _num(f, "fidelity.ambient_courant_number", 0.01, 20.0, lo_open=False)
+    if f["fidelity"]["max_time_step"] is not None:
+        _num(f, "fidelity.max_time_step", 1e-7, 1.0)
     _num(f, "fidelity.outer_correctors", 1, 20, lo_open=False, integer=True)
     _num(f, "fidelity.pressure_correctors", 1, 20, lo_open=False, integer=True)
     if not isinstance(f["fidelity"]["momentum_predictor"], bool):

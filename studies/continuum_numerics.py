@@ -1,8 +1,8 @@
 """The continuum's numerical knobs against their cost (``make continuum-numerics``).
 
-    python -m studies.continuum_numerics [knobs] [cost] [figures] [tables]
+    python -m studies.continuum_numerics [knobs] [ambient] [cost] [figures] [tables]
 
-(default: all, in that order)
+(default: knobs, cost, figures, tables; ``ambient`` runs only when named)
 
 * ``knobs``: the continuum default scene (continuum_reference/scenes/default.yaml, 1 rank) at the
   reference numerics (Co 0.2, 3 outer x 6 pressure correctors, momentum predictor, p_rgh to 1e-8;
@@ -10,6 +10,10 @@
   each knob relaxed in turn (the ladder :data:`LADDER`) -> docs/data/continuum_numerics.csv:
   runout, height, duration, their errors against the reference, wall time, time steps, p_rgh
   iterations per step, and whether the run passes the 2 % criterion (docs/accuracy-cost.md).
+* ``ambient``: the ambient (air) Courant number and, with it, fewer pressure correctors and the
+  viscosity cap (:data:`AMBIENT_LADDER`), each against the reference and the default run again in
+  the same study run -> docs/data/continuum_ambient_courant.csv (criterion and predictions in
+  docs/accuracy-cost.md, written before these runs).
 * ``cost``: the scene's defaults (``fidelity.*`` of slumplab/scene.py) for the continuum and
   ``make run``'s DEM scene (dem_cases/scenes/default.yaml, 1 rank), one after the other in the
   same study run -> docs/data/continuum_cost.csv (core-seconds, runout, height).
@@ -37,6 +41,7 @@ OUT = RUNS / "continuum-numerics"
 SCENE = REPO / "continuum_reference" / "scenes" / "default.yaml"
 DEM_SCENE = REPO / "dem_cases" / "scenes" / "default.yaml"
 TABLE = DOCS_DATA / "continuum_numerics.csv"
+AMBIENT_TABLE = DOCS_DATA / "continuum_ambient_courant.csv"
 COST = DOCS_DATA / "continuum_cost.csv"
 #: the pre-registered criterion (docs/accuracy-cost.md): runout and height within 2 % of the reference
 TOLERANCE = 0.02
@@ -49,7 +54,8 @@ REFERENCE = {"courant_number": _R.max_courant, "interface_courant_number": _R.ma
              "pressure_coupling": _R.pressure_coupling,
              "eta_max_factor": DEFAULTS["fidelity"]["eta_max_factor"],
              "eta_min_factor": Rheology.eta_min_coeff,
-             "cells_across_length": DEFAULTS["fidelity"]["cells_across_length"]}
+             "cells_across_length": DEFAULTS["fidelity"]["cells_across_length"],
+             "ambient_courant_number": _R.max_ambient_courant, "max_time_step": _R.max_time_step}
 #: every knob one step finer than the reference: its own convergence
 FINER = {**REFERENCE, "courant_number": 0.1, "outer_correctors": 4, "pressure_correctors": 8,
          "pressure_tolerance": 1e-10}
@@ -103,6 +109,30 @@ LADDER: list[tuple[str, str, dict]] = [
 ]
 
 
+#: The ambient Courant number (pre-registered in docs/accuracy-cost.md before these runs):
+#: (run name, the fidelity keys changed from the reference).  The ambient rows cap the step at
+#: 2.5 ms, the step the air set in the default run once the pile was at rest: without it the
+#: step grew to 5 ms there and the run blew up (hand screening, stated in the doc).
+_D = {"courant_number": 0.5}
+_A = {**_D, "max_time_step": 0.0025}
+AMBIENT_LADDER: list[tuple[str, dict]] = [
+    ("reference", {}),
+    ("default", _D),
+    ("amb2", {**_A, "ambient_courant_number": 2.0}),
+    ("amb5", {**_A, "ambient_courant_number": 5.0}),
+    ("amb10", {**_A, "ambient_courant_number": 10.0}),
+    ("amb5_3x3", {**_A, "ambient_courant_number": 5.0, "pressure_correctors": 3}),
+    ("amb10_3x3", {**_A, "ambient_courant_number": 10.0, "pressure_correctors": 3}),
+    ("amb5_3x3_step5ms", {**_D, "ambient_courant_number": 5.0, "pressure_correctors": 3}),
+    ("amb5_3x3_cap1e2", {**_D, "ambient_courant_number": 5.0, "pressure_correctors": 3,
+                         "eta_max_factor": 100.0}),
+    ("amb10_3x3_cap1e2", {**_D, "ambient_courant_number": 10.0, "pressure_correctors": 3,
+                          "eta_max_factor": 100.0}),
+]
+#: each candidate's neighbour: the same run at twice the ambient Courant number
+AMBIENT_NEIGHBOUR = {"amb5": "amb10", "amb5_3x3": "amb10_3x3", "amb5_3x3_cap1e2": "amb10_3x3_cap1e2"}
+
+
 def scene_with(fidelity: dict, name: str) -> dict:
     """The continuum default scene with ``fidelity`` keys set."""
     sc = parse_yaml(SCENE.read_text())
@@ -119,11 +149,15 @@ def _solver_counts(folder: Path) -> dict:
     text = log.read_text(errors="replace")
     steps = len(re.findall(r"^Time = ", text, flags=re.M))
     its = [int(m) for m in re.findall(r"Solving for p_rgh.*No Iterations (\d+)", text)]
+    # boundedness of the explicit alpha advection, over the whole run
+    bounds = re.findall(r"Min\(alpha.granular\) = (\S+)\s+Max\(alpha.granular\) = (\S+)", text)
     # OpenFOAM's ExecutionTime is the process's CPU time: on a shared machine it measures the
     # cost far better than the wall time
     cpu = re.findall(r"^ExecutionTime = ([0-9.eE+-]+) s", text, flags=re.M)
     return {"time_steps": steps, "p_iterations_per_step": sum(its) / max(steps, 1),
-            "solver_cpu_s": float(cpu[-1]) if cpu else np.nan}
+            "solver_cpu_s": float(cpu[-1]) if cpu else np.nan,
+            "alpha_min": min((float(a) for a, _ in bounds), default=np.nan),
+            "alpha_max": max((float(b) for _, b in bounds), default=np.nan)}
 
 
 def run_one(sc: dict, folder: Path, redo: bool) -> dict:
@@ -178,6 +212,35 @@ def knobs(a) -> pd.DataFrame:
         TABLE.parent.mkdir(parents=True, exist_ok=True)
         d.to_csv(TABLE, index=False)
     print(f"wrote {TABLE}")
+    return d
+
+
+def ambient(a) -> pd.DataFrame:
+    """The ambient Courant ladder, with its own reference and default in the same study run
+    (runs/continuum-numerics/ambient/); the table is rewritten after every run."""
+    rows = []
+    for name, change in AMBIENT_LADDER:
+        if a.only and name not in a.only and name not in ("reference", "default"):
+            continue
+        fid = {**REFERENCE, **change}
+        folder = OUT / "ambient" / name
+        s = {**_NAN_ROW, **run_one(scene_with(fid, f"ambient-{name}"), folder, a.redo)}
+        status = s.get("failed", "finished")
+        rows.append({"run": name, **{k: fid[k] for k in REFERENCE}, "status": status,
+                     "runout": s["runout_normalized"], "height": s["final_height_normalized"],
+                     "duration_s": s["duration_s"], "wall_time_s": s["wall_time_s"],
+                     **_solver_counts(folder)})
+        print(f"  {name:18s} {status}: runout {s['runout_normalized']:.4f} height "
+              f"{s['final_height_normalized']:.4f} CPU {rows[-1]['solver_cpu_s']:.1f} s", flush=True)
+        d = _errors(pd.DataFrame(rows))
+        d["cpu_ratio_default"] = d["solver_cpu_s"] / d.loc[d.run == "default", "solver_cpu_s"].iloc[0] \
+            if (d.run == "default").any() else np.nan
+        ok = dict(zip(d.run, d.passes))
+        d["neighbour_passes"] = [ok.get(AMBIENT_NEIGHBOUR.get(r), np.nan) if r in AMBIENT_NEIGHBOUR
+                                 else np.nan for r in d.run]
+        AMBIENT_TABLE.parent.mkdir(parents=True, exist_ok=True)
+        d.to_csv(AMBIENT_TABLE, index=False)
+    print(f"wrote {AMBIENT_TABLE}")
     return d
 
 
@@ -280,17 +343,18 @@ def tables(a) -> None:
                   f"{r.height:.3f} | {r.core_s_ratio_dem_over_this:.1f} |")
 
 
-STAGES = {"knobs": knobs, "cost": cost, "figures": figures, "tables": tables}
+STAGES = {"knobs": knobs, "ambient": ambient, "cost": cost, "figures": figures, "tables": tables}
 
 
 def _options(p) -> None:
     p.add_argument("--redo", action="store_true", help="rerun finished run folders")
-    p.add_argument("--only", nargs="+", metavar="RUN", help="knobs: only these runs of the ladder "
-                   "(and the reference)")
+    p.add_argument("--only", nargs="+", metavar="RUN", help="knobs, ambient: only these runs of "
+                   "the ladder (and the reference; ambient: and the default)")
 
 
 def main(argv=None) -> int:
-    return run_stages(__doc__, STAGES, argv, add_arguments=_options)
+    return run_stages(__doc__, STAGES, argv, add_arguments=_options,
+                      default=("knobs", "cost", "figures", "tables"))
 
 
 if __name__ == "__main__":

@@ -1,11 +1,16 @@
-// slumpMuIFoam: adjust the time step to both maxCo (all cells) and
-// maxAlphaCo (interface cells); decrease at once, increase by at most 20 %
-// per step (as OpenFOAM's setDeltaT.H).  With maxAlphaCo = maxCo the step is
-// that of setDeltaT.H, since the interface cells are a subset of all cells.
+// slumpMuIFoam: adjust the time step to maxCo (granular cells), maxAmbientCo
+// (ambient cells) and maxAlphaCo (interface cells); decrease at once,
+// increase by at most 20 % per step (as OpenFOAM's setDeltaT.H).  With
+// maxAlphaCo = maxAmbientCo = maxCo the step is that of setDeltaT.H, since
+// the three sets of cells make up all cells.
 if (adjustTimeStep)
 {
     const scalar maxDeltaTFact =
-        min(maxCo/(CoNum + SMALL), maxAlphaCo/(alphaCoNum + SMALL));
+        min
+        (
+            min(maxCo/(granularCoNum + SMALL), maxAmbientCo/(ambientCoNum + SMALL)),
+            maxAlphaCo/(alphaCoNum + SMALL)
+        );
     const scalar deltaTFact =
         min(min(maxDeltaTFact, 1.0 + 0.1*maxDeltaTFact), 1.2);
 

@@ -74,6 +74,7 @@ int main(int argc, char *argv[])
         #include "readTimeControls.H"
         #include "CourantNo.H"
         #include "interfaceCourantNo.H"
+        #include "phaseCourantNo.H"
         #include "setDeltaTInterface.H"
 
         ++runTime;

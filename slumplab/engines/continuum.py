@@ -54,6 +54,12 @@ class Numerics:
     max_alpha_courant : float or None
         Largest Courant number in the interface cells (``maxAlphaCo``; None: ``max_courant``).
         The MULES advection is explicit: it must stay at or below 1.
+    max_ambient_courant : float or None
+        Largest Courant number in the ambient cells, alpha < 0.01 (``maxAmbientCo``; None:
+        ``max_courant``, as over all cells).  The air is driven to several times the grains'
+        speed, and its inertia is below 0.1 % of theirs (docs/accuracy-cost.md).
+    max_time_step : float or None
+        Largest time step [s] (``maxDeltaT``; None: half the output interval).
     outer_correctors : int
         PIMPLE outer correctors: the mu(I) viscosity is updated in each.
     pressure_correctors : int
@@ -69,6 +75,8 @@ class Numerics:
 
     max_courant: float = 0.2
     max_alpha_courant: float | None = None
+    max_ambient_courant: float | None = None
+    max_time_step: float | None = None
     outer_correctors: int = 3
     pressure_correctors: int = 6
     momentum_predictor: bool = True
@@ -79,13 +87,18 @@ class Numerics:
     def from_fidelity(cls, fid: dict) -> "Numerics":
         """The scene's ``fidelity`` keys of the continuum engine."""
         return cls(max_courant=float(fid["courant_number"]),
-                   max_alpha_courant=(None if fid["interface_courant_number"] is None
-                                      else float(fid["interface_courant_number"])),
+                   max_alpha_courant=_optional_float(fid["interface_courant_number"]),
+                   max_ambient_courant=_optional_float(fid["ambient_courant_number"]),
+                   max_time_step=_optional_float(fid["max_time_step"]),
                    outer_correctors=int(fid["outer_correctors"]),
                    pressure_correctors=int(fid["pressure_correctors"]),
                    momentum_predictor=bool(fid["momentum_predictor"]),
                    pressure_tolerance=float(fid["pressure_tolerance"]),
                    pressure_coupling=str(fid["pressure_coupling"]))
+
+
+def _optional_float(v) -> float | None:
+    return None if v is None else float(v)
 
 
 #: The reference numerics of the accuracy-cost study (Co 0.2, 3 outer x 6 pressure correctors,
@@ -187,6 +200,8 @@ def _common_system(case: Path, end_time: float, write_interval: float, max_dt: f
         "timeFormat": "general", "timePrecision": 8, "runTimeModifiable": False,
         "adjustTimeStep": "yes", "maxCo": _sig(num.max_courant, 6),
         **({} if num.max_alpha_courant is None else {"maxAlphaCo": _sig(num.max_alpha_courant, 6)}),
+        **({} if num.max_ambient_courant is None
+           else {"maxAmbientCo": _sig(num.max_ambient_courant, 6)}),
         "maxDeltaT": _sig(max_dt, 6)})
     of.write_foam_file(case / "system" / "fvSchemes", "dictionary", "fvSchemes", {
         "ddtSchemes": {"default": "Euler"}, "gradSchemes": {"default": "Gauss linear"},
@@ -317,7 +332,9 @@ def write_collapse_case(case: str | Path, rh: Rheology, L0: float, H0: float, Lx
                           "        fieldValues ( volScalarFieldValue alpha.granular 1 );\n    }\n)")})
     _gravity(case, (0.0, 0.0, -G), nz * dx)
     _granular_properties(case, rh, fluid)
-    _common_system(case, end_time, write_interval, max_dt=write_interval / 2, num=numerics)
+    _common_system(case, end_time, write_interval, num=numerics,
+                   max_dt=write_interval / 2 if numerics.max_time_step is None
+                   else min(numerics.max_time_step, write_interval / 2))
     return case
 
 
