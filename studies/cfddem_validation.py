@@ -13,7 +13,7 @@ Cases (docs/validation-cfddem.md):
    (1954), U = U_i eps^n, n = 4.65 at low Re, exponent within 10 % (Di Felice at phi = 0.05-0.2;
    Gidaspow at phi = 0.03-0.15, its Wen-Yu branch: below eps = 0.8 it switches to Ergun).
 
-    python -m studies.cfddem_validation [ladder] [figures] [accuracy] [submerged] [permeability] [--quick] [--runs RUN ...]
+    python -m studies.cfddem_validation [ladder] [figures] [accuracy] [submerged] [permeability] [settling] [--quick] [--runs RUN ...]
 
 (default: ``ladder``)
 
@@ -29,6 +29,9 @@ Cases (docs/validation-cfddem.md):
   ``docs/figures/cfddem_submerged_collapse.png``
 * ``permeability``: fixed beds at phi = 0.50-0.62 in Stokes flow, each drag law against
   Carman-Kozeny and Ergun -> ``docs/data/cfddem_bed_permeability.csv``
+* ``settling``: hindered settling of suspensions at phi = 0.2-0.5, each drag law against
+  Richardson-Zaki -> ``docs/data/cfddem_dense_settling.csv`` and
+  ``docs/figures/cfddem_dense_settling.png``
 
 The cases are written afresh under ``runs/cfddem_validation/``.  Needs the solver (``make solvers``).
 """
@@ -204,6 +207,71 @@ def hindered_settling(name: str, phi: float, drag: str, d: float = 1e-3, rho_s: 
     return {"case": f"hindered_{name}", "phi": phi_mid, "phi_set": phi, "velocity": v,
             "stokes_velocity": ut, "drag_model": drag, "n_grains": n_grains, "wall_time_s": wall,
             "reynolds_stokes": rho_f * ut * d / mu}
+
+
+def bcc_suspension(phi: float, d: float, width_d: float, height_d: float,
+                   rng: np.random.Generator) -> tuple[np.ndarray, tuple[float, float, float]]:
+    """Grains of a bcc lattice spaced for ``phi``, each moved at random by up to a quarter of the
+    gap between neighbours (no overlaps), filling a box of about ``width_d`` d square and
+    ``height_d`` d high whose sides are whole lattice cubes (so that x and y can be periodic).
+    Random sequential addition jams near phi 0.38; the lattice reaches 0.68."""
+    a = d * (math.pi / (3.0 * phi)) ** (1.0 / 3.0)
+    gap = a * math.sqrt(3.0) / 2.0 - d
+    if gap < 0.02 * d:
+        raise ValueError(f"bcc_suspension: phi = {phi} is too dense for a bcc lattice with gaps")
+    k, m = max(2, round(width_d * d / a)), max(2, round(height_d * d / a))
+    L = (k * a, k * a, m * a)
+    corners = lattice_grains((0, 0, 0), L, d, a)
+    centres = corners.copy()
+    centres[:, :3] += a / 2
+    grains = np.vstack([corners, centres])
+    grains[:, :3] += 0.5 * gap * (rng.random((len(grains), 3)) - 0.5)
+    return grains, L
+
+
+#: dense hindered settling: the solid fractions (docs/validation-cfddem.md)
+SETTLING_PHI = (0.2, 0.3, 0.4, 0.5)
+#: Richardson & Zaki 1954's exponent for Re_t < 0.2
+RZ_EXPONENT = 4.65
+
+
+def dense_settling(name: str, phi: float, drag: str, d: float = 1e-3, rho_s: float = 2500.0,
+                   rho_f: float = 1000.0, mu: float = 0.1, log=print) -> dict:
+    """A suspension on a jittered bcc lattice settling between a floor and a lid (periodic in x
+    and y), cells of about 3 d, smoothing 2.5 d: the mean settling speed of the grains in the
+    central 30 % of the height (as :func:`hindered_settling`)."""
+    rng = np.random.default_rng(int(phi * 1000) + 7)
+    grains, L = bcc_suspension(phi, d, 12.0, 48.0, rng)
+    n = tuple(max(1, int(round(x / (3.0 * d)))) for x in L)
+    ut = stokes_settling_speed(d, rho_s, rho_f, mu)
+    tau = rho_s * d * d / (18 * mu)
+    dt_dem = 4e-5
+    spec = CaseSpec(lo=(0, 0, 0), hi=L, cells=n, grains=grains, density=rho_s, rho_f=rho_f,
+                    nu_f=mu / rho_f, patches=dict(PERIODIC_XY), dt_dem=dt_dem,
+                    coupling_interval=25, end_time=0.3, smoothing_length=2.5 * d, drag=drag,
+                    young_modulus=5e5, dump_interval=0.01)
+    case = write_case(_fresh(WORK / name), spec)
+    wall = run_case(case, nprocs=1)
+    vs, phis = [], []
+    for f in dump_files(case / "post"):
+        fr = read_frame(f)
+        if fr.step * dt_dem < max(0.1, 20 * tau):
+            continue
+        df = fr.data
+        mid = (df["z"] > 0.3 * L[2]) & (df["z"] < 0.6 * L[2])
+        vs.append(-float(df.loc[mid, "vz"].mean()))
+        phis.append(float(mid.sum() * math.pi / 6 * d**3 / (L[0] * L[1] * 0.3 * L[2])))
+    v, phi_mid = float(np.mean(vs)), float(np.mean(phis))
+    eps = 1.0 - phi_mid
+    rz = ut * eps**RZ_EXPONENT
+    ck = ut * eps**3 / (10.0 * phi_mid)       # Carman-Kozeny's bed resistance, as a settling speed
+    log(f"  {name}: phi {phi_mid:.4f} (set {phi:.2f}), U/U_Stokes {v / ut:.4f}, over RZ "
+        f"{v / rz:.3f}, over CK {v / ck:.3f}, {len(grains)} grains, wall {wall:.0f} s")
+    return {"phi_set": phi, "phi": phi_mid, "drag": drag, "velocity_m_s": v,
+            "stokes_velocity_m_s": ut, "over_stokes": v / ut, "richardson_zaki_m_s": rz,
+            "over_richardson_zaki": v / rz, "carman_kozeny_m_s": ck, "over_carman_kozeny": v / ck,
+            "drift_m_s": float(np.std(vs)), "n_grains": int(len(grains)),
+            "reynolds_stokes": rho_f * ut * d / mu, "wall_time_s": wall}
 
 
 def richardson_zaki_fit(points: list[dict]) -> tuple[float, float]:
@@ -500,8 +568,71 @@ def permeability(args: argparse.Namespace) -> None:
     print(f"cfddem_validation: wrote {_rel(out)}")
 
 
+def settling(args: argparse.Namespace) -> None:
+    """Hindered settling at phi 0.2-0.5 for each drag law against Richardson-Zaki (criteria
+    S1-S4 of docs/validation-cfddem.md) -> docs/data/cfddem_dense_settling.csv and a figure."""
+    import pandas as pd
+    from analysis._figures import save_figure
+    from studies._study import DOCS_DATA
+    rows = []
+    out = DOCS_DATA / "cfddem_dense_settling.csv"
+    DOCS_DATA.mkdir(parents=True, exist_ok=True)
+    for drag in ("DiFelice", "Gidaspow", "Beetstra"):
+        for phi in SETTLING_PHI:
+            rows.append(dense_settling(f"settle_phi{phi:.2f}_{drag}", phi, drag))
+            pd.DataFrame(rows).to_csv(out, index=False, float_format="%.5g")
+    df = pd.DataFrame(rows)
+    off = df.groupby("drag")["over_richardson_zaki"].apply(lambda x: float(np.mean(np.abs(x - 1))))
+    ladder_dif = _ladder_point("hindered_DiFelice_phi0.20")
+    dif02 = df[(df.drag == "DiFelice") & (df.phi_set == 0.2)].iloc[0]
+    beet = df[(df.drag == "Beetstra") & (df.phi_set >= 0.3)]["over_richardson_zaki"]
+    checks = {
+        "S1_lattice_matches_random_DiFelice_phi0.2": (
+            None if ladder_dif is None else bool(abs(dif02.velocity_m_s / ladder_dif - 1) <= 0.05)),
+        "S1_ratio": None if ladder_dif is None else float(dif02.velocity_m_s / ladder_dif),
+        "S2_difelice_closest_to_rz_within_15pc": bool(
+            off.idxmin() == "DiFelice"
+            and (df[df.drag == "DiFelice"]["over_richardson_zaki"] - 1).abs().max() <= 0.15),
+        "S3_beetstra_0.55_0.80_of_rz": bool(beet.between(0.55, 0.80).all()),
+        "closest_to_richardson_zaki": off.idxmin(), "mean_abs_deviation_from_rz": off.to_dict()}
+    print(df[["drag", "phi_set", "phi", "over_stokes", "over_richardson_zaki",
+              "over_carman_kozeny", "n_grains", "wall_time_s"]].to_string(index=False))
+    print(json.dumps(checks, indent=2))
+    (DOCS_DATA / "cfddem_dense_settling_checks.json").write_text(json.dumps(checks, indent=2) + "\n")
+
+    def draw():
+        import matplotlib.pyplot as plt
+        fig, ax = plt.subplots(figsize=(6, 4.5))
+        eps = np.linspace(0.48, 0.82, 50)
+        ax.plot(eps, eps**RZ_EXPONENT, "k-", label=f"Richardson-Zaki, n = {RZ_EXPONENT}")
+        ax.plot(eps, eps**3 / (10 * (1 - eps)), "k--", label="Carman-Kozeny bed, eps^3 / (10 phi)")
+        for drag, g in df.groupby("drag"):
+            ax.plot(1 - g.phi, g.over_stokes, "o", label=f"CFD-DEM, {drag}")
+        ax.set_yscale("log")
+        ax.set_xlabel("void fraction eps")
+        ax.set_ylabel("settling speed / Stokes speed")
+        ax.set_title("Hindered settling, Re_t = 0.08: drag laws against Richardson-Zaki")
+        ax.legend(fontsize=7)
+        return fig
+
+    print("cfddem_validation: wrote", _rel(out), _rel(save_figure(draw, DOCS_FIGURES / "cfddem_dense_settling.png")))
+
+
+def _ladder_point(case: str) -> float | None:
+    """A hindered-settling point's velocity from the committed ladder (validation.json), if any."""
+    path = REPO / "cfddem_cases" / "validation" / "validation.json"
+    if not path.is_file():
+        return None
+    data = json.loads(path.read_text())
+    for r in (data.get("records", []) if isinstance(data, dict) else data):
+        for p in r.get("points", []) or []:
+            if p.get("case") == case:
+                return float(p["velocity"])
+    return None
+
+
 STAGES = {"ladder": ladder, "figures": figures, "accuracy": accuracy, "submerged": submerged,
-          "permeability": permeability}
+          "permeability": permeability, "settling": settling}
 
 
 def _arguments(p: argparse.ArgumentParser) -> None:

@@ -308,9 +308,19 @@ def sweep(args: argparse.Namespace) -> None:
             row[f"{q.replace('_s', '')}_ratio"] = row[kc] / row[kd]
         rows.append(row)
         print(row, flush=True)
-        DOCS_DATA.mkdir(parents=True, exist_ok=True)
-        pd.DataFrame(rows).to_csv(DOCS_DATA / "continuum_vs_dem_sweep.csv", index=False,
-                                  float_format="%.4g")
+        _write_sweep(rows)
+
+
+def _write_sweep(rows: list[dict]) -> None:
+    """The sweep table with ``rows`` replacing the committed rows of the same aspect ratios (a
+    run of some aspect ratios keeps the others' rows, measured in earlier study runs)."""
+    out = DOCS_DATA / "continuum_vs_dem_sweep.csv"
+    new = pd.DataFrame(rows)
+    if out.is_file():
+        old = pd.read_csv(out)
+        new = pd.concat([old[~old.aspect_ratio.isin(new.aspect_ratio)], new], ignore_index=True)
+    DOCS_DATA.mkdir(parents=True, exist_ok=True)
+    new.sort_values("aspect_ratio").to_csv(out, index=False, float_format="%.4g")
 
 
 # ---- DEM scatter -----------------------------------------------------------------------------------

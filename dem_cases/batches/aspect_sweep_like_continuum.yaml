@@ -7,4 +7,10 @@
 name: dem-like-continuum
 base: ../scenes/default.yaml
 sweep:
-  aspect_ratio: [0.5, 1, 4, 6, 8]
+  aspect_ratio: [0.5, 1, 4, 6]
+# a = 8: the 0.32 m column cannot be prepared at phi0 = 0.6 (its loosest packing is 0.611, the
+# weight on soft contacts; docs/dry-packing.md), so it is prepared as loose as it goes and the
+# continuum takes the phi0 it measures, as for every other point (a difference of about 0.01 in
+# phi0 from the other points, stated where it is reported)
+cases:
+  a_8: {aspect_ratio: 8, packing: {state: loose}}

@@ -236,6 +236,29 @@ def test_tiny_collapse_on_two_ranks_matches_serial(solver, tmp_path):
         assert out[2][key] == pytest.approx(out[1][key], rel=1e-3)
 
 
+def test_ambient_courant_number_leaves_the_pile_alone(solver, tmp_path):
+    """The air's Courant limit (``fidelity.ambient_courant_number``): equal to the Courant number
+    it is the old step exactly; at 10x it takes fewer steps and moves the runout and height by
+    under 1 % (the air's inertia is 8e-4 of the grains'; every stable change of the numerics
+    moved the default scene's runout by at most 0.02 %, docs/accuracy-cost.md)."""
+    raw = _tiny_scene()
+    raw["run"] = {"end_time": 0.3, "output_interval": 0.02}
+    runs = {}
+    for name, fid in (("all", {}), ("same", {"ambient_courant_number": 0.5}),
+                      ("air10", {"ambient_courant_number": 5.0, "max_time_step": 0.005})):
+        raw["fidelity"] = {"cells_across_length": 8, **fid}
+        s = run_scene(scene_from_dict(raw), tmp_path / name, log=lambda *_: None)
+        log = (tmp_path / name / "case" / "log.slumpMuIFoam").read_text()
+        runs[name] = (s, len(re.findall(r"^Time = ", log, re.M)))
+    ctrl = (tmp_path / "same" / "case" / "system" / "controlDict").read_text()
+    assert re.search(r"maxAmbientCo\s+0.5;", ctrl)
+    for key in ("runout_m", "final_height_m"):
+        assert runs["same"][0][key] == runs["all"][0][key]
+        assert runs["air10"][0][key] == pytest.approx(runs["all"][0][key], rel=0.01)
+    assert runs["same"][1] == runs["all"][1]
+    assert runs["air10"][1] < runs["all"][1]
+
+
 def test_collapse_without_regularisation_stays_finite(solver, tmp_path):
     """Plain mu(I), no cap: the tiny collapse runs to the end, finite, with its volume.
 
