@@ -333,10 +333,12 @@ OPTIONAL = {"fidelity.allow_large": False, "continuum.inertial_density": "grain"
 #: interface cells and the ambient cells, null = the same), the largest time step (null = half
 #: the output interval), the PIMPLE outer and PISO pressure correctors, the momentum predictor
 #: and the final p_rgh tolerance.  The defaults are the cheapest setting within 2 % of the reference
-#: in runout and height (docs/accuracy-cost.md, ``make continuum-numerics``).
+#: in runout and height (docs/accuracy-cost.md, ``make continuum-numerics``; the ambient Courant
+#: number and the step cap by the rule of its ``ambient`` stage, a saving of 4 % that the run-to-run
+#: noise does not resolve).
 CONTINUUM_FIDELITY: dict[str, Any] = {
     "eta_min_factor": 1.0, "courant_number": 0.5, "interface_courant_number": None,
-    "ambient_courant_number": None, "max_time_step": None,
+    "ambient_courant_number": 5.0, "max_time_step": 0.0025,
     "outer_correctors": 3, "pressure_correctors": 6, "momentum_predictor": True,
     "pressure_tolerance": 1e-8, "pressure_coupling": "piso",
 }

@@ -224,8 +224,10 @@ def bcc_suspension(phi: float, d: float, width_d: float, height_d: float,
     corners = lattice_grains((0, 0, 0), L, d, a)
     centres = corners.copy()
     centres[:, :3] += a / 2
+    centres = centres[centres[:, 2] + a / 2 < L[2]]          # the last layer would touch the lid
     grains = np.vstack([corners, centres])
     grains[:, :3] += 0.5 * gap * (rng.random((len(grains), 3)) - 0.5)
+    grains[:, :2] %= L[0]                                     # x and y are periodic
     return grains, L
 
 
@@ -245,10 +247,13 @@ def dense_settling(name: str, phi: float, drag: str, d: float = 1e-3, rho_s: flo
     n = tuple(max(1, int(round(x / (3.0 * d)))) for x in L)
     ut = stokes_settling_speed(d, rho_s, rho_f, mu)
     tau = rho_s * d * d / (18 * mu)
-    dt_dem = 4e-5
+    # the drag is held over a coupling interval: in a dense suspension it relaxes a grain's slip
+    # in tau / F(phi), about 0.1 ms at phi 0.5, so the interval is 20 us (the ladder's 1 ms lost
+    # grains at phi 0.4: docs/validation-cfddem.md)
+    dt_dem = 1e-5
     spec = CaseSpec(lo=(0, 0, 0), hi=L, cells=n, grains=grains, density=rho_s, rho_f=rho_f,
                     nu_f=mu / rho_f, patches=dict(PERIODIC_XY), dt_dem=dt_dem,
-                    coupling_interval=25, end_time=0.3, smoothing_length=2.5 * d, drag=drag,
+                    coupling_interval=2, end_time=0.2, smoothing_length=2.5 * d, drag=drag,
                     young_modulus=5e5, dump_interval=0.01)
     case = write_case(_fresh(WORK / name), spec)
     wall = run_case(case, nprocs=1)

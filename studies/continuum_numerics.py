@@ -300,6 +300,14 @@ def figures(a) -> None:
             for _, r in bad.iterrows():
                 ax.annotate(r["run"], (r["solver_cpu_s"], 50.0), fontsize=6, rotation=60,
                             xytext=(2, 3), textcoords="offset points")
+            if AMBIENT_TABLE.is_file():      # the ambient stage: its own reference, same run
+                amb = pd.read_csv(AMBIENT_TABLE)
+                amb = amb[(amb.status == "finished") & (amb.run != "reference")]
+                ax.plot(amb["solver_cpu_s"], 100 * amb[k].abs().clip(lower=1e-4), "s", mfc="none",
+                        color="k", label="ambient stage (2026-12-21, own reference)")
+                for _, r in amb.iterrows():
+                    ax.annotate(r["run"], (r["solver_cpu_s"], 100 * max(abs(r[k]), 1e-4)),
+                                fontsize=6, xytext=(3, -7), textcoords="offset points")
             ax.axhline(100 * TOLERANCE, color="k", ls="--", lw=0.8)
             ax.set_xscale("log")
             ax.set_yscale("log")
@@ -334,6 +342,21 @@ def tables(a) -> None:
               f"{res} | {r.duration_s:.3f} | {r.solver_cpu_s:.1f} | "
               f"{r.cpu_ratio:.3f} | {r.wall_time_s:.1f} | "
               f"{r.time_steps:.0f} | {r.p_iterations_per_step:.0f} | {'yes' if r.passes else 'no'} |")
+    if AMBIENT_TABLE.is_file():
+        m = pd.read_csv(AMBIENT_TABLE)
+        print("\n| run | Co / ambient | outer × corr | cap | step cap [ms] | runout | err | H∞/L0 | err | "
+              "CPU [s] | CPU / default | steps | p its/step | α min / max | ≤ 2 % |")
+        print("|" + "---|" * 15)
+        for _, r in m.iterrows():
+            amb = "—" if pd.isna(r.ambient_courant_number) else f"{r.ambient_courant_number:g}"
+            step = "—" if pd.isna(r.max_time_step) else f"{1e3 * r.max_time_step:g}"
+            res = (f"{r.runout:.4f} | {100 * r.runout_error:+.2f} % | {r.height:.4f} | "
+                   f"{100 * r.height_error:+.2f} %") if r.status == "finished" else f"{r.status} | — | — | —"
+            print(f"| {r.run} | {r.courant_number:g} / {amb} | {r.outer_correctors} × "
+                  f"{r.pressure_correctors} | {r.eta_max_factor:g} | {step} | {res} | "
+                  f"{r.solver_cpu_s:.1f} | {r.cpu_ratio_default:.3f} | {r.time_steps:.0f} | "
+                  f"{r.p_iterations_per_step:.0f} | {r.alpha_min:.3f} / {r.alpha_max:.3f} | "
+                  f"{'yes' if r.passes else 'no'} |")
     if COST.is_file():
         c = pd.read_csv(COST)
         print("\n| engine | ranks | wall [s] | core-s | runout | H∞/L0 | DEM core-s / this |")

@@ -237,14 +237,15 @@ def test_tiny_collapse_on_two_ranks_matches_serial(solver, tmp_path):
 
 
 def test_ambient_courant_number_leaves_the_pile_alone(solver, tmp_path):
-    """The air's Courant limit (``fidelity.ambient_courant_number``): equal to the Courant number
-    it is the old step exactly; at 10x it takes fewer steps and moves the runout and height by
+    """The air's Courant limit (``fidelity.ambient_courant_number``): null or equal to the Courant
+    number it is the old step exactly; at 10x it takes fewer steps and moves the runout and height by
     under 1 % (the air's inertia is 8e-4 of the grains'; every stable change of the numerics
     moved the default scene's runout by at most 0.02 %, docs/accuracy-cost.md)."""
     raw = _tiny_scene()
     raw["run"] = {"end_time": 0.3, "output_interval": 0.02}
     runs = {}
-    for name, fid in (("all", {}), ("same", {"ambient_courant_number": 0.5}),
+    for name, fid in (("all", {"ambient_courant_number": None, "max_time_step": None}),
+                      ("same", {"ambient_courant_number": 0.5, "max_time_step": None}),
                       ("air10", {"ambient_courant_number": 5.0, "max_time_step": 0.005})):
         raw["fidelity"] = {"cells_across_length": 8, **fid}
         s = run_scene(scene_from_dict(raw), tmp_path / name, log=lambda *_: None)
