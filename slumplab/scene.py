@@ -334,11 +334,10 @@ OPTIONAL = {"fidelity.allow_large": False, "continuum.inertial_density": "grain"
 #: the output interval), the PIMPLE outer and PISO pressure correctors, the momentum predictor
 #: and the final p_rgh tolerance.  The defaults are the cheapest setting within 2 % of the reference
 #: in runout and height (docs/accuracy-cost.md, ``make continuum-numerics``; the ambient Courant
-#: number and the step cap by the rule of its ``ambient`` stage, a saving of 4 % that the run-to-run
-#: noise does not resolve).
+#: number and the step cap stay null, against the rule of its ``ambient`` stage, as said there).
 CONTINUUM_FIDELITY: dict[str, Any] = {
     "eta_min_factor": 1.0, "courant_number": 0.5, "interface_courant_number": None,
-    "ambient_courant_number": 5.0, "max_time_step": 0.0025,
+    "ambient_courant_number": None, "max_time_step": None,
     "outer_correctors": 3, "pressure_correctors": 6, "momentum_predictor": True,
     "pressure_tolerance": 1e-8, "pressure_coupling": "piso",
 }
@@ -695,9 +694,10 @@ def _check_engine_fidelity(d: dict) -> None:
     co = _num(f, "fidelity.courant_number", 0.01, 1.0, lo_open=False)
     if f["fidelity"]["interface_courant_number"] is not None:
         _num(f, "fidelity.interface_courant_number", 0.01, co, lo_open=False)
-    # the ambient's momentum is implicit and its alpha is below 0.01: no MULES bound of 1
+    # MULES applies the upwind flux in full wherever alpha > 0, the ambient's few-percent cells
+    # too: above 1 they would go negative
     if f["fidelity"]["ambient_courant_number"] is not None:
-        _num(f, "fidelity.ambient_courant_number", 0.01, 20.0, lo_open=False)
+        _num(f, "fidelity.ambient_courant_number", 0.01, 1.0, lo_open=False)
     if f["fidelity"]["max_time_step"] is not None:
         _num(f, "fidelity.max_time_step", 1e-7, 1.0)
     _num(f, "fidelity.outer_correctors", 1, 20, lo_open=False, integer=True)

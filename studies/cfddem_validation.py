@@ -40,6 +40,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import re
 import shutil
 import time
 from pathlib import Path
@@ -238,25 +239,36 @@ RZ_EXPONENT = 4.65
 
 
 def dense_settling(name: str, phi: float, drag: str, d: float = 1e-3, rho_s: float = 2500.0,
-                   rho_f: float = 1000.0, mu: float = 0.1, log=print) -> dict:
+                   rho_f: float = 1000.0, mu: float = 0.1, reuse: bool = False, log=print) -> dict:
     """A suspension on a jittered bcc lattice settling between a floor and a lid (periodic in x
-    and y), cells of about 3 d, smoothing 2.5 d: the mean settling speed of the grains in the
-    central 30 % of the height (as :func:`hindered_settling`)."""
+    and y), cells of about 3 d, smoothing 2.5 d: the mean settling speed of the grains between
+    0.3 and 0.6 of the height (as :func:`hindered_settling`), against Richardson-Zaki at the
+    lattice's phi (the suspension there keeps its initial phi until the sediment or the clear
+    layer arrives; a slab count of grain centres is biased by the lattice's layers by about
+    1 %).  ``reuse``: measure a finished case folder again instead of rerunning it."""
     rng = np.random.default_rng(int(phi * 1000) + 7)
     grains, L = bcc_suspension(phi, d, 12.0, 48.0, rng)
+    phi_lattice = len(grains) * math.pi / 6 * d**3 / (L[0] * L[1] * L[2])
     n = tuple(max(1, int(round(x / (3.0 * d)))) for x in L)
     ut = stokes_settling_speed(d, rho_s, rho_f, mu)
     tau = rho_s * d * d / (18 * mu)
     # the drag is held over a coupling interval: in a dense suspension it relaxes a grain's slip
     # in tau / F(phi), about 0.1 ms at phi 0.5, so the interval is 20 us (the ladder's 1 ms lost
-    # grains at phi 0.4: docs/validation-cfddem.md)
-    dt_dem = 1e-5
+    # grains at phi 0.4, docs/validation-cfddem.md)
+    dt_dem, end_time = 1e-5, 0.2
     spec = CaseSpec(lo=(0, 0, 0), hi=L, cells=n, grains=grains, density=rho_s, rho_f=rho_f,
                     nu_f=mu / rho_f, patches=dict(PERIODIC_XY), dt_dem=dt_dem,
-                    coupling_interval=2, end_time=0.2, smoothing_length=2.5 * d, drag=drag,
+                    coupling_interval=2, end_time=end_time, smoothing_length=2.5 * d, drag=drag,
                     young_modulus=5e5, dump_interval=0.01)
-    case = write_case(_fresh(WORK / name), spec)
-    wall = run_case(case, nprocs=1)
+    case = WORK / name
+    last = dump_files(case / "post")[-1:] if (case / "post").is_dir() else []
+    if reuse and last and round(read_frame(last[0]).step * dt_dem, 6) >= end_time:
+        log_text = (case / "log.solver").read_text() if (case / "log.solver").is_file() else ""
+        clock = re.findall(r"ClockTime = ([0-9.]+) s", log_text)
+        wall = float(clock[-1]) if clock else float("nan")
+    else:
+        case = write_case(_fresh(case), spec)
+        wall = run_case(case, nprocs=1)
     vs, phis = [], []
     for f in dump_files(case / "post"):
         fr = read_frame(f)
@@ -264,18 +276,22 @@ def dense_settling(name: str, phi: float, drag: str, d: float = 1e-3, rho_s: flo
             continue
         df = fr.data
         mid = (df["z"] > 0.3 * L[2]) & (df["z"] < 0.6 * L[2])
+        if len(df) != len(grains):
+            raise RuntimeError(f"dense_settling {name}: {len(grains) - len(df)} grains lost")
         vs.append(-float(df.loc[mid, "vz"].mean()))
         phis.append(float(mid.sum() * math.pi / 6 * d**3 / (L[0] * L[1] * 0.3 * L[2])))
     v, phi_mid = float(np.mean(vs)), float(np.mean(phis))
-    eps = 1.0 - phi_mid
+    if not (vs and np.isfinite(v)):
+        raise RuntimeError(f"dense_settling {name}: no finite settling speed")
+    eps = 1.0 - phi_lattice
     rz = ut * eps**RZ_EXPONENT
     ck = ut * eps**3 / (10.0 * phi_mid)       # Carman-Kozeny's bed resistance, as a settling speed
-    log(f"  {name}: phi {phi_mid:.4f} (set {phi:.2f}), U/U_Stokes {v / ut:.4f}, over RZ "
-        f"{v / rz:.3f}, over CK {v / ck:.3f}, {len(grains)} grains, wall {wall:.0f} s")
-    return {"phi_set": phi, "phi": phi_mid, "drag": drag, "velocity_m_s": v,
+    log(f"  {name}: phi {phi_lattice:.4f} (set {phi:.2f}, slab count {phi_mid:.4f}), U/U_Stokes "
+        f"{v / ut:.4f}, over RZ {v / rz:.3f}, over CK {v / ck:.3f}, {len(grains)} grains, wall {wall:.0f} s")
+    return {"phi_set": phi, "phi": phi_lattice, "phi_slab": phi_mid, "drag": drag, "velocity_m_s": v,
             "stokes_velocity_m_s": ut, "over_stokes": v / ut, "richardson_zaki_m_s": rz,
             "over_richardson_zaki": v / rz, "carman_kozeny_m_s": ck, "over_carman_kozeny": v / ck,
-            "drift_m_s": float(np.std(vs)), "n_grains": int(len(grains)),
+            "frame_std_m_s": float(np.std(vs)), "n_grains": int(len(grains)),
             "reynolds_stokes": rho_f * ut * d / mu, "wall_time_s": wall}
 
 
@@ -584,17 +600,21 @@ def settling(args: argparse.Namespace) -> None:
     DOCS_DATA.mkdir(parents=True, exist_ok=True)
     for drag in ("DiFelice", "Gidaspow", "Beetstra"):
         for phi in SETTLING_PHI:
-            rows.append(dense_settling(f"settle_phi{phi:.2f}_{drag}", phi, drag))
+            rows.append(dense_settling(f"settle_phi{phi:.2f}_{drag}", phi, drag, reuse=args.reuse))
             pd.DataFrame(rows).to_csv(out, index=False, float_format="%.5g")
     df = pd.DataFrame(rows)
     off = df.groupby("drag")["over_richardson_zaki"].apply(lambda x: float(np.mean(np.abs(x - 1))))
-    ladder_dif = _ladder_point("hindered_DiFelice_phi0.20")
+    ladder = _ladder_point("hindered_DiFelice_phi0.20")
+    ladder_dif = None if ladder is None else ladder[0]
     dif02 = df[(df.drag == "DiFelice") & (df.phi_set == 0.2)].iloc[0]
     beet = df[(df.drag == "Beetstra") & (df.phi_set >= 0.3)]["over_richardson_zaki"]
     checks = {
         "S1_lattice_matches_random_DiFelice_phi0.2": (
             None if ladder_dif is None else bool(abs(dif02.velocity_m_s / ladder_dif - 1) <= 0.05)),
         "S1_ratio": None if ladder_dif is None else float(dif02.velocity_m_s / ladder_dif),
+        # the same at equal phi: each against Richardson-Zaki at its own phi
+        "S1_ratio_over_rz": None if ladder is None else float(
+            dif02.over_richardson_zaki / (ladder[0] / (ladder[2] * (1 - ladder[1]) ** RZ_EXPONENT))),
         "S2_difelice_closest_to_rz_within_15pc": bool(
             off.idxmin() == "DiFelice"
             and (df[df.drag == "DiFelice"]["over_richardson_zaki"] - 1).abs().max() <= 0.15),
@@ -623,16 +643,15 @@ def settling(args: argparse.Namespace) -> None:
     print("cfddem_validation: wrote", _rel(out), _rel(save_figure(draw, DOCS_FIGURES / "cfddem_dense_settling.png")))
 
 
-def _ladder_point(case: str) -> float | None:
-    """A hindered-settling point's velocity from the committed ladder (validation.json), if any."""
-    path = REPO / "cfddem_cases" / "validation" / "validation.json"
-    if not path.is_file():
+def _ladder_point(case: str) -> tuple[float, float, float] | None:
+    """A hindered-settling point of the committed ladder (validation.json): its velocity, phi
+    and Stokes velocity, or None."""
+    if not OUT_JSON.is_file():
         return None
-    data = json.loads(path.read_text())
-    for r in (data.get("records", []) if isinstance(data, dict) else data):
+    for r in json.loads(OUT_JSON.read_text()):
         for p in r.get("points", []) or []:
             if p.get("case") == case:
-                return float(p["velocity"])
+                return float(p["velocity"]), float(p["phi"]), float(p["stokes_velocity"])
     return None
 
 
@@ -642,6 +661,8 @@ STAGES = {"ladder": ladder, "figures": figures, "accuracy": accuracy, "submerged
 
 def _arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--quick", action="store_true", help="ladder: Gidaspow only (skip the other drag models)")
+    p.add_argument("--reuse", action="store_true",
+                   help="settling: measure finished case folders again instead of rerunning them")
     p.add_argument("--runs", nargs="+", metavar="RUN", default=[],
                    help="submerged: finished submerged collapse run folders (engine cfddem)")
 

@@ -113,11 +113,11 @@ LADDER: list[tuple[str, str, dict]] = [
 #: (run name, the fidelity keys changed from the reference).  The ambient rows cap the step at
 #: 2.5 ms, the step the air set in the default run once the pile was at rest: without it the
 #: step grew to 5 ms there and the run blew up (hand screening, stated in the doc).
-_D = {"courant_number": 0.5}
+_D = {"courant_number": 0.5}           # the default numerics when the stage was run
 _A = {**_D, "max_time_step": 0.0025}
 AMBIENT_LADDER: list[tuple[str, dict]] = [
     ("reference", {}),
-    ("default", _D),
+    ("old_default", _D),
     ("amb2", {**_A, "ambient_courant_number": 2.0}),
     ("amb5", {**_A, "ambient_courant_number": 5.0}),
     ("amb10", {**_A, "ambient_courant_number": 10.0}),
@@ -151,13 +151,21 @@ def _solver_counts(folder: Path) -> dict:
     its = [int(m) for m in re.findall(r"Solving for p_rgh.*No Iterations (\d+)", text)]
     # boundedness of the explicit alpha advection, over the whole run
     bounds = re.findall(r"Min\(alpha.granular\) = (\S+)\s+Max\(alpha.granular\) = (\S+)", text)
+    # the Courant numbers the steps reached (the write-time adjustment of adjustableRunTime can
+    # lengthen a step by up to half past the limit)
+    co = [float(c) for c in re.findall(r"^Courant Number mean: \S+ max: (\S+)", text, flags=re.M)]
+    amb = [float(c) for c in re.findall(r"^Granular Courant Number max: \S+\s+ambient: (\S+)", text, flags=re.M)]
+    gran = [float(c) for c in re.findall(r"^Granular Courant Number max: (\S+)", text, flags=re.M)]
     # OpenFOAM's ExecutionTime is the process's CPU time: on a shared machine it measures the
     # cost far better than the wall time
     cpu = re.findall(r"^ExecutionTime = ([0-9.eE+-]+) s", text, flags=re.M)
     return {"time_steps": steps, "p_iterations_per_step": sum(its) / max(steps, 1),
             "solver_cpu_s": float(cpu[-1]) if cpu else np.nan,
             "alpha_min": min((float(a) for a, _ in bounds), default=np.nan),
-            "alpha_max": max((float(b) for _, b in bounds), default=np.nan)}
+            "alpha_max": max((float(b) for _, b in bounds), default=np.nan),
+            "courant_max": max(co, default=np.nan), "granular_courant_max": max(gran, default=np.nan),
+            "ambient_courant_max": max(amb, default=np.nan),
+            "ambient_courant_mean": float(np.mean(amb)) if amb else np.nan}
 
 
 def run_one(sc: dict, folder: Path, redo: bool) -> dict:
@@ -220,10 +228,11 @@ def ambient(a) -> pd.DataFrame:
     (runs/continuum-numerics/ambient/); the table is rewritten after every run."""
     rows = []
     for name, change in AMBIENT_LADDER:
-        if a.only and name not in a.only and name not in ("reference", "default"):
+        folder = OUT / "ambient" / name
+        finished = (folder / "DONE").is_file() or (folder / "FAILED").is_file()
+        if a.only and name not in a.only and name not in ("reference", "old_default") and not finished:
             continue
         fid = {**REFERENCE, **change}
-        folder = OUT / "ambient" / name
         s = {**_NAN_ROW, **run_one(scene_with(fid, f"ambient-{name}"), folder, a.redo)}
         status = s.get("failed", "finished")
         rows.append({"run": name, **{k: fid[k] for k in REFERENCE}, "status": status,
@@ -233,8 +242,10 @@ def ambient(a) -> pd.DataFrame:
         print(f"  {name:18s} {status}: runout {s['runout_normalized']:.4f} height "
               f"{s['final_height_normalized']:.4f} CPU {rows[-1]['solver_cpu_s']:.1f} s", flush=True)
         d = _errors(pd.DataFrame(rows))
-        d["cpu_ratio_default"] = d["solver_cpu_s"] / d.loc[d.run == "default", "solver_cpu_s"].iloc[0] \
-            if (d.run == "default").any() else np.nan
+        if (d.run == "old_default").any():
+            d["cpu_ratio_default"] = d["solver_cpu_s"] / d.loc[d.run == "old_default", "solver_cpu_s"].iloc[0]
+        else:
+            d["cpu_ratio_default"] = np.nan
         ok = dict(zip(d.run, d.passes))
         d["neighbour_passes"] = [ok.get(AMBIENT_NEIGHBOUR.get(r), np.nan) if r in AMBIENT_NEIGHBOUR
                                  else np.nan for r in d.run]
@@ -291,27 +302,27 @@ def figures(a) -> None:
         fig, axes = plt.subplots(1, 2, figsize=(11, 4.8), sharey=True)
         for ax, k, label in ((axes[0], "runout_error", "runout"), (axes[1], "height_error", "height")):
             for knob, g in d[d.status == "finished"].groupby("knob", sort=False):
-                ax.plot(g["solver_cpu_s"], 100 * g[k].abs().clip(lower=1e-4), "o", label=knob)
+                ax.plot(g["cpu_ratio"], 100 * g[k].abs().clip(lower=1e-4), "o", label=knob)
                 for _, r in g.iterrows():
-                    ax.annotate(r["run"], (r["solver_cpu_s"], 100 * max(abs(r[k]), 1e-4)),
+                    ax.annotate(r["run"], (r["cpu_ratio"], 100 * max(abs(r[k]), 1e-4)),
                                 fontsize=6, xytext=(3, 2), textcoords="offset points")
             bad = d[d.status != "finished"]
-            ax.plot(bad["solver_cpu_s"], np.full(len(bad), 50.0), "kx", label="blew up (CPU until then)")
+            ax.plot(bad["cpu_ratio"], np.full(len(bad), 50.0), "kx", label="blew up (CPU until then)")
             for _, r in bad.iterrows():
-                ax.annotate(r["run"], (r["solver_cpu_s"], 50.0), fontsize=6, rotation=60,
+                ax.annotate(r["run"], (r["cpu_ratio"], 50.0), fontsize=6, rotation=60,
                             xytext=(2, 3), textcoords="offset points")
             if AMBIENT_TABLE.is_file():      # the ambient stage: its own reference, same run
                 amb = pd.read_csv(AMBIENT_TABLE)
                 amb = amb[(amb.status == "finished") & (amb.run != "reference")]
-                ax.plot(amb["solver_cpu_s"], 100 * amb[k].abs().clip(lower=1e-4), "s", mfc="none",
-                        color="k", label="ambient stage (2026-12-21, own reference)")
+                ax.plot(amb["cpu_ratio"], 100 * amb[k].abs().clip(lower=1e-4), "s", mfc="none",
+                        color="k", label="ambient stage (2026-12-21, its own reference)")
                 for _, r in amb.iterrows():
-                    ax.annotate(r["run"], (r["solver_cpu_s"], 100 * max(abs(r[k]), 1e-4)),
+                    ax.annotate(r["run"], (r["cpu_ratio"], 100 * max(abs(r[k]), 1e-4)),
                                 fontsize=6, xytext=(3, -7), textcoords="offset points")
             ax.axhline(100 * TOLERANCE, color="k", ls="--", lw=0.8)
             ax.set_xscale("log")
             ax.set_yscale("log")
-            ax.set_xlabel("solver CPU time, 1 core [s]")
+            ax.set_xlabel("solver CPU time / the reference's in the same study run (1 core)")
             ax.set_title(f"{label}: |error| against the reference")
         axes[0].set_ylabel("|error| [%]")
         axes[1].legend(fontsize=6, loc="lower left")
@@ -345,17 +356,19 @@ def tables(a) -> None:
     if AMBIENT_TABLE.is_file():
         m = pd.read_csv(AMBIENT_TABLE)
         print("\n| run | Co / ambient | outer × corr | cap | step cap [ms] | runout | err | H∞/L0 | err | "
-              "CPU [s] | CPU / default | steps | p its/step | α min / max | ≤ 2 % |")
-        print("|" + "---|" * 15)
+              "CPU [s] | CPU / old default | steps | p its/step | α min / max | Co reached: granular / air | ≤ 2 % |")
+        print("|" + "---|" * 16)
         for _, r in m.iterrows():
             amb = "—" if pd.isna(r.ambient_courant_number) else f"{r.ambient_courant_number:g}"
-            step = "—" if pd.isna(r.max_time_step) else f"{1e3 * r.max_time_step:g}"
+            # null: half the scene's output interval (0.01 s)
+            step = f"{1e3 * (0.005 if pd.isna(r.max_time_step) else r.max_time_step):g}"
             res = (f"{r.runout:.4f} | {100 * r.runout_error:+.2f} % | {r.height:.4f} | "
                    f"{100 * r.height_error:+.2f} %") if r.status == "finished" else f"{r.status} | — | — | —"
             print(f"| {r.run} | {r.courant_number:g} / {amb} | {r.outer_correctors} × "
                   f"{r.pressure_correctors} | {r.eta_max_factor:g} | {step} | {res} | "
                   f"{r.solver_cpu_s:.1f} | {r.cpu_ratio_default:.3f} | {r.time_steps:.0f} | "
                   f"{r.p_iterations_per_step:.0f} | {r.alpha_min:.3f} / {r.alpha_max:.3f} | "
+                  f"{r.granular_courant_max:.2f} / {r.ambient_courant_max:.2f} | "
                   f"{'yes' if r.passes else 'no'} |")
     if COST.is_file():
         c = pd.read_csv(COST)

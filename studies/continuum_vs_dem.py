@@ -77,9 +77,9 @@ def _finished(folder: Path) -> dict | None:
     return json.loads((folder / "summary.json").read_text()) if (folder / "DONE").is_file() else None
 
 
-def _run(scene_dict: dict, folder: Path) -> dict:
-    """A run folder's summary: reused when finished, else run (resumed) on one rank."""
-    return _finished(folder) or run_scene(scene_from_dict(scene_dict), folder, nprocs=1)
+def _run(scene_dict: dict, folder: Path, nprocs: int = 1) -> dict:
+    """A run folder's summary: reused when finished, else run (resumed) on ``nprocs`` ranks."""
+    return _finished(folder) or run_scene(scene_from_dict(scene_dict), folder, nprocs=nprocs)
 
 
 def dem_runs() -> dict[str, tuple[dict, Path]]:
@@ -105,12 +105,13 @@ def continuum_like(dem_scene: dict, dem_summary: dict, name: str) -> dict:
     return sc
 
 
-def pair(a: str) -> tuple[dict, dict, Path, Path]:
+def pair(a: str, continuum_ranks: int = 1) -> tuple[dict, dict, Path, Path]:
     """Run (or reuse) the DEM and the continuum run of aspect ratio ``a``; their summaries and folders."""
     dem_scene, dem_folder = dem_runs()[a]
     s_dem = _run(dem_scene, dem_folder)
     folder = OUT / f"continuum-a_{a}"
-    s_con = _run(continuum_like(dem_scene, s_dem, f"continuum-vs-dem-a_{a}"), folder)
+    s_con = _run(continuum_like(dem_scene, s_dem, f"continuum-vs-dem-a_{a}"), folder,
+                 nprocs=continuum_ranks)
     return s_dem, s_con, dem_folder, folder
 
 
@@ -292,7 +293,7 @@ def sweep(args: argparse.Namespace) -> None:
     OUT.mkdir(parents=True, exist_ok=True)
     rows = []
     for a in args.aspects:
-        s_dem, s_con, _, _ = pair(a)
+        s_dem, s_con, _, _ = pair(a, continuum_ranks=args.np)
         row = {"aspect_ratio": float(a),
                "dem_runout": s_dem["runout_normalized"], "continuum_runout": s_con["runout_normalized"],
                "dem_height": s_dem["final_height_normalized"],
@@ -302,7 +303,7 @@ def sweep(args: argparse.Namespace) -> None:
                "dem_grains": s_dem["n_particles"], "continuum_cells": s_con["n_cells"],
                "cells_across_length": s_con["cells_across_length"],
                "dem_wall_s": s_dem["wall_time_s"], "dem_ranks": s_dem["mpi_ranks"],
-               "continuum_wall_s": s_con["wall_time_s"]}
+               "continuum_wall_s": s_con["wall_time_s"], "continuum_ranks": s_con["mpi_ranks"]}
         for q in ("runout", "height", "duration_s"):
             kd, kc = (f"dem_{q}", f"continuum_{q}")
             row[f"{q.replace('_s', '')}_ratio"] = row[kc] / row[kd]
@@ -450,6 +451,8 @@ STAGES = {"maps": maps, "sweep": sweep, "scatter": scatter, "figures": figures, 
 def _options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--aspects", nargs="+", default=list(ASPECTS),
                    help="aspect ratios of the sweep (default: " + " ".join(ASPECTS) + ")")
+    p.add_argument("--np", type=int, default=1,
+                   help="sweep: MPI ranks of the continuum runs (default 1; the DEM runs on 1)")
 
 
 def main(argv=None) -> int:

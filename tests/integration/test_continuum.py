@@ -237,27 +237,38 @@ def test_tiny_collapse_on_two_ranks_matches_serial(solver, tmp_path):
 
 
 def test_ambient_courant_number_leaves_the_pile_alone(solver, tmp_path):
-    """The air's Courant limit (``fidelity.ambient_courant_number``): null or equal to the Courant
-    number it is the old step exactly; at 10x it takes fewer steps and moves the runout and height by
-    under 1 % (the air's inertia is 8e-4 of the grains'; every stable change of the numerics
-    moved the default scene's runout by at most 0.02 %, docs/accuracy-cost.md)."""
+    """The air's own Courant limit (``fidelity.ambient_courant_number``).
+
+    Null (the default), the step is OpenFOAM's: at every step the Courant number over all cells
+    is the larger of the granular cells' and the air's, as the solver prints them.  At 1 (twice
+    the scene's 0.5) the air no longer sets the step: the run takes fewer steps, and its runout
+    and height move by under 1 %.  Why 1 %: the air's inertia is 8e-4 of the grains' and the
+    granular cells keep their limit; on the default scene the same change moved the runout by
+    0.01 % and the height by 0.2 %, against a 0.4 % spread of the height from closure digits
+    alone (docs/accuracy-cost.md).  Both runs keep alpha within 1e-2 of [0, 1]."""
     raw = _tiny_scene()
     raw["run"] = {"end_time": 0.3, "output_interval": 0.02}
     runs = {}
-    for name, fid in (("all", {"ambient_courant_number": None, "max_time_step": None}),
-                      ("same", {"ambient_courant_number": 0.5, "max_time_step": None}),
-                      ("air10", {"ambient_courant_number": 5.0, "max_time_step": 0.005})):
+    for name, fid in (("all", {}), ("air", {"ambient_courant_number": 1.0})):
         raw["fidelity"] = {"cells_across_length": 8, **fid}
         s = run_scene(scene_from_dict(raw), tmp_path / name, log=lambda *_: None)
-        log = (tmp_path / name / "case" / "log.slumpMuIFoam").read_text()
-        runs[name] = (s, len(re.findall(r"^Time = ", log, re.M)))
-    ctrl = (tmp_path / "same" / "case" / "system" / "controlDict").read_text()
-    assert re.search(r"maxAmbientCo\s+0.5;", ctrl)
+        runs[name] = (s, (tmp_path / name / "case" / "log.slumpMuIFoam").read_text())
+    log = runs["all"][1]
+    co = [float(c) for c in re.findall(r"^Courant Number mean: \S+ max: (\S+)", log, re.M)]
+    parts = re.findall(r"^Granular Courant Number max: (\S+)\s+ambient: (\S+)", log, re.M)
+    co = co[1:]                      # the first is printed once before the time loop
+    assert len(co) == len(parts) > 10
+    for c, (g, a) in zip(co, parts):
+        assert c == pytest.approx(max(float(g), float(a)), rel=1e-6, abs=1e-12)
+    assert "maxAmbientCo" not in (tmp_path / "all" / "case" / "system" / "controlDict").read_text()
+    steps = {n: len(re.findall(r"^Time = ", text, re.M)) for n, (_, text) in runs.items()}
+    assert steps["air"] < steps["all"]
     for key in ("runout_m", "final_height_m"):
-        assert runs["same"][0][key] == runs["all"][0][key]
-        assert runs["air10"][0][key] == pytest.approx(runs["all"][0][key], rel=0.01)
-    assert runs["same"][1] == runs["all"][1]
-    assert runs["air10"][1] < runs["all"][1]
+        assert runs["air"][0][key] == pytest.approx(runs["all"][0][key], rel=0.01)
+    for _, text in runs.values():
+        lo = [float(m) for m in re.findall(r"Min\(alpha.granular\) = (\S+)", text)]
+        hi = [float(m) for m in re.findall(r"Max\(alpha.granular\) = (\S+)", text)]
+        assert min(lo) > -1e-2 and max(hi) < 1 + 1e-2
 
 
 def test_collapse_without_regularisation_stays_finite(solver, tmp_path):

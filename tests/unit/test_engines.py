@@ -121,7 +121,7 @@ def test_continuum_solver_controls_reach_the_case(tmp_path, raw_scene):
     fid = {**CONTINUUM_FIDELITY, "courant_number": 0.7, "interface_courant_number": 0.3,
            "outer_correctors": 2, "pressure_correctors": 4, "momentum_predictor": False,
            "pressure_tolerance": 1e-7, "pressure_coupling": "simplec",
-           "ambient_courant_number": 4.0, "max_time_step": 0.002}
+           "ambient_courant_number": 0.9, "max_time_step": 0.002}
     num = cont.Numerics.from_fidelity(fid)
     rh = cont.Rheology(mu_s=0.38, mu_2=0.64, I0=0.28, d=0.002, rho_s=2500.0, phi=0.6)
     case = cont.write_collapse_case(tmp_path / "c", rh, 0.02, 0.04, 0.12, 0.05, 8, None,
@@ -129,7 +129,7 @@ def test_continuum_solver_controls_reach_the_case(tmp_path, raw_scene):
     ctrl = " ".join((case / "system" / "controlDict").read_text().split())
     sol = " ".join((case / "system" / "fvSolution").read_text().split())
     assert "maxCo 0.7;" in ctrl and "maxAlphaCo 0.3;" in ctrl
-    assert "maxAmbientCo 4.0;" in ctrl and "maxDeltaT 0.002;" in ctrl
+    assert "maxAmbientCo 0.9;" in ctrl and "maxDeltaT 0.002;" in ctrl
     assert "nOuterCorrectors 2;" in sol and "nCorrectors 4;" in sol
     assert "momentumPredictor no;" in sol and "tolerance 1e-07;" in sol
     assert "consistent yes;" in sol
@@ -147,7 +147,7 @@ def test_continuum_solver_controls_reach_the_case(tmp_path, raw_scene):
                                         ("pressure_correctors", 2.5), ("momentum_predictor", "yes"),
                                         ("pressure_tolerance", 0.1), ("eta_min_factor", -1.0),
                                         ("pressure_coupling", "simple"),
-                                        ("ambient_courant_number", 25.0),
+                                        ("ambient_courant_number", 1.5),
                                         ("ambient_courant_number", 0.0), ("max_time_step", 0.0),
                                         ("max_time_step", 2.0)])
 def test_continuum_solver_controls_are_checked(raw_scene, key, value):
