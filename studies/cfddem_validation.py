@@ -636,7 +636,7 @@ def settling(args: argparse.Namespace) -> None:
         ax.set_yscale("log")
         ax.set_xlabel("void fraction eps")
         ax.set_ylabel("settling speed / Stokes speed")
-        ax.set_title("Hindered settling, Re_t = 0.08: drag laws against Richardson-Zaki")
+        ax.set_title("Hindered settling, Re_t = 0.08", fontsize=10)
         ax.legend(fontsize=7)
         return fig
 

@@ -91,7 +91,7 @@ def dem_runs() -> dict[str, tuple[dict, Path]]:
     return table
 
 
-def continuum_like(dem_scene: dict, dem_summary: dict, name: str) -> dict:
+def continuum_like(dem_scene: dict, dem_summary: dict, name: str, cells: int | None = None) -> dict:
     """The continuum default scene on the DEM run's column and domain, from its measured phi0, to
     its last time; everything else (mesh, closure, regularisation) as the continuum default."""
     sc = parse_yaml(CONTINUUM_SCENE.read_text())
@@ -102,15 +102,39 @@ def continuum_like(dem_scene: dict, dem_summary: dict, name: str) -> dict:
     sc["packing"] = {"volume_fraction": round(float(dem_summary["initial_volume_fraction"]), 4)}
     t_end = math.ceil(float(dem_summary["simulated_time_s"]) / 0.01 - 1e-6) * 0.01
     sc["run"] = dict(sc["run"], end_time=round(t_end, 2))
+    if cells is not None:
+        sc["fidelity"] = dict(sc["fidelity"], cells_across_length=int(cells))
     return sc
 
 
-def pair(a: str, continuum_ranks: int = 1) -> tuple[dict, dict, Path, Path]:
-    """Run (or reuse) the DEM and the continuum run of aspect ratio ``a``; their summaries and folders."""
+def _dem_from_table(a: str) -> dict | None:
+    """The committed sweep row's DEM values of aspect ratio ``a`` (20-cell row), as the keys of a
+    DEM summary that :func:`continuum_like` and :func:`sweep` read, or None."""
+    path = DOCS_DATA / "continuum_vs_dem_sweep.csv"
+    if not path.is_file():
+        return None
+    d = pd.read_csv(path)
+    r = d[(d.aspect_ratio == float(a)) & (d.cells_across_length == 20)]
+    if r.empty:
+        return None
+    r = r.iloc[0]
+    return {"initial_volume_fraction": float(r.phi0), "simulated_time_s": float(r.end_time_s),
+            "runout_normalized": float(r.dem_runout), "final_height_normalized": float(r.dem_height),
+            "duration_s": float(r.dem_duration_s), "n_particles": int(r.dem_grains),
+            "wall_time_s": float(r.dem_wall_s), "mpi_ranks": int(r.dem_ranks)}
+
+
+def pair(a: str, continuum_ranks: int = 1, cells: int | None = None,
+         dem_from_table: bool = False) -> tuple[dict, dict, Path, Path]:
+    """Run (or reuse) the DEM and the continuum run of aspect ratio ``a``; their summaries and
+    folders.  ``dem_from_table``: when the DEM run folder is not finished, take its values from
+    the committed sweep table instead of running it (another mesh for the continuum only)."""
     dem_scene, dem_folder = dem_runs()[a]
-    s_dem = _run(dem_scene, dem_folder)
-    folder = OUT / f"continuum-a_{a}"
-    s_con = _run(continuum_like(dem_scene, s_dem, f"continuum-vs-dem-a_{a}"), folder,
+    s_dem = (_finished(dem_folder) or (_dem_from_table(a) if dem_from_table else None)
+             or _run(dem_scene, dem_folder))
+    tag = "" if cells is None else f"_c{int(cells)}"      # another mesh than the scene's
+    folder = OUT / f"continuum-a_{a}{tag}"
+    s_con = _run(continuum_like(dem_scene, s_dem, f"continuum-vs-dem-a_{a}{tag}", cells), folder,
                  nprocs=continuum_ranks)
     return s_dem, s_con, dem_folder, folder
 
@@ -293,7 +317,8 @@ def sweep(args: argparse.Namespace) -> None:
     OUT.mkdir(parents=True, exist_ok=True)
     rows = []
     for a in args.aspects:
-        s_dem, s_con, _, _ = pair(a, continuum_ranks=args.np)
+        s_dem, s_con, _, _ = pair(a, continuum_ranks=args.np, cells=args.cells,
+                                  dem_from_table=args.dem_from_table)
         row = {"aspect_ratio": float(a),
                "dem_runout": s_dem["runout_normalized"], "continuum_runout": s_con["runout_normalized"],
                "dem_height": s_dem["final_height_normalized"],
@@ -313,15 +338,18 @@ def sweep(args: argparse.Namespace) -> None:
 
 
 def _write_sweep(rows: list[dict]) -> None:
-    """The sweep table with ``rows`` replacing the committed rows of the same aspect ratios (a
-    run of some aspect ratios keeps the others' rows, measured in earlier study runs)."""
+    """The sweep table with ``rows`` replacing the committed rows of the same aspect ratio and
+    mesh (a run of some aspect ratios keeps the others' rows, measured in earlier study runs)."""
     out = DOCS_DATA / "continuum_vs_dem_sweep.csv"
     new = pd.DataFrame(rows)
     if out.is_file():
         old = pd.read_csv(out)
-        new = pd.concat([old[~old.aspect_ratio.isin(new.aspect_ratio)], new], ignore_index=True)
+        key = ["aspect_ratio", "cells_across_length"]
+        same = old.set_index(key).index.isin(new.set_index(key).index)
+        new = pd.concat([old[~same], new], ignore_index=True)
     DOCS_DATA.mkdir(parents=True, exist_ok=True)
-    new.sort_values("aspect_ratio").to_csv(out, index=False, float_format="%.4g")
+    new.sort_values(["cells_across_length", "aspect_ratio"], ascending=[False, True]).to_csv(
+        out, index=False, float_format="%.4g")
 
 
 # ---- DEM scatter -----------------------------------------------------------------------------------
@@ -408,8 +436,15 @@ def figures(args: argparse.Namespace) -> None:
             fig, ax = plt.subplots(1, 3, figsize=(11, 3.4))
             for k, (q, lab) in enumerate((("runout", "(L∞ − L0) / L0"), ("height", "H∞ / L0"),
                                           ("duration_s", "duration [s]"))):
-                ax[k].plot(d["aspect_ratio"], d[f"dem_{q}"], "s-", label="DEM, periodic 5 d slab")
-                ax[k].plot(d["aspect_ratio"], d[f"continuum_{q}"], "o-", label="continuum mu(I), 20 cells/L0")
+                d20 = d[d.cells_across_length == 20]
+                ax[k].plot(d20["aspect_ratio"], d20[f"dem_{q}"], "s-", label="DEM, periodic 5 d slab")
+                ax[k].plot(d20["aspect_ratio"], d20[f"continuum_{q}"], "o-", label="continuum mu(I), 20 cells/L0")
+                d10 = d[d.cells_across_length == 10]
+                if len(d10):
+                    ax[k].plot(d10["aspect_ratio"], d10[f"dem_{q}"], "s", mfc="none", color="C0",
+                               label="DEM (a = 8: prepared loose, phi0 0.609)")
+                    ax[k].plot(d10["aspect_ratio"], d10[f"continuum_{q}"], "o", mfc="none",
+                               color="C1", label="continuum, 10 cells/L0")
                 ax[k].set_xscale("log"); ax[k].set_xlabel("a = H0 / L0"); ax[k].set_ylabel(lab)
                 ax[k].grid(alpha=0.3, which="both")
             ax[0].set_yscale("log"); ax[0].legend(fontsize=7)
@@ -451,6 +486,10 @@ STAGES = {"maps": maps, "sweep": sweep, "scatter": scatter, "figures": figures, 
 def _options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--aspects", nargs="+", default=list(ASPECTS),
                    help="aspect ratios of the sweep (default: " + " ".join(ASPECTS) + ")")
+    p.add_argument("--cells", type=int, default=None,
+                   help="sweep: cells across L0 of the continuum runs (default: the scene's 20)")
+    p.add_argument("--dem-from-table", action="store_true",
+                   help="sweep: a DEM run not on this machine is read from the committed table")
     p.add_argument("--np", type=int, default=1,
                    help="sweep: MPI ranks of the continuum runs (default 1; the DEM runs on 1)")
 
