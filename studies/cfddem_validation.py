@@ -13,7 +13,7 @@ Cases (docs/validation-cfddem.md):
    (1954), U = U_i eps^n, n = 4.65 at low Re, exponent within 10 % (Di Felice at phi = 0.05-0.2;
    Gidaspow at phi = 0.03-0.15, its Wen-Yu branch: below eps = 0.8 it switches to Ergun).
 
-    python -m studies.cfddem_validation [ladder] [figures] [accuracy] [submerged] [permeability] [settling] [--quick] [--runs RUN ...]
+    python -m studies.cfddem_validation [ladder] [figures] [accuracy] [submerged] [permeability] [settling] [real_coupling] [--quick] [--runs RUN ...]
 
 (default: ``ladder``)
 
@@ -29,6 +29,8 @@ Cases (docs/validation-cfddem.md):
   ``docs/figures/cfddem_submerged_collapse.png``
 * ``permeability``: fixed beds at phi = 0.50-0.62 in Stokes flow, each drag law against
   Carman-Kozeny and Ergun -> ``docs/data/cfddem_bed_permeability.csv``
+* ``real_coupling``: the unstabilised coupling limit at Rondon's viscosity, per grain size, and a
+  dense bed at 1-5 times it -> ``docs/data/cfddem_real_viscosity_{limits,coupling}.csv``
 * ``settling``: hindered settling of suspensions at phi = 0.2-0.5, each drag law against
   Richardson-Zaki -> ``docs/data/cfddem_dense_settling.csv`` and
   ``docs/figures/cfddem_dense_settling.png``
@@ -655,8 +657,82 @@ def _ladder_point(case: str) -> tuple[float, float, float] | None:
     return None
 
 
+#: Rondon et al. 2011's liquid
+RONDON_LIQUID = {"density": 1010.0, "viscosity": 0.0121}
+#: the coupling intervals of the real-viscosity runs, in units of the bed limit eps tau
+REAL_COUPLING_MULTIPLES = (1.0, 1.5, 3.0, 5.0)
+
+
+def real_coupling(args: argparse.Namespace) -> None:
+    """The unstabilised coupling limit at Rondon's viscosity: the limits per grain size, and a
+    dense bed at 1-5 times the limit (criteria R1-R2 of docs/validation-cfddem.md)."""
+    import pandas as pd
+    from slumplab.backends.cfddem_case import fcc_bed
+    from slumplab.engines.cfddem import bed_relaxation_time, max_coupling_interval
+    from studies._study import DOCS_DATA
+    rho_s, rho_f, mu = 2500.0, RONDON_LIQUID["density"], RONDON_LIQUID["viscosity"]
+    H0, g = 0.048, 9.81
+    limits = []
+    for d in (2e-3, 1.5e-3, 1e-3, 0.5e-3, 0.225e-3):
+        bed = 0.36 * bed_relaxation_time(d, rho_s, rho_f, mu)
+        courant = 0.5 * 3 * d / math.sqrt(2 * g * H0)
+        limits.append({"d_m": d, "bed_limit_s": bed, "courant_step_s": courant,
+                       "extra_fluid_solves": max(1.0, courant / bed)})
+    lim = pd.DataFrame(limits)
+    DOCS_DATA.mkdir(parents=True, exist_ok=True)
+    lim.to_csv(DOCS_DATA / "cfddem_real_viscosity_limits.csv", index=False, float_format="%.4g")
+    print(lim.to_string(index=False))
+
+    d, dt = 1e-3, 1e-5
+    grains, (lx, ly) = fcc_bed(0.62, d, (3, 3, 8))
+    lz = 2 * d * math.ceil((8 * lx / 3 + 4 * d) / (2 * d))
+    n_bed = max_coupling_interval(dt, d, rho_s, rho_f, mu)
+    ut = terminal_velocity(d, rho_s, rho_f, mu)
+    rows = []
+    for k in REAL_COUPLING_MULTIPLES:
+        n = max(1, int(round(k * n_bed)))
+        name = f"real_coupling_x{k:g}"
+        spec = CaseSpec(lo=(0, 0, 0), hi=(lx, ly, lz),
+                        cells=(round(lx / (2 * d)) or 1, round(ly / (2 * d)) or 1, round(lz / (2 * d))),
+                        grains=grains, density=rho_s, rho_f=rho_f, nu_f=mu / rho_f,
+                        patches=dict(PERIODIC_XY), dt_dem=dt, coupling_interval=n, end_time=0.06,
+                        smoothing_length=2.5 * d, drag="Gidaspow", dump_interval=0.002)
+        case = write_case(_fresh(WORK / name), spec)
+        row = {"multiple_of_limit": k, "coupling_interval": n, "bed_limit_steps": n_bed,
+               "fluid_step_s": n * dt, "n_grains": len(grains)}
+        try:
+            row["wall_time_s"] = run_case(case, nprocs=1, timeout=900)
+            row["crashed"] = False
+        except Exception as exc:                 # the solver stopped: lost grains, most often
+            row.update(wall_time_s=float("nan"), crashed=True, error=str(exc).splitlines()[0][:160])
+        try:
+            log = read_coupling_log(case)
+            fz = log["dragGrains_z"]
+            third = max(2, len(fz) // 3)
+            noise = lambda x: float(np.std(np.diff(x))) if len(x) > 2 else float("nan")
+            row.update(exchanges=int(len(fz)), grains_lost=int(len(grains) - log["nGrains"].min()),
+                       non_finite=int(log["nonFinite"].sum()),
+                       fluctuation_growth=noise(fz[-third:]) / max(noise(fz[3:3 + third]), 1e-300))
+        except Exception:
+            row.update(exchanges=0, grains_lost=np.nan, non_finite=np.nan, fluctuation_growth=np.nan)
+        speeds = [float(np.sqrt(fr.data["vx"] ** 2 + fr.data["vy"] ** 2 + fr.data["vz"] ** 2).max())
+                  for fr in map(read_frame, dump_files(case / "post"))] if (case / "post").is_dir() else []
+        row["max_speed_over_terminal"] = max(speeds) / ut if speeds else float("nan")
+        row["stable"] = bool(not row["crashed"] and row.get("grains_lost") == 0
+                             and row.get("non_finite") == 0 and row["max_speed_over_terminal"] < 1.0
+                             and row.get("fluctuation_growth", np.inf) <= 2.0)
+        rows.append(row)
+        print(row, flush=True)
+        pd.DataFrame(rows).to_csv(DOCS_DATA / "cfddem_real_viscosity_coupling.csv", index=False,
+                                  float_format="%.4g")
+    df = pd.DataFrame(rows)
+    checks = {"R1_stable_at_1_and_1.5": bool(df[df.multiple_of_limit <= 1.5].stable.all()),
+              "R2_unstable_at_3_and_5": bool((~df[df.multiple_of_limit >= 3].stable).all())}
+    print(json.dumps(checks, indent=2))
+
+
 STAGES = {"ladder": ladder, "figures": figures, "accuracy": accuracy, "submerged": submerged,
-          "permeability": permeability, "settling": settling}
+          "permeability": permeability, "settling": settling, "real_coupling": real_coupling}
 
 
 def _arguments(p: argparse.ArgumentParser) -> None:

@@ -14,6 +14,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Mapping, Sequence
 
+import math
+
 import numpy as np
 
 from slumpcore import G
@@ -164,6 +166,19 @@ def lattice_grains(lo, hi, d: float, spacing: float, jitter: float = 0.0,
     if jitter and rng is not None:
         pts = pts + jitter * (rng.random(pts.shape) - 0.5)
     return np.column_stack([pts, np.full(len(pts), d)])
+
+
+def fcc_bed(phi: float, d: float, cubes: tuple[int, int, int]) -> tuple[np.ndarray, tuple[float, float]]:
+    """Grains on an fcc lattice spaced for ``phi`` (below 0.7405, so that neighbours have gaps),
+    ``cubes`` lattice cubes in x, y, z, the lowest layer d/2 above z = 0; rows x y z d and the
+    box's periodic lengths (lx, ly).  The bed compacts under gravity when released."""
+    a = d * (0.7405 / phi) ** (1.0 / 3.0)       # nearest-neighbour distance
+    cube = a * math.sqrt(2.0)
+    nx, ny, nz = cubes
+    basis = np.array([(0, 0, 0), (0.5, 0.5, 0), (0.5, 0, 0.5), (0, 0.5, 0.5)])
+    pts = np.array([(i + b[0], j + b[1], k + b[2]) for i in range(nx) for j in range(ny)
+                    for k in range(nz) for b in basis]) * cube + (0.25 * cube, 0.25 * cube, 0.5 * d)
+    return np.column_stack([pts, np.full(len(pts), d)]), (nx * cube, ny * cube)
 
 
 def _boundary_u(p: Patch) -> dict:

@@ -31,7 +31,8 @@ import pytest
 from analysis.io import dump_files, read_frame
 from analysis.cfddem import CouplingLog, read_coupling_log
 from slumplab.backends import openfoam
-from slumplab.backends.cfddem_case import CaseSpec, Patch, lattice_grains, random_grains, run_case, write_case
+from slumplab.backends.cfddem_case import (CaseSpec, Patch, fcc_bed, lattice_grains, random_grains,
+                                           run_case, write_case)
 from slumplab.engines.cfddem import max_coupling_interval
 
 REPO = openfoam.REPO
@@ -159,15 +160,9 @@ def test_coupled_two_ranks_grain_crosses_both_boundaries(solver, tmp_path):
 def test_dense_bed_at_coupling_limit_is_stable(solver, tmp_path):
     """phi = 0.62 (an fcc lattice with gaps, which compacts under gravity), cells of 2 d, the
     largest coupling interval the scene allows (slumplab.engines.cfddem.max_coupling_interval)."""
-    a = D * (0.7405 / 0.62) ** (1 / 3)          # fcc nearest-neighbour distance for phi = 0.62
-    cube = a * math.sqrt(2)                     # fcc cube edge
-    nx, ny, nz = 3, 2, 6                        # 4 grains per cube: 144 grains
-    basis = np.array([(0, 0, 0), (0.5, 0.5, 0), (0.5, 0, 0.5), (0, 0.5, 0.5)])
-    pts = np.array([(i + b[0], j + b[1], k + b[2]) for i in range(nx) for j in range(ny)
-                    for k in range(nz) for b in basis]) * cube + (0.25 * cube, 0.25 * cube, 0.5 * D)
-    grains = np.column_stack([pts, np.full(len(pts), D)])
-    lx, ly = nx * cube, ny * cube
-    lz = 2 * D * math.ceil((nz * cube + 4 * D) / (2 * D))
+    grains, (lx, ly) = fcc_bed(0.62, D, (3, 2, 6))          # 4 grains per cube: 144 grains
+    cube = lx / 3                                             # fcc cube edge
+    lz = 2 * D * math.ceil((6 * cube + 4 * D) / (2 * D))
     dt = 1e-5
     n_couple = max_coupling_interval(dt, D, RHO_S, RHO_F, NU_F * RHO_F)
     spec = CaseSpec(lo=(0, 0, 0), hi=(lx, ly, lz),
