@@ -660,7 +660,8 @@ def _ladder_point(case: str) -> tuple[float, float, float] | None:
 #: Rondon et al. 2011's liquid
 RONDON_LIQUID = {"density": 1010.0, "viscosity": 0.0121}
 #: the coupling intervals of the real-viscosity runs, in units of the bed limit eps tau
-REAL_COUPLING_MULTIPLES = (1.0, 1.5, 3.0, 5.0)
+#: (2 and 4 were added after the first runs, to bracket the limit: docs/validation-cfddem.md)
+REAL_COUPLING_MULTIPLES = (1.0, 1.5, 2.0, 3.0, 4.0, 5.0)
 
 
 def real_coupling(args: argparse.Namespace) -> None:
