@@ -472,12 +472,19 @@ def tables(args: argparse.Namespace) -> None:
               "| continuum | ratio | φ0 | grains | cells | DEM wall [s] | continuum wall [s] |")
         print("|---" * 15 + "|")
         for _, r in d.iterrows():
-            print(f"| {r.aspect_ratio:g} | {r.dem_runout:.2f} | {r.continuum_runout:.2f} | {r.runout_ratio:.2f} | "
+            mesh = "" if r.cells_across_length == 20 else f" ({r.cells_across_length:g} cells/L0)"
+            print(f"| {r.aspect_ratio:g}{mesh} | {r.dem_runout:.2f} | {r.continuum_runout:.2f} | {r.runout_ratio:.2f} | "
                   f"{r.dem_height:.2f} | {r.continuum_height:.2f} | {r.height_ratio:.2f} | "
                   f"{r.dem_duration_s:.2f} | {r.continuum_duration_s:.2f} | {r.duration_ratio:.2f} | "
                   f"{r.phi0:.3f} | {int(r.dem_grains)} | {int(r.continuum_cells)} | "
                   f"{r.dem_wall_s:.0f} ({int(r.dem_ranks)} rank{'s' if r.dem_ranks > 1 else ''}) | "
-                  f"{r.continuum_wall_s:.0f} |")
+                  f"{r.continuum_wall_s:.0f}{_ranks(r, 'continuum_ranks')} |")
+
+
+def _ranks(r: pd.Series, key: str) -> str:
+    """`` (N ranks)`` when a row ran on more than one rank (older rows have no such column)."""
+    n = r.get(key)
+    return f" ({int(n)} ranks)" if n is not None and not pd.isna(n) and n > 1 else ""
 
 
 STAGES = {"maps": maps, "sweep": sweep, "scatter": scatter, "figures": figures, "tables": tables}
