@@ -193,16 +193,7 @@ def hindered_settling(name: str, phi: float, drag: str, d: float = 1e-3, rho_s: 
                     dump_interval=0.01)
     case = write_case(_fresh(WORK / name), spec)
     wall = run_case(case, nprocs=1)
-    vs, phis = [], []
-    for f in dump_files(case / "post"):
-        fr = read_frame(f)
-        t = fr.step * dt_dem
-        if t < max(0.1, 20 * tau):
-            continue
-        df = fr.data
-        mid = (df["z"] > 0.3 * L[2]) & (df["z"] < 0.6 * L[2])
-        vs.append(-float(df.loc[mid, "vz"].mean()))
-        phis.append(float(mid.sum() * math.pi / 6 * d**3 / (L[0] * L[1] * 0.3 * L[2])))
+    vs, phis = _slab_settling(case, L, d, dt_dem, max(0.1, 20 * tau))
     v = float(np.mean(vs))
     phi_mid = float(np.mean(phis))
     log(f"  {name}: phi {phi_mid:.4f} (set {phi:.3f}), U = {v:.5g} m/s, U/U_Stokes = {v / ut:.4f}, "
@@ -271,17 +262,7 @@ def dense_settling(name: str, phi: float, drag: str, d: float = 1e-3, rho_s: flo
     else:
         case = write_case(_fresh(case), spec)
         wall = run_case(case, nprocs=1)
-    vs, phis = [], []
-    for f in dump_files(case / "post"):
-        fr = read_frame(f)
-        if fr.step * dt_dem < max(0.1, 20 * tau):
-            continue
-        df = fr.data
-        mid = (df["z"] > 0.3 * L[2]) & (df["z"] < 0.6 * L[2])
-        if len(df) != len(grains):
-            raise RuntimeError(f"dense_settling {name}: {len(grains) - len(df)} grains lost")
-        vs.append(-float(df.loc[mid, "vz"].mean()))
-        phis.append(float(mid.sum() * math.pi / 6 * d**3 / (L[0] * L[1] * 0.3 * L[2])))
+    vs, phis = _slab_settling(case, L, d, dt_dem, max(0.1, 20 * tau), n_grains=len(grains))
     v, phi_mid = float(np.mean(vs)), float(np.mean(phis))
     if not (vs and np.isfinite(v)):
         raise RuntimeError(f"dense_settling {name}: no finite settling speed")
@@ -295,6 +276,24 @@ def dense_settling(name: str, phi: float, drag: str, d: float = 1e-3, rho_s: flo
             "over_richardson_zaki": v / rz, "carman_kozeny_m_s": ck, "over_carman_kozeny": v / ck,
             "frame_std_m_s": float(np.std(vs)), "n_grains": int(len(grains)),
             "reynolds_stokes": rho_f * ut * d / mu, "wall_time_s": wall}
+
+
+def _slab_settling(case: Path, L, d: float, dt_dem: float, t_start: float,
+                   n_grains: int | None = None) -> tuple[list[float], list[float]]:
+    """Per dump from ``t_start`` on: the mean settling speed and the solid fraction of the grains
+    between 0.3 and 0.6 of the box height.  ``n_grains``: refuse a dump that has lost grains."""
+    vs, phis = [], []
+    for f in dump_files(case / "post"):
+        fr = read_frame(f)
+        if fr.step * dt_dem < t_start:
+            continue
+        df = fr.data
+        if n_grains is not None and len(df) != n_grains:
+            raise RuntimeError(f"{case.name}: {n_grains - len(df)} grains lost")
+        mid = (df["z"] > 0.3 * L[2]) & (df["z"] < 0.6 * L[2])
+        vs.append(-float(df.loc[mid, "vz"].mean()))
+        phis.append(float(mid.sum() * math.pi / 6 * d**3 / (L[0] * L[1] * 0.3 * L[2])))
+    return vs, phis
 
 
 def richardson_zaki_fit(points: list[dict]) -> tuple[float, float]:
