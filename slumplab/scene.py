@@ -160,12 +160,17 @@ CONTINUUM_REGULARISATIONS = ("lagree", "barker-gray", "none")
 #: closure file (``mu_1, mu_2, J0, phi_m, K``; default ``slumplab.plan.DEFAULT_IMMERSED_CLOSURE``);
 #: any of ``mu_1, mu_2, J0, phi_c, K`` overrides the file's value (phi_c: its phi_m);
 #: ``compressibility``: the skeleton's m_v [1/Pa]; ``phi_contact``: the solid fraction below which
-#: the grains do not touch.
+#: the grains do not touch; ``consolidation``: ``coupled`` (the skeleton is also loaded by the
+#: change of the total load) or ``uncoupled`` (Terzaghi's constant total stress), see
+#: :data:`IMMERSED_CONSOLIDATION`.
 IMMERSED_CONTINUUM_KEYS: dict[str, tuple[float, float]] = {
     "mu_1": (0.0, 2.0), "mu_2": (0.0, 3.0), "J0": (0.0, 10.0), "phi_c": (0.3, 0.74),
     "K": (0.0, 100.0), "compressibility": (0.0, 1e-2), "phi_contact": (0.05, 0.55),
 }
-IMMERSED_CONTINUUM_DEFAULTS = {"compressibility": 1e-6, "phi_contact": 0.4}
+#: ``continuum.immersed.consolidation``: the values (docs/submerged-continuum.md, "Stability on
+#: fine meshes")
+IMMERSED_CONSOLIDATION = ("coupled", "uncoupled")
+IMMERSED_CONTINUUM_DEFAULTS = {"compressibility": 1e-6, "phi_contact": 0.4, "consolidation": "coupled"}
 CONTINUUM_INERTIAL_DENSITIES = ("grain", "bulk")
 
 
@@ -643,12 +648,15 @@ def _check_immersed_continuum(m: Any) -> None:
             if not isinstance(v, str) or not _PATH_RE.fullmatch(v) or not Path(v).is_file():
                 raise SceneError(key, v, "an existing immersed closure file (YAML with an immersed "
                                  "block: mu_1, mu_2, J0, phi_m, K), a path of letters, digits and _ . - + /")
+        elif k == "consolidation":
+            if v not in IMMERSED_CONSOLIDATION:
+                raise SceneError(key, v, "one of " + ", ".join(IMMERSED_CONSOLIDATION))
         elif k in IMMERSED_CONTINUUM_KEYS:
             lo, hi = IMMERSED_CONTINUUM_KEYS[k]
             _num({"continuum": {"immersed": m}}, key, lo, hi,
                  lo_open=(k not in ("K", "compressibility")))
         else:
-            raise SceneError(key, v, "unknown key; valid keys here: closure, "
+            raise SceneError(key, v, "unknown key; valid keys here: closure, consolidation, "
                              + ", ".join(IMMERSED_CONTINUUM_KEYS))
     if "mu_1" in m and "mu_2" in m and not m["mu_2"] > m["mu_1"]:
         raise SceneError("continuum.immersed.mu_2", m["mu_2"], f"a number above mu_1 = {m['mu_1']}")

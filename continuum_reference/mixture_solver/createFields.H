@@ -92,6 +92,26 @@ if (initialExcess != "read" && initialExcess != "undrained")
         << "initialExcessPressure " << initialExcess
         << ": valid are read, undrained" << exit(FatalIOError);
 }
+// Consolidation: "coupled" keeps the loading of the skeleton by the change of
+// the total load, mv DsigmaBar/Dt; "uncoupled" drops it (Terzaghi's and
+// Rendulic's assumption of a constant total stress; exact for a uniform 1-D
+// layer).  Why uncoupled exists: sigmaBar comes from the mixture pressure,
+// which in the frictional cells carries the PISO corrector's grid-scale noise,
+// of order etaEff times the predictor's divergence error over a cell (etaEff
+// up to 10^5 times etaF).  Its time derivative drives pe, the drift, phi and
+// the density back into the pressure; on fine meshes this loop diverges
+// (docs/submerged-continuum.md, "Stability on fine meshes")
+const word consolidation
+(
+    mixtureProperties.lookupOrDefault<word>("consolidation", "coupled")
+);
+if (consolidation != "coupled" && consolidation != "uncoupled")
+{
+    FatalIOErrorInFunction(mixtureProperties)
+        << "consolidation " << consolidation
+        << ": valid are coupled, uncoupled" << exit(FatalIOError);
+}
+const bool coupledConsolidation(consolidation == "coupled");
 // The first step's pressure solve sets up the load: its change of sigmaBar
 // is not a loading of the skeleton
 bool firstStep = true;
@@ -172,7 +192,8 @@ Info<< "slumpMixtureFoam: rhoS " << rhoS.value() << " rhoF " << rhoF.value()
     << " K " << dilatancyK << " phiC " << phiC << " b " << phiEqB
     << " psMin " << psMin.value()
     << " etaMax " << etaMax.value()
-    << " initialExcessPressure " << initialExcess << endl;
+    << " initialExcessPressure " << initialExcess
+    << " consolidation " << consolidation << endl;
 
 #include "readGravitationalAcceleration.H"
 #include "readhRef.H"

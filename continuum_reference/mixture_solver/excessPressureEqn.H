@@ -35,11 +35,13 @@
         penaltyFactor*(1.0 - contact)*kOverEta(0.1)/cellArea
     );
 
-    // The loading of the skeleton (zero in the first step, see createFields)
+    // The loading of the skeleton: zero in the first step (see createFields)
+    // and in uncoupled consolidation (createFields: Terzaghi's assumption of
+    // a constant total stress)
     const volScalarField loading
     (
         "loading",
-        firstStep
+        (firstStep || !coupledConsolidation)
       ? volScalarField::New
         (
             "zeroLoading", mesh, dimensionedScalar(dimPressure/dimTime, Zero)

@@ -97,6 +97,9 @@ class MixtureProperties:
         cell (p_s = 0).
     initial_excess : str
         ``read`` (the written p_excess, 0: the buoyant weight on the contacts) or ``undrained``.
+    consolidation : str
+        ``coupled`` (the skeleton is also loaded by the change of the total load, m_v Dσ̄/Dt) or
+        ``uncoupled`` (Terzaghi's constant total stress; the solver's ``consolidation``).
     """
 
     rho_s: float = 2500.0
@@ -117,6 +120,7 @@ class MixtureProperties:
     c_alpha: float = 0.0
     ps_min: float | None = None
     initial_excess: str = "read"
+    consolidation: str = "coupled"
     body_acceleration: tuple = (0.0, 0.0, 0.0)
 
     def __post_init__(self):
@@ -125,6 +129,8 @@ class MixtureProperties:
                              f"{', '.join(PERMEABILITY_MODELS)}")
         if self.initial_excess not in ("read", "undrained"):
             raise ValueError(f"initial_excess {self.initial_excess!r}: valid are read, undrained")
+        if self.consolidation not in ("coupled", "uncoupled"):
+            raise ValueError(f"consolidation {self.consolidation!r}: valid are coupled, uncoupled")
         if self.ps_min is not None and not self.ps_min >= 0:
             raise ValueError(f"ps_min {self.ps_min}: valid is >= 0 [Pa] (or None: one grain layer)")
         if not 0 < self.phi_contact < self.phi_max < 1:
@@ -156,6 +162,7 @@ def _properties(case: Path, mp: MixtureProperties) -> None:
         "d": _sig(mp.d, 10), "phiContact": _sig(mp.phi_contact, 10), "phiMax": _sig(mp.phi_max, 10),
         "cAlpha": _sig(mp.c_alpha, 10),
         "compressibility": _sig(mp.compressibility, 10), "initialExcessPressure": mp.initial_excess,
+        "consolidation": mp.consolidation,
         "bodyAcceleration": tuple(_sig(a, 12) for a in mp.body_acceleration), "uMaxAllowed": 100,
         "permeability": perm,
         "rheology": {"mu1": _sig(mp.mu1, 10), "mu2": _sig(mp.mu2, 10), "J0": _sig(mp.J0, 10),
@@ -426,7 +433,7 @@ def setup(scene: Scene, plan: Plan) -> SubmergedSetup:
     mp = MixtureProperties(
         rho_s=rho_s, rho_f=float(fluid["density"]), eta_f=float(fluid["viscosity"]),
         d=scene.diameter, phi_contact=phi_contact, phi_max=phi_max,
-        compressibility=float(imm["compressibility"]),
+        compressibility=float(imm["compressibility"]), consolidation=str(imm["consolidation"]),
         permeability=dict(PERMEABILITY_OF_DRAG[s["fidelity"]["drag_law"]]),
         mu1=mu["mu_1"], mu2=mu["mu_2"], J0=mu["J0"], K=mu["K"], phi_c=mu["phi_c"],
         eta_max=float(s["fidelity"]["eta_max_factor"]) * phi0 * rho_s * math.sqrt(G * H0) * H0,
@@ -463,7 +470,7 @@ def describe(scene: Scene, setup: SubmergedSetup, nprocs: int) -> str:
             f"({setup.cells_across_length} across L0, {setup.cell_size_d:.3g} d), phi0 {setup.phi0:.4g}, "
             f"mu(J) {mp.mu1:.4g}/{mp.mu2:.4g}/{mp.J0:.4g}, phi_c {mp.phi_c:.4g}, K {mp.K:.4g} "
             f"({setup.closure_source}), permeability {mp.permeability['model']}, "
-            f"m_v {mp.compressibility:.3g} 1/Pa, surface compression {mp.c_alpha:g}, 1 rank" + (f" (of {nprocs} asked: the solver runs "
+            f"m_v {mp.compressibility:.3g} 1/Pa ({mp.consolidation} consolidation), surface compression {mp.c_alpha:g}, 1 rank" + (f" (of {nprocs} asked: the solver runs "
                                                              "serial)" if nprocs > 1 else ""))
 
 
