@@ -1,7 +1,7 @@
 """Rondon et al. 2011's loose and dense collapses at full scale on the submerged continuum
 (``make submerged-continuum``; docs/submerged-continuum.md, issue 13).
 
-    python -m studies.submerged_continuum [runs] [tables] [sensitivity] [cfddem_scale] [figures] [--jobs N] [--meshes 20 25 30]
+    python -m studies.submerged_continuum [runs] [tables] [sensitivity] [cfddem_scale] [figures] [consolidation] [--jobs N] [--meshes 20 25 30]
 
 (default: all, in that order)
 
@@ -24,6 +24,9 @@
 * ``cfddem_scale``: the continuum on the CFD-DEM pair's own scenes (2 mm grains in the
   0.3212 Pa s liquid, the pair's measured phi0) against the pair's committed summary
   (docs/data/submerged_contrast.json) -> docs/data/submerged_continuum_cfddem_scale.csv.
+* ``consolidation``: closure A with and without the skeleton's loading term (coupled 20 and 30
+  across, uncoupled 20, 30 and 40) -> docs/data/submerged_continuum_consolidation.csv, and the
+  pre-registered default rule of docs/submerged-continuum.md ("Stability on fine meshes").
 * ``figures``: docs/figures/submerged_continuum_fronts.png (front against time on every mesh,
   with Rondon's data) and submerged_continuum_maps.png (φ and p_e of the pair at equal times).
 """
@@ -46,6 +49,11 @@ DATA = REPO / "docs" / "data" / "rondon2011"
 #: closures (docs/submerged-continuum.md): A the file from grains, B the same with Pailha &
 #: Pouliquen 2009's K
 CLOSURES = {"A": {}, "B": {"K": 4.09}}
+#: the consolidation stage (docs/submerged-continuum.md, "Stability on fine meshes"): closure A
+#: with the skeleton's loading term dropped (``Au``) on the meshes first registered, against
+#: closure A as it is (coupled) on the meshes where that runs
+CONSOLIDATION = {"A": (20, 30), "Au": (20, 30, 40)}
+VARIANTS = {"Au": {"consolidation": "uncoupled"}}
 #: 20, 30, 40 were registered first; the dense pile diverges at 40 (docs/submerged-continuum.md)
 MESHES = (20, 25, 30)
 #: the sensitivity runs: (name, continuum.immersed keys, fidelity keys); the closure's 68 %
@@ -73,8 +81,9 @@ L0 = 0.06
 def _scene(state: str, closure: str, n: int) -> dict:
     raw = parse_yaml(SCENES[state].read_text())
     raw["fidelity"]["cells_across_length"] = n
-    if CLOSURES[closure]:
-        raw["continuum"] = {"immersed": dict(CLOSURES[closure])}
+    keys = CLOSURES.get(closure, VARIANTS.get(closure))
+    if keys:
+        raw["continuum"] = {"immersed": dict(keys)}
     raw["name"] = f"{raw['name']}-{closure}-n{n}"
     return raw
 
@@ -197,6 +206,53 @@ def stage_cfddem_scale(a) -> None:
     df = pd.DataFrame(rows)
     df.to_csv(DOCS_DATA / "submerged_continuum_cfddem_scale.csv", index=False, float_format="%.4g")
     print(df.to_string(index=False))
+
+
+def stage_consolidation(a) -> None:
+    """Closure A coupled (20, 30 across) and uncoupled (20, 30, 40) -> one row per run in
+    docs/data/submerged_continuum_consolidation.csv, and the pre-registered default rule
+    (criterion 4) evaluated on it."""
+    todo = [(s, c, n) for c, ns in CONSOLIDATION.items() for n in sorted(ns, reverse=True) for s in SCENES]
+    todo.sort(key=lambda t: -t[2])
+    with ThreadPoolExecutor(max(1, a.jobs)) as ex:
+        res = list(ex.map(lambda t: run_one(*t), todo))
+    rows = []
+    for (s, c, n), r in zip(todo, res):
+        row = {"variant": c, "consolidation": "uncoupled" if c == "Au" else "coupled", "state": s,
+               "cells_across_length": n}
+        if "failed" in r:
+            rows.append({**row, "failed": r["failed"]})
+            continue
+        ser = _series(s, c, n)
+        row.update({"runout": r["runout_normalized"], "duration_s": r["duration_s"],
+                    "basal_pe_max_Pa": max(r["basal_pressure"]["max_Pa"][:3]),
+                    "basal_pe_min_Pa": min(r["basal_pressure"]["min_Pa"][:3]),
+                    "suspended_fraction_max": r["suspended_fraction_max"],
+                    "solver_time_s": r["solver_time_s"], "failed": ""})
+        for t in (1.0, 3.0, 6.0):
+            row[f"front_disp_{t:g}s_cm"] = 100 * (np.interp(t, ser["t"], ser["front"]) - L0)
+        rows.append(row)
+    df = pd.DataFrame(rows).sort_values(["state", "variant", "cells_across_length"])
+    df.to_csv(DOCS_DATA / "submerged_continuum_consolidation.csv", index=False, float_format="%.5g")
+    print(df.to_string(index=False))
+    # criterion 4: the largest relative change from dropping the loading term, per pile and mesh,
+    # against max(10 %, the coupled runs' own change from 20 to 30 across)
+    keys = {"loose": ["front_disp_1s_cm", "basal_pe_max_Pa", "basal_pe_min_Pa"],
+            "dense": ["front_disp_3s_cm", "front_disp_6s_cm", "basal_pe_max_Pa", "basal_pe_min_Pa"]}
+    ok = "failed" in df and not df[(df.variant == "Au") & (df.state == "dense") &
+                                   (df.cells_across_length == 40)]["failed"].astype(bool).any()
+    print(f"  criterion 3 (dense, 40 across, uncoupled, runs to its end): {'met' if ok else 'NOT met'}")
+    get = lambda c, s, n: df[(df.variant == c) & (df.state == s) & (df.cells_across_length == n)].iloc[0]
+    for s, ks in keys.items():
+        for k in ks:
+            mesh = abs(get("A", s, 30)[k] / get("A", s, 20)[k] - 1)
+            for n in (20, 30):
+                ch = abs(get("Au", s, n)[k] / get("A", s, n)[k] - 1)
+                bound = max(0.10, mesh)
+                ok &= ch < bound
+                print(f"  {s} {k} n{n}: change {ch:.1%} (bound {bound:.1%}: 10 % or the coupled 20->30 "
+                      f"change {mesh:.1%}) {'ok' if ch < bound else 'EXCEEDS'}")
+    print(f"  default rule (criterion 4): {'uncoupled becomes the default' if ok else 'the default stays coupled'}")
 
 
 def stage_runs(a) -> None:
@@ -391,7 +447,8 @@ def _args(p) -> None:
 
 def main(argv=None) -> int:
     return run_stages(__doc__, {"runs": stage_runs, "tables": stage_tables, "sensitivity": stage_sensitivity,
-                                "cfddem_scale": stage_cfddem_scale, "figures": stage_figures}, argv, add_arguments=_args)
+                                "cfddem_scale": stage_cfddem_scale, "figures": stage_figures,
+                                "consolidation": stage_consolidation}, argv, add_arguments=_args)
 
 
 if __name__ == "__main__":

@@ -127,26 +127,31 @@ def test_suspension_front_settles_at_the_richardson_zaki_speed_of_the_drag_law(s
     assert abs(speed / expected - 1) < 0.05, f"front {speed * 1e3:.4f} mm/s, expected {expected * 1e3:.4f} mm/s"
 
 
-@pytest.mark.parametrize("liquid_above", [0.0, 0.005])
-def test_steady_immersed_incline_has_the_viscous_mu_j_profile(solver, tmp_path, liquid_above):
+@pytest.mark.parametrize("cells, liquid_above, consolidation",
+                         [(CELLS, 0.0, "coupled"), (CELLS, 0.005, "coupled"),
+                          (2 * CELLS, 0.0, "uncoupled"), (2 * CELLS, 0.005, "uncoupled")])
+def test_steady_immersed_incline_has_the_viscous_mu_j_profile(solver, tmp_path, cells, liquid_above,
+                                                              consolidation):
     """With or without a clear liquid layer above the grains (its shear on the layer is small:
-    η_f against the layer's η_f/J)."""
+    η_f against the layer's η_f/J).  On 80 cells the coupled consolidation diverges (the
+    loading term feeds the PISO pressure noise back, docs/submerged-continuum.md, "Stability on
+    fine meshes"); the uncoupled one is exact for this uniform layer."""
     theta, depth, phi0 = 25.0, 0.005, 0.58
-    mp = sub.MixtureProperties(mu1=0.32, mu2=0.7, J0=0.005, K=0.0)
-    case = sub.write_incline_case(tmp_path / "incline", mp, theta, depth, phi0, CELLS,
+    mp = sub.MixtureProperties(mu1=0.32, mu2=0.7, J0=0.005, K=0.0, consolidation=consolidation)
+    case = sub.write_incline_case(tmp_path / "incline", mp, theta, depth, phi0, cells,
                                   end_time=0.5, write_interval=0.25, liquid_above=liquid_above)
     _run(case)
     f = _fields(case, 0.5)
     th = math.radians(theta)
     J = brentq(lambda j: mp.mu1 + (mp.mu2 - mp.mu1) / (1 + mp.J0 / j) + j - math.tan(th), 1e-9, 1.0)
-    z = f["z"][:CELLS]
+    z = f["z"][:cells]
     u = J * phi0 * (mp.rho_s - mp.rho_f) * G * math.cos(th) * (depth * z - z ** 2 / 2) / mp.eta_f
-    top = CELLS - 1
+    top = cells - 1
     assert abs(f["U"][top, 0] / u[top] - 1) < 0.03, \
         f"surface speed {f['U'][top, 0]:.5f} against {u[top]:.5f} m/s"
     # the contact pressure is the buoyant weight normal to the slope: below the surface cell
     # without liquid above; in the bottom half with it (added after the run: the surface there
     # spreads by about a cell, and p_s is 5-28 % off in the top three cells, docs)
     expected_ps = phi0 * (mp.rho_s - mp.rho_f) * G * math.cos(th) * (depth - z)
-    checked = slice(0, top) if liquid_above == 0 else slice(0, CELLS // 2)
+    checked = slice(0, top) if liquid_above == 0 else slice(0, cells // 2)
     assert np.allclose(f["p_contact"][checked], expected_ps[checked], rtol=0.01)
