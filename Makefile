@@ -1,5 +1,5 @@
 # slumplab: granular column collapse in air and water.  `make` alone lists the targets.
-.PHONY: help setup solvers run test test-unit cg cg-study dem-batch accuracy-dem loose-packing dry-pair dem-resolution dem-walls benchmark-dem calibrate calibrate-immersed calibrate-small clean-runs continuum continuum-study continuum-numerics continuum-vs-dem submerged-continuum
+.PHONY: help setup solvers run test test-unit cg cg-study dem-batch accuracy-dem loose-packing dry-pair dem-resolution dem-walls benchmark-dem calibrate calibrate-immersed calibrate-small clean-runs continuum continuum-study continuum-numerics continuum-vs-dem submerged-continuum submerged-consolidation pailha2008
 .DEFAULT_GOAL := help
 
 # ---- GLOBALS ----
@@ -142,6 +142,14 @@ submerged: solvers
 ## Submerged continuum: Rondon 2011 loose and dense at full scale, 3 meshes, 2 closures; docs/data/submerged_continuum_*
 submerged-continuum: solvers
 	$(PY) -m studies.submerged_continuum --jobs $(JOBS)
+
+## Submerged continuum with and without the skeleton's loading term (coupled / uncoupled consolidation, 20-40 cells across; the dense pile on 40 runs for hours); docs/data/submerged_continuum_consolidation.csv
+submerged-consolidation: solvers
+	$(PY) -m studies.submerged_continuum consolidation --jobs $(JOBS)
+
+## Pailha 2008 sudden-tilt avalanches on the submerged continuum (1-D, 7 phi0, 2 closures, 2 meshes); docs/data/pailha2008_*
+pailha2008: solvers
+	$(PY) -m studies.pailha2008 --jobs $(JOBS)
 
 ## Submerged sensitivity (phi0, grain size, Stokes number, drag law) and the coupling-interval checks of the bed stabilisation
 submerged-study: submerged

@@ -3,7 +3,8 @@
 
     python -m studies.submerged_continuum [runs] [tables] [sensitivity] [cfddem_scale] [figures] [consolidation] [--jobs N] [--meshes 20 25 30]
 
-(default: all, in that order)
+(default: all but consolidation, in that order; consolidation has its own target,
+``make submerged-consolidation``: its dense pile on 40 cells across runs for hours)
 
 * ``runs``: the scenes continuum_reference/scenes/rondon_{loose,dense}.yaml for each closure of
   :data:`CLOSURES` and each mesh (cells across L0), one run folder each under
@@ -448,7 +449,8 @@ def _args(p) -> None:
 def main(argv=None) -> int:
     return run_stages(__doc__, {"runs": stage_runs, "tables": stage_tables, "sensitivity": stage_sensitivity,
                                 "cfddem_scale": stage_cfddem_scale, "figures": stage_figures,
-                                "consolidation": stage_consolidation}, argv, add_arguments=_args)
+                                "consolidation": stage_consolidation}, argv, add_arguments=_args,
+                      default=("runs", "tables", "sensitivity", "cfddem_scale", "figures"))
 
 
 if __name__ == "__main__":

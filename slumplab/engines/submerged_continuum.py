@@ -260,14 +260,16 @@ def write_column_case(case: str | Path, mp: MixtureProperties, height: float, be
 def write_incline_case(case: str | Path, mp: MixtureProperties, angle_deg: float, depth: float,
                        phi0: float, n_cells: int, end_time: float, write_interval: float,
                        max_dt: float | None = None, max_co: float = 0.5,
-                       liquid_above: float = 0.0) -> Path:
+                       liquid_above: float = 0.0, outer: int = 3, correctors: int = 6) -> Path:
     """A periodic layer of solid fraction ``phi0`` and ``depth`` on a rough incline under
     ``liquid_above`` of clear liquid (``n_cells`` across the layer, square cells): x (down-slope)
     cyclic, the base no-slip and impermeable, the top stress-free and drained (p = 0, p_e = 0).
     With no liquid above, grains that the drift carries through the top are lost: a layer that
     dilates or compacts needs liquid above it.  Gravity is split as in the dry incline: g cos(theta) through p_rgh, and
     g sin(theta) as the solver's bodyAcceleration, which acts on the excess density rho - rho_f
-    only (the liquid's share is the mean pressure gradient of a closed tilted tank)."""
+    only (the liquid's share is the mean pressure gradient of a closed tilted tank).  ``outer``
+    x ``correctors``: the PIMPLE loop (fine meshes need more pressure correctors,
+    docs/submerged-continuum.md, "Stability on fine meshes")."""
     case = Path(case)
     if case.exists():
         shutil.rmtree(case)
@@ -292,7 +294,8 @@ def write_incline_case(case: str | Path, mp: MixtureProperties, angle_deg: float
     _gravity(case, (0.0, 0.0, -G * math.cos(th)), height)
     mp = MixtureProperties(**{**mp.__dict__, "body_acceleration": (G * math.sin(th), 0.0, 0.0)})
     _properties(case, mp)
-    _system(case, end_time, write_interval, max_dt=max_dt or write_interval / 4, max_co=max_co)
+    _system(case, end_time, write_interval, max_dt=max_dt or write_interval / 4, max_co=max_co,
+            outer=outer, correctors=correctors)
     return case
 
 

@@ -127,21 +127,33 @@ def test_suspension_front_settles_at_the_richardson_zaki_speed_of_the_drag_law(s
     assert abs(speed / expected - 1) < 0.05, f"front {speed * 1e3:.4f} mm/s, expected {expected * 1e3:.4f} mm/s"
 
 
-@pytest.mark.parametrize("cells, liquid_above, consolidation",
-                         [(CELLS, 0.0, "coupled"), (CELLS, 0.005, "coupled"),
-                          (2 * CELLS, 0.0, "uncoupled"), (2 * CELLS, 0.005, "uncoupled")])
+COUPLED_UNDER_LIQUID = pytest.mark.xfail(
+    strict=True, reason="coupled consolidation sheds the layer's surface into the liquid above "
+    "(its loading term), +5.9 % at 1.5 s (docs/submerged-continuum.md, 'Stability on fine meshes')")
+
+
+@pytest.mark.parametrize("cells, liquid_above, consolidation, correctors",
+                         [(CELLS, 0.0, "coupled", 6),
+                          pytest.param(CELLS, 0.005, "coupled", 6, marks=COUPLED_UNDER_LIQUID),
+                          (CELLS, 0.005, "uncoupled", 6),
+                          (2 * CELLS, 0.0, "uncoupled", 12), (2 * CELLS, 0.005, "uncoupled", 12)])
 def test_steady_immersed_incline_has_the_viscous_mu_j_profile(solver, tmp_path, cells, liquid_above,
-                                                              consolidation):
+                                                              consolidation, correctors):
     """With or without a clear liquid layer above the grains (its shear on the layer is small:
-    η_f against the layer's η_f/J).  On 80 cells the coupled consolidation diverges (the
-    loading term feeds the PISO pressure noise back, docs/submerged-continuum.md, "Stability on
-    fine meshes"); the uncoupled one is exact for this uniform layer."""
+    η_f against the layer's η_f/J).  On 80 cells the coupled consolidation diverges (its
+    loading term feeds the PISO pressure noise back), and 3 x 6 correctors are not enough
+    either: 3 x 12 (docs/submerged-continuum.md, "Stability on fine meshes").  The uncoupled
+    consolidation is exact for this uniform layer.  The liquid above is spun up by the layer
+    over 4 h_l^2/(pi^2 nu) = 0.85 s, and until then it holds the layer back (-4 % at 0.5 s, on
+    40 and 80 cells alike): with it the check is at 1.5 s."""
     theta, depth, phi0 = 25.0, 0.005, 0.58
     mp = sub.MixtureProperties(mu1=0.32, mu2=0.7, J0=0.005, K=0.0, consolidation=consolidation)
+    end = 0.5 if liquid_above == 0 else 1.5
     case = sub.write_incline_case(tmp_path / "incline", mp, theta, depth, phi0, cells,
-                                  end_time=0.5, write_interval=0.25, liquid_above=liquid_above)
+                                  end_time=end, write_interval=0.25, liquid_above=liquid_above,
+                                  correctors=correctors)
     _run(case)
-    f = _fields(case, 0.5)
+    f = _fields(case, end)
     th = math.radians(theta)
     J = brentq(lambda j: mp.mu1 + (mp.mu2 - mp.mu1) / (1 + mp.J0 / j) + j - math.tan(th), 1e-9, 1.0)
     z = f["z"][:cells]

@@ -159,6 +159,8 @@ SCENES = [
      "continuum.immersed.dilatancy"),
     ("immersed-closure-missing", tiny(engine="continuum", continuum={"immersed": {"closure": "no/such.yaml"}}),
      "continuum.immersed.closure"),
+    ("immersed-consolidation-unknown", tiny(engine="continuum", continuum={"immersed": {"consolidation": "drained"}}),
+     "continuum.immersed.consolidation"),
     ("immersed-mu2-below-mu1", tiny(engine="continuum", continuum={"immersed": {"mu_1": 0.5, "mu_2": 0.4}}),
      "continuum.immersed.mu_2"),
     # incline

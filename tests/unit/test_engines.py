@@ -38,6 +38,11 @@ def test_a_liquid_scene_on_the_continuum_runs_the_mixture_engine():
     if st is not None:
         assert st.mixture.permeability["model"] == "DiFelice"     # fidelity.drag_law: DiFelice
         assert st.mixture.K == plan.closure["K"] and st.phi0 == 0.55
+        assert st.mixture.consolidation == "coupled"                 # the default
+        raw = parse_yaml((REPO / "continuum_reference" / "scenes" / "rondon_loose.yaml").read_text())
+        raw["continuum"] = {"immersed": {"consolidation": "uncoupled"}}
+        sc = scene_from_dict(raw)
+        assert eng.setup(sc, plan_physics(sc)).mixture.consolidation == "uncoupled"
 
 
 def test_a_liquid_continuum_scene_without_its_phi0_is_refused_before_anything_is_written(tmp_path):

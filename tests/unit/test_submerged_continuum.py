@@ -11,7 +11,8 @@ from slumplab.engines import submerged_continuum as sub
 
 @pytest.mark.parametrize("change, word", [({"permeability": {"model": "Ergun"}}, "permeability.model"),
                                           ({"initial_excess": "drained"}, "initial_excess"),
-                                          ({"phi_contact": 0.7}, "phi_contact")])
+                                          ({"phi_contact": 0.7}, "phi_contact"),
+                                          ({"consolidation": "drained"}, "consolidation")])
 def test_bad_properties_are_refused_by_name(change, word):
     with pytest.raises(ValueError, match=word):
         sub.MixtureProperties(**change)
@@ -29,3 +30,13 @@ def test_column_holds_the_bed_it_was_asked_for(tmp_path):
     assert values.sum() * (0.04 / 40) == pytest.approx(0.58 * 0.0213, rel=1e-12)
     props = (case / "constant" / "mixtureProperties").read_text()
     assert re.search(r"model\s+KozenyCarman;", props) and re.search(r"A\s+150", props)
+
+
+@pytest.mark.parametrize("consolidation", ["coupled", "uncoupled"])
+def test_the_consolidation_reaches_the_solver(tmp_path, consolidation):
+    mp = sub.MixtureProperties(consolidation=consolidation)
+    case = sub.write_incline_case(tmp_path / "i", mp, 25.0, 0.005, 0.58, 10, end_time=0.1,
+                                  write_interval=0.1, correctors=9)
+    props = (case / "constant" / "mixtureProperties").read_text()
+    assert re.search(rf"consolidation\s+{consolidation};", props)
+    assert re.search(r"nCorrectors\s+9;", (case / "system" / "fvSolution").read_text())
