@@ -363,10 +363,6 @@ SUSPENSION_VISCOSITIES = ("none", "boyer")     # = slumplab.backends.cfddem_case
 #: (interFoam's cAlpha on phi/phi_max, only where a face has a side below phi_contact; 0 off):
 #: without it the smeared surface slides off as a suspension (docs/submerged-continuum.md)
 OPTIONAL["fidelity.surface_compression"] = 1.0
-#: the submerged continuum's solid Courant number counts only the faces with grains on either side
-#: above this fraction (0: every face, the step before 2026-12-21; docs/submerged-continuum.md,
-#: "The solid Courant number")
-OPTIONAL["fidelity.solid_courant_alpha"] = 0.0
 #: steps in which a loose (frictional) deposit's friction is released to the scene's before the
 #: gate opens, each relaxed to rest under damping (0: at once, the protocol before issue 15;
 #: docs/dry-packing.md)
@@ -720,8 +716,6 @@ def _check_engine_fidelity(d: dict) -> None:
     _choice(f["fidelity"]["pressure_coupling"], "fidelity.pressure_coupling", PRESSURE_COUPLINGS)
     if "surface_compression" in d["fidelity"]:
         _num(d, "fidelity.surface_compression", 0.0, 4.0, lo_open=False)
-    if "solid_courant_alpha" in d["fidelity"]:
-        _num(d, "fidelity.solid_courant_alpha", 0.0, 0.1, lo_open=False)
 
 
 def _check_identity(d: dict) -> None:

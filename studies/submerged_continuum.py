@@ -1,7 +1,7 @@
 """Rondon et al. 2011's loose and dense collapses at full scale on the submerged continuum
 (``make submerged-continuum``; docs/submerged-continuum.md, issue 13).
 
-    python -m studies.submerged_continuum [runs] [tables] [sensitivity] [cfddem_scale] [figures] [consolidation] [solid_courant] [correctors] [--jobs N] [--meshes 20 25 30]
+    python -m studies.submerged_continuum [runs] [tables] [sensitivity] [cfddem_scale] [figures] [consolidation] [correctors] [--jobs N] [--meshes 20 25 30]
 
 (default: all but consolidation, in that order; consolidation has its own target,
 ``make submerged-consolidation``: its dense pile on 40 cells across runs for hours)
@@ -28,9 +28,6 @@
 * ``consolidation``: closure A with and without the skeleton's loading term (coupled 20 and 30
   across, uncoupled 20, 30 and 40) -> docs/data/submerged_continuum_consolidation.csv, and the
   pre-registered default rule of docs/submerged-continuum.md ("Stability on fine meshes").
-* ``solid_courant``: closure A with the solid Courant number counted on every face and on the
-  faces with grains only (20 and 30 across) -> docs/data/submerged_continuum_solid_courant.csv,
-  and the pre-registered criterion ("The solid Courant number").
 * ``correctors``: closure A, coupled and uncoupled, at 3 x 12 pressure correctors on 20, 30 and
   40 across -> docs/data/submerged_continuum_correctors.csv, and the pre-registered default rule
   ("The pressure correctors").
@@ -61,15 +58,12 @@ CLOSURES = {"A": {}, "B": {"K": 4.09}}
 #: closure A as it is (coupled) on the meshes where that runs
 CONSOLIDATION = {"A": (20, 30), "Au": (20, 30, 40)}
 #: variants of closure A: (continuum.immersed keys, fidelity keys)
-VARIANTS = {"Au": ({"consolidation": "uncoupled"}, {}), "Asc": ({}, {"solid_courant_alpha": 1e-3}),
+VARIANTS = {"Au": ({"consolidation": "uncoupled"}, {}),
             "A12": ({}, {"pressure_correctors": 12}),
             "Au12": ({"consolidation": "uncoupled"}, {"pressure_correctors": 12})}
 #: the correctors stage (docs/submerged-continuum.md, "The pressure correctors"): 3 x 12 on the
 #: three meshes first registered
 CORRECTORS = {"A12": (20, 30, 40), "Au12": (20, 30, 40)}
-#: the solid_courant stage (docs/submerged-continuum.md, "The solid Courant number"): closure A
-#: with the solid Courant number on the faces with grains, against every face
-SOLID_COURANT = {"A": (20, 30), "Asc": (20, 30)}
 #: 20, 30, 40 were registered first; the dense pile diverges at 40 (docs/submerged-continuum.md)
 MESHES = (20, 25, 30)
 #: the sensitivity runs: (name, continuum.immersed keys, fidelity keys); the closure's 68 %
@@ -270,54 +264,6 @@ def stage_consolidation(a) -> None:
                 print(f"  {s} {k} n{n}: change {ch:.1%} (bound {bound:.1%}: 10 % or the coupled 20->30 "
                       f"change {mesh:.1%}) {'ok' if ch < bound else 'EXCEEDS'}")
     print(f"  default rule (criterion 4): {'uncoupled becomes the default' if ok else 'the default stays coupled'}")
-
-
-def stage_solid_courant(a) -> None:
-    """Closure A with the solid Courant number on every face and on the faces with grains
-    (20, 30 across) -> docs/data/submerged_continuum_solid_courant.csv, and the pre-registered
-    criterion 2 evaluated on it."""
-    todo = sorted(((s, c, n) for c, ns in SOLID_COURANT.items() for n in ns for s in SCENES),
-                  key=lambda t: -t[2])
-    with ThreadPoolExecutor(max(1, a.jobs)) as ex:
-        res = list(ex.map(lambda t: run_one(*t), todo))
-    rows = []
-    for (s, c, n), r in zip(todo, res):
-        if "failed" in r:
-            rows.append({"variant": c, "state": s, "cells_across_length": n, "failed": r["failed"]})
-            continue
-        ser = _series(s, c, n)
-        row = {"variant": c, "solid_courant_alpha": 1e-3 if c == "Asc" else 0.0, "state": s,
-               "cells_across_length": n, "cell_size_cm": 100 * r["cell_size_m"],
-               "runout": r["runout_normalized"], "duration_s": r["duration_s"],
-               "basal_pe_max_Pa": max(r["basal_pressure"]["max_Pa"][:3]),
-               "basal_pe_min_Pa": min(r["basal_pressure"]["min_Pa"][:3]),
-               "solver_time_s": r["solver_time_s"], "failed": ""}
-        for t in (1.0, 3.0, 6.0):
-            row[f"front_disp_{t:g}s_cm"] = 100 * (np.interp(t, ser["t"], ser["front"]) - L0)
-        rows.append(row)
-    df = pd.DataFrame(rows).sort_values(["state", "cells_across_length", "variant"])
-    df.to_csv(DOCS_DATA / "submerged_continuum_solid_courant.csv", index=False, float_format="%.5g")
-    print(df.to_string(index=False))
-    ok = not df["failed"].astype(bool).any()
-    get = lambda c, s, n: df[(df.variant == c) & (df.state == s) & (df.cells_across_length == n)].iloc[0]
-    for s, ts in CHECKPOINTS.items():
-        for n in SOLID_COURANT["Asc"]:
-            old, new = get("A", s, n), get("Asc", s, n)
-            cell = old["cell_size_cm"]
-            # one cell or 2 % of the displacement compared, whichever is larger
-            disp = {"runout": (old["runout"] * 100 * L0, new["runout"] * 100 * L0)}
-            disp.update({f"front at {t:g} s": (old[f"front_disp_{t:g}s_cm"], new[f"front_disp_{t:g}s_cm"]) for t in ts})
-            checks = [(name, abs(b - a_), max(cell, 0.02 * abs(a_))) for name, (a_, b) in disp.items()]
-            for name, got, bound in checks:
-                ok &= got <= bound
-                print(f"  {s} n{n} {name}: moved {got:.2f} cm (bound {bound:.2f} cm) {'ok' if got <= bound else 'EXCEEDS'}")
-            for k in ("basal_pe_max_Pa", "basal_pe_min_Pa"):
-                ch = abs(new[k] / old[k] - 1)
-                ok &= ch < 0.05
-                print(f"  {s} n{n} {k}: {old[k]:.1f} -> {new[k]:.1f} Pa ({ch:.1%}, bound 5 %) {'ok' if ch < 0.05 else 'EXCEEDS'}")
-            print(f"  {s} n{n} solver time: {new['solver_time_s']:.0f} s against {old['solver_time_s']:.0f} s "
-                  f"(ratio {new['solver_time_s'] / old['solver_time_s']:.2f})")
-    print(f"  criterion 2: {'met' if ok else 'NOT met'}")
 
 
 def stage_correctors(a) -> None:
@@ -577,8 +523,7 @@ def _args(p) -> None:
 def main(argv=None) -> int:
     return run_stages(__doc__, {"runs": stage_runs, "tables": stage_tables, "sensitivity": stage_sensitivity,
                                 "cfddem_scale": stage_cfddem_scale, "figures": stage_figures,
-                                "consolidation": stage_consolidation, "solid_courant": stage_solid_courant,
-                                "correctors": stage_correctors}, argv, add_arguments=_args,
+                                "consolidation": stage_consolidation, "correctors": stage_correctors}, argv, add_arguments=_args,
                       default=("runs", "tables", "sensitivity", "cfddem_scale", "figures"))
 
 

@@ -176,18 +176,6 @@ const scalar uMaxAllowed
 (
     mixtureProperties.lookupOrDefault<scalar>("uMaxAllowed", 100)
 );
-// The solid Courant number counts the faces with grains on either side above
-// this fraction (solidCourantNo.H); 0 counts every face
-const scalar solidCourantAlpha
-(
-    mixtureProperties.lookupOrDefault<scalar>("solidCourantAlpha", 0.0)
-);
-if (solidCourantAlpha < 0 || solidCourantAlpha > 0.1)
-{
-    FatalIOErrorInFunction(mixtureProperties)
-        << "solidCourantAlpha " << solidCourantAlpha << ": valid is [0, 0.1]"
-        << exit(FatalIOError);
-}
 // Penalty that holds pe = sigmaBar where there are no contacts, relative to
 // the cell's own diffusion rate (k/etaF)/dx^2
 const scalar penaltyFactor
@@ -205,8 +193,7 @@ Info<< "slumpMixtureFoam: rhoS " << rhoS.value() << " rhoF " << rhoF.value()
     << " psMin " << psMin.value()
     << " etaMax " << etaMax.value()
     << " initialExcessPressure " << initialExcess
-    << " consolidation " << consolidation
-    << " solidCourantAlpha " << solidCourantAlpha << endl;
+    << " consolidation " << consolidation << endl;
 
 #include "readGravitationalAcceleration.H"
 #include "readhRef.H"

@@ -100,9 +100,6 @@ class MixtureProperties:
     consolidation : str
         ``coupled`` (the skeleton is also loaded by the change of the total load, m_v Dσ̄/Dt) or
         ``uncoupled`` (Terzaghi's constant total stress; the solver's ``consolidation``).
-    solid_courant_alpha : float
-        The solid Courant number counts the faces with grains on either side above this fraction
-        (0: every face).
     """
 
     rho_s: float = 2500.0
@@ -124,7 +121,6 @@ class MixtureProperties:
     ps_min: float | None = None
     initial_excess: str = "read"
     consolidation: str = "coupled"
-    solid_courant_alpha: float = 0.0
     body_acceleration: tuple = (0.0, 0.0, 0.0)
 
     def __post_init__(self):
@@ -133,8 +129,6 @@ class MixtureProperties:
                              f"{', '.join(PERMEABILITY_MODELS)}")
         if self.initial_excess not in ("read", "undrained"):
             raise ValueError(f"initial_excess {self.initial_excess!r}: valid are read, undrained")
-        if not 0 <= self.solid_courant_alpha <= 0.1:
-            raise ValueError(f"solid_courant_alpha {self.solid_courant_alpha}: valid is [0, 0.1]")
         if self.consolidation not in ("coupled", "uncoupled"):
             raise ValueError(f"consolidation {self.consolidation!r}: valid are coupled, uncoupled")
         if self.ps_min is not None and not self.ps_min >= 0:
@@ -168,7 +162,7 @@ def _properties(case: Path, mp: MixtureProperties) -> None:
         "d": _sig(mp.d, 10), "phiContact": _sig(mp.phi_contact, 10), "phiMax": _sig(mp.phi_max, 10),
         "cAlpha": _sig(mp.c_alpha, 10),
         "compressibility": _sig(mp.compressibility, 10), "initialExcessPressure": mp.initial_excess,
-        "consolidation": mp.consolidation, "solidCourantAlpha": _sig(mp.solid_courant_alpha, 10),
+        "consolidation": mp.consolidation,
         "bodyAcceleration": tuple(_sig(a, 12) for a in mp.body_acceleration), "uMaxAllowed": 100,
         "permeability": perm,
         "rheology": {"mu1": _sig(mp.mu1, 10), "mu2": _sig(mp.mu2, 10), "J0": _sig(mp.J0, 10),
@@ -446,9 +440,7 @@ def setup(scene: Scene, plan: Plan) -> SubmergedSetup:
         permeability=dict(PERMEABILITY_OF_DRAG[s["fidelity"]["drag_law"]]),
         mu1=mu["mu_1"], mu2=mu["mu_2"], J0=mu["J0"], K=mu["K"], phi_c=mu["phi_c"],
         eta_max=float(s["fidelity"]["eta_max_factor"]) * phi0 * rho_s * math.sqrt(G * H0) * H0,
-        c_alpha=float(s["fidelity"].get("surface_compression", OPTIONAL["fidelity.surface_compression"])),
-        solid_courant_alpha=float(s["fidelity"].get("solid_courant_alpha",
-                                                    OPTIONAL["fidelity.solid_courant_alpha"])))
+        c_alpha=float(s["fidelity"].get("surface_compression", OPTIONAL["fidelity.surface_compression"])))
     n, dx, nx, nz = collapse_mesh(scene)
     return SubmergedSetup(mixture=mp, phi0=phi0, liquid_above_m=liquid_above, cells_across_length=n,
                           cell_size_m=dx, cell_size_d=dx / mp.d, nx=nx, nz=nz, n_cells=nx * nz,
