@@ -191,7 +191,7 @@ def stage_tables(a) -> None:
     for (c, n), g in df[df.get("failed", "") == ""].groupby(["closure", "cells"]):
         dense = g[g["class"] == "dense"].sort_values("phi0")["t_avalanche_s"].to_numpy()
         trend = bool(len(dense) > 1 and np.all(np.diff(dense) > 0))
-        met = {k: int(g[k].eq(True).sum()) for k in ("sign_met", "magnitude_met", "t_avalanche_met") if k in g}
+        met = {k: int(g[k].astype("boolean").sum()) for k in ("sign_met", "magnitude_met", "t_avalanche_met") if k in g}
         print(f"  closure {c}, {n} cells: met {met} of {int((g['class'] != 'unscored').sum())} scored; "
               f"trend of the avalanche time with phi0 (dense): {'met' if trend else 'not met'} ({np.round(dense, 1)})")
 
