@@ -143,9 +143,9 @@ submerged: solvers
 submerged-continuum: solvers
 	$(PY) -m studies.submerged_continuum --jobs $(JOBS)
 
-## Submerged continuum with and without the skeleton's loading term (coupled / uncoupled consolidation, 20-40 cells across; the dense pile on 40 runs for hours); docs/data/submerged_continuum_consolidation.csv
+## Submerged continuum fine-mesh stability: with and without the skeleton's loading term, and at 3 x 12 pressure correctors, 20-40 cells across (about 1.5 h on 2 cores); docs/data/submerged_continuum_consolidation.csv
 submerged-consolidation: solvers
-	$(PY) -m studies.submerged_continuum consolidation --jobs $(JOBS)
+	$(PY) -m studies.submerged_continuum consolidation correctors --jobs $(JOBS)
 
 ## Pailha 2008 sudden-tilt avalanches on the submerged continuum (1-D, 7 phi0, 2 closures, 2 meshes); docs/data/pailha2008_*
 pailha2008: solvers

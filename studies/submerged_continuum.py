@@ -3,8 +3,8 @@
 
     python -m studies.submerged_continuum [runs] [tables] [sensitivity] [cfddem_scale] [figures] [consolidation] [correctors] [--jobs N] [--meshes 20 25 30]
 
-(default: all but consolidation, in that order; consolidation has its own target,
-``make submerged-consolidation``: its dense pile on 40 cells across runs for hours)
+(default: all but consolidation and correctors, in that order; those two have their own target,
+``make submerged-consolidation``, about 1.5 h on 2 cores)
 
 * ``runs``: the scenes continuum_reference/scenes/rondon_{loose,dense}.yaml for each closure of
   :data:`CLOSURES` and each mesh (cells across L0), one run folder each under
