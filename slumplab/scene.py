@@ -347,6 +347,11 @@ CONTINUUM_FIDELITY: dict[str, Any] = {
     "pressure_tolerance": 1e-8, "pressure_coupling": "piso",
 }
 OPTIONAL.update({f"fidelity.{k}": v for k, v in CONTINUUM_FIDELITY.items()})
+#: the submerged continuum's defaults where they differ from the dry continuum's: 3 x 6 pressure
+#: correctors are not converged in a liquid pile's frictional cells (runout +0.8 cm and the front
+#: at 6 s +2.6 cm at 30 cells across against 3 x 12; docs/submerged-continuum.md, "The pressure
+#: correctors")
+IMMERSED_CONTINUUM_FIDELITY: dict[str, Any] = {"pressure_correctors": 12}
 #: ``fidelity.pressure_coupling``: the continuum's pressure-corrector forms
 PRESSURE_COUPLINGS = ("piso", "simplec")
 #: the coupled drag's slip in a collapse (optional, stored only when given: the submerged scenes

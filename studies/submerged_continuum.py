@@ -95,6 +95,9 @@ def _scene(state: str, closure: str, n: int) -> dict:
     if keys:
         raw["continuum"] = {"immersed": dict(keys)}
     raw["fidelity"].update(fid)
+    # the runs of this study before 2026-12-21 were made at 3 x 6, the engine's default then
+    # (now 3 x 12); they keep it, so that the tables they fill regenerate as quoted
+    raw["fidelity"].setdefault("pressure_correctors", 6)
     raw["name"] = f"{raw['name']}-{closure}-n{n}"
     return raw
 
@@ -183,7 +186,8 @@ def run_cfddem_scale(state: str) -> dict:
     raw = parse_yaml(CFDDEM_SCENES[state].read_text())
     raw.update(engine="continuum", name=raw["name"] + "-continuum")
     raw["packing"] = {"volume_fraction": round(ref["phi0"], 4)}
-    raw["fidelity"] = {"cells_across_length": SENSITIVITY_MESH, "drag_law": raw["fidelity"]["drag_law"]}
+    raw["fidelity"] = {"cells_across_length": SENSITIVITY_MESH, "drag_law": raw["fidelity"]["drag_law"],
+                       "pressure_correctors": 6}    # as quoted (3 x 6, the default before 2026-12-21)
     raw["run"]["output_interval"] = 0.1
     try:
         return run_scene(scene_from_dict(raw), folder, nprocs=1, force=True)

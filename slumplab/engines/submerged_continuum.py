@@ -30,7 +30,8 @@ from slumpcore import G
 
 from ..backends import openfoam as of
 from ..plan import Plan
-from ..scene import CONTINUUM_FIDELITY, IMMERSED_CONTINUUM_DEFAULTS, OPTIONAL, Scene
+from ..scene import (CONTINUUM_FIDELITY, IMMERSED_CONTINUUM_DEFAULTS, IMMERSED_CONTINUUM_FIDELITY,
+                     OPTIONAL, Scene)
 from . import EngineRecord, EngineRefused
 from .continuum import (_block_mesh, _field, _gravity, _sig, collapse_mesh, collapse_steps_and_dumps,
                         continuum_options)
@@ -402,7 +403,9 @@ def setup(scene: Scene, plan: Plan) -> SubmergedSetup:
     """The mixture, the mesh and the solver controls (raises before any folder exists).
 
     The viscosity cap is ``fidelity.eta_max_factor`` times φ0 ρs sqrt(g H0) H0, as in the dry
-    continuum; ``fidelity.surface_compression`` (default 1) is the solver's cAlpha.
+    continuum; ``fidelity.surface_compression`` (default 1) is the solver's cAlpha.  The solver
+    controls are the dry continuum's but for :data:`slumplab.scene.IMMERSED_CONTINUUM_FIDELITY`
+    (3 x 12 pressure correctors).
     """
     if scene.geometry != GEOMETRY:
         raise EngineRefused("the submerged continuum runs collapse scenes (geometry: collapse)")
@@ -425,7 +428,7 @@ def setup(scene: Scene, plan: Plan) -> SubmergedSetup:
     phi0 = float(phi0)
     fluid = scene.fluid
     c = continuum_options(scene)
-    fid = {**CONTINUUM_FIDELITY, **s["fidelity"]}
+    fid = {**CONTINUUM_FIDELITY, **IMMERSED_CONTINUUM_FIDELITY, **s["fidelity"]}
     H0 = float(s["column"]["height"])
     liquid_above = float(s["domain"]["height"]) - H0
     if liquid_above <= 0:
@@ -450,10 +453,12 @@ def setup(scene: Scene, plan: Plan) -> SubmergedSetup:
                           closure_source=mu["source"], solver=str(solver_path()))
 
 
-#: cost per cell and time step of slumpMixtureFoam [s] (3 outer x 6 pressure correctors and the
-#: pore-pressure equation; measured: 559 steps of 2,340 cells in 52 s on one core, Rondon's loose
-#: pile at 20 across).  The estimate's step count, at the free-fall speed, is an upper bound
-CELL_STEP_S = 4e-5
+#: cost per cell and time step of slumpMixtureFoam [s] (3 outer x 12 pressure correctors and the
+#: pore-pressure equation; measured at 3 x 6: 559 steps of 2,340 cells in 52 s on one core,
+#: Rondon's loose pile at 20 across; 3 x 12 took 1.1-1.8 times as long on the same runs,
+#: docs/data/submerged_continuum_correctors.csv).  The estimate's step count, at the free-fall
+#: speed, is an upper bound
+CELL_STEP_S = 7e-5
 #: bytes per cell of one written time (the solver's fields, ASCII)
 WRITE_BYTES_PER_CELL = 300
 

@@ -39,6 +39,7 @@ def test_a_liquid_scene_on_the_continuum_runs_the_mixture_engine():
         assert st.mixture.permeability["model"] == "DiFelice"     # fidelity.drag_law: DiFelice
         assert st.mixture.K == plan.closure["K"] and st.phi0 == 0.55
         assert st.mixture.consolidation == "coupled"                 # the default
+        assert st.pressure_correctors == 12 and st.outer_correctors == 3   # the liquid's default
         raw = parse_yaml((REPO / "continuum_reference" / "scenes" / "rondon_loose.yaml").read_text())
         raw["continuum"] = {"immersed": {"consolidation": "uncoupled"}}
         sc = scene_from_dict(raw)
