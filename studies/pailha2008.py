@@ -8,7 +8,8 @@
 * ``runs``: the 1-D periodic incline (slumplab.engines.submerged_continuum.write_incline_case)
   for each initial solid fraction of the data, each closure of :data:`CLOSURES` and each mesh of
   :data:`MESHES`; one folder each under runs/pailha2008/ holding ``series.csv`` (t_s,
-  p_base_Pa, v_surface_m_per_s) and ``DONE`` (finished folders are reused; a run whose solver
+  p_base_Pa from the bottom cell's probe, every step to 10 s and every second after;
+  v_surface_m_per_s at the written times, every 2 s) and ``DONE`` (finished folders are reused; a run whose solver
   stopped leaves ``FAILED`` with the reason).  The OpenFOAM time folders are removed once the
   series is written.
 * ``tables``: docs/data/pailha2008_runs.csv (one row per run: the registered metrics, the data's
@@ -62,24 +63,43 @@ def _folder(phi0: float, closure: str, n: int) -> Path:
 
 
 def _series_of(case: Path, n: int) -> pd.DataFrame:
-    """Basal p_e (the bottom cell) and the surface velocity (the down-slope velocity of the
-    highest cell in contact, phi >= phi_contact) at every written time."""
+    """Basal p_e from the bottom cell's probe (every step up to 10 s, then every second: the
+    pressure peaks within the first seconds) and the surface velocity (the down-slope velocity of
+    the highest cell in contact, phi >= phi_contact) at the written times (NaN between)."""
     from analysis import foam
     from slumplab.engines.submerged_continuum import MixtureProperties
 
     phi_contact = MixtureProperties().phi_contact
+    probe = np.loadtxt(case / "postProcessing" / "probes" / "0" / "p_excess", comments="#")
+    tp, pp = probe[:, 0], probe[:, 1]
+    grid = np.union1d(tp[tp <= 10.0], np.arange(10.0, tp.max() + 1e-9, 1.0))
+    out = pd.DataFrame({"t_s": grid, "p_base_Pa": np.interp(grid, tp, pp)})
     rows = []
     for t, folder in foam.time_dirs(case):
         if t == 0:
             continue
         a = foam.read_field(folder / "alpha.solid")
-        pe = foam.read_field(folder / "p_excess")
         U = foam.read_field(folder / "U")
         inside = np.nonzero(a >= phi_contact)[0]
         top = int(inside.max()) if inside.size else 0
-        rows.append({"t_s": t, "p_base_Pa": float(pe[0]), "v_surface_m_per_s": float(U[top, 0]),
-                     "surface_cell": top})
-    return pd.DataFrame(rows)
+        rows.append({"t_s": t, "v_surface_m_per_s": float(U[top, 0]), "surface_cell": top})
+    v = pd.DataFrame(rows)
+    out = pd.concat([out, v]).groupby("t_s", as_index=False).first().sort_values("t_s")
+    out["p_base_Pa"] = np.interp(out["t_s"], tp, pp)
+    return out
+
+
+def _reason(log: str) -> str:
+    """One line on why a solver run stopped, without paths: the fatal error's message, or the
+    signal."""
+    lines = [ln.strip() for ln in log.splitlines() if ln.strip()]
+    for i, ln in enumerate(lines):
+        if "FOAM FATAL" in ln and i + 1 < len(lines):
+            return lines[i + 1][:200]
+    if any("sigFpe" in ln for ln in lines):
+        t = [ln for ln in lines if ln.startswith("Time = ")]
+        return "floating-point exception" + (f" at t = {t[-1].split()[-1]} s" if t else "")
+    return lines[-1][:200] if lines else "no log"
 
 
 def run_one(phi0: float, closure: str, n: int) -> dict:
@@ -96,11 +116,13 @@ def run_one(phi0: float, closure: str, n: int) -> dict:
                                permeability=dict(sub.PERMEABILITY_OF_DRAG["DiFelice"]),
                                compressibility=1e-6, consolidation="uncoupled", **_closure(closure))
     case = sub.write_incline_case(folder / "case", mp, THETA_DEG, DEPTH, phi0, n, end_time=END_TIME,
-                                  write_interval=WRITE_INTERVAL, liquid_above=LIQUID_ABOVE)
-    rc, log, wall = sub.run_solver(case, timeout=3600)
+                                  write_interval=WRITE_INTERVAL, liquid_above=LIQUID_ABOVE, probe_base=True)
+    try:
+        rc, log, wall = sub.run_solver(case, timeout=3600)
+    except Exception as exc:             # a hung or unstartable run: recorded, the others go on
+        rc, log, wall = -1, f"{type(exc).__name__}: {exc}", 0.0
     if rc != 0:
-        tail = [ln for ln in log.splitlines() if ln.strip()][-3:]
-        (folder / "FAILED").write_text(f"solver exit {rc}: " + " | ".join(tail)[:400] + "\n")
+        (folder / "FAILED").write_text(f"solver exit {rc}: {_reason(log)}\n")
         return {"failed": (folder / "FAILED").read_text().strip()}
     ser = _series_of(case, n)
     ser.to_csv(folder / "series.csv", index=False, float_format="%.6g")
@@ -161,7 +183,8 @@ def stage_tables(a) -> None:
                 ser = pd.read_csv(folder / "series.csv")
                 if n == MESHES[0]:
                     series.append(ser.assign(closure=c, phi0=p0))
-                m = _metrics(ser["t_s"], ser["p_base_Pa"], ser["t_s"], ser["v_surface_m_per_s"])
+                sv = ser.dropna(subset=["v_surface_m_per_s"])
+                m = _metrics(ser["t_s"], ser["p_base_Pa"], sv["t_s"], sv["v_surface_m_per_s"])
                 dp, dv = _data(p0)
                 d = _metrics(dp["t_s"], dp["p_excess_Pa"], dv["t_s"], dv["v_m_per_s"])
                 row.update({k: v for k, v in m.items() if k != "t_end_s"})
@@ -212,7 +235,8 @@ def stage_figures(a) -> None:
         for j, c in enumerate(CLOSURES):
             s = ser[(ser.closure == c) & np.isclose(ser.phi0, p0)]
             axs[0, j].plot(s["t_s"], s["p_base_Pa"], color=col, label=f"φ0 {p0:.3f}")
-            axs[1, j].semilogy(s["t_s"], np.maximum(s["v_surface_m_per_s"], 1e-9) * 1e3, color=col)
+            sv = s.dropna(subset=["v_surface_m_per_s"])
+            axs[1, j].semilogy(sv["t_s"], np.maximum(sv["v_surface_m_per_s"], 1e-9) * 1e3, color=col)
         axs[0, 2].plot(dp["t_s"], dp["p_excess_Pa"], "o-", ms=3, color=col, label=f"φ0 {p0:.3f}")
         axs[1, 2].semilogy(dv["t_s"], np.maximum(dv["v_m_per_s"], 1e-9) * 1e3, "o-", ms=3, color=col)
     titles = [f"closure {c}" + (" (K 4.09)" if c == "B" else " (from grains)") for c in CLOSURES]

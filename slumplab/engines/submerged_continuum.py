@@ -261,7 +261,8 @@ def write_column_case(case: str | Path, mp: MixtureProperties, height: float, be
 def write_incline_case(case: str | Path, mp: MixtureProperties, angle_deg: float, depth: float,
                        phi0: float, n_cells: int, end_time: float, write_interval: float,
                        max_dt: float | None = None, max_co: float = 0.5,
-                       liquid_above: float = 0.0, outer: int = 3, correctors: int = 6) -> Path:
+                       liquid_above: float = 0.0, outer: int = 3, correctors: int = 6,
+                       probe_base: bool = False) -> Path:
     """A periodic layer of solid fraction ``phi0`` and ``depth`` on a rough incline under
     ``liquid_above`` of clear liquid (``n_cells`` across the layer, square cells): x (down-slope)
     cyclic, the base no-slip and impermeable, the top stress-free and drained (p = 0, p_e = 0).
@@ -270,7 +271,8 @@ def write_incline_case(case: str | Path, mp: MixtureProperties, angle_deg: float
     g sin(theta) as the solver's bodyAcceleration, which acts on the excess density rho - rho_f
     only (the liquid's share is the mean pressure gradient of a closed tilted tank).  ``outer``
     x ``correctors``: the PIMPLE loop (fine meshes need more pressure correctors,
-    docs/submerged-continuum.md, "Stability on fine meshes")."""
+    docs/submerged-continuum.md, "Stability on fine meshes").  ``probe_base``: sample p_excess in
+    the bottom cell at every time step (``postProcessing/probes/0/p_excess``)."""
     case = Path(case)
     if case.exists():
         shutil.rmtree(case)
@@ -295,8 +297,14 @@ def write_incline_case(case: str | Path, mp: MixtureProperties, angle_deg: float
     _gravity(case, (0.0, 0.0, -G * math.cos(th)), height)
     mp = MixtureProperties(**{**mp.__dict__, "body_acceleration": (G * math.sin(th), 0.0, 0.0)})
     _properties(case, mp)
+    functions = None
+    if probe_base:
+        functions = {"probes": {
+            "type": "probes", "libs": of.Raw('("libsampling.so")'), "writeControl": "timeStep",
+            "writeInterval": 1, "fields": of.Raw("(p_excess)"),
+            "probeLocations": of.Raw(f"(({_sig(0.5 * dz, 12)} {_sig(0.5 * dz, 12)} {_sig(0.5 * dz, 12)}))")}}
     _system(case, end_time, write_interval, max_dt=max_dt or write_interval / 4, max_co=max_co,
-            outer=outer, correctors=correctors)
+            outer=outer, correctors=correctors, functions=functions)
     return case
 
 
@@ -455,7 +463,7 @@ def setup(scene: Scene, plan: Plan) -> SubmergedSetup:
 
 #: cost per cell and time step of slumpMixtureFoam [s] (3 outer x 12 pressure correctors and the
 #: pore-pressure equation; measured at 3 x 6: 559 steps of 2,340 cells in 52 s on one core,
-#: Rondon's loose pile at 20 across; 3 x 12 took 1.1-1.8 times as long on the same runs,
+#: Rondon's loose pile at 20 across; 3 x 12 took 1.0-2.6 times as long on the same runs (beside other jobs),
 #: docs/data/submerged_continuum_correctors.csv).  The estimate's step count, at the free-fall
 #: speed, is an upper bound
 CELL_STEP_S = 7e-5

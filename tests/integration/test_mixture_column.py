@@ -140,9 +140,9 @@ COUPLED_UNDER_LIQUID = pytest.mark.xfail(
 def test_steady_immersed_incline_has_the_viscous_mu_j_profile(solver, tmp_path, cells, liquid_above,
                                                               consolidation, correctors):
     """With or without a clear liquid layer above the grains (its shear on the layer is small:
-    η_f against the layer's η_f/J).  On 80 cells the coupled consolidation diverges (its
-    loading term feeds the PISO pressure noise back), and 3 x 6 correctors are not enough
-    either: 3 x 12 (docs/submerged-continuum.md, "Stability on fine meshes").  The uncoupled
+    η_f against the layer's η_f/J).  On 80 cells 3 x 6 pressure correctors are not enough (the
+    pressure noise they leave diverges through the coupled loading term, and at times without
+    it): 3 x 12 (docs/submerged-continuum.md, "Stability on fine meshes").  The uncoupled
     consolidation is exact for this uniform layer.  The liquid above is spun up by the layer
     over 4 h_l^2/(pi^2 nu) = 0.85 s, and until then it holds the layer back (-4 % at 0.5 s, on
     40 and 80 cells alike): with it the check is at 1.5 s."""
