@@ -183,8 +183,16 @@ def stage_tables(a) -> None:
                 ser = pd.read_csv(folder / "series.csv")
                 if n == MESHES[0]:
                     series.append(ser.assign(closure=c, phi0=p0))
+                # scored at the written times (every 2 s), as the metric was first computed, before
+                # any result; the every-step extreme (the probe) is reported beside it: it is a
+                # transient of the first milliseconds of the tilt, which the data's sampling
+                # (seconds) cannot show
                 sv = ser.dropna(subset=["v_surface_m_per_s"])
-                m = _metrics(ser["t_s"], ser["p_base_Pa"], sv["t_s"], sv["v_surface_m_per_s"])
+                m = _metrics(sv["t_s"], sv["p_base_Pa"], sv["t_s"], sv["v_surface_m_per_s"])
+                w = ser[ser["t_s"] <= MAGNITUDE_WINDOW[1]]
+                k = w["p_base_Pa"].abs().idxmax()
+                row["pe_extreme_every_step_Pa"] = float(w.loc[k, "p_base_Pa"])
+                row["pe_extreme_every_step_t_s"] = float(w.loc[k, "t_s"])
                 dp, dv = _data(p0)
                 d = _metrics(dp["t_s"], dp["p_excess_Pa"], dv["t_s"], dv["v_m_per_s"])
                 row.update({k: v for k, v in m.items() if k != "t_end_s"})
