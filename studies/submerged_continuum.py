@@ -1,7 +1,7 @@
 """Rondon et al. 2011's loose and dense collapses at full scale on the submerged continuum
 (``make submerged-continuum``; docs/submerged-continuum.md, issue 13).
 
-    python -m studies.submerged_continuum [runs] [tables] [sensitivity] [cfddem_scale] [figures] [consolidation] [correctors] [--jobs N] [--meshes 20 25 30]
+    python -m studies.submerged_continuum [runs] [tables] [sensitivity] [cfddem_scale] [figures] [consolidation] [correctors] [convergence] [--jobs N] [--meshes 20 25 30]
 
 (default: all but consolidation and correctors, in that order; those two have their own target,
 ``make submerged-consolidation``, about 1.5 h on 2 cores)
@@ -31,6 +31,9 @@
 * ``correctors``: closure A, coupled and uncoupled, at 3 x 12 pressure correctors on 20, 30 and
   40 across -> docs/data/submerged_continuum_correctors.csv, and the pre-registered default rule
   ("The pressure correctors").
+* ``convergence``: the default dense pile (coupled, 3 x 12) on 40, 50 and 60 across ->
+  docs/data/submerged_continuum_convergence.csv, and the criteria of "Mesh convergence of the dense
+  pile" in docs/submerged-continuum.md (about 1 h on one core).
 * ``figures``: docs/figures/submerged_continuum_fronts.png (front against time on every mesh,
   with Rondon's data) and submerged_continuum_maps.png (φ and p_e of the pair at equal times).
 """
@@ -64,6 +67,14 @@ VARIANTS = {"Au": ({"consolidation": "uncoupled"}, {}),
 #: the correctors stage (docs/submerged-continuum.md, "The pressure correctors"): 3 x 12 on the
 #: three meshes first registered
 CORRECTORS = {"A12": (20, 30, 40), "Au12": (20, 30, 40)}
+#: the convergence stage (docs/submerged-continuum.md, "Mesh convergence of the dense pile"): the
+#: default (coupled, 3 x 12) dense pile on two meshes past 40 across, with 40 rerun as the same-run
+#: baseline; the loose pile reaches the tank's end on every mesh, so it is not refined
+CONVERGENCE = {"A12": (40, 50, 60)}
+#: flags of that stage, fixed before its runs: a run whose basal p_e extreme exceeds this multiple
+#: of the 40-across run's, or whose suspended share exceeds SUSPENDED_FLAG, is not converged in its
+#: pressure correctors (the 3 x 6 failure at 40 across reached 15 x and 0.14)
+CORRECTOR_FLAG, SUSPENDED_FLAG = 2.0, 0.10
 #: 20, 30, 40 were registered first; the dense pile diverges at 40 (docs/submerged-continuum.md)
 MESHES = (20, 25, 30)
 #: the sensitivity runs: (name, continuum.immersed keys, fidelity keys); the closure's 68 %
@@ -334,6 +345,70 @@ def stage_correctors(a) -> None:
                       + ", ".join(f"{r30[f'front_disp_{t:g}s_cm']:.1f} -> {r40[f'front_disp_{t:g}s_cm']:.1f}" for t in (1, 3, 6)) + " cm")
 
 
+def stage_convergence(a) -> None:
+    """The default dense pile (coupled, 3 x 12) on 40, 50 and 60 across -> one row per run in
+    docs/data/submerged_continuum_convergence.csv, with the 20 and 30 across rows of the
+    correctors stage where their folders exist, and the criteria fixed before the runs."""
+    todo = sorted(((s, c, n) for c, ns in CONVERGENCE.items() for n in ns for s in ("dense",)),
+                  key=lambda t: t[2])
+    with ThreadPoolExecutor(max(1, a.jobs)) as ex:
+        list(ex.map(lambda t: run_one(*t), todo))
+    data = _rondon("dense")
+    rows = []
+    for c in CONVERGENCE:
+        for n in (20, 30, 40, 50, 60):
+            f = _folder("dense", c, n)
+            if not ((f / "DONE").is_file() or (f / "FAILED").is_file()):
+                continue
+            r = run_one("dense", c, n)
+            row = {"variant": c, "state": "dense", "cells_across_length": n}
+            if "failed" in r:
+                rows.append({**row, "failed": r["failed"]})
+                continue
+            ser = _series("dense", c, n)
+            row.update({"cell_size_cm": 100 * r["cell_size_m"], "runout": r["runout_normalized"],
+                        "runout_rondon": RONDON_RUNOUT["dense"], "duration_s": r["duration_s"],
+                        "basal_pe_max_Pa": max(r["basal_pressure"]["max_Pa"][:3]),
+                        "basal_pe_min_Pa": min(r["basal_pressure"]["min_Pa"][:3]),
+                        "sign_share": _sign_ok("dense", c, n, r["duration_s"])[1],
+                        "suspended_fraction_max": r["suspended_fraction_max"],
+                        "solver_time_s": r["solver_time_s"], "failed": ""})
+            for t in (1.0, 3.0, 6.0):
+                row[f"front_disp_{t:g}s_cm"] = 100 * (np.interp(t, ser["t"], ser["front"]) - L0)
+                row[f"front_disp_{t:g}s_rondon_cm"] = 100 * (np.interp(t, data["time_s"], data["front_cm"] / 100) - L0)
+            rows.append(row)
+    df = pd.DataFrame(rows)
+    df.to_csv(DOCS_DATA / "submerged_continuum_convergence.csv", index=False, float_format="%.5g")
+    with pd.option_context("display.width", 250, "display.max_columns", 30):
+        print(df.to_string(index=False))
+    ok = df[df.get("failed", "") == ""] if "failed" in df else df.iloc[:0]
+    by_n = {int(r.cells_across_length): r for r in ok.itertuples()}
+    if 40 in by_n:
+        ref = by_n[40]
+        for n, r in sorted(by_n.items()):
+            if n <= 40:
+                continue
+            ratio = max(abs(r.basal_pe_min_Pa), abs(r.basal_pe_max_Pa)) / \
+                max(abs(ref.basal_pe_min_Pa), abs(ref.basal_pe_max_Pa))
+            bad = ratio > CORRECTOR_FLAG or r.suspended_fraction_max > SUSPENDED_FLAG
+            print(f"  {n} across: basal p_e extreme {ratio:.2f} x the 40-across run's, suspended "
+                  f"{r.suspended_fraction_max:.3f}: {'NOT converged in its correctors' if bad else 'correctors ok'}")
+    if 50 in by_n and 60 in by_n:
+        r50, r60 = by_n[50], by_n[60]
+        checks = [("runout", r50.runout, r60.runout, 0.03)]
+        checks += [(f"front at {t} s", getattr(r50, f"front_disp_{t}s_cm"), getattr(r60, f"front_disp_{t}s_cm"), 0.05)
+                   for t in (3, 6)]
+        conv = True
+        for k, v50, v60, tol in checks:
+            ch = v60 / v50 - 1
+            conv &= abs(ch) <= tol
+            # first order in the cell size, fitted on 50 and 60 across: f = f_inf + c / n
+            inf = (60 * v60 - 50 * v50) / 10
+            print(f"  {k}: 50 -> 60 across {v50:.4g} -> {v60:.4g} ({ch:+.1%}, bound {tol:.0%}); "
+                  f"first-order limit {inf:.4g}")
+        print(f"  mesh convergence (criterion 1): {'met' if conv else 'NOT met'}")
+
+
 def stage_runs(a) -> None:
     # the finest meshes first: the longest runs do not wait at the end
     todo = [(s, c, n) for n in sorted(a.meshes, reverse=True) for c in CLOSURES for s in SCENES]
@@ -527,7 +602,8 @@ def _args(p) -> None:
 def main(argv=None) -> int:
     return run_stages(__doc__, {"runs": stage_runs, "tables": stage_tables, "sensitivity": stage_sensitivity,
                                 "cfddem_scale": stage_cfddem_scale, "figures": stage_figures,
-                                "consolidation": stage_consolidation, "correctors": stage_correctors}, argv, add_arguments=_args,
+                                "consolidation": stage_consolidation, "correctors": stage_correctors,
+                                "convergence": stage_convergence}, argv, add_arguments=_args,
                       default=("runs", "tables", "sensitivity", "cfddem_scale", "figures"))
 
 
