@@ -10,7 +10,8 @@ from .constants import G
 
 __all__ = ["schiller_naumann_drag", "terminal_velocity", "stokes_settling_speed",
            "carman_kozeny_permeability", "ergun_gradient", "di_felice_voidage_exponent",
-           "di_felice_drag_coefficient", "stokes_number", "fall_time",
+           "di_felice_drag_coefficient", "beetstra_drag_coefficient", "drag_blend_weight",
+           "stokes_number", "fall_time",
            "drain_time", "rayleigh_time"]
 
 
@@ -82,6 +83,28 @@ def di_felice_drag_coefficient(eps: float, u_slip: float, d: float, rho_f: float
         f = cd0 * 0.5 * rho_f * us * us * math.pi * d * d / 4.0 * eps ** (-chi)
         return f / u_slip
     return math.pi / 8.0 * eta * d * eps ** (1.0 - chi) * 4.8**2
+
+
+def beetstra_drag_coefficient(eps: float, u_slip: float, d: float, rho_f: float,
+                              eta: float) -> float:
+    """Drag coefficient beta [kg/s] of one grain from Beetstra, van der Hoef & Kuipers (2007,
+    AIChE J. 53, 489): beta = 3 pi eta d eps F(phi, Re), F = 10 phi/eps^2 + eps^2 (1 + 1.5
+    phi^1/2) + its Re term, Re = rho_f d eps |u_f - v| / eta (the solver's dragModels/Beetstra)."""
+    phi = 1.0 - eps
+    re = max(eps * rho_f * u_slip * d / eta, 1e-12)
+    e2 = eps * eps
+    f = (10.0 * phi / e2 + e2 * (1.0 + 1.5 * math.sqrt(phi))
+         + 0.413 * re / (24.0 * e2) * (1.0 / eps + 3.0 * eps * phi + 8.4 * re**-0.343)
+         / (1.0 + 10.0 ** (3.0 * phi) * re ** (-0.5 * (1.0 + 4.0 * phi))))
+    return 3.0 * math.pi * eta * d * eps * f
+
+
+def drag_blend_weight(phi: float, phi_low: float = 0.50, phi_high: float = 0.55) -> float:
+    """Beetstra's weight w in the Di Felice-Beetstra drag, beta = (1 - w) beta_DiFelice +
+    w beta_Beetstra: the smooth step w = 3 s^2 - 2 s^3, s = (phi - phi_low)/(phi_high - phi_low)
+    clipped to [0, 1] (docs/validation-cfddem.md; the solver's dragModels/DiFeliceBeetstra)."""
+    s = min(max((phi - phi_low) / (phi_high - phi_low), 0.0), 1.0)
+    return s * s * (3.0 - 2.0 * s)
 
 
 def stokes_number(d: float, rho_s: float, rho_f: float, eta: float, g: float = G) -> float:

@@ -78,9 +78,13 @@ DEFAULTS: dict[str, Any] = {
                  # CFD-DEM (engine cfddem): fluid cell size and Gaussian smoothing length in grain
                  # diameters, DEM steps per fluid step (null: the largest allowed), drag law,
                  # bed stabilisation c (deferred implicit bed drag; 0: off, the fluid step then
-                 # limited to 0.36 of the bed relaxation time)
+                 # limited to 0.36 of the bed relaxation time).  The drag law: Di Felice in
+                 # suspensions, Beetstra in beds (docs/validation-cfddem.md, criteria M1-M3)
                  "cell_size": 3.0, "smoothing_length": 2.5, "coupling_interval": None,
-                 "drag_law": "DiFelice", "bed_stabilisation": 1.0,
+                 "drag_law": "DiFeliceBeetstra", "bed_stabilisation": 1.0,
+                 # the stabilisation's reaction goes to the fluid (momentum conserving), or
+                 # nowhere (none: the form of the runs before 2026-12-21)
+                 "bed_stabilisation_reaction": "fluid",
                  # continuum (engine continuum): square cells across L0, and the viscosity cap in
                  # units of the flow's viscosity scale phi rho_s sqrt(g H0) H0; its solver
                  # controls are the optional keys of CONTINUUM_FIDELITY
@@ -132,8 +136,8 @@ IMMERSED_INCLINE_ANGLE_WINDOW = (15.0, 35.0)
 #: adds a kernel viscosity n beta sigma^2 to a sheared bed, the second drops every drag on a grain's
 #: motion about its neighbours (docs/immersed-closures.md, findings 8, 10 and 11).
 IMMERSED_INCLINE_FIDELITY: dict[str, Any] = {
-    "cell_size": 3.0, "smoothing_length": 2.5, "coupling_interval": None, "drag_law": "DiFelice",
-    "bed_stabilisation": 0.0, "drag_slip": "grain",
+    "cell_size": 3.0, "smoothing_length": 2.5, "coupling_interval": None, "drag_law": "DiFeliceBeetstra",
+    "bed_stabilisation": 0.0, "bed_stabilisation_reaction": "fluid", "drag_slip": "grain",
 }
 #: the slip the coupled drag acts on (docs/immersed-closures.md, findings 7-11): the grain's own
 #: velocity, the kernel average of the grains' velocity, or the grain's own less the kernel's bias
@@ -364,6 +368,7 @@ OPTIONAL["fidelity.debias_passes"] = 1
 #: the suspension, eta (1 + 2.5 phi_m phi / (phi_m - phi)) (docs/immersed-closures.md, finding 12)
 OPTIONAL["fidelity.suspension_viscosity"] = "none"
 SUSPENSION_VISCOSITIES = ("none", "boyer")     # = slumplab.backends.cfddem_case.SUSPENSION_VISCOSITIES
+STABILISATION_REACTIONS = ("fluid", "none")    # = slumplab.backends.cfddem_case.STABILISATION_REACTIONS
 #: the submerged continuum's compression of the pile's surface in the advection of phi
 #: (interFoam's cAlpha on phi/phi_max, only where a face has a side below phi_contact; 0 off):
 #: without it the smeared surface slides off as a suspension (docs/submerged-continuum.md)
@@ -673,7 +678,7 @@ def _check_immersed_continuum(m: Any) -> None:
 PACKING_PROTOCOLS = ("rain", "sediment")
 
 #: Drag laws of the CFD-DEM solver (cfddem_cases/solver/dragModels).
-DRAG_LAWS = ("DiFelice", "Beetstra", "Gidaspow")
+DRAG_LAWS = ("DiFelice", "Beetstra", "Gidaspow", "DiFeliceBeetstra")
 
 
 def _check_cfddem_fidelity(d: dict) -> None:
@@ -694,6 +699,8 @@ def _check_cfddem_fidelity(d: dict) -> None:
     # c < 1 under-stabilises the 1D bed mode (stable only for c > (G - beta) / (2 beta)); c > 4
     # only adds lag
     _num(d, "fidelity.bed_stabilisation", 0.0, 4.0, lo_open=False)
+    _choice(d["fidelity"].get("bed_stabilisation_reaction", "fluid"), "fidelity.bed_stabilisation_reaction",
+            STABILISATION_REACTIONS)
 
 
 def _check_engine_fidelity(d: dict) -> None:

@@ -13,7 +13,7 @@ Cases (docs/validation-cfddem.md):
    (1954), U = U_i eps^n, n = 4.65 at low Re, exponent within 10 % (Di Felice at phi = 0.05-0.2;
    Gidaspow at phi = 0.03-0.15, its Wen-Yu branch: below eps = 0.8 it switches to Ergun).
 
-    python -m studies.cfddem_validation [ladder] [figures] [accuracy] [submerged] [permeability] [settling] [real_coupling] [--quick] [--runs RUN ...]
+    python -m studies.cfddem_validation [ladder] [figures] [accuracy] [submerged] [permeability] [settling] [real_coupling] [blend] [--quick] [--runs RUN ...]
 
 (default: ``ladder``)
 
@@ -34,6 +34,8 @@ Cases (docs/validation-cfddem.md):
 * ``settling``: hindered settling of suspensions at phi = 0.2-0.5, each drag law against
   Richardson-Zaki -> ``docs/data/cfddem_dense_settling.csv`` and
   ``docs/figures/cfddem_dense_settling.png``
+* ``blend``: the Di Felice-Beetstra blend on fixed beds at phi = 0.525-0.62 and the suspension at
+  phi 0.5 (criteria M1-M3) -> ``docs/data/cfddem_drag_blend.csv`` and ``..._checks.json``
 
 The cases are written afresh under ``runs/cfddem_validation/``.  Needs the solver (``make solvers``).
 """
@@ -644,6 +646,57 @@ def settling(args: argparse.Namespace) -> None:
     print("cfddem_validation: wrote", _rel(out), _rel(save_figure(draw, DOCS_FIGURES / "cfddem_dense_settling.png")))
 
 
+#: the blend's stage (criteria M1-M3 of docs/validation-cfddem.md)
+BLEND_BED_PHI = (0.525, 0.55, 0.58, 0.62)
+
+
+def blend(args: argparse.Namespace) -> None:
+    """The Di Felice-Beetstra blend: fixed beds at phi 0.525-0.62 and the suspension at phi 0.5
+    (criteria M1-M3 of docs/validation-cfddem.md) -> docs/data/cfddem_drag_blend.csv and
+    docs/data/cfddem_drag_blend_checks.json."""
+    import pandas as pd
+    from slumpcore import drag_blend_weight
+    from studies._study import DOCS_DATA
+    d, rho_f, mu = 1e-3, 1000.0, 1e-3
+    us = PERMEABILITY_RE * mu / (rho_f * d)
+    rows = []
+    beds = [(phi, "DiFeliceBeetstra") for phi in BLEND_BED_PHI]
+    beds += [(0.525, "DiFelice"), (0.525, "Beetstra")]
+    for phi, drag in beds:
+        r = packed_bed(f"perm_phi{phi:.3f}_{drag}", us, drag, d=d, rho_f=rho_f, mu=mu, phi=phi)
+        rows.append({"case": "bed", "phi_set": phi, "phi": 1 - r["void_fraction"], "drag": drag,
+                     "weight": drag_blend_weight(1 - r["void_fraction"]), "measured": r["measured"],
+                     "carman_kozeny": r["carman_kozeny"], "over_carman_kozeny": r["measured"] / r["carman_kozeny"],
+                     "richardson_zaki": None, "over_richardson_zaki": None, "wall_time_s": r["wall_time_s"]})
+    r = dense_settling("settle_phi0.50_DiFeliceBeetstra", 0.5, "DiFeliceBeetstra", reuse=args.reuse)
+    rows.append({"case": "settling", "phi_set": 0.5, "phi": r["phi"], "drag": "DiFeliceBeetstra",
+                 "weight": drag_blend_weight(r["phi"]), "measured": r["velocity_m_s"],
+                 "carman_kozeny": r["carman_kozeny_m_s"], "over_carman_kozeny": r["over_carman_kozeny"],
+                 "richardson_zaki": r["richardson_zaki_m_s"], "over_richardson_zaki": r["over_richardson_zaki"],
+                 "wall_time_s": r["wall_time_s"]})
+    df = pd.DataFrame(rows)
+    DOCS_DATA.mkdir(parents=True, exist_ok=True)
+    out = DOCS_DATA / "cfddem_drag_blend.csv"
+    df.to_csv(out, index=False, float_format="%.5g")
+    bed = df[(df.case == "bed") & (df.drag == "DiFeliceBeetstra")]
+    mid = {k: float(df[(df.case == "bed") & (df.phi_set == 0.525) & (df.drag == k)]["measured"].iloc[0])
+           for k in ("DiFelice", "Beetstra", "DiFeliceBeetstra")}
+    m3 = mid["DiFeliceBeetstra"] / (0.5 * (mid["DiFelice"] + mid["Beetstra"])) - 1
+    settle = df[df.case == "settling"].iloc[0]
+    checks = {
+        "M1_beds_within_3pc_of_ck": bool((bed[bed.phi_set >= 0.55]["over_carman_kozeny"] - 1).abs().max() <= 0.03),
+        "M1_over_ck": bed[bed.phi_set >= 0.55]["over_carman_kozeny"].round(4).tolist(),
+        "M2_suspension_within_10pc_of_rz": bool(abs(settle.over_richardson_zaki - 1) <= 0.10),
+        "M2_over_rz": round(float(settle.over_richardson_zaki), 4),
+        "M3_midpoint_within_2pc_of_mean": bool(abs(m3) <= 0.02), "M3_deviation": round(float(m3), 5),
+        "M3_weight_at_midpoint": round(float(bed[bed.phi_set == 0.525]["weight"].iloc[0]), 4)}
+    checks["default_rule_blend_becomes_default"] = checks["M1_beds_within_3pc_of_ck"] and checks["M2_suspension_within_10pc_of_rz"]
+    print(df.to_string(index=False))
+    print(json.dumps(checks, indent=2))
+    (DOCS_DATA / "cfddem_drag_blend_checks.json").write_text(json.dumps(checks, indent=2) + "\n")
+    print(f"cfddem_validation: wrote {_rel(out)}")
+
+
 def _ladder_point(case: str) -> tuple[float, float, float] | None:
     """A hindered-settling point of the committed ladder (validation.json): its velocity, phi
     and Stokes velocity, or None."""
@@ -732,7 +785,8 @@ def real_coupling(args: argparse.Namespace) -> None:
 
 
 STAGES = {"ladder": ladder, "figures": figures, "accuracy": accuracy, "submerged": submerged,
-          "permeability": permeability, "settling": settling, "real_coupling": real_coupling}
+          "permeability": permeability, "settling": settling, "real_coupling": real_coupling,
+          "blend": blend}
 
 
 def _arguments(p: argparse.ArgumentParser) -> None:

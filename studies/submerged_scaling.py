@@ -119,7 +119,7 @@ def scaled_scene(case: str, d: float, keep: str = "stokes", geometry: float = 1.
         "packing": {**scaled_packing(case), "protocol": protocol},
         "fluid": {"density": RONDON["rho_f"], "viscosity": float(f"{eta:.4g}"), "name": "rondon-liquid-scaled"},
         "run": {"end_time": end, "output_interval": _OUTPUT[case] * (2 if end > 6 else 1), "stop_at_rest": False},
-        "fidelity": {"cell_size": 3.0, "smoothing_length": 2.5, "drag_law": "DiFelice",
+        "fidelity": {"cell_size": 3.0, "smoothing_length": 2.5, "drag_law": "DiFelice", "bed_stabilisation_reaction": "none",
                      **({} if coupling_interval is None else {"coupling_interval": int(coupling_interval)})},
     }
 

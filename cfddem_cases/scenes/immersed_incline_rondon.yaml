@@ -13,4 +13,4 @@ grains: {diameter: 0.000225, size_spread: 0.1, density: 2500, young_modulus: 5.0
          poisson_ratio: 0.3, restitution: 0.5, friction: 0.5, rolling_friction: 0.0}
 fluid: {name: rondon-liquid, density: 1010, viscosity: 0.0121}
 run: {end_time: 2.0, sample_time: 0.5, output_interval: 0.02, steady_tolerance: 0.02}
-fidelity: {timestep_factor: 0.2}
+fidelity: {timestep_factor: 0.2, drag_law: DiFelice}

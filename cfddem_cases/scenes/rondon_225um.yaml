@@ -14,4 +14,4 @@ grains: {diameter: 0.000225, size_spread: 0.1, density: 2500.0}
 packing: {state: loose, protocol: sediment}
 fluid: {density: 1010.0, viscosity: 0.0121, name: rondon-liquid}
 run: {end_time: 6.0, output_interval: 0.05, stop_at_rest: false}
-fidelity: {cell_size: 3.0, smoothing_length: 2.5, drag_law: DiFelice, allow_large: true}
+fidelity: {cell_size: 3.0, smoothing_length: 2.5, drag_law: DiFelice, bed_stabilisation_reaction: none, allow_large: true}

@@ -17,4 +17,4 @@ grains: {diameter: 0.002, size_spread: 0.1, density: 2500.0}
 packing: {state: loose, protocol: sediment}
 fluid: {density: 1010.0, viscosity: 0.3212, name: rondon-liquid-scaled}
 run: {end_time: 12.0, output_interval: 0.04, stop_at_rest: false}
-fidelity: {cell_size: 3.0, smoothing_length: 2.5, drag_law: DiFelice, coupling_interval: 12}
+fidelity: {cell_size: 3.0, smoothing_length: 2.5, drag_law: DiFelice, bed_stabilisation_reaction: none, coupling_interval: 12}

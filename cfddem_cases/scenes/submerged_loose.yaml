@@ -10,4 +10,4 @@ grains: {diameter: 0.002, size_spread: 0.1, density: 2500}
 packing: {state: loose}
 fluid: {density: 1010, viscosity: 0.05, name: viscous-oil}
 run: {end_time: 0.6, output_interval: 0.02, stop_at_rest: false}
-fidelity: {cell_size: 3.0}
+fidelity: {cell_size: 3.0, drag_law: DiFelice, bed_stabilisation_reaction: none}

@@ -4,7 +4,9 @@
 //     = -eps grad p + eps a - Kf U + KfUs
 // with nuEps = eps nu (or a suspension viscosity: suspensionViscosity in
 // couplingProperties), the drag sink -Kf U implicit (semi-implicit momentum exchange) and
-// eps a the imposed mean pressure gradient (fluidAcceleration).  eps a is a
+// eps a the imposed mean pressure gradient (fluidAcceleration), and
+// bedReaction the reaction of the grains' bed stabilisation over the last
+// interval (zero without it).  eps a is a
 // source of UEqn, not of the predictor's right-hand side only, so that it
 // is part of UEqn.H() and so of the flux the pressure equation corrects.
 
@@ -16,7 +18,7 @@ fvVectorMatrix UEqn
   - fvc::div(nuEps*dev2(T(fvc::grad(U))))
   + fvm::Sp(Kf, U)
  ==
-    KfUs + eps*fluidAcceleration
+    KfUs + eps*fluidAcceleration + bedReaction
 );
 
 UEqn.relax();

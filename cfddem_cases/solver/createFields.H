@@ -132,6 +132,23 @@ volVectorField KfUs
     epsTypes
 );
 
+// The fluid's share of the bed stabilisation of the last interval
+// (kinematic force per volume; cfdDemCoupling::stabilisationReaction)
+volVectorField bedReaction
+(
+    IOobject
+    (
+        "bedReaction",
+        runTime.timeName(),
+        mesh,
+        IOobject::NO_READ,
+        IOobject::NO_WRITE
+    ),
+    mesh,
+    dimensionedVector("zero", dimAcceleration, Zero),
+    epsTypes
+);
+
 // Total pressure [Pa], written for probes and post-processing
 volScalarField pTotal
 (

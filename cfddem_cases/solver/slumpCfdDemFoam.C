@@ -101,6 +101,7 @@ int main(int argc, char *argv[])
         epsPhi = epsf*phi;
 
         coupling->dragCoefficients(U, eps, Kf, KfUs);
+        coupling->stabilisationReaction(bedReaction);
 
         clockTime fluidClock;
         #include "UEqn.H"

@@ -119,7 +119,7 @@ bool firstStep = true;
 // Permeability
 const dictionary& permDict = mixtureProperties.subDict("permeability");
 const word permModel(permDict.get<word>("model"));
-scalar permA = 0, permChi = 0;
+scalar permA = 0, permChi = 0, permPhiLow = 0, permPhiHigh = 1;
 if (permModel == "KozenyCarman")
 {
     permA = permDict.get<scalar>("A");
@@ -128,11 +128,26 @@ else if (permModel == "DiFelice")
 {
     permChi = permDict.lookupOrDefault<scalar>("chi", 3.7);
 }
+else if (permModel == "DiFeliceBeetstra")
+{
+    // The CFD-DEM blend's Stokes limit: the resistances 1/k of Di Felice and
+    // of Kozeny-Carman (Beetstra's bed, A = 180) joined by the same smooth
+    // step in phi as the drag (dragModels/DiFeliceBeetstra)
+    permChi = permDict.lookupOrDefault<scalar>("chi", 3.7);
+    permA = permDict.lookupOrDefault<scalar>("A", 180);
+    permPhiLow = permDict.lookupOrDefault<scalar>("phiLow", 0.50);
+    permPhiHigh = permDict.lookupOrDefault<scalar>("phiHigh", 0.55);
+    if (!(permPhiLow >= 0 && permPhiHigh > permPhiLow && permPhiHigh < 1))
+    {
+        FatalIOErrorInFunction(permDict)
+            << "DiFeliceBeetstra needs 0 <= phiLow < phiHigh < 1" << exit(FatalIOError);
+    }
+}
 else
 {
     FatalIOErrorInFunction(permDict)
         << "permeability model " << permModel
-        << ": valid are KozenyCarman, DiFelice" << exit(FatalIOError);
+        << ": valid are KozenyCarman, DiFelice, DiFeliceBeetstra" << exit(FatalIOError);
 }
 
 // mu(J) rheology and Pailha-Pouliquen dilatancy
@@ -343,6 +358,19 @@ auto kOverEta = [&](const scalar phiFloor) -> tmp<volScalarField>
     if (permModel == "KozenyCarman")
     {
         return d2*pow3(1.0 - a)/(permA*sqr(a))/etaF;
+    }
+    if (permModel == "DiFeliceBeetstra")
+    {
+        const volScalarField s
+        (
+            min(max((a - permPhiLow)/(permPhiHigh - permPhiLow), scalar(0)), scalar(1))
+        );
+        const volScalarField w(sqr(s)*(3.0 - 2.0*s));
+        return d2/
+        (
+            (1.0 - w)*17.28*a/pow(1.0 - a, 1.0 + permChi)
+          + w*permA*sqr(a)/pow3(1.0 - a)
+        )/etaF;
     }
     return d2*pow(1.0 - a, 1.0 + permChi)/(17.28*a)/etaF;
 };

@@ -27,6 +27,8 @@ from .liggghts import hard_particles, index_variables
 DRAG_SLIPS = ("grain", "mean", "debiased")
 #: the liquid's viscosity in a bed (the solver's suspensionViscosity: none | Boyer)
 SUSPENSION_VISCOSITIES = ("none", "boyer")
+#: where the bed stabilisation's reaction goes (couplingProperties bedStabilisationReaction)
+STABILISATION_REACTIONS = ("fluid", "none")
 
 __all__ = ["CaseSpec", "Patch", "gravity_unit", "write_case", "run_case", "random_grains", "lattice_grains",
            "SOLVER", "TEMPLATES", "CfdDemError"]
@@ -96,6 +98,10 @@ class CaseSpec:
     #: only without pressureGradient), bedStabilisation (deferred implicit bed drag)
     force_models: tuple = ("pressureGradient", "viscousStress")
     bed_stabilisation: float = 0.0   # c of the deferred bed drag Ke = c beta (1-eps^2)/eps^2
+    #: where the bed stabilisation's reaction goes: ``fluid`` (its impulse over each interval is
+    #: given back to the fluid in the next step: momentum conserving) or ``none`` (a force on the
+    #: grains only, the form every study before 2026-12-21 ran with)
+    stabilisation_reaction: str = "none"
     integrate: bool = True
     young_modulus: float = 5e6
     poisson_ratio: float = 0.3
@@ -258,6 +264,10 @@ def _coupling_properties(spec: CaseSpec) -> dict:
     if "bedStabilisation" in spec.force_models:
         d["bedStabilisationCoeffs"] = {"coefficient": float(spec.bed_stabilisation),
                                        "grainDensity": float(spec.density)}
+        if spec.stabilisation_reaction not in STABILISATION_REACTIONS:
+            raise ValueError(f"stabilisation_reaction must be one of {', '.join(STABILISATION_REACTIONS)} "
+                             f"(got {spec.stabilisation_reaction!r})")
+        d["bedStabilisationReaction"] = spec.stabilisation_reaction == "fluid"
     if len(spec.dem_events):
         d["demEvents"] = [{"time": float(t), "command": of.Quoted(c)} for t, c in spec.dem_events]
     return d

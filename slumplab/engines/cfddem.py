@@ -170,12 +170,14 @@ COUPLING_FACTOR = 2.0
 
 def drag_options(fidelity: dict) -> dict:
     """The coupled drag's options of a scene's ``fidelity`` (shared with the immersed incline): the
-    slip it acts on, the passes of the debiased slip, the liquid's viscosity in a bed.  The same
+    slip it acts on, the passes of the debiased slip, the liquid's viscosity in a bed, where the
+    bed stabilisation's reaction goes.  The same
     names as the case's (CaseSpec) and as the summary's ``force_terms`` record them."""
     slip = fidelity.get("drag_slip", "grain")
     return {"drag_slip": slip,
             "debias_passes": int(fidelity.get("debias_passes", 1)) if slip == "debiased" else None,
-            "suspension_viscosity": fidelity.get("suspension_viscosity", "none")}
+            "suspension_viscosity": fidelity.get("suspension_viscosity", "none"),
+            "stabilisation_reaction": fidelity.get("bed_stabilisation_reaction", "fluid")}
 
 
 def estimate(scene: Scene, setup: CollapseSetup, nprocs: int) -> dict:

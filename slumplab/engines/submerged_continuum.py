@@ -26,7 +26,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Callable
 
-from slumpcore import G
+from slumpcore import G, drag_blend_weight
 
 from ..backends import openfoam as of
 from ..plan import Plan
@@ -54,12 +54,14 @@ BUILT_IN = ("buoyancy", "pressure_gradient", "pore_pressure", "fluid_drag")
 SOLVER = "slumpMixtureFoam"
 #: the permeability laws of the solver: KozenyCarman (d^2 (1-phi)^3 / (A phi^2)) or the Stokes
 #: limit of the CFD-DEM engine's DiFelice drag (d^2 (1-phi)^(1+chi) / (17.28 phi))
-PERMEABILITY_MODELS = ("KozenyCarman", "DiFelice")
+PERMEABILITY_MODELS = ("KozenyCarman", "DiFelice", "DiFeliceBeetstra")
 #: scene ``fidelity.drag_law`` -> the permeability with the same dense, slow-flow limit:
 #: Di Felice's own Stokes limit; Gidaspow's dense branch is Ergun, whose viscous term is
 #: Kozeny–Carman with A = 150; Beetstra et al. 2007's F0 is 10 phi/(1 - phi)^2 + O((1 - phi)^2),
-#: Carman's A = 180
+#: Carman's A = 180; the blend of Di Felice and Beetstra joins those two resistances with its step
 PERMEABILITY_OF_DRAG = {"DiFelice": {"model": "DiFelice", "chi": 3.7},
+                        "DiFeliceBeetstra": {"model": "DiFeliceBeetstra", "chi": 3.7, "A": 180.0,
+                                             "phiLow": 0.50, "phiHigh": 0.55},
                         "Gidaspow": {"model": "KozenyCarman", "A": 150.0},
                         "Beetstra": {"model": "KozenyCarman", "A": 180.0}}
 
@@ -147,17 +149,26 @@ class MixtureProperties:
     def permeability_over_viscosity(self, phi: float) -> float:
         """k(phi)/eta_f [m^3 s/kg], the solver's law (updatePermeability.H)."""
         a = max(phi, 0.01)
-        if self.permeability["model"] == "KozenyCarman":
-            k = self.d ** 2 * (1 - a) ** 3 / (self.permeability["A"] * a ** 2)
+        perm = self.permeability
+        kc = lambda: self.d ** 2 * (1 - a) ** 3 / (perm["A"] * a ** 2)
+        df = lambda: self.d ** 2 * (1 - a) ** (1 + perm.get("chi", 3.7)) / (17.28 * a)
+        if perm["model"] == "KozenyCarman":
+            k = kc()
+        elif perm["model"] == "DiFeliceBeetstra":
+            # the drag's blend acts on the resistances 1/k
+            w = drag_blend_weight(a, perm["phiLow"], perm["phiHigh"])
+            k = 1.0 / ((1 - w) / df() + w / kc())
         else:
-            k = self.d ** 2 * (1 - a) ** (1 + self.permeability.get("chi", 3.7)) / (17.28 * a)
+            k = df()
         return k / self.eta_f
 
 
 def _properties(case: Path, mp: MixtureProperties) -> None:
-    perm = {"model": mp.permeability["model"],
-            **({"A": _sig(mp.permeability["A"], 10)} if mp.permeability["model"] == "KozenyCarman"
-               else {"chi": _sig(mp.permeability.get("chi", 3.7), 10)})}
+    model = mp.permeability["model"]
+    keys = {"KozenyCarman": ("A",), "DiFelice": ("chi",),
+            "DiFeliceBeetstra": ("chi", "A", "phiLow", "phiHigh")}[model]
+    perm = {"model": model, **{k: _sig(mp.permeability.get("chi", 3.7) if k == "chi" else mp.permeability[k], 10)
+                               for k in keys}}
     of.write_foam_file(case / "constant" / "mixtureProperties", "dictionary", "mixtureProperties", {
         "rhoS": _sig(mp.rho_s, 10), "rhoF": _sig(mp.rho_f, 10), "etaF": _sig(mp.eta_f, 10),
         "d": _sig(mp.d, 10), "phiContact": _sig(mp.phi_contact, 10), "phiMax": _sig(mp.phi_max, 10),

@@ -9,4 +9,4 @@ grains: {diameter: 0.001, size_spread: 0.1, density: 2500, young_modulus: 5.0e6,
          poisson_ratio: 0.3, restitution: 0.5, friction: 0.5, rolling_friction: 0.0}
 fluid: {name: viscous-liquid, density: 1010, viscosity: 0.05}
 run: {end_time: 0.8, sample_time: 0.2, output_interval: 0.02}
-fidelity: {timestep_factor: 0.2}
+fidelity: {timestep_factor: 0.2, drag_law: DiFelice}

@@ -328,14 +328,18 @@ def _darcy_prediction(drag: str, eps: float, a: float, d: float, rho_f: float,
     eps dP/dx = n beta U turns its beta into Ergun's gradient dP/dx = rho_f a exactly, solved
     for q (the quadratic's positive root).
     """
-    from slumpcore import di_felice_drag_coefficient
+    from slumpcore import beetstra_drag_coefficient, di_felice_drag_coefficient, drag_blend_weight
 
     vp = math.pi / 6 * d**3
     n = (1 - eps) / vp
-    if drag == "DiFelice":
+    if drag in ("DiFelice", "DiFeliceBeetstra"):
+        # the blend: beta = (1 - w) beta_DiFelice + w beta_Beetstra, w the smooth step in phi
+        w = 0.0 if drag == "DiFelice" else drag_blend_weight(1 - eps)
+        beta = lambda u: ((1 - w) * di_felice_drag_coefficient(eps, u, d, rho_f, eta)
+                          + w * beetstra_drag_coefficient(eps, u, d, rho_f, eta))
         q = 0.0
         for _ in range(100):
-            q = eps * eps * rho_f * a / (n * di_felice_drag_coefficient(eps, q / eps, d, rho_f, eta))
+            q = eps * eps * rho_f * a / (n * beta(q / eps))
         return q
     if drag == "Gidaspow":
         assert eps < 0.8
@@ -345,9 +349,11 @@ def _darcy_prediction(drag: str, eps: float, a: float, d: float, rho_f: float,
     raise ValueError(drag)
 
 
-@pytest.mark.parametrize("drag", ["DiFelice", "Gidaspow"])
-def test_darcy_flow_through_a_static_bed_matches_the_drag_law(solver, tmp_path, drag):
-    """A fully periodic cell holding a frozen simple-cubic lattice (spacing 1.1 d, phi = 0.393),
+@pytest.mark.parametrize("drag, spacing", [("DiFelice", 1.1), ("Gidaspow", 1.1),
+                                           ("DiFeliceBeetstra", 1.005)])
+def test_darcy_flow_through_a_static_bed_matches_the_drag_law(solver, tmp_path, drag, spacing):
+    """A fully periodic cell holding a frozen simple-cubic lattice (spacing 1.1 d, phi = 0.393;
+    1.005 d, phi = 0.516, inside the Di Felice-Beetstra blend's window, weight w = 0.245),
     driven along x by the imposed mean gradient rho_f a (fluidAcceleration): at steady state the
     superficial velocity is the drag law's Darcy velocity, and the grains hold the whole imposed
     gradient, rho_f a per unit volume of the cell (the fluid's share eps rho_f a through the
@@ -355,7 +361,7 @@ def test_darcy_flow_through_a_static_bed_matches_the_drag_law(solver, tmp_path, 
     from analysis.foam import read_field, time_dirs
     from slumpcore import carman_kozeny_permeability, stokes_settling_speed
 
-    d, s, m = RONDON_D, 1.1 * RONDON_D, 6           # grain, lattice spacing, grains per side
+    d, s, m = RONDON_D, spacing * RONDON_D, 6       # grain, lattice spacing, grains per side
     L = m * s
     grains = lattice_grains((0, 0, 0), (L, L, L), d, s)
     phi = len(grains) * math.pi / 6 * d**3 / L**3
@@ -426,3 +432,73 @@ def test_darcy_flow_through_a_static_bed_matches_the_drag_law(solver, tmp_path, 
     assert fluid_force[0] == pytest.approx(rho_f * a * vol_cells, rel=1e-6)
     assert fluid_force[2] == pytest.approx(rho_f * spec.g * vol_grains, rel=1e-6)
     assert abs(fluid_force[1]) < 1e-9 * abs(fluid_force[0])
+
+
+def _periodic_momentum_rate(solver, folder, stabilisation: float, reaction: str) -> tuple[float, dict]:
+    """A fully periodic cell of free grains on a simple-cubic lattice (spacing 1.1 d) in Rondon's
+    liquid, without gravity, both phases at rest, driven along x by the imposed mean gradient
+    rho_f a: nothing outside acts on the cell but that gradient, so the total momentum of grains
+    and liquid must grow at rho_f a V_cell.  Returns the measured rate over its exact value,
+    between 1 and 2 ms (the phases then accelerate together, 6 slip relaxation times in), and
+    the numbers of the cell."""
+    from analysis.foam import read_field, time_dirs
+
+    d, s, m = RONDON_D, 1.1 * RONDON_D, 6
+    L = m * s
+    grains = lattice_grains((0, 0, 0), (L, L, L), d, s)
+    a, dt, n_couple = 1.0, 1e-6, 10
+    spec = CaseSpec(lo=(0, 0, 0), hi=(L, L, L), cells=(3, 3, 3), grains=grains,
+                    density=RONDON_RHO_S, rho_f=RONDON_RHO_F, nu_f=RONDON_ETA / RONDON_RHO_F, g=0.0,
+                    patches={k: Patch("cyclic") for k in ("xmin", "xmax", "ymin", "ymax", "zmin", "zmax")},
+                    dt_dem=dt, coupling_interval=n_couple, end_time=2e-3, write_interval=5e-4,
+                    dump_interval=5e-4, smoothing_length=2.5 * d, drag="DiFelice",
+                    force_models=("pressureGradient", "viscousStress")
+                    + (("bedStabilisation",) if stabilisation > 0 else ()),
+                    bed_stabilisation=stabilisation, stabilisation_reaction=reaction,
+                    fluid_acceleration=(a, 0.0, 0.0))
+    case = write_case(folder, spec)
+    run_case(case, nprocs=1, timeout=300)
+    V = L**3
+    dirs = dict(time_dirs(case))
+    dumps = {round(read_frame(f).step * dt, 9): read_frame(f).data for f in dump_files(case / "post")}
+
+    def momentum(t: float) -> float:
+        folder_t = dirs[min(dirs, key=lambda u: abs(u - t))]
+        eps = read_field(folder_t / "voidfraction")
+        U = read_field(folder_t / "U").reshape(-1, 3)
+        g = dumps[min(dumps, key=lambda u: abs(u - t))]
+        return float(RONDON_RHO_F * np.sum(eps * U[:, 0]) * V / eps.size + np.sum(g["mass"] * g["vx"]))
+
+    rate = (momentum(2e-3) - momentum(1e-3)) / 1e-3
+    eps = 1 - len(grains) * math.pi / 6 * d**3 / V
+    return rate / (RONDON_RHO_F * a * V), {"eps": eps, "n": len(grains), "V": V, "dt": dt * n_couple,
+                                           "a": a, "m": RONDON_RHO_S * math.pi / 6 * d**3}
+
+
+def test_bed_stabilisation_with_its_reaction_conserves_momentum_over_each_interval(solver, tmp_path):
+    """The stabilisation K_e (v_x - v) acts on the grains over each coupling interval; with
+    ``stabilisation_reaction: fluid`` the fluid gets its impulse K_e (dx - v_x dt) in the next
+    step.  In a closed periodic cell driven only by the imposed gradient rho_f a, the total
+    momentum grows at rho_f a V.  Under a steady acceleration a_g of both phases the coupling's
+    own semi-implicit drag misses beta a_g dt^2 / 2 per grain and interval (the fluid sees the
+    grain's velocity at the exchange, the grain its own over the interval); a stabilisation
+    without its reaction misses K_e a_g dt^2 / 2 more, K_e = beta (1 - eps^2)/eps^2 (1.7 beta
+    here).  So, with the drag's miss as the unit: the stabilised run with its reaction has the
+    unstabilised run's balance (within a tenth of that miss), and without its reaction it is
+    short by K_e / beta more (within a fifth)."""
+    from slumpcore import di_felice_drag_coefficient
+
+    r0, cell = _periodic_momentum_rate(solver, tmp_path / "c0", 0.0, "none")
+    r_fluid, _ = _periodic_momentum_rate(solver, tmp_path / "c1_fluid", 1.0, "fluid")
+    r_none, _ = _periodic_momentum_rate(solver, tmp_path / "c1_none", 1.0, "none")
+    eps = cell["eps"]
+    beta = di_felice_drag_coefficient(eps, 0.0, RONDON_D, RONDON_RHO_F, RONDON_ETA)
+    ke_over_beta = (1 - eps**2) / eps**2
+    # the drag's own miss, predicted: n beta a_g dt / 2 over rho_f a V, a_g the mixture's
+    a_g = RONDON_RHO_F * cell["a"] / (RONDON_RHO_F * eps + RONDON_RHO_S * (1 - eps))
+    miss = cell["n"] * beta * a_g * cell["dt"] / (2 * RONDON_RHO_F * cell["a"] * cell["V"])
+    print(f"\nmomentum rate / rho_f a V - 1: c = 0 {r0 - 1:+.4g}; c = 1 with reaction {r_fluid - 1:+.4g}, "
+          f"without {r_none - 1:+.4g}; predicted drag miss {-miss:+.4g}, K_e/beta {ke_over_beta:.3f}")
+    assert 0.5 * miss < 1 - r0 < 1.5 * miss          # the drag's miss is the size derived
+    assert abs(r_fluid - r0) < 0.1 * miss
+    assert (r0 - r_none) == pytest.approx(ke_over_beta * miss, rel=0.2)

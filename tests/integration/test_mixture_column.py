@@ -88,15 +88,20 @@ def _terzaghi_base(T: float, depth_fraction: float, terms: int = 200) -> float:
     return float(np.sum(2 * (-1.0) ** m * np.sin(M * depth_fraction) * np.exp(-M ** 2 * T) / M ** 2))
 
 
-def test_self_weight_consolidation_follows_terzaghi(solver, tmp_path):
-    probe = sub.MixtureProperties()
-    k_eta = probe.permeability_over_viscosity(PHI0)
+@pytest.mark.parametrize("drag, phi0", [(None, PHI0), ("DiFeliceBeetstra", 0.52)])
+def test_self_weight_consolidation_follows_terzaghi(solver, tmp_path, drag, phi0):
+    """Terzaghi's time scale h^2 eta m_v / k uses the permeability's formula (Python); the
+    solver's own k (C++) must give the same decay.  The second case is the CFD-DEM blend's
+    permeability inside its window (phi 0.52: Beetstra's weight 0.35), so both laws count."""
+    perm = {} if drag is None else {"permeability": dict(sub.PERMEABILITY_OF_DRAG[drag])}
+    probe = sub.MixtureProperties(**perm)
+    k_eta = probe.permeability_over_viscosity(phi0)
     t_c = 1.0                                  # h^2 eta m_v / k, the consolidation time
-    mp = sub.MixtureProperties(compressibility=t_c * k_eta / BED ** 2, initial_excess="undrained")
-    case = sub.write_column_case(tmp_path / "terzaghi", mp, COLUMN, BED, PHI0, CELLS,
+    mp = sub.MixtureProperties(compressibility=t_c * k_eta / BED ** 2, initial_excess="undrained", **perm)
+    case = sub.write_column_case(tmp_path / "terzaghi", mp, COLUMN, BED, phi0, CELLS,
                                  end_time=0.5, write_interval=0.05, max_dt=4e-3)
     _run(case)
-    gamma_h = PHI0 * (mp.rho_s - mp.rho_f) * G * BED
+    gamma_h = phi0 * (mp.rho_s - mp.rho_f) * G * BED
     dz = COLUMN / CELLS
     z_base = dz / 2
     for T in (0.05, 0.2, 0.5):

@@ -112,6 +112,8 @@ SCENES = [
     ("rain-speed-zero", tiny(fidelity__rain_speed=0), "fidelity.rain_speed"),
     ("rain-speed-text", tiny(fidelity__rain_speed="slow"), "fidelity.rain_speed"),
     ("drag-law-unknown", tiny(fidelity__drag_law="Stokes"), "fidelity.drag_law"),
+    ("stabilisation-reaction-unknown", tiny(fidelity__bed_stabilisation_reaction="walls"),
+     "fidelity.bed_stabilisation_reaction"),
     ("cell-size-small", tiny(fidelity__cell_size=1.0), "fidelity.cell_size"),
     ("allow-large-word", tiny(fidelity__allow_large="yes please"), "fidelity.allow_large"),
     ("too-many-steps", tiny(run__end_time=1e4, run__output_interval=5.0), "fidelity.allow_large"),

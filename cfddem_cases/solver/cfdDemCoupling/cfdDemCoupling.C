@@ -80,6 +80,14 @@ Foam::cfdDemCoupling::cfdDemCoupling
             .getOrDefault<scalar>("maxFactor", 500)
     ),
     forces_(),
+    stabilisationReaction_
+    (
+        dict_.getOrDefault<Switch>("bedStabilisationReaction", false)
+    ),
+    stabKe_(),
+    stabV_(),
+    stabX_(),
+    span_(boundBox(mesh.points(), true).span()),
     nRows_(0),
     beta_(),
     epsGrain_(),
@@ -523,6 +531,13 @@ void Foam::cfdDemCoupling::assembleGrainForces
     const double* const* r = dem_->r();
     const labelList& centre = vf_->centreCell();
 
+    if (stabilisationReaction_)
+    {
+        stabKe_.assign(nRows_, 0.0);
+        stabV_.assign(3*nRows_, 0.0);
+        stabX_.assign(3*nRows_, 0.0);
+    }
+
     dem_->clearPull();
     for (label q = 0; q < nRows_; ++q)
     {
@@ -531,6 +546,17 @@ void Foam::cfdDemCoupling::assembleGrainForces
 
         const couplingForce::grainState grain(stateOf(q, &fluid[nFluidCols()*q]));
         const vector f(explicitForce(grain));
+
+        if (stabilisationReaction_)
+        {
+            const double* xq = dem_->x()[q];
+            stabKe_[q] = implicitCoefficient(grain);
+            for (direction j = 0; j < 3; ++j)
+            {
+                stabV_[3*q + j] = grain.v[j];
+                stabX_[3*q + j] = xq[j];
+            }
+        }
 
         tally.dragScale += grain.beta*mag(grain.Uf - grain.v);
         tally.pgradGrains -= grain.volume*rho_*grain.gradp;
@@ -690,6 +716,49 @@ void Foam::cfdDemCoupling::evolveDem()
     );
     demStarted_ = true;
     tDem_ += wallNow() - t0;
+}
+
+
+void Foam::cfdDemCoupling::stabilisationReaction(volVectorField& fR) const
+{
+    vectorField& f = fR.primitiveFieldRef();
+    f = Zero;
+    if (stabilisationReaction_)
+    {
+        const double dt = couplingTimeStep();
+        const double* const* x = dem_->x();
+        const double* const* r = dem_->r();
+        const labelList& off = vf_->offsets();
+        const labelUList& cells = vf_->cells();
+        const scalarUList& w = vf_->weights();
+        const scalarField& V = mesh_.V().field();
+        // Rows of the last exchange that are still there (deleted grains
+        // and new rows carry no impulse)
+        const label n = min(nRows_, label(stabKe_.size()));
+        for (label p = 0; p < n; ++p)
+        {
+            const scalar Ke = stabKe_[p];
+            if (Ke <= 0 || r[p][0] <= 0) continue;
+            // The fluid's impulse K_e (dx - v_x dt), dx by the minimum image
+            // (no grain crosses half the domain in one interval)
+            vector I(Zero);
+            for (direction j = 0; j < 3; ++j)
+            {
+                scalar dx = x[p][j] - stabX_[3*p + j];
+                if (span_[j] > 0)
+                {
+                    dx -= span_[j]*std::round(dx/span_[j]);
+                }
+                I[j] = Ke*(dx - stabV_[3*p + j]*dt);
+            }
+            for (label k = off[p]; k < off[p + 1]; ++k)
+            {
+                const label c = cells[k];
+                f[c] += w[k]*I/(rho_*V[c]*dt);
+            }
+        }
+    }
+    fR.correctBoundaryConditions();
 }
 
 

@@ -200,6 +200,19 @@ class cfdDemCoupling
         //- Fluid forces on the grains besides the drag
         PtrList<couplingForce> forces_;
 
+        //- Whether the fluid takes the reaction of the implicit coupling
+        //- forces (bedStabilisationReaction, default no): each grain's
+        //- impulse K_e (v_x dt - dx) over an interval goes back to the
+        //- fluid in the next step, so that the stabilisation only moves
+        //- momentum between the phases
+        const bool stabilisationReaction_;
+
+        //- Per grain row at the last exchange: K_e, v_x and x [nRows][3]
+        std::vector<double> stabKe_, stabV_, stabX_;
+
+        //- Extent of the mesh (the periodic lengths for the minimum image)
+        const vector span_;
+
         //- Grains (rows = tags) of the last push
         label nRows_;
 
@@ -410,6 +423,13 @@ public:
 
         //- Run LIGGGHTS for one coupling interval
         void evolveDem();
+
+        //- The fluid's share of the implicit coupling forces of the last
+        //  interval (kinematic force per volume, after voidFraction): minus
+        //  the impulse the grains received, K_e (v_x dt - dx), spread by
+        //  the kernel and divided by rho V dt; zero when
+        //  bedStabilisationReaction is off
+        void stabilisationReaction(volVectorField& fR) const;
 
         //- Push the grains and set eps (floored at epsMin)
         void voidFraction(volScalarField& eps);

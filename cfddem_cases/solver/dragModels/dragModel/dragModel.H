@@ -23,13 +23,14 @@ Usage
 
     \table
         Property       | Description                    | Required | Default
-        dragModel      | DiFelice, Beetstra or Gidaspow | yes      |
+        dragModel      | DiFelice, Beetstra, Gidaspow or DiFeliceBeetstra | yes |
     \endtable
 
 See also
     Foam::dragModels::DiFelice
     Foam::dragModels::Beetstra
     Foam::dragModels::Gidaspow
+    Foam::dragModels::DiFeliceBeetstra
 
 SourceFiles
     dragModel.C
