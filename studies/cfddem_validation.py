@@ -13,7 +13,7 @@ Cases (docs/validation-cfddem.md):
    (1954), U = U_i eps^n, n = 4.65 at low Re, exponent within 10 % (Di Felice at phi = 0.05-0.2;
    Gidaspow at phi = 0.03-0.15, its Wen-Yu branch: below eps = 0.8 it switches to Ergun).
 
-    python -m studies.cfddem_validation [ladder] [figures] [accuracy] [submerged] [permeability] [settling] [real_coupling] [blend] [--quick] [--runs RUN ...]
+    python -m studies.cfddem_validation [ladder] [figures] [accuracy] [submerged] [permeability] [settling] [real_coupling] [blend] [stabilisation_shear] [--quick] [--runs RUN ...]
 
 (default: ``ladder``)
 
@@ -36,6 +36,9 @@ Cases (docs/validation-cfddem.md):
   ``docs/figures/cfddem_dense_settling.png``
 * ``blend``: the Di Felice-Beetstra blend on fixed beds at phi = 0.525-0.62 and the suspension at
   phi 0.5 (criteria M1-M3) -> ``docs/data/cfddem_drag_blend.csv`` and ``..._checks.json``
+* ``stabilisation_shear``: the bed stabilisation with and without its reaction on the tiny
+  immersed incline against the unstabilised 1-step run (criteria T1-T2) ->
+  ``docs/data/cfddem_stabilisation_shear.csv``
 
 The cases are written afresh under ``runs/cfddem_validation/``.  Needs the solver (``make solvers``).
 """
@@ -697,6 +700,64 @@ def blend(args: argparse.Namespace) -> None:
     print(f"cfddem_validation: wrote {_rel(out)}")
 
 
+#: the sheared-bed check of the bed stabilisation (criteria T1-T2 of docs/validation-cfddem.md):
+#: name -> (coupling interval: 1, "bed" = the scene's own, or a multiple of it; c; reaction)
+STAB_SHEAR = {"ref": (1, 0.0, "none"), "n_bed": ("bed", 0.0, "none"), "fluid_1x": (1.0, 1.0, "fluid"),
+              "fluid_3x": (3.0, 1.0, "fluid"), "none_3x": (3.0, 1.0, "none")}
+STAB_SHEAR_SCENE = REPO / "tests" / "data" / "tiny_immersed_incline.yaml"
+
+
+def _stab_shear_run(name: str, n_bed: int | None) -> dict:
+    from slumplab.run import run_scene
+    from slumplab.scene import parse_yaml, scene_from_dict
+    n, c, reaction = STAB_SHEAR[name]
+    raw = parse_yaml(STAB_SHEAR_SCENE.read_text())
+    raw["name"] = f"stab-shear-{name}"
+    fid = raw.setdefault("fidelity", {})
+    fid.update({"bed_stabilisation": c, "bed_stabilisation_reaction": reaction})
+    if n != "bed":
+        fid["coupling_interval"] = int(n) if name == "ref" else int(round(n * n_bed))
+    folder = WORK / f"stab_shear_{name}"
+    if (folder / "DONE").is_file():
+        return json.loads((folder / "summary.json").read_text())
+    return run_scene(scene_from_dict(raw), folder, nprocs=1, force=True)
+
+
+def stabilisation_shear(args: argparse.Namespace) -> None:
+    """The bed stabilisation with and without its reaction on the tiny immersed incline, against
+    the unstabilised 1-step reference (criteria T1-T2 of docs/validation-cfddem.md) ->
+    docs/data/cfddem_stabilisation_shear.csv."""
+    import pandas as pd
+    from studies._study import DOCS_DATA
+    res = {"n_bed": _stab_shear_run("n_bed", None)}
+    n_bed = int(res["n_bed"]["coupling_interval"])
+    for name in ("fluid_1x", "fluid_3x", "none_3x", "ref"):
+        res[name] = _stab_shear_run(name, n_bed)
+    flows = {k: np.atleast_2d(np.loadtxt(WORK / f"stab_shear_{k}" / "flow.txt", comments="#")) for k in res}
+    t_ref, u_ref = flows["ref"][:, 0], flows["ref"][:, 3]
+    rows = []
+    for k, r in res.items():
+        t, u = flows[k][:, 0], flows[k][:, 3]
+        sel = (t_ref >= t.min()) & (t_ref <= min(t.max(), 0.8 + 1e-9))
+        dev = float(np.max(np.abs(np.interp(t_ref[sel], t, u) - u_ref[sel])) / np.max(np.abs(u_ref)))
+        rows.append({"run": k, "coupling_interval": r["coupling_interval"], "bed_stabilisation": STAB_SHEAR[k][1],
+                     "reaction": STAB_SHEAR[k][2], "mu_c": r["mu_bulk"], "mu_c_window_std": r["mu_bulk_std"],
+                     "P_over_Wn": r["buoyant_load_ratio"], "J": r["J_bulk"], "phi": r["phi_bulk"],
+                     "fluid_shear_share": r["fluid_shear_share"], "vx_final": r["vx_mean_final"],
+                     "transient_deviation": dev, "solver_time_s": r.get("solver_time_s")})
+    df = pd.DataFrame(rows)
+    ref = df[df.run == "ref"].iloc[0]
+    df["mu_c_change"] = df["mu_c"] / ref["mu_c"] - 1
+    df["P_over_Wn_change"] = df["P_over_Wn"] / ref["P_over_Wn"] - 1
+    DOCS_DATA.mkdir(parents=True, exist_ok=True)
+    df.to_csv(DOCS_DATA / "cfddem_stabilisation_shear.csv", index=False, float_format="%.5g")
+    print(df.to_string(index=False))
+    ok = lambda k: bool(df[df.run == k].eval("abs(mu_c_change) < 0.02 and abs(P_over_Wn_change) < 0.02 "
+                                              "and transient_deviation < 0.05").iloc[0])
+    print(json.dumps({"T1_fluid_1x": ok("fluid_1x"), "T1_fluid_3x": ok("fluid_3x"),
+                      "T2_noise_floor_within_bounds": ok("n_bed"), "none_3x_within_bounds": ok("none_3x")}, indent=2))
+
+
 def _ladder_point(case: str) -> tuple[float, float, float] | None:
     """A hindered-settling point of the committed ladder (validation.json): its velocity, phi
     and Stokes velocity, or None."""
@@ -786,7 +847,7 @@ def real_coupling(args: argparse.Namespace) -> None:
 
 STAGES = {"ladder": ladder, "figures": figures, "accuracy": accuracy, "submerged": submerged,
           "permeability": permeability, "settling": settling, "real_coupling": real_coupling,
-          "blend": blend}
+          "blend": blend, "stabilisation_shear": stabilisation_shear}
 
 
 def _arguments(p: argparse.ArgumentParser) -> None:

@@ -64,6 +64,7 @@ Usage
         epsMin            | floor of eps seen by the fluid   | no       | 0.2
         fluidAcceleration | imposed mean pressure gradient a [m/s^2] | no | (0 0 0)
         forceModels       | see Foam::couplingForce          | yes      |
+        bedStabilisationReaction | the fluid takes the reaction of bedStabilisation | no | no
         demEvents         | LIGGGHTS commands at fluid times | no       | ()
     \endtable
 

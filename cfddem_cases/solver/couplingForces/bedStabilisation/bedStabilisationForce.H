@@ -20,6 +20,12 @@ Description
     stable for Ksl dt_DEM/m < 2: K_e is capped so that beta + K_e stays
     below m/dt_DEM, m = grainDensity V.
 
+    The force's reaction: with bedStabilisationReaction yes in
+    couplingProperties, cfdDemCoupling gives each grain's impulse over the
+    interval, K_e (dx - v_x dt), back to the fluid in the next step, so the
+    model only moves momentum between the phases; without it the force acts
+    on the grains alone.
+
 Usage
     In constant/couplingProperties:
     \verbatim
