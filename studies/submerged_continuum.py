@@ -63,14 +63,16 @@ CONSOLIDATION = {"A": (20, 30), "Au": (20, 30, 40)}
 #: variants of closure A: (continuum.immersed keys, fidelity keys)
 VARIANTS = {"Au": ({"consolidation": "uncoupled"}, {}),
             "A12": ({}, {"pressure_correctors": 12}),
-            "Au12": ({"consolidation": "uncoupled"}, {"pressure_correctors": 12})}
+            "Au12": ({"consolidation": "uncoupled"}, {"pressure_correctors": 12}),
+            "A24": ({}, {"pressure_correctors": 24})}
 #: the correctors stage (docs/submerged-continuum.md, "The pressure correctors"): 3 x 12 on the
 #: three meshes first registered
 CORRECTORS = {"A12": (20, 30, 40), "Au12": (20, 30, 40)}
 #: the convergence stage (docs/submerged-continuum.md, "Mesh convergence of the dense pile"): the
 #: default (coupled, 3 x 12) dense pile on two meshes past 40 across, with 40 rerun as the same-run
-#: baseline; the loose pile reaches the tank's end on every mesh, so it is not refined
-CONVERGENCE = {"A12": (40, 50, 60)}
+#: baseline; the loose pile reaches the tank's end on every mesh, so it is not refined.  A24 (3 x 24)
+#: was added after the 3 x 12 runs: 50 across was flagged and 60 diverged (the doc says so)
+CONVERGENCE = {"A12": (40, 50, 60), "A24": (40, 50, 60)}
 #: flags of that stage, fixed before its runs: a run whose basal p_e extreme exceeds this multiple
 #: of the 40-across run's, or whose suspended share exceeds SUSPENDED_FLAG, is not converged in its
 #: pressure correctors (the 3 x 6 failure at 40 across reached 15 x and 0.14)
@@ -373,16 +375,20 @@ def stage_convergence(a) -> None:
                         "sign_share": _sign_ok("dense", c, n, r["duration_s"])[1],
                         "suspended_fraction_max": r["suspended_fraction_max"],
                         "solver_time_s": r["solver_time_s"], "failed": ""})
-            for t in (1.0, 3.0, 6.0):
-                row[f"front_disp_{t:g}s_cm"] = 100 * (np.interp(t, ser["t"], ser["front"]) - L0)
-                row[f"front_disp_{t:g}s_rondon_cm"] = 100 * (np.interp(t, data["time_s"], data["front_cm"] / 100) - L0)
+            row.update(_front_displacements(ser, data))
             rows.append(row)
     df = pd.DataFrame(rows)
     df.to_csv(DOCS_DATA / "submerged_continuum_convergence.csv", index=False, float_format="%.5g")
     with pd.option_context("display.width", 250, "display.max_columns", 30):
         print(df.to_string(index=False))
-    ok = df[df.get("failed", "") == ""] if "failed" in df else df.iloc[:0]
-    by_n = {int(r.cells_across_length): r for r in ok.itertuples()}
+    for c in CONVERGENCE:
+        ok = df[(df.variant == c) & (df["failed"] == "")] if "failed" in df else df.iloc[:0]
+        print(f"  {c}:")
+        _convergence_criteria({int(r.cells_across_length): r for r in ok.itertuples()})
+
+
+def _convergence_criteria(by_n: dict) -> None:
+    """Criteria 1 and 2 of "Mesh convergence of the dense pile" on one variant's runs."""
     if 40 in by_n:
         ref = by_n[40]
         for n, r in sorted(by_n.items()):
@@ -430,6 +436,15 @@ def _series(state: str, closure: str, n: int) -> pd.DataFrame | None:
     return pd.read_csv(f) if (_folder(state, closure, n) / "DONE").is_file() else None
 
 
+def _front_displacements(ser: pd.DataFrame, data: pd.DataFrame) -> dict:
+    """The run's front and Rondon's, less L0, at 1, 3 and 6 s [cm]."""
+    out = {}
+    for t in (1.0, 3.0, 6.0):
+        out[f"front_disp_{t:g}s_cm"] = 100 * (np.interp(t, ser["t"], ser["front"]) - L0)
+        out[f"front_disp_{t:g}s_rondon_cm"] = 100 * (np.interp(t, data["time_s"], data["front_cm"] / 100) - L0)
+    return out
+
+
 def _sign_ok(state: str, closure: str, n: int, duration: float) -> tuple[bool, float]:
     """Whether p_e under the column has the pile's sign at every step from 0.05 s to the
     duration, and the share of such samples."""
@@ -468,9 +483,7 @@ def stage_tables(a) -> None:
                     "sign_share": _sign_ok(s, c, n, res["duration_s"])[1],
                     "mass_relative_change": res["mass_relative_change"],
                     "solver_time_s": res["solver_time_s"], "failed": ""})
-                for t in (1.0, 3.0, 6.0):
-                    row[f"front_disp_{t:g}s_cm"] = 100 * (np.interp(t, ser["t"], ser["front"]) - L0)
-                    row[f"front_disp_{t:g}s_rondon_cm"] = 100 * (np.interp(t, data["time_s"], data["front_cm"] / 100) - L0)
+                row.update(_front_displacements(ser, data))
                 rows.append(row)
     df = pd.DataFrame(rows)
     DOCS_DATA.mkdir(parents=True, exist_ok=True)
