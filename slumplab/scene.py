@@ -82,9 +82,6 @@ DEFAULTS: dict[str, Any] = {
                  # suspensions, Beetstra in beds (docs/validation-cfddem.md, criteria M1-M3)
                  "cell_size": 3.0, "smoothing_length": 2.5, "coupling_interval": None,
                  "drag_law": "DiFeliceBeetstra", "bed_stabilisation": 1.0,
-                 # the stabilisation's reaction goes to the fluid (momentum conserving), or
-                 # nowhere (none: the form of the runs before 2026-12-21)
-                 "bed_stabilisation_reaction": "fluid",
                  # continuum (engine continuum): square cells across L0, and the viscosity cap in
                  # units of the flow's viscosity scale phi rho_s sqrt(g H0) H0; its solver
                  # controls are the optional keys of CONTINUUM_FIDELITY
@@ -137,7 +134,7 @@ IMMERSED_INCLINE_ANGLE_WINDOW = (15.0, 35.0)
 #: motion about its neighbours (docs/immersed-closures.md, findings 8, 10 and 11).
 IMMERSED_INCLINE_FIDELITY: dict[str, Any] = {
     "cell_size": 3.0, "smoothing_length": 2.5, "coupling_interval": None, "drag_law": "DiFeliceBeetstra",
-    "bed_stabilisation": 0.0, "bed_stabilisation_reaction": "fluid", "drag_slip": "grain",
+    "bed_stabilisation": 0.0, "drag_slip": "grain",
 }
 #: the slip the coupled drag acts on (docs/immersed-closures.md, findings 7-11): the grain's own
 #: velocity, the kernel average of the grains' velocity, or the grain's own less the kernel's bias
@@ -367,6 +364,10 @@ OPTIONAL["fidelity.debias_passes"] = 1
 #: the liquid's viscosity in a bed: its own (none) or Boyer et al. 2011's hydrodynamic viscosity of
 #: the suspension, eta (1 + 2.5 phi_m phi / (phi_m - phi)) (docs/immersed-closures.md, finding 12)
 OPTIONAL["fidelity.suspension_viscosity"] = "none"
+#: where the bed stabilisation's reaction goes: to the fluid (momentum conserving: the grains'
+#: impulse over each interval is given back to the fluid), or nowhere (none: the form of the runs
+#: before 2026-12-21; docs/validation-cfddem.md)
+OPTIONAL["fidelity.bed_stabilisation_reaction"] = "fluid"
 SUSPENSION_VISCOSITIES = ("none", "boyer")     # = slumplab.backends.cfddem_case.SUSPENSION_VISCOSITIES
 STABILISATION_REACTIONS = ("fluid", "none")    # = slumplab.backends.cfddem_case.STABILISATION_REACTIONS
 #: the submerged continuum's compression of the pile's surface in the advection of phi
@@ -699,7 +700,8 @@ def _check_cfddem_fidelity(d: dict) -> None:
     # c < 1 under-stabilises the 1D bed mode (stable only for c > (G - beta) / (2 beta)); c > 4
     # only adds lag
     _num(d, "fidelity.bed_stabilisation", 0.0, 4.0, lo_open=False)
-    _choice(d["fidelity"].get("bed_stabilisation_reaction", "fluid"), "fidelity.bed_stabilisation_reaction",
+    _choice(d["fidelity"].get("bed_stabilisation_reaction", OPTIONAL["fidelity.bed_stabilisation_reaction"]),
+            "fidelity.bed_stabilisation_reaction",
             STABILISATION_REACTIONS)
 
 

@@ -671,12 +671,16 @@ def blend(args: argparse.Namespace) -> None:
                      "weight": drag_blend_weight(1 - r["void_fraction"]), "measured": r["measured"],
                      "carman_kozeny": r["carman_kozeny"], "over_carman_kozeny": r["measured"] / r["carman_kozeny"],
                      "richardson_zaki": None, "over_richardson_zaki": None, "wall_time_s": r["wall_time_s"]})
-    r = dense_settling("settle_phi0.50_DiFeliceBeetstra", 0.5, "DiFeliceBeetstra", reuse=args.reuse)
-    rows.append({"case": "settling", "phi_set": 0.5, "phi": r["phi"], "drag": "DiFeliceBeetstra",
-                 "weight": drag_blend_weight(r["phi"]), "measured": r["velocity_m_s"],
-                 "carman_kozeny": r["carman_kozeny_m_s"], "over_carman_kozeny": r["over_carman_kozeny"],
-                 "richardson_zaki": r["richardson_zaki_m_s"], "over_richardson_zaki": r["over_richardson_zaki"],
-                 "wall_time_s": r["wall_time_s"]})
+    # phi 0.5 is M2's point (the lattice comes out at 0.493, below the window: weight 0); 0.525, the
+    # window's middle, was added after the review of M2 and is reported, not a criterion
+    for phi, drag in ((0.5, "DiFeliceBeetstra"), (0.525, "DiFeliceBeetstra"), (0.525, "DiFelice"),
+                      (0.525, "Beetstra")):
+        r = dense_settling(f"settle_phi{phi:.{2 if phi == 0.5 else 3}f}_{drag}", phi, drag, reuse=args.reuse)
+        rows.append({"case": "settling", "phi_set": phi, "phi": r["phi"], "drag": drag,
+                     "weight": drag_blend_weight(r["phi"]), "measured": r["velocity_m_s"],
+                     "carman_kozeny": r["carman_kozeny_m_s"], "over_carman_kozeny": r["over_carman_kozeny"],
+                     "richardson_zaki": r["richardson_zaki_m_s"], "over_richardson_zaki": r["over_richardson_zaki"],
+                     "wall_time_s": r["wall_time_s"]})
     df = pd.DataFrame(rows)
     DOCS_DATA.mkdir(parents=True, exist_ok=True)
     out = DOCS_DATA / "cfddem_drag_blend.csv"
@@ -685,7 +689,7 @@ def blend(args: argparse.Namespace) -> None:
     mid = {k: float(df[(df.case == "bed") & (df.phi_set == 0.525) & (df.drag == k)]["measured"].iloc[0])
            for k in ("DiFelice", "Beetstra", "DiFeliceBeetstra")}
     m3 = mid["DiFeliceBeetstra"] / (0.5 * (mid["DiFelice"] + mid["Beetstra"])) - 1
-    settle = df[df.case == "settling"].iloc[0]
+    settle = df[(df.case == "settling") & (df.phi_set == 0.5)].iloc[0]
     checks = {
         "M1_beds_within_3pc_of_ck": bool((bed[bed.phi_set >= 0.55]["over_carman_kozeny"] - 1).abs().max() <= 0.03),
         "M1_over_ck": bed[bed.phi_set >= 0.55]["over_carman_kozeny"].round(4).tolist(),

@@ -64,15 +64,15 @@ CONSOLIDATION = {"A": (20, 30), "Au": (20, 30, 40)}
 VARIANTS = {"Au": ({"consolidation": "uncoupled"}, {}),
             "A12": ({}, {"pressure_correctors": 12}),
             "Au12": ({"consolidation": "uncoupled"}, {"pressure_correctors": 12}),
-            "A24": ({}, {"pressure_correctors": 24})}
+            "A20": ({}, {"pressure_correctors": 20})}
 #: the correctors stage (docs/submerged-continuum.md, "The pressure correctors"): 3 x 12 on the
 #: three meshes first registered
 CORRECTORS = {"A12": (20, 30, 40), "Au12": (20, 30, 40)}
 #: the convergence stage (docs/submerged-continuum.md, "Mesh convergence of the dense pile"): the
 #: default (coupled, 3 x 12) dense pile on two meshes past 40 across, with 40 rerun as the same-run
-#: baseline; the loose pile reaches the tank's end on every mesh, so it is not refined.  A24 (3 x 24)
+#: baseline; the loose pile reaches the tank's end on every mesh, so it is not refined.  A20 (3 x 20, the key's largest)
 #: was added after the 3 x 12 runs: 50 across was flagged and 60 diverged (the doc says so)
-CONVERGENCE = {"A12": (40, 50, 60), "A24": (40, 50, 60)}
+CONVERGENCE = {"A12": (40, 50, 60), "A20": (40, 50, 60)}
 #: flags of that stage, fixed before its runs: a run whose basal p_e extreme exceeds this multiple
 #: of the 40-across run's, or whose suspended share exceeds SUSPENDED_FLAG, is not converged in its
 #: pressure correctors (the 3 x 6 failure at 40 across reached 15 x and 0.14)

@@ -21,7 +21,7 @@ from slumpcore import G
 
 from ..backends.cfddem_case import CaseSpec, Patch, run_case, write_case
 from ..plan import Plan
-from ..scene import Scene
+from ..scene import OPTIONAL, Scene
 from . import EngineRecord, EngineRefused
 from .column import (DUMP_BYTES_PER_ATOM, DemSetup, Measure, collapse_estimate, column_params, dem_setup,
                      liggghts_wall_time, prepare_column, run_materials)
@@ -177,7 +177,8 @@ def drag_options(fidelity: dict) -> dict:
     return {"drag_slip": slip,
             "debias_passes": int(fidelity.get("debias_passes", 1)) if slip == "debiased" else None,
             "suspension_viscosity": fidelity.get("suspension_viscosity", "none"),
-            "stabilisation_reaction": fidelity.get("bed_stabilisation_reaction", "fluid")}
+            "stabilisation_reaction": fidelity.get("bed_stabilisation_reaction",
+                                                   OPTIONAL["fidelity.bed_stabilisation_reaction"])}
 
 
 def estimate(scene: Scene, setup: CollapseSetup, nprocs: int) -> dict:

@@ -434,13 +434,16 @@ def test_darcy_flow_through_a_static_bed_matches_the_drag_law(solver, tmp_path, 
     assert abs(fluid_force[1]) < 1e-9 * abs(fluid_force[0])
 
 
-def _periodic_momentum_rate(solver, folder, stabilisation: float, reaction: str) -> tuple[float, dict]:
+def _periodic_momentum_rate(solver, folder, stabilisation: float, reaction: str,
+                            nprocs: int = 1) -> tuple[float, dict]:
     """A fully periodic cell of free grains on a simple-cubic lattice (spacing 1.1 d) in Rondon's
-    liquid, without gravity, both phases at rest, driven along x by the imposed mean gradient
-    rho_f a: nothing outside acts on the cell but that gradient, so the total momentum of grains
-    and liquid must grow at rho_f a V_cell.  Returns the measured rate over its exact value,
-    between 1 and 2 ms (the phases then accelerate together, 6 slip relaxation times in), and
-    the numbers of the cell."""
+    liquid, without gravity, driven along x by the imposed mean gradient rho_f a: nothing
+    outside acts on the cell but that gradient, so the total momentum of grains and liquid must
+    grow at rho_f a V_cell.  The grains start at (0.3, 0.1, 0.1) m/s in liquid at rest, so that
+    they cross the cell's cyclic faces (about 1.5 lattice spacings in x over the run; on 2 ranks
+    also the processor boundary).  Returns the measured rate over its exact value, between 1 and
+    2 ms (the phases then accelerate together, 6 slip relaxation times in), and the numbers of
+    the cell."""
     from analysis.foam import read_field, time_dirs
 
     d, s, m = RONDON_D, 1.1 * RONDON_D, 6
@@ -455,9 +458,13 @@ def _periodic_momentum_rate(solver, folder, stabilisation: float, reaction: str)
                     force_models=("pressureGradient", "viscousStress")
                     + (("bedStabilisation",) if stabilisation > 0 else ()),
                     bed_stabilisation=stabilisation, stabilisation_reaction=reaction,
-                    fluid_acceleration=(a, 0.0, 0.0))
+                    fluid_acceleration=(a, 0.0, 0.0),
+                    velocities=np.tile([0.3, 0.1, 0.1], (len(grains), 1)),
+                    foam_decomposition=(nprocs, 1, 1), dem_grid=f"{nprocs} 1 1")
     case = write_case(folder, spec)
-    run_case(case, nprocs=1, timeout=300)
+    run_case(case, nprocs=nprocs, timeout=300)
+    if nprocs > 1:
+        openfoam.foam_run(["reconstructPar"], case, "log.reconstructPar")
     V = L**3
     dirs = dict(time_dirs(case))
     dumps = {round(read_frame(f).step * dt, 9): read_frame(f).data for f in dump_files(case / "post")}
@@ -502,3 +509,18 @@ def test_bed_stabilisation_with_its_reaction_conserves_momentum_over_each_interv
     assert 0.5 * miss < 1 - r0 < 1.5 * miss          # the drag's miss is the size derived
     assert abs(r_fluid - r0) < 0.1 * miss
     assert (r0 - r_none) == pytest.approx(ke_over_beta * miss, rel=0.2)
+
+
+@pytest.mark.xfail(strict=True, reason="found 2026-12-21, not traced: on 2 ranks this cell, smaller "
+                   "than the kernel's cut-off (1.5 mm against 3 sigma = 1.7 mm), misses 4.0 % of the "
+                   "imposed momentum rate against 1.9 % on 1 rank, with no stabilisation "
+                   "(docs/validation-cfddem.md)")
+def test_periodic_cell_momentum_rate_is_the_same_on_two_ranks(solver, tmp_path):
+    from slumpcore import di_felice_drag_coefficient
+    r1, cell = _periodic_momentum_rate(solver, tmp_path / "np1", 0.0, "none")
+    r2, _ = _periodic_momentum_rate(solver, tmp_path / "np2", 0.0, "none", nprocs=2)
+    eps = cell["eps"]
+    beta = di_felice_drag_coefficient(eps, 0.0, RONDON_D, RONDON_RHO_F, RONDON_ETA)
+    a_g = RONDON_RHO_F * cell["a"] / (RONDON_RHO_F * eps + RONDON_RHO_S * (1 - eps))
+    miss = cell["n"] * beta * a_g * cell["dt"] / (2 * RONDON_RHO_F * cell["a"] * cell["V"])
+    assert abs(r2 - r1) < 0.1 * miss

@@ -101,6 +101,14 @@ def test_self_weight_consolidation_follows_terzaghi(solver, tmp_path, drag, phi0
     case = sub.write_column_case(tmp_path / "terzaghi", mp, COLUMN, BED, phi0, CELLS,
                                  end_time=0.5, write_interval=0.05, max_dt=4e-3)
     _run(case)
+    # the solver's own k/eta (its written kByEta) in the bed is the Python formula's at the written
+    # phi: to 1e-4 (the fields carry 8 digits, and phi moves by less than that within the last
+    # step of this slow consolidation); the blend differs from either law by 20 % at phi 0.52
+    f = _fields(case, 0.5)
+    inside = f["z"] < BED - 2 * COLUMN / CELLS
+    k_solver = foam.read_field(foam.time_dirs(case)[-1][1] / "kByEta")[inside]
+    k_formula = np.array([mp.permeability_over_viscosity(float(a)) for a in f["alpha.solid"][inside]])
+    assert np.allclose(k_solver, k_formula, rtol=1e-4), np.max(np.abs(k_solver / k_formula - 1))
     gamma_h = phi0 * (mp.rho_s - mp.rho_f) * G * BED
     dz = COLUMN / CELLS
     z_base = dz / 2

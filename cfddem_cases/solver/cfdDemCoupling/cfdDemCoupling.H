@@ -202,9 +202,9 @@ class cfdDemCoupling
         PtrList<couplingForce> forces_;
 
         //- Whether the fluid takes the reaction of the implicit coupling
-        //- forces (bedStabilisationReaction, default no): each grain's
-        //- impulse K_e (v_x dt - dx) over an interval goes back to the
-        //- fluid in the next step, so that the stabilisation only moves
+        //- forces (bedStabilisationReaction, default no): the grains got
+        //- K_e (v_x dt - dx) over an interval, and the fluid step that closes
+        //- it gets K_e (dx - v_x dt), so that the stabilisation only moves
         //- momentum between the phases
         const bool stabilisationReaction_;
 

@@ -21,10 +21,11 @@ Description
     below m/dt_DEM, m = grainDensity V.
 
     The force's reaction: with bedStabilisationReaction yes in
-    couplingProperties, cfdDemCoupling gives each grain's impulse over the
-    interval, K_e (dx - v_x dt), back to the fluid in the next step, so the
-    model only moves momentum between the phases; without it the force acts
-    on the grains alone.
+    couplingProperties, the grain's impulse over the interval is
+    K_e (v_x dt - dx) and cfdDemCoupling gives its opposite, K_e (dx - v_x dt),
+    to the fluid step that closes the interval, so the model only moves
+    momentum between the phases; without it the force acts on the grains
+    alone.
 
 Usage
     In constant/couplingProperties:
