@@ -711,16 +711,25 @@ STAB_SHEAR = {"ref": (1, 0.0, "none"), "n_bed": ("bed", 0.0, "none"), "fluid_1x"
 STAB_SHEAR_SCENE = REPO / "tests" / "data" / "tiny_immersed_incline.yaml"
 
 
-def _stab_shear_run(name: str, n_bed: int | None) -> dict:
+#: realisations of the T3 stage (added after T2 failed, docs/validation-cfddem.md): these runs
+#: again with other seeds (other bases and deposits)
+STAB_SHEAR_SEEDED = ("ref", "n_bed", "fluid_1x")
+
+
+def _stab_shear_run(name: str, n_bed: int | None, realisation: int = 0) -> dict:
     from slumplab.run import run_scene
     from slumplab.scene import parse_yaml, scene_from_dict
     n, c, reaction = STAB_SHEAR[name]
     raw = parse_yaml(STAB_SHEAR_SCENE.read_text())
     raw["name"] = f"stab-shear-{name}"
+    if realisation:
+        raw["seed"] = raw.get("seed", 15485863) + 1000 * realisation
+        raw["name"] += f"-s{realisation}"
+        name = f"{name}_s{realisation}"
     fid = raw.setdefault("fidelity", {})
     fid.update({"bed_stabilisation": c, "bed_stabilisation_reaction": reaction})
     if n != "bed":
-        fid["coupling_interval"] = int(n) if name == "ref" else int(round(n * n_bed))
+        fid["coupling_interval"] = int(n) if name.startswith("ref") else int(round(n * n_bed))
     folder = WORK / f"stab_shear_{name}"
     if (folder / "DONE").is_file():
         return json.loads((folder / "summary.json").read_text())
@@ -760,6 +769,35 @@ def stabilisation_shear(args: argparse.Namespace) -> None:
                                               "and transient_deviation < 0.05").iloc[0])
     print(json.dumps({"T1_fluid_1x": ok("fluid_1x"), "T1_fluid_3x": ok("fluid_3x"),
                       "T2_noise_floor_within_bounds": ok("n_bed"), "none_3x_within_bounds": ok("none_3x")}, indent=2))
+    if args.seeds > 1:
+        _stab_shear_realisations(args.seeds, n_bed, rows[0].keys())
+
+
+def _stab_shear_realisations(n_seeds: int, n_bed: int, columns) -> None:
+    """T3: the runs of STAB_SHEAR_SEEDED in ``n_seeds`` realisations; a change against ref is
+    resolved when the mean difference exceeds 2 standard errors of it ->
+    docs/data/cfddem_stabilisation_shear_realisations.csv."""
+    import pandas as pd
+    from studies._study import DOCS_DATA
+    rows = []
+    for k in range(n_seeds):
+        for name in STAB_SHEAR_SEEDED:
+            r = _stab_shear_run(name, n_bed, k)
+            rows.append({"run": name, "realisation": k, "coupling_interval": r["coupling_interval"],
+                         "mu_c": r["mu_bulk"], "P_over_Wn": r["buoyant_load_ratio"], "J": r["J_bulk"],
+                         "phi": r["phi_bulk"], "vx_final": r["vx_mean_final"]})
+    df = pd.DataFrame(rows)
+    df.to_csv(DOCS_DATA / "cfddem_stabilisation_shear_realisations.csv", index=False, float_format="%.5g")
+    print(df.to_string(index=False))
+    g = df.groupby("run")
+    for q in ("mu_c", "P_over_Wn"):
+        ref_m, ref_s = g[q].mean()["ref"], g[q].std()["ref"]
+        for name in ("n_bed", "fluid_1x"):
+            m, sd, n = g[q].mean()[name], g[q].std()[name], g[q].count()[name]
+            se = math.sqrt((sd**2 + ref_s**2) / n)
+            diff = m / ref_m - 1
+            print(f"  T3 {q}: {name} {m:.4f} against ref {ref_m:.4f} ({diff:+.1%}; 2 standard errors "
+                  f"{2 * se / ref_m:.1%}): {'resolved' if abs(m - ref_m) > 2 * se else 'not resolved'}")
 
 
 def _ladder_point(case: str) -> tuple[float, float, float] | None:
@@ -858,6 +896,8 @@ def _arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--quick", action="store_true", help="ladder: Gidaspow only (skip the other drag models)")
     p.add_argument("--reuse", action="store_true",
                    help="settling: measure finished case folders again instead of rerunning them")
+    p.add_argument("--seeds", type=int, default=1,
+                   help="stabilisation_shear: realisations of ref, n_bed and fluid_1x (T3)")
     p.add_argument("--runs", nargs="+", metavar="RUN", default=[],
                    help="submerged: finished submerged collapse run folders (engine cfddem)")
 
