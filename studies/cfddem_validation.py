@@ -770,10 +770,10 @@ def stabilisation_shear(args: argparse.Namespace) -> None:
     print(json.dumps({"T1_fluid_1x": ok("fluid_1x"), "T1_fluid_3x": ok("fluid_3x"),
                       "T2_noise_floor_within_bounds": ok("n_bed"), "none_3x_within_bounds": ok("none_3x")}, indent=2))
     if args.seeds > 1:
-        _stab_shear_realisations(args.seeds, n_bed, rows[0].keys())
+        _stab_shear_realisations(args.seeds, n_bed)
 
 
-def _stab_shear_realisations(n_seeds: int, n_bed: int, columns) -> None:
+def _stab_shear_realisations(n_seeds: int, n_bed: int) -> None:
     """T3: the runs of STAB_SHEAR_SEEDED in ``n_seeds`` realisations; a change against ref is
     resolved when the mean difference exceeds 2 standard errors of it ->
     docs/data/cfddem_stabilisation_shear_realisations.csv."""
