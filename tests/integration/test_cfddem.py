@@ -471,8 +471,9 @@ def _periodic_momentum_rate(solver, folder, stabilisation: float, reaction: str,
 
     def momentum(t: float) -> float:
         folder_t = dirs[min(dirs, key=lambda u: abs(u - t))]
-        eps = read_field(folder_t / "voidfraction")
         U = read_field(folder_t / "U").reshape(-1, 3)
+        # reconstructPar writes a uniform field as one value
+        eps = np.broadcast_to(read_field(folder_t / "voidfraction"), (len(U),))
         g = dumps[min(dumps, key=lambda u: abs(u - t))]
         return float(RONDON_RHO_F * np.sum(eps * U[:, 0]) * V / eps.size + np.sum(g["mass"] * g["vx"]))
 
@@ -511,11 +512,11 @@ def test_bed_stabilisation_with_its_reaction_conserves_momentum_over_each_interv
     assert (r0 - r_none) == pytest.approx(ke_over_beta * miss, rel=0.2)
 
 
-@pytest.mark.xfail(strict=True, reason="found 2026-12-21, not traced: on 2 ranks this cell, smaller "
-                   "than the kernel's cut-off (1.5 mm against 3 sigma = 1.7 mm), misses 4.0 % of the "
-                   "imposed momentum rate against 1.9 % on 1 rank, with no stabilisation "
-                   "(docs/validation-cfddem.md)")
 def test_periodic_cell_momentum_rate_is_the_same_on_two_ranks(solver, tmp_path):
+    """The same closed periodic cell on 2 ranks, split along a periodic direction: its cyclic
+    faces become processorCyclic patches, which the void fraction's kernel must still wrap
+    across (before 2026-12-21 it did not: eps ranged 0.56-0.70 in a uniform lattice, and the
+    cell missed 4 % of the imposed momentum rate instead of 1.9 %)."""
     from slumpcore import di_felice_drag_coefficient
     r1, cell = _periodic_momentum_rate(solver, tmp_path / "np1", 0.0, "none")
     r2, _ = _periodic_momentum_rate(solver, tmp_path / "np2", 0.0, "none", nprocs=2)

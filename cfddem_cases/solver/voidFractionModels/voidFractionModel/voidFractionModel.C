@@ -4,6 +4,7 @@
 
 #include "voidFractionModel.H"
 #include "cyclicPolyPatch.H"
+#include "processorCyclicPolyPatch.H"
 #include "boundBox.H"
 #include "volFields.H"
 
@@ -76,10 +77,16 @@ Foam::voidFractionModel::voidFractionModel
             << exit(FatalError);
     }
 
-    // Cyclic patches make their direction periodic
+    // Cyclic patches make their direction periodic.  Where the decomposition
+    // splits a periodic direction, its cyclic faces become processorCyclic
+    // patches (the cyclic itself is empty on every rank): those count too
     for (const polyPatch& pp : mesh.boundaryMesh())
     {
-        if (isA<cyclicPolyPatch>(pp) && pp.size())
+        if
+        (
+            (isA<cyclicPolyPatch>(pp) || isA<processorCyclicPolyPatch>(pp))
+         && pp.size()
+        )
         {
             const vector nf = normalised(pp.faceAreas()[0]);
             for (direction i = 0; i < 3; ++i)
