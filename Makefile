@@ -1,5 +1,5 @@
 # slumplab: granular column collapse in air and water.  `make` alone lists the targets.
-.PHONY: help setup solvers run test test-unit cg cg-study dem-batch accuracy-dem loose-packing dry-pair dem-resolution dem-walls benchmark-dem calibrate calibrate-immersed calibrate-small clean-runs continuum continuum-study continuum-numerics continuum-vs-dem submerged-continuum submerged-consolidation pailha2008
+.PHONY: help setup solvers run test test-unit cg cg-study dem-batch accuracy-dem loose-packing dry-pair dem-resolution dem-walls benchmark-dem calibrate calibrate-immersed calibrate-small clean-runs continuum continuum-study continuum-numerics continuum-vs-dem submerged-continuum submerged-consolidation submerged-convergence cfddem-drag pailha2008
 .DEFAULT_GOAL := help
 
 # ---- GLOBALS ----
@@ -146,6 +146,14 @@ submerged-continuum: solvers
 ## Submerged continuum fine-mesh stability: with and without the skeleton's loading term, and at 3 x 12 pressure correctors, 20-40 cells across (about 1.5 h on 2 cores); docs/data/submerged_continuum_consolidation.csv
 submerged-consolidation: solvers
 	$(PY) -m studies.submerged_continuum consolidation correctors --jobs $(JOBS)
+
+## Submerged continuum mesh convergence: the dense pile on 40, 50, 60 cells across at 3 x 12 and 3 x 20 correctors (about 1 h on one core); docs/data/submerged_continuum_convergence.csv
+submerged-convergence: solvers
+	$(PY) -m studies.submerged_continuum convergence
+
+## CFD-DEM dense-bed drag and bed stabilisation: the Di Felice-Beetstra blend on beds and suspensions, the stabilisation with and without its reaction on a sheared immersed bed, 3 seeds (about 30 min); docs/data/cfddem_drag_blend.csv, cfddem_stabilisation_shear*.csv
+cfddem-drag: solvers
+	$(PY) -m studies.cfddem_validation blend stabilisation_shear --seeds 3
 
 ## Pailha 2008 sudden-tilt avalanches on the submerged continuum (1-D, 7 phi0, 2 closures, 2 meshes); docs/data/pailha2008_*
 pailha2008: solvers
