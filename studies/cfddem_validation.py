@@ -13,7 +13,7 @@ Cases (docs/validation-cfddem.md):
    (1954), U = U_i eps^n, n = 4.65 at low Re, exponent within 10 % (Di Felice at phi = 0.05-0.2;
    Gidaspow at phi = 0.03-0.15, its Wen-Yu branch: below eps = 0.8 it switches to Ergun).
 
-    python -m studies.cfddem_validation [ladder] [figures] [accuracy] [submerged] [permeability] [settling] [real_coupling] [blend] [stabilisation_shear] [--quick] [--runs RUN ...]
+    python -m studies.cfddem_validation [ladder] [figures] [accuracy] [submerged] [permeability] [settling] [real_coupling] [blend] [stabilisation_shear] [new_defaults] [--quick] [--runs RUN ...]
 
 (default: ``ladder``)
 
@@ -39,6 +39,8 @@ Cases (docs/validation-cfddem.md):
 * ``stabilisation_shear``: the bed stabilisation with and without its reaction on the tiny
   immersed incline against the unstabilised 1-step run (criteria T1-T2) ->
   ``docs/data/cfddem_stabilisation_shear.csv``
+* ``new_defaults``: the small submerged pair on the old defaults, the blend alone and the new
+  defaults -> ``docs/data/cfddem_new_defaults.csv``
 
 The cases are written afresh under ``runs/cfddem_validation/``.  Needs the solver (``make solvers``).
 """
@@ -802,6 +804,50 @@ def _stab_shear_realisations(n_seeds: int, n_bed: int) -> None:
                   f"{2 * se / ref_m:.1%}): {'resolved' if abs(m - ref_m) > 2 * se else 'not resolved'}")
 
 
+#: the small submerged pair on the old and the new defaults (docs/validation-cfddem.md, "What the
+#: new defaults do to a collapse"): name -> (drag law, stabilisation reaction)
+DEFAULTS_VARIANTS = {"old": ("DiFelice", "none"), "blend": ("DiFeliceBeetstra", "none"),
+                     "new": ("DiFeliceBeetstra", "fluid")}
+
+
+def new_defaults(args: argparse.Namespace) -> None:
+    """cfddem_cases/scenes/submerged_{loose,dense}.yaml on the old defaults, the blend alone and
+    the new defaults, two runs at a time on one rank each -> docs/data/cfddem_new_defaults.csv."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    import pandas as pd
+    from slumplab.run import run_scene
+    from slumplab.scene import parse_yaml, scene_from_dict
+    from studies._study import DOCS_DATA
+
+    def one(job):
+        state, name = job
+        drag, reaction = DEFAULTS_VARIANTS[name]
+        raw = parse_yaml((REPO / "cfddem_cases" / "scenes" / f"submerged_{state}.yaml").read_text())
+        raw["fidelity"].update({"drag_law": drag, "bed_stabilisation_reaction": reaction})
+        raw["name"] = f"{raw['name']}-{name}"
+        folder = WORK / f"defaults_{state}_{name}"
+        if (folder / "DONE").is_file():
+            return json.loads((folder / "summary.json").read_text())
+        return run_scene(scene_from_dict(raw), folder, nprocs=1, force=True, log=lambda *_: None)
+
+    jobs = [(s_, n) for s_ in ("loose", "dense") for n in DEFAULTS_VARIANTS]
+    with ThreadPoolExecutor(2) as ex:
+        res = list(ex.map(one, jobs))
+    rows = []
+    for (state, name), r in zip(jobs, res):
+        bp = r["basal_pressure"]
+        rows.append({"pile": state, "variant": name, "drag_law": DEFAULTS_VARIANTS[name][0],
+                     "reaction": DEFAULTS_VARIANTS[name][1], "phi0": r.get("volume_fraction_initial"),
+                     "runout": r.get("runout_normalized"), "height": r.get("height_normalized"),
+                     "basal_pe_min_Pa": min(bp["min_Pa"][:3]), "basal_pe_max_Pa": max(bp["max_Pa"][:3]),
+                     "buoyant_weight_Pa": bp.get("buoyant_column_weight_Pa"),
+                     "solver_time_s": r.get("solver_time_s")})
+    df = pd.DataFrame(rows)
+    df.to_csv(DOCS_DATA / "cfddem_new_defaults.csv", index=False, float_format="%.5g")
+    print(df.to_string(index=False))
+
+
 def _ladder_point(case: str) -> tuple[float, float, float] | None:
     """A hindered-settling point of the committed ladder (validation.json): its velocity, phi
     and Stokes velocity, or None."""
@@ -891,7 +937,7 @@ def real_coupling(args: argparse.Namespace) -> None:
 
 STAGES = {"ladder": ladder, "figures": figures, "accuracy": accuracy, "submerged": submerged,
           "permeability": permeability, "settling": settling, "real_coupling": real_coupling,
-          "blend": blend, "stabilisation_shear": stabilisation_shear}
+          "blend": blend, "stabilisation_shear": stabilisation_shear, "new_defaults": new_defaults}
 
 
 def _arguments(p: argparse.ArgumentParser) -> None:
