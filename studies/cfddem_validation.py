@@ -838,8 +838,8 @@ def new_defaults(args: argparse.Namespace) -> None:
     for (state, name), r in zip(jobs, res):
         bp = r["basal_pressure"]
         rows.append({"pile": state, "variant": name, "drag_law": DEFAULTS_VARIANTS[name][0],
-                     "reaction": DEFAULTS_VARIANTS[name][1], "phi0": r.get("volume_fraction_initial"),
-                     "runout": r.get("runout_normalized"), "height": r.get("height_normalized"),
+                     "reaction": DEFAULTS_VARIANTS[name][1], "phi0": r.get("initial_volume_fraction"),
+                     "runout": r.get("runout_normalized"), "height": r.get("final_height_normalized"),
                      "basal_pe_min_Pa": min(bp["min_Pa"][:3]), "basal_pe_max_Pa": max(bp["max_Pa"][:3]),
                      "buoyant_weight_Pa": bp.get("buoyant_column_weight_Pa"),
                      "solver_time_s": r.get("solver_time_s")})
