@@ -364,10 +364,11 @@ OPTIONAL["fidelity.debias_passes"] = 1
 #: the liquid's viscosity in a bed: its own (none) or Boyer et al. 2011's hydrodynamic viscosity of
 #: the suspension, eta (1 + 2.5 phi_m phi / (phi_m - phi)) (docs/immersed-closures.md, finding 12)
 OPTIONAL["fidelity.suspension_viscosity"] = "none"
-#: where the bed stabilisation's reaction goes: to the fluid (momentum conserving: the grains'
-#: impulse over each interval is given back to the fluid), or nowhere (none: the form of the runs
-#: before 2026-12-21; docs/validation-cfddem.md)
-OPTIONAL["fidelity.bed_stabilisation_reaction"] = "fluid"
+#: where the bed stabilisation's reaction goes: nowhere (none, the default: a force on the grains
+#: alone) or to the fluid (momentum conserving: the grains' impulse over each interval is given
+#: back to the fluid).  Not the default: with it the small loose collapse lost its grains at
+#: 0.26 s, and it biases a sheared bed's contact load by +28 % (docs/validation-cfddem.md)
+OPTIONAL["fidelity.bed_stabilisation_reaction"] = "none"
 SUSPENSION_VISCOSITIES = ("none", "boyer")     # = slumplab.backends.cfddem_case.SUSPENSION_VISCOSITIES
 STABILISATION_REACTIONS = ("fluid", "none")    # = slumplab.backends.cfddem_case.STABILISATION_REACTIONS
 #: the submerged continuum's compression of the pile's surface in the advection of phi

@@ -807,7 +807,7 @@ def _stab_shear_realisations(n_seeds: int, n_bed: int) -> None:
 #: the small submerged pair on the old and the new defaults (docs/validation-cfddem.md, "What the
 #: new defaults do to a collapse"): name -> (drag law, stabilisation reaction)
 DEFAULTS_VARIANTS = {"old": ("DiFelice", "none"), "blend": ("DiFeliceBeetstra", "none"),
-                     "new": ("DiFeliceBeetstra", "fluid")}
+                     "reaction": ("DiFeliceBeetstra", "fluid")}
 
 
 def new_defaults(args: argparse.Namespace) -> None:
@@ -829,20 +829,31 @@ def new_defaults(args: argparse.Namespace) -> None:
         folder = WORK / f"defaults_{state}_{name}"
         if (folder / "DONE").is_file():
             return json.loads((folder / "summary.json").read_text())
-        return run_scene(scene_from_dict(raw), folder, nprocs=1, force=True, log=lambda *_: None)
+        if (folder / "FAILED").is_file():
+            return {"failed": (folder / "FAILED").read_text().strip()}
+        try:
+            return run_scene(scene_from_dict(raw), folder, nprocs=1, force=True, log=lambda *_: None)
+        except Exception as exc:          # a crashed run is a result here, recorded and reported
+            msg = " ".join(str(exc).split())[:300]
+            (folder / "FAILED").write_text(msg + "\n")
+            return {"failed": msg}
 
     jobs = [(s_, n) for s_ in ("loose", "dense") for n in DEFAULTS_VARIANTS]
     with ThreadPoolExecutor(2) as ex:
         res = list(ex.map(one, jobs))
     rows = []
     for (state, name), r in zip(jobs, res):
+        if "failed" in r:
+            rows.append({"pile": state, "variant": name, "drag_law": DEFAULTS_VARIANTS[name][0],
+                         "reaction": DEFAULTS_VARIANTS[name][1], "failed": r["failed"]})
+            continue
         bp = r["basal_pressure"]
         rows.append({"pile": state, "variant": name, "drag_law": DEFAULTS_VARIANTS[name][0],
                      "reaction": DEFAULTS_VARIANTS[name][1], "phi0": r.get("initial_volume_fraction"),
                      "runout": r.get("runout_normalized"), "height": r.get("final_height_normalized"),
                      "basal_pe_min_Pa": min(bp["min_Pa"][:3]), "basal_pe_max_Pa": max(bp["max_Pa"][:3]),
                      "buoyant_weight_Pa": bp.get("buoyant_column_weight_Pa"),
-                     "solver_time_s": r.get("solver_time_s")})
+                     "solver_time_s": r.get("solver_time_s"), "failed": ""})
     df = pd.DataFrame(rows)
     df.to_csv(DOCS_DATA / "cfddem_new_defaults.csv", index=False, float_format="%.5g")
     print(df.to_string(index=False))

@@ -64,16 +64,15 @@ def test_sediment_in_air_is_refused():
         scene_from_dict(_tiny(**{"packing": {"state": "loose", "protocol": "sediment"}, "fluid": "air"}))
 
 
-@pytest.mark.parametrize("drag, reaction", [("DiFelice", "none"), ("DiFeliceBeetstra", "fluid")])
+@pytest.mark.parametrize("drag, reaction", [("DiFelice", "none"), ("DiFeliceBeetstra", "none")])
 def test_tiny_sedimented_collapse_at_four_times_the_unstabilised_limit(solver, tmp_path, drag, reaction):
     """The loose tiny pile, sedimented, collapses with fluid steps 4 x the old explicit limit of
     0.36 eps tau (bed stabilisation on): it completes with every grain, finite fields, the void
     fraction inside [epsMin, 1], the exchange balanced, and the column behind the gate in nearly
     hydrostatic liquid: a loose deposit still consolidating under its buoyant weight can only push
     liquid out (excess >= 0, to 1 % noise), and by far less than that weight (< 10 %).  Once with
-    the committed scene's Di Felice drag and the stabilisation acting on the grains alone, once
-    with the scene defaults since 2026-12-21: the blend, stiffer in beds, and the stabilisation's
-    reaction given to the fluid, an explicit source that must not bring the bed mode back."""
+    the committed scene's Di Felice drag, once with the scene default since 2026-12-21, the
+    Di Felice-Beetstra blend, about 1.4 x stiffer in the bed."""
     from slumplab.plan import plan_physics
     from slumplab.run import run_scene
 
