@@ -707,7 +707,8 @@ def blend(args: argparse.Namespace) -> None:
 
 
 #: the sheared-bed check of the bed stabilisation (criteria T1-T2 of docs/validation-cfddem.md):
-#: name -> (coupling interval: 1, "bed" = the scene's own, or a multiple of it; c; reaction)
+#: name -> (coupling interval: an int is DEM steps, "bed" the scene's own, a float a multiple of
+#: the scene's own; c; reaction)
 STAB_SHEAR = {"ref": (1, 0.0, "none"), "n_bed": ("bed", 0.0, "none"), "fluid_1x": (1.0, 1.0, "fluid"),
               "fluid_3x": (3.0, 1.0, "fluid"), "none_3x": (3.0, 1.0, "none")}
 STAB_SHEAR_SCENE = REPO / "tests" / "data" / "tiny_immersed_incline.yaml"
@@ -733,7 +734,7 @@ def _stab_shear_run(name: str, n_bed: int | None, realisation: int = 0) -> dict:
     fid = raw.setdefault("fidelity", {})
     fid.update({"bed_stabilisation": c, "bed_stabilisation_reaction": reaction})
     if n != "bed":
-        fid["coupling_interval"] = int(n) if name.startswith("ref") else int(round(n * n_bed))
+        fid["coupling_interval"] = n if isinstance(n, int) else int(round(n * n_bed))
     folder = WORK / f"stab_shear_{name}"
     if (folder / "DONE").is_file():
         return json.loads((folder / "summary.json").read_text())

@@ -434,7 +434,7 @@ def test_darcy_flow_through_a_static_bed_matches_the_drag_law(solver, tmp_path, 
     assert abs(fluid_force[1]) < 1e-9 * abs(fluid_force[0])
 
 
-def _periodic_momentum_rate(solver, folder, stabilisation: float, reaction: str,
+def _periodic_momentum_rate(folder, stabilisation: float, reaction: str,
                             nprocs: int = 1) -> tuple[float, dict]:
     """A fully periodic cell of free grains on a simple-cubic lattice (spacing 1.1 d) in Rondon's
     liquid, without gravity, driven along x by the imposed mean gradient rho_f a: nothing
@@ -496,9 +496,9 @@ def test_bed_stabilisation_with_its_reaction_conserves_momentum_over_each_interv
     short by K_e / beta more (within a fifth)."""
     from slumpcore import di_felice_drag_coefficient
 
-    r0, cell = _periodic_momentum_rate(solver, tmp_path / "c0", 0.0, "none")
-    r_fluid, _ = _periodic_momentum_rate(solver, tmp_path / "c1_fluid", 1.0, "fluid")
-    r_none, _ = _periodic_momentum_rate(solver, tmp_path / "c1_none", 1.0, "none")
+    r0, cell = _periodic_momentum_rate(tmp_path / "c0", 0.0, "none")
+    r_fluid, _ = _periodic_momentum_rate(tmp_path / "c1_fluid", 1.0, "fluid")
+    r_none, _ = _periodic_momentum_rate(tmp_path / "c1_none", 1.0, "none")
     eps = cell["eps"]
     beta = di_felice_drag_coefficient(eps, 0.0, RONDON_D, RONDON_RHO_F, RONDON_ETA)
     ke_over_beta = (1 - eps**2) / eps**2
@@ -518,8 +518,8 @@ def test_periodic_cell_momentum_rate_is_the_same_on_two_ranks(solver, tmp_path):
     across (before 2026-12-21 it did not: eps ranged 0.56-0.70 in a uniform lattice, and the
     cell missed 4 % of the imposed momentum rate instead of 1.9 %)."""
     from slumpcore import di_felice_drag_coefficient
-    r1, cell = _periodic_momentum_rate(solver, tmp_path / "np1", 0.0, "none")
-    r2, _ = _periodic_momentum_rate(solver, tmp_path / "np2", 0.0, "none", nprocs=2)
+    r1, cell = _periodic_momentum_rate(tmp_path / "np1", 0.0, "none")
+    r2, _ = _periodic_momentum_rate(tmp_path / "np2", 0.0, "none", nprocs=2)
     eps = cell["eps"]
     beta = di_felice_drag_coefficient(eps, 0.0, RONDON_D, RONDON_RHO_F, RONDON_ETA)
     a_g = RONDON_RHO_F * cell["a"] / (RONDON_RHO_F * eps + RONDON_RHO_S * (1 - eps))
