@@ -345,16 +345,26 @@ CONTINUUM_FIDELITY: dict[str, Any] = {
     "eta_min_factor": 1.0, "courant_number": 0.5, "interface_courant_number": None,
     "ambient_courant_number": None, "max_time_step": None,
     "outer_correctors": 3, "pressure_correctors": 6, "momentum_predictor": True,
-    "pressure_tolerance": 1e-8, "pressure_coupling": "piso",
+    "pressure_tolerance": 1e-8, "pressure_coupling": "piso", "pressure_solver": "pcg",
+    "ambient_density": None,
 }
 OPTIONAL.update({f"fidelity.{k}": v for k, v in CONTINUUM_FIDELITY.items()})
 #: the submerged continuum's defaults where they differ from the dry continuum's: 3 x 6 pressure
 #: correctors are not converged in a liquid pile's frictional cells (runout +0.8 cm and the front
 #: at 6 s +2.6 cm at 30 cells across against 3 x 12; docs/submerged-continuum.md, "The pressure
 #: correctors")
-IMMERSED_CONTINUUM_FIDELITY: dict[str, Any] = {"pressure_correctors": 12}
+#: The submerged solver's own controls are pinned here (its Courant number, outer correctors,
+#: PISO coupling and PCG), so that a change of the dry defaults does not reach it untested.
+IMMERSED_CONTINUUM_FIDELITY: dict[str, Any] = {"courant_number": 0.5, "outer_correctors": 3,
+                                               "pressure_correctors": 12, "pressure_coupling": "piso",
+                                               "pressure_solver": "pcg"}
 #: ``fidelity.pressure_coupling``: the continuum's pressure-corrector forms
-PRESSURE_COUPLINGS = ("piso", "simplec")
+PRESSURE_COUPLINGS = ("piso", "simplec", "projection")
+#: ``fidelity.pressure_solver``: the continuum's p_rgh solvers
+PRESSURE_SOLVERS = ("pcg", "gamg")
+#: ``fidelity.ambient_density``: at most this share of the bulk density phi rho_s, so that the
+#: void phase of a dry continuum carries under 1 % of the grains' inertia
+AMBIENT_DENSITY_MAX_SHARE = 0.01
 #: the coupled drag's slip in a collapse (optional, stored only when given: the submerged scenes
 #: keep their YAML and runs); immersed inclines carry it in IMMERSED_INCLINE_FIDELITY
 OPTIONAL["fidelity.drag_slip"] = "grain"
@@ -711,7 +721,9 @@ def _check_engine_fidelity(d: dict) -> None:
     _check_cfddem_fidelity(d)
     _num(d, "fidelity.cells_across_length", 4, 400, lo_open=False, integer=True)
     _num(d, "fidelity.eta_max_factor", 10.0, 1e7, lo_open=False)
-    f = {"fidelity": {**CONTINUUM_FIDELITY, **d["fidelity"]}}
+    # the defaults a continuum run of this scene would take (a liquid scene's are the submerged solver's)
+    base = {**CONTINUUM_FIDELITY, **(IMMERSED_CONTINUUM_FIDELITY if is_liquid(d["fluid"]) else {})}
+    f = {"fidelity": {**base, **d["fidelity"]}}
     _num(f, "fidelity.eta_min_factor", 0.0, 100.0, lo_open=False)
     # the alpha advection (MULES) is explicit: Courant numbers above 1 are unstable
     co = _num(f, "fidelity.courant_number", 0.01, 1.0, lo_open=False)
@@ -728,9 +740,36 @@ def _check_engine_fidelity(d: dict) -> None:
     if not isinstance(f["fidelity"]["momentum_predictor"], bool):
         raise SceneError("fidelity.momentum_predictor", f["fidelity"]["momentum_predictor"], "true or false")
     _num(f, "fidelity.pressure_tolerance", 1e-14, 1e-3, lo_open=False)
-    _choice(f["fidelity"]["pressure_coupling"], "fidelity.pressure_coupling", PRESSURE_COUPLINGS)
+    coupling = _choice(f["fidelity"]["pressure_coupling"], "fidelity.pressure_coupling", PRESSURE_COUPLINGS)
+    if coupling == "projection":
+        if not f["fidelity"]["momentum_predictor"]:
+            raise SceneError("fidelity.momentum_predictor", False,
+                             "true with fidelity.pressure_coupling: projection (it corrects the predictor)")
+        if f["fidelity"]["pressure_correctors"] != 1:
+            raise SceneError("fidelity.pressure_correctors", f["fidelity"]["pressure_correctors"],
+                             "1 with fidelity.pressure_coupling: projection (one projection per outer corrector)")
+    _choice(f["fidelity"]["pressure_solver"], "fidelity.pressure_solver", PRESSURE_SOLVERS)
+    if f["fidelity"]["ambient_density"] is not None:
+        _check_ambient_density(d, f["fidelity"]["ambient_density"])
     if "surface_compression" in d["fidelity"]:
         _num(d, "fidelity.surface_compression", 0.0, 4.0, lo_open=False)
+
+
+def _check_ambient_density(d: dict, value: Any) -> None:
+    """``fidelity.ambient_density``: the void phase of a dry continuum, from the fluid's own density
+    (air: 1.204 kg/m3; none: 0) up to AMBIENT_DENSITY_MAX_SHARE of phi rho_s."""
+    if is_liquid(d["fluid"]):
+        raise SceneError("fidelity.ambient_density", value,
+                         "null for a liquid scene (the liquid's inertia and buoyancy are physics, not a void)")
+    fluid = d["fluid"]
+    rho_f = 0.0 if fluid == "none" else (FLUIDS[fluid]["density"] if isinstance(fluid, str)
+                                         else float(fluid["density"]))
+    phi = d["packing"].get("volume_fraction") or 0.60
+    hi = AMBIENT_DENSITY_MAX_SHARE * float(phi) * float(d["grains"]["density"])
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not rho_f <= value <= hi:
+        raise SceneError("fidelity.ambient_density", value,
+                         f"a density in [{rho_f:.4g}, {hi:.4g}] kg/m^3 (the fluid's own up to "
+                         f"{AMBIENT_DENSITY_MAX_SHARE:g} of phi rho_s), or null for the fluid's")
 
 
 def _check_identity(d: dict) -> None:

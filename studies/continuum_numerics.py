@@ -2,7 +2,7 @@
 
     python -m studies.continuum_numerics [knobs] [ambient] [cost] [figures] [tables]
 
-(default: knobs, cost, figures, tables; ``ambient`` runs only when named)
+(default: knobs, cost, figures, tables; ``ambient`` and ``projection`` run only when named)
 
 * ``knobs``: the continuum default scene (continuum_reference/scenes/default.yaml, 1 rank) at the
   reference numerics (Co 0.2, 3 outer x 6 pressure correctors, momentum predictor, p_rgh to 1e-8;
@@ -14,6 +14,10 @@
   viscosity cap (:data:`AMBIENT_LADDER`), each against the reference and the default run again in
   the same study run -> docs/data/continuum_ambient_courant.csv (criterion and predictions in
   docs/accuracy-cost.md, written before these runs).
+* ``projection``: the incremental projection (1 outer x 1 projection), the p_rgh solver and the
+  ambient (void) density (:data:`PROJECTION_LADDER`), against the reference and the old default in
+  the same study run -> docs/data/continuum_projection.csv (criterion, default rule and
+  predictions in docs/accuracy-cost.md, written before these runs).
 * ``cost``: the scene's defaults (``fidelity.*`` of slumplab/scene.py) for the continuum and
   ``make run``'s DEM scene (dem_cases/scenes/default.yaml, 1 rank), one after the other in the
   same study run -> docs/data/continuum_cost.csv (core-seconds, runout, height).
@@ -55,7 +59,8 @@ REFERENCE = {"courant_number": _R.max_courant, "interface_courant_number": _R.ma
              "eta_max_factor": DEFAULTS["fidelity"]["eta_max_factor"],
              "eta_min_factor": Rheology.eta_min_coeff,
              "cells_across_length": DEFAULTS["fidelity"]["cells_across_length"],
-             "ambient_courant_number": _R.max_ambient_courant, "max_time_step": _R.max_time_step}
+             "ambient_courant_number": _R.max_ambient_courant, "max_time_step": _R.max_time_step,
+             "pressure_solver": _R.pressure_solver, "ambient_density": _R.ambient_density}
 #: every knob one step finer than the reference: its own convergence
 FINER = {**REFERENCE, "courant_number": 0.1, "outer_correctors": 4, "pressure_correctors": 8,
          "pressure_tolerance": 1e-10}
@@ -132,6 +137,36 @@ AMBIENT_LADDER: list[tuple[str, dict]] = [
 #: each candidate's neighbour: the same run at twice the ambient Courant number
 AMBIENT_NEIGHBOUR = {"amb5": "amb10", "amb5_3x3": "amb10_3x3", "amb5_3x3_cap1e2": "amb10_3x3_cap1e2"}
 
+#: The incremental projection (pre-registered in docs/accuracy-cost.md before these runs): (run
+#: name, the fidelity keys changed from the reference).  The projection is 1 outer x 1
+#: projection; "rhoa12" is the ambient (void) phase at 10 x air's density.
+_P = {"pressure_coupling": "projection", "outer_correctors": 1, "pressure_correctors": 1}
+_G = {**_P, "pressure_solver": "gamg"}
+_GA = {**_G, "ambient_density": 12.04}
+PROJECTION_LADDER: list[tuple[str, dict]] = [
+    ("reference", {}),
+    ("old_default", _D),
+    ("piso_co0.5_rhoa12", {**_D, "ambient_density": 12.04}),
+    ("pj_co0.5", {**_P, "courant_number": 0.5}),
+    ("pj_co1", {**_P, "courant_number": 1.0}),
+    ("pj_co0.5_gamg", {**_G, "courant_number": 0.5}),
+    ("pj_co1_gamg", {**_G, "courant_number": 1.0}),
+    ("pj_co0.5_gamg_rhoa12", {**_GA, "courant_number": 0.5}),
+    ("pj_co1_gamg_rhoa12", {**_GA, "courant_number": 1.0}),
+    ("pj_co0.25_gamg_rhoa12", {**_GA, "courant_number": 0.25}),
+    ("pj_co1_gamg_rhoa12_cap1e2", {**_GA, "courant_number": 1.0, "eta_max_factor": 100.0}),
+    ("pj_co1_gamg_rhoa12_cap1e4", {**_GA, "courant_number": 1.0, "eta_max_factor": 10000.0}),
+    ("pj_co1_gamg_rhoa12_floor0.1", {**_GA, "courant_number": 1.0, "eta_min_factor": 0.1}),
+    ("pj_co1_gamg_rhoa12_outer2", {**_GA, "courant_number": 1.0, "outer_correctors": 2}),
+]
+#: each candidate's neighbour at half its Courant number, and its hard-case rows
+PROJECTION_NEIGHBOUR = {"pj_co1": "pj_co0.5", "pj_co1_gamg": "pj_co0.5_gamg",
+                        "pj_co1_gamg_rhoa12": "pj_co0.5_gamg_rhoa12",
+                        "pj_co0.5_gamg_rhoa12": "pj_co0.25_gamg_rhoa12"}
+PROJECTION_HARD = {"pj_co1_gamg_rhoa12": ("pj_co1_gamg_rhoa12_cap1e2", "pj_co1_gamg_rhoa12_cap1e4",
+                                          "pj_co1_gamg_rhoa12_floor0.1")}
+PROJECTION_TABLE = DOCS_DATA / "continuum_projection.csv"
+
 
 def scene_with(fidelity: dict, name: str) -> dict:
     """The continuum default scene with ``fidelity`` keys set."""
@@ -168,6 +203,14 @@ def _solver_counts(folder: Path) -> dict:
             "ambient_courant_mean": float(np.mean(amb)) if amb else np.nan}
 
 
+def _committed_rows(table: Path) -> dict[str, dict]:
+    """The rows of a committed table by run name: ``--only`` keeps the rows whose run folders
+    are not on this machine (they were run in another session)."""
+    if not table.is_file():
+        return {}
+    return {r["run"]: r for r in pd.read_csv(table).to_dict("records")}
+
+
 def run_one(sc: dict, folder: Path, redo: bool) -> dict:
     """One run folder (reused when finished unless ``redo``); its summary, or for a run the
     solver stopped (the flow blew up) ``{"failed": message}``, remembered in ``FAILED``."""
@@ -199,10 +242,13 @@ def knobs(a) -> pd.DataFrame:
     nothing that finished), ``--only`` runs a subset of the ladder's names (the other runs that
     have finished stay in the table)."""
     rows = []
+    committed = _committed_rows(TABLE)
     for name, knob, change in LADDER:
         folder = OUT / name
         finished = (folder / "DONE").is_file() or (folder / "FAILED").is_file()
         if a.only and name not in a.only and name != "reference" and not finished:
+            if name in committed:          # run elsewhere: keep its committed row
+                rows.append(committed[name])
             continue
         fid = {**REFERENCE, **change}
         s = run_one(scene_with(fid, name), folder, a.redo)
@@ -227,10 +273,13 @@ def ambient(a) -> pd.DataFrame:
     """The ambient Courant ladder, with its own reference and default in the same study run
     (runs/continuum-numerics/ambient/); the table is rewritten after every run."""
     rows = []
+    committed = _committed_rows(AMBIENT_TABLE)
     for name, change in AMBIENT_LADDER:
         folder = OUT / "ambient" / name
         finished = (folder / "DONE").is_file() or (folder / "FAILED").is_file()
         if a.only and name not in a.only and name not in ("reference", "old_default") and not finished:
+            if name in committed:          # run elsewhere: keep its committed row
+                rows.append(committed[name])
             continue
         fid = {**REFERENCE, **change}
         s = {**_NAN_ROW, **run_one(scene_with(fid, f"ambient-{name}"), folder, a.redo)}
@@ -252,6 +301,67 @@ def ambient(a) -> pd.DataFrame:
         AMBIENT_TABLE.parent.mkdir(parents=True, exist_ok=True)
         d.to_csv(AMBIENT_TABLE, index=False)
     print(f"wrote {AMBIENT_TABLE}")
+    return d
+
+
+def _height_at(folder: Path, t: float, L0: float) -> float:
+    """The back-wall height (the pile's highest point) over L0 at the frame nearest ``t``."""
+    ts = pd.read_csv(folder / "timeseries.csv")
+    return float(ts["wall_height"].iloc[(ts["t"] - t).abs().argmin()]) / L0
+
+
+def projection(a) -> pd.DataFrame:
+    """The incremental projection ladder with its own reference and old default in the same study
+    run (runs/continuum-numerics/projection/); the criterion of docs/accuracy-cost.md: runout at the
+    end time and the back-wall height at the reference's first time at rest, each within 2 %.
+    The table is rewritten after every run."""
+    L0 = float(parse_yaml(SCENE.read_text())["column"]["length"])
+    rows, t_rest = [], None
+    committed = _committed_rows(PROJECTION_TABLE)
+    for name, change in PROJECTION_LADDER:
+        folder = OUT / "projection" / name
+        finished = (folder / "DONE").is_file() or (folder / "FAILED").is_file()
+        if a.only and name not in a.only and name not in ("reference", "old_default") and not finished:
+            if name in committed:          # run elsewhere: keep its committed row
+                rows.append(committed[name])
+            continue
+        fid = {**REFERENCE, **change}
+        s = {**_NAN_ROW, **run_one(scene_with(fid, f"projection-{name}"), folder, a.redo)}
+        status = s.get("failed", "finished")
+        if name == "reference":
+            t_rest = float(s["time_at_rest_s"])
+        rows.append({"run": name, **{k: fid[k] for k in REFERENCE},
+                     "status": status,
+                     "runout": s["runout_normalized"], "height": s["final_height_normalized"],
+                     "height_at_rest": _height_at(folder, t_rest, L0) if status == "finished" else np.nan,
+                     "t_rest_reference_s": t_rest, "time_at_rest_s": s.get("time_at_rest_s", np.nan),
+                     "ke_final_over_peak": s["kinetic_energy_final_J"] / s["kinetic_energy_peak_J"],
+                     "duration_s": s["duration_s"], "wall_time_s": s["wall_time_s"],
+                     **_solver_counts(folder)})
+        print(f"  {name:28s} {status}: runout {s['runout_normalized']:.4f} height at rest "
+              f"{rows[-1]['height_at_rest']:.4f} CPU {rows[-1]['solver_cpu_s']:.1f} s", flush=True)
+        d = _projection_criteria(pd.DataFrame(rows))
+        PROJECTION_TABLE.parent.mkdir(parents=True, exist_ok=True)
+        d.to_csv(PROJECTION_TABLE, index=False)
+    print(f"wrote {PROJECTION_TABLE}")
+    return d
+
+
+def _projection_criteria(d: pd.DataFrame) -> pd.DataFrame:
+    """Errors against the same-run reference, the candidates and the default rule."""
+    ref = d.loc[d.run == "reference"].iloc[0]
+    for k in ("runout", "height", "height_at_rest", "duration_s"):
+        d[f"{k}_error"] = d[k] / ref[k] - 1.0
+    d["cpu_ratio_old_default"] = (d["solver_cpu_s"] / d.loc[d.run == "old_default", "solver_cpu_s"].iloc[0]
+                                  if (d.run == "old_default").any() else np.nan)
+    d["passes"] = ((d["runout_error"].abs() <= TOLERANCE) & (d["height_at_rest_error"].abs() <= TOLERANCE)
+                   & (d["status"] == "finished"))
+    ok = dict(zip(d.run, d.passes))
+    fin = dict(zip(d.run, d.status == "finished"))
+    d["neighbour_passes"] = [ok.get(PROJECTION_NEIGHBOUR[r], False) if r in PROJECTION_NEIGHBOUR else np.nan
+                             for r in d.run]
+    d["hard_cases_finish"] = [all(fin.get(h, False) for h in PROJECTION_HARD[r]) if r in PROJECTION_HARD
+                              else np.nan for r in d.run]
     return d
 
 
@@ -379,13 +489,14 @@ def tables(a) -> None:
                   f"{r.height:.3f} | {r.core_s_ratio_dem_over_this:.1f} |")
 
 
-STAGES = {"knobs": knobs, "ambient": ambient, "cost": cost, "figures": figures, "tables": tables}
+STAGES = {"knobs": knobs, "ambient": ambient, "projection": projection, "cost": cost,
+          "figures": figures, "tables": tables}
 
 
 def _options(p) -> None:
     p.add_argument("--redo", action="store_true", help="rerun finished run folders")
-    p.add_argument("--only", nargs="+", metavar="RUN", help="knobs, ambient: only these runs of "
-                   "the ladder (and the reference; ambient: and the default)")
+    p.add_argument("--only", nargs="+", metavar="RUN", help="knobs, ambient, projection: only these "
+                   "runs of the ladder (and the reference; ambient, projection: and the old default)")
 
 
 def main(argv=None) -> int:

@@ -9,7 +9,8 @@ Description
     ambient fluid: the phase alpha.granular is a mu(I) viscoplastic fluid
     (see rheology/granularRheology.H), the other phase a Newtonian fluid
     (air).  Interface capturing by MULES with interface compression, PIMPLE
-    pressure-velocity coupling in the p_rgh form, no surface tension, no
+    pressure-velocity coupling in the p_rgh form (PISO, SIMPLEC, or the
+    incremental projection of pEqnProjection.H), no surface tension, no
     turbulence.
 
     Granular pressure.  mu(I) needs the pressure carried by the grain
@@ -60,6 +61,23 @@ int main(int argc, char *argv[])
 
     // Interface Courant limit (interfaceCourantNo.H reads it each step)
     scalar maxAlphaCo = maxCo;
+    // The pressure-velocity coupling (pEqnProjection.H or pEqn.H)
+    const Switch projection
+    (
+        pimple.dict().lookupOrDefault<Switch>("projection", false)
+    );
+    if (projection && !pimple.momentumPredictor())
+    {
+        FatalErrorInFunction
+            << "PIMPLE projection needs momentumPredictor yes: the projection "
+            << "corrects the predictor's velocity" << exit(FatalError);
+    }
+    if (projection && pimple.consistent())
+    {
+        FatalErrorInFunction
+            << "PIMPLE: projection and consistent (SIMPLEC) exclude each other"
+            << exit(FatalError);
+    }
     #include "initContinuityErrs.H"
     #include "createFields.H"
     #include "CourantNo.H"
@@ -87,9 +105,19 @@ int main(int argc, char *argv[])
             #include "updateViscosity.H"
             #include "UEqn.H"
 
+            // PIMPLE { projection yes; }: the incremental projection of
+            // pEqnProjection.H (one per corrector: nCorrectors 1 is the
+            // scheme); otherwise the PISO or SIMPLEC correctors of pEqn.H
             while (pimple.correct())
             {
-                #include "pEqn.H"
+                if (projection)
+                {
+                    #include "pEqnProjection.H"
+                }
+                else
+                {
+                    #include "pEqn.H"
+                }
             }
         }
 

@@ -69,8 +69,16 @@ class Numerics:
     pressure_tolerance : float
         Absolute tolerance of the final p_rgh solve (relTol 0.01 before, 0 in the final one).
     pressure_coupling : str
-        ``piso`` (the corrector's coefficient 1/A) or ``simplec`` (1/(A - H1), PIMPLE
-        ``consistent``; see continuum_reference/solver/pEqn.H).
+        ``piso`` (the corrector's coefficient 1/A), ``simplec`` (1/(A - H1), PIMPLE
+        ``consistent``; see continuum_reference/solver/pEqn.H) or ``projection`` (the
+        incremental pressure-correction projection with the inertial coefficient deltaT/rho,
+        one per outer corrector; continuum_reference/solver/pEqnProjection.H).
+    pressure_solver : str
+        The p_rgh solver: ``pcg`` (PCG with DIC) or ``gamg`` (GAMG, Gauss-Seidel smoother).
+    ambient_density : float or None
+        Density of the ambient (void) phase [kg/m3] (None: the scene fluid's).  A dry scene's
+        grains have no air in the DEM; the continuum's ambient only fills the void, and its
+        inertia relative to the grains' is what this sets (docs/accuracy-cost.md).
     """
 
     max_courant: float = 0.2
@@ -82,6 +90,8 @@ class Numerics:
     momentum_predictor: bool = True
     pressure_tolerance: float = 1e-8
     pressure_coupling: str = "piso"
+    pressure_solver: str = "pcg"
+    ambient_density: float | None = None
 
     @classmethod
     def from_fidelity(cls, fid: dict) -> "Numerics":
@@ -94,7 +104,9 @@ class Numerics:
                    pressure_correctors=int(fid["pressure_correctors"]),
                    momentum_predictor=bool(fid["momentum_predictor"]),
                    pressure_tolerance=float(fid["pressure_tolerance"]),
-                   pressure_coupling=str(fid["pressure_coupling"]))
+                   pressure_coupling=str(fid["pressure_coupling"]),
+                   pressure_solver=str(fid["pressure_solver"]),
+                   ambient_density=_optional_float(fid["ambient_density"]))
 
 
 def _optional_float(v) -> float | None:
@@ -190,6 +202,11 @@ def _field(case: Path, name: str, cls: str, dims: str, internal: str, bcs: dict[
         "boundaryField": {**bcs, "frontAndBack": {"type": "empty"}}})
 
 
+#: scene ``fidelity.pressure_solver`` -> the p_rgh solver's entries in fvSolution
+P_RGH_SOLVERS = {"pcg": {"solver": "PCG", "preconditioner": "DIC"},
+                 "gamg": {"solver": "GAMG", "smoother": "GaussSeidel"}}
+
+
 def _common_system(case: Path, end_time: float, write_interval: float, max_dt: float,
                    num: Numerics) -> None:
     of.write_foam_file(case / "system" / "controlDict", "dictionary", "controlDict", {
@@ -213,7 +230,7 @@ def _common_system(case: Path, end_time: float, write_interval: float, max_dt: f
     of.write_foam_file(case / "system" / "fvSolution", "dictionary", "fvSolution", {
         "solvers": {
             "alpha.granular": {"cAlpha": 1, "nLimiterIter": 5},
-            "p_rgh": {"solver": "PCG", "preconditioner": "DIC",
+            "p_rgh": {**P_RGH_SOLVERS[num.pressure_solver],
                       "tolerance": _sig(num.pressure_tolerance, 6), "relTol": 0.01},
             "p_rghFinal": {of.Raw("$p_rgh"): None, "relTol": 0},
             of.Raw('"(U|UFinal)"'): {"solver": "PBiCGStab", "preconditioner": "DILU",
@@ -221,7 +238,8 @@ def _common_system(case: Path, end_time: float, write_interval: float, max_dt: f
         "PIMPLE": {"momentumPredictor": "yes" if num.momentum_predictor else "no",
                    "nOuterCorrectors": int(num.outer_correctors),
                    "nCorrectors": int(num.pressure_correctors), "nNonOrthogonalCorrectors": 0,
-                   **({"consistent": "yes"} if num.pressure_coupling == "simplec" else {}), "pRefCell": 0,
+                   **({"consistent": "yes"} if num.pressure_coupling == "simplec" else {}),
+                   **({"projection": "yes"} if num.pressure_coupling == "projection" else {}), "pRefCell": 0,
                    "pRefValue": 0},
         "relaxationFactors": {"equations": {of.Raw('".*"'): 1}}})
 
@@ -331,6 +349,8 @@ def write_collapse_case(case: str | Path, rh: Rheology, L0: float, H0: float, Lx
         "regions": of.Raw("(\n    boxToCell\n    {\n        box (-1 -1 -1) " + box_hi + ";\n"
                           "        fieldValues ( volScalarFieldValue alpha.granular 1 );\n    }\n)")})
     _gravity(case, (0.0, 0.0, -G), nz * dx)
+    if numerics.ambient_density is not None:
+        fluid = {**(fluid or {"viscosity": 1e-8}), "density": numerics.ambient_density}
     _granular_properties(case, rh, fluid)
     _common_system(case, end_time, write_interval, num=numerics,
                    max_dt=write_interval / 2 if numerics.max_time_step is None

@@ -448,6 +448,10 @@ def setup(scene: Scene, plan: Plan) -> SubmergedSetup:
     fluid = scene.fluid
     c = continuum_options(scene)
     fid = {**CONTINUUM_FIDELITY, **IMMERSED_CONTINUUM_FIDELITY, **s["fidelity"]}
+    for key in ("pressure_coupling", "pressure_solver"):
+        if fid[key] != IMMERSED_CONTINUUM_FIDELITY[key]:
+            raise EngineRefused(f"fidelity.{key} = {fid[key]}: the submerged continuum (slumpMixtureFoam) "
+                                f"has only {IMMERSED_CONTINUUM_FIDELITY[key]}")
     H0 = float(s["column"]["height"])
     liquid_above = float(s["domain"]["height"]) - H0
     if liquid_above <= 0:
