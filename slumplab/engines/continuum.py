@@ -270,7 +270,7 @@ def _gravity(case: Path, g, h_ref: float) -> None:
 def write_incline_case(case: str | Path, rh: Rheology, angle_deg: float, depth: float, n_cells: int,
                        end_time: float, write_interval: float | None = None,
                        max_co: float = 0.5, max_dt: float | None = None,
-                       n_cells_x: int = 1) -> Path:
+                       n_cells_x: int = 1, pressure_coupling: str = "piso") -> Path:
     """Steady flow down a rough incline: a periodic column one cell long, all granular.
 
     x (down-slope) is cyclic, the base (z = 0) no-slip, the surface (z = depth) stress-free with
@@ -279,7 +279,8 @@ def write_incline_case(case: str | Path, rh: Rheology, angle_deg: float, depth: 
     ``max_dt`` (default end_time / 200): the viscosity is lagged by one step, so a flow starting
     from rest at the cap speeds up by about tan(theta)/mu per step; near mu_s it needs many steps.
     ``n_cells_x`` > 1: that many square cells along the slope (a 2-D periodic layer, for
-    perturbations that vary along x; the steady solution is the same).
+    perturbations that vary along x; the steady solution is the same).  ``pressure_coupling``:
+    ``piso`` (1 outer x 6 correctors) or ``projection`` (1 outer x 1 projection).
     """
     case = Path(case)
     if case.exists():
@@ -305,7 +306,9 @@ def write_incline_case(case: str | Path, rh: Rheology, angle_deg: float, depth: 
     # 6 pressure correctors: with the cap the momentum matrix is dominated by its viscous
     # off-diagonal and 3 let a pressure-velocity mode grow on fine meshes (80 cells over 10 d)
     _common_system(case, end_time, write_interval or end_time / 10, max_dt=max_dt or end_time / 200,
-                   num=Numerics(max_courant=max_co, outer_correctors=1, pressure_correctors=6))
+                   num=Numerics(max_courant=max_co, outer_correctors=1,
+                                pressure_correctors=1 if pressure_coupling == "projection" else 6,
+                                pressure_coupling=pressure_coupling))
     return case
 
 

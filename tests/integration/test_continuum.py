@@ -67,13 +67,14 @@ def _write_times(log: str) -> list[str]:
 
 
 # ---- Bagnold ---------------------------------------------------------------------------------
-@pytest.mark.parametrize("angle_deg, regularisation", [(22.0, "lagree"), (26.0, "lagree"),
-                                                       (24.0, "barker-gray")])
-def test_incline_reaches_the_bagnold_profile(solver, tmp_path, angle_deg, regularisation):
+@pytest.mark.parametrize("angle_deg, regularisation, coupling", [
+    (22.0, "lagree", "piso"), (26.0, "lagree", "piso"), (24.0, "barker-gray", "piso"),
+    (24.0, "lagree", "projection")])
+def test_incline_reaches_the_bagnold_profile(solver, tmp_path, angle_deg, regularisation, coupling):
     rh = _closure_rheology(regularisation)
     h, n = 0.02, 20                     # 10 grains deep, 20 cells
     case = cont.write_incline_case(tmp_path / "incline", rh, angle_deg, h, n, end_time=8.0,
-                                   write_interval=0.5)
+                                   write_interval=0.5, pressure_coupling=coupling)
     rc, log, _ = cont.run_solver(case, timeout=300)
     assert rc == 0, log[-3000:]
     z, U = foam.column_profile(case, "U")
@@ -93,6 +94,25 @@ def test_incline_reaches_the_bagnold_profile(solver, tmp_path, angle_deg, regula
     _, p = foam.column_profile(case, "pGranular")
     p_exact = rh.rho_bulk * G * math.cos(math.radians(angle_deg)) * (h - z)
     assert np.allclose(p, p_exact, rtol=1e-3)
+
+
+def test_projection_keeps_a_layer_at_rest_hydrostatic(solver, tmp_path):
+    """A flat granular layer (the incline at 0 degrees) under the projection coupling: the state at
+    rest, p = phi rho_s g (h - z) and U = 0, is a fixed point of the scheme (gravity enters at the
+    faces on both sides of the projection, pEqnProjection.H).  Tolerances: |U| below 1e-6 m/s,
+    2e-4 of the grains' free-fall speed over one cell, sqrt(g dz); p to 1e-3 of the base value, the
+    round-off of 400 steps of a 20-cell column."""
+    rh = _closure_rheology("lagree")
+    h, n = 0.02, 20
+    case = cont.write_incline_case(tmp_path / "flat", rh, 0.0, h, n, end_time=0.2,
+                                   write_interval=0.1, max_dt=5e-4, pressure_coupling="projection")
+    rc, log, _ = cont.run_solver(case, timeout=120)
+    assert rc == 0, log[-3000:]
+    z, U = foam.column_profile(case, "U")
+    assert np.max(np.abs(U)) < 1e-6, U
+    _, p = foam.column_profile(case, "pGranular")
+    p_exact = rh.rho_bulk * G * (h - z)
+    assert np.max(np.abs(p - p_exact)) < 1e-3 * rh.rho_bulk * G * h, (p, p_exact)
 
 
 # ---- well-posedness ---------------------------------------------------------------------------
@@ -234,6 +254,37 @@ def test_tiny_collapse_on_two_ranks_matches_serial(solver, tmp_path):
     # the same discrete problem: only the order of the sums differs between 1 and 2 ranks
     for key in ("runout_m", "final_height_m"):
         assert out[2][key] == pytest.approx(out[1][key], rel=1e-3)
+
+
+def test_projection_and_piso_converge_to_one_deposit(solver, tmp_path):
+    """The tiny collapse on the projection coupling (1 outer x 1 projection, GAMG, the ambient at
+    10 x air's density) and on PISO (3 x 6, PCG, air), at 8 and 16 cells across L0.  The two
+    couplings differ in their face fluxes (the pressure-smoothing and ddtCorr terms carry 1/A in
+    PISO, deltaT/rho in the projection), a spatial error, so their deposits differ on a coarse mesh
+    and must close in on one another as the mesh is refined: the runout gap at 16 cells at most
+    0.75 of the gap at 8 (first order gives 0.5).  Also: the projection keeps the deposit's area
+    to 1 % and both come to rest (kinetic energy below 1 % of its peak) by 0.6 s = 19 sqrt(H0/g).
+    History, stated: this test first asserted agreement within 1.5 cells on 8 cells; it failed at
+    2.0 cells (PISO 8.70 cm, projection 9.21 cm; both time-step converged, Co 0.1-0.5), and at
+    16 cells the gap was 2.7 mm against 5.1 mm."""
+    fid = {"piso": {}, "projection": {"pressure_coupling": "projection", "outer_correctors": 1,
+                                      "pressure_correctors": 1, "pressure_solver": "gamg",
+                                      "ambient_density": 12.04}}
+    out = {}
+    for cells in (8, 16):
+        for name, f in fid.items():
+            raw = _tiny_scene()
+            raw["fidelity"] = {**raw["fidelity"], **f, "cells_across_length": cells}
+            out[name, cells] = run_scene(scene_from_dict(raw), tmp_path / f"{name}{cells}", log=lambda *_: None)
+    gap = {c: abs(out["projection", c]["runout_m"] - out["piso", c]["runout_m"]) for c in (8, 16)}
+    assert gap[16] <= 0.75 * gap[8], gap
+    for s in out.values():
+        assert s["kinetic_energy_final_J"] < 0.01 * s["kinetic_energy_peak_J"]
+        assert s["mass_relative_change"] < 0.01
+    text = (tmp_path / "projection8" / "case" / "system" / "fvSolution").read_text()
+    assert re.search(r"projection\s+yes", text) and re.search(r"solver\s+GAMG", text)
+    props = (tmp_path / "projection8" / "case" / "constant" / "granularProperties").read_text()
+    assert re.search(r"rhoAmbient\s+12.04", props)
 
 
 def test_ambient_courant_number_leaves_the_pile_alone(solver, tmp_path):

@@ -57,6 +57,23 @@ def test_a_liquid_continuum_scene_without_its_phi0_is_refused_before_anything_is
     assert not (tmp_path / "run").exists()
 
 
+@pytest.mark.parametrize("key, value", [("pressure_coupling", "projection"), ("pressure_solver", "gamg")])
+def test_the_submerged_continuum_refuses_the_dry_solver_controls_it_lacks(key, value):
+    """slumpMixtureFoam has PISO and PCG only: a liquid scene asking for more is refused with a
+    line naming the key, not run with the option dropped."""
+    raw = parse_yaml((REPO / "continuum_reference" / "scenes" / "rondon_dense.yaml").read_text())
+    raw["fidelity"] = {**raw["fidelity"], key: value}
+    if key == "pressure_coupling":
+        raw["fidelity"]["pressure_correctors"] = 1
+    sc = scene_from_dict(raw)
+    plan = plan_physics(sc)
+    eng = engine_for(sc, plan)
+    if not eng.solver_path().is_file():
+        pytest.skip("slumpMixtureFoam is not built")
+    with pytest.raises(EngineRefused, match=rf"fidelity\.{key} = {value}"):
+        eng.setup(sc, plan)
+
+
 def test_the_immersed_closure_keys_override_the_file():
     raw = parse_yaml((REPO / "continuum_reference" / "scenes" / "rondon_dense.yaml").read_text())
     raw["continuum"] = {"immersed": {"K": 4.09, "phi_c": 0.582}}
@@ -146,6 +163,54 @@ def test_continuum_solver_controls_reach_the_case(tmp_path, raw_scene):
     assert "maxAlphaCo" not in ctrl and "maxAmbientCo" not in ctrl
     assert "maxDeltaT 0.025;" in ctrl          # half the output interval
     assert "consistent" not in (case / "system" / "fvSolution").read_text()
+
+
+def test_projection_solver_and_ambient_density_reach_the_case(tmp_path):
+    """pressure_coupling: projection -> PIMPLE projection yes; pressure_solver: gamg -> GAMG for
+    p_rgh; ambient_density -> granularProperties rhoAmbient (the fluid's viscosity kept)."""
+    from slumplab.engines import continuum as cont
+    from slumplab.scene import CONTINUUM_FIDELITY
+    fid = {**CONTINUUM_FIDELITY, "pressure_coupling": "projection", "outer_correctors": 1,
+           "pressure_correctors": 1, "pressure_solver": "gamg", "ambient_density": 12.04}
+    num = cont.Numerics.from_fidelity(fid)
+    rh = cont.Rheology(mu_s=0.38, mu_2=0.64, I0=0.28, d=0.002, rho_s=2500.0, phi=0.6)
+    air = {"density": 1.204, "viscosity": 1.81e-5}
+    case = cont.write_collapse_case(tmp_path / "c", rh, 0.02, 0.04, 0.12, 0.05, 8, air,
+                                    end_time=0.1, write_interval=0.05, numerics=num)
+    sol = " ".join((case / "system" / "fvSolution").read_text().split())
+    assert "projection yes;" in sol and "consistent" not in sol
+    assert "solver GAMG; smoother GaussSeidel;" in sol and "DIC" not in sol
+    props = " ".join((case / "constant" / "granularProperties").read_text().split())
+    assert "rhoAmbient 12.04;" in props and "muAmbient 1.81e-05;" in props
+
+
+@pytest.mark.parametrize("change, key", [
+    ({"pressure_coupling": "projection"}, "pressure_correctors"),          # default 6 correctors
+    ({"pressure_coupling": "projection", "pressure_correctors": 1, "momentum_predictor": False},
+     "momentum_predictor"),
+    ({"pressure_solver": "amg"}, "pressure_solver"),
+    ({"ambient_density": 1.0}, "ambient_density"),                          # below air's own
+    ({"ambient_density": 16.0}, "ambient_density"),                         # above 1 % of phi rho_s
+    ({"ambient_density": "heavy"}, "ambient_density")])
+def test_projection_and_ambient_density_are_checked(raw_scene, change, key):
+    """One SceneError naming the key, before any solver (the raw scene is air, phi0 0.6, glass)."""
+    from slumplab.scene import SceneError, scene_from_dict
+    raw_scene["fluid"] = "air"
+    raw_scene["packing"] = {**raw_scene.get("packing", {}), "volume_fraction": 0.6}
+    raw_scene["fidelity"] = {**raw_scene.get("fidelity", {}), **change}
+    with pytest.raises(SceneError) as e:
+        scene_from_dict(raw_scene)
+    assert e.value.key == f"fidelity.{key}"
+    assert "\n" not in str(e.value)
+
+
+def test_ambient_density_is_refused_for_a_liquid(raw_scene):
+    from slumplab.scene import SceneError, scene_from_dict
+    raw_scene["fluid"] = "water"
+    raw_scene["fidelity"] = {**raw_scene.get("fidelity", {}), "ambient_density": 12.0}
+    with pytest.raises(SceneError, match="liquid") as e:
+        scene_from_dict(raw_scene)
+    assert e.value.key == "fidelity.ambient_density"
 
 
 @pytest.mark.parametrize("key, value", [("courant_number", 1.5), ("courant_number", 0.0),
