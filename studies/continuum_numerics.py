@@ -158,13 +158,25 @@ PROJECTION_LADDER: list[tuple[str, dict]] = [
     ("pj_co1_gamg_rhoa12_cap1e4", {**_GA, "courant_number": 1.0, "eta_max_factor": 10000.0}),
     ("pj_co1_gamg_rhoa12_floor0.1", {**_GA, "courant_number": 1.0, "eta_min_factor": 0.1}),
     ("pj_co1_gamg_rhoa12_outer2", {**_GA, "courant_number": 1.0, "outer_correctors": 2}),
+    # second stage (registered after the rows above, docs/accuracy-cost.md): the hard-case rows of
+    # the candidate the first stage left (Co 1, PCG, air), a round-off perturbation of it (the
+    # front's cell-level scatter), and both couplings on 40 cells (information, not the rule)
+    ("pj_co1_cap1e2", {**_P, "courant_number": 1.0, "eta_max_factor": 100.0}),
+    ("pj_co1_cap1e4", {**_P, "courant_number": 1.0, "eta_max_factor": 10000.0}),
+    ("pj_co1_floor0.1", {**_P, "courant_number": 1.0, "eta_min_factor": 0.1}),
+    ("pj_co1_tol1e-9", {**_P, "courant_number": 1.0, "pressure_tolerance": 1e-9}),
+    ("pj_co1_mesh40", {**_P, "courant_number": 1.0, "cells_across_length": 40}),
+    ("old_default_mesh40", {**_D, "cells_across_length": 40}),
 ]
 #: each candidate's neighbour at half its Courant number, and its hard-case rows
 PROJECTION_NEIGHBOUR = {"pj_co1": "pj_co0.5", "pj_co1_gamg": "pj_co0.5_gamg",
                         "pj_co1_gamg_rhoa12": "pj_co0.5_gamg_rhoa12",
                         "pj_co0.5_gamg_rhoa12": "pj_co0.25_gamg_rhoa12"}
 PROJECTION_HARD = {"pj_co1_gamg_rhoa12": ("pj_co1_gamg_rhoa12_cap1e2", "pj_co1_gamg_rhoa12_cap1e4",
-                                          "pj_co1_gamg_rhoa12_floor0.1")}
+                                          "pj_co1_gamg_rhoa12_floor0.1"),
+                   "pj_co1": ("pj_co1_cap1e2", "pj_co1_cap1e4", "pj_co1_floor0.1")}
+#: rows that inform but are not candidates (another mesh: their errors are not knob errors)
+PROJECTION_INFO = ("pj_co1_mesh40", "old_default_mesh40")
 PROJECTION_TABLE = DOCS_DATA / "continuum_projection.csv"
 
 
@@ -355,7 +367,7 @@ def _projection_criteria(d: pd.DataFrame) -> pd.DataFrame:
     d["cpu_ratio_old_default"] = (d["solver_cpu_s"] / d.loc[d.run == "old_default", "solver_cpu_s"].iloc[0]
                                   if (d.run == "old_default").any() else np.nan)
     d["passes"] = ((d["runout_error"].abs() <= TOLERANCE) & (d["height_at_rest_error"].abs() <= TOLERANCE)
-                   & (d["status"] == "finished"))
+                   & (d["status"] == "finished") & ~d["run"].isin(PROJECTION_INFO))
     ok = dict(zip(d.run, d.passes))
     fin = dict(zip(d.run, d.status == "finished"))
     d["neighbour_passes"] = [ok.get(PROJECTION_NEIGHBOUR[r], False) if r in PROJECTION_NEIGHBOUR else np.nan

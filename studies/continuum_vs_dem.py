@@ -124,6 +124,14 @@ def _dem_from_table(a: str) -> dict | None:
             "wall_time_s": float(r.dem_wall_s), "mpi_ranks": int(r.dem_ranks)}
 
 
+def _coupling() -> str:
+    """The continuum's pressure coupling in these runs: the continuum default scene's, else the
+    engine's default (slumplab.scene.CONTINUUM_FIDELITY)."""
+    from slumplab.scene import CONTINUUM_FIDELITY
+    fid = parse_yaml(CONTINUUM_SCENE.read_text()).get("fidelity", {})
+    return str(fid.get("pressure_coupling", CONTINUUM_FIDELITY["pressure_coupling"]))
+
+
 def pair(a: str, continuum_ranks: int = 1, cells: int | None = None,
          dem_from_table: bool = False) -> tuple[dict, dict, Path, Path]:
     """Run (or reuse) the DEM and the continuum run of aspect ratio ``a``; their summaries and
@@ -133,6 +141,8 @@ def pair(a: str, continuum_ranks: int = 1, cells: int | None = None,
     s_dem = (_finished(dem_folder) or (_dem_from_table(a) if dem_from_table else None)
              or _run(dem_scene, dem_folder))
     tag = "" if cells is None else f"_c{int(cells)}"      # another mesh than the scene's
+    if _coupling() != "piso":                             # the PISO runs keep their folders
+        tag += f"_{_coupling()}"
     folder = OUT / f"continuum-a_{a}{tag}"
     s_con = _run(continuum_like(dem_scene, s_dem, f"continuum-vs-dem-a_{a}{tag}", cells), folder,
                  nprocs=continuum_ranks)
@@ -328,7 +338,8 @@ def sweep(args: argparse.Namespace) -> None:
                "dem_grains": s_dem["n_particles"], "continuum_cells": s_con["n_cells"],
                "cells_across_length": s_con["cells_across_length"],
                "dem_wall_s": s_dem["wall_time_s"], "dem_ranks": s_dem["mpi_ranks"],
-               "continuum_wall_s": s_con["wall_time_s"], "continuum_ranks": s_con["mpi_ranks"]}
+               "continuum_wall_s": s_con["wall_time_s"], "continuum_ranks": s_con["mpi_ranks"],
+               "continuum_solver_s": s_con.get("solver_time_s"), "pressure_coupling": _coupling()}
         for q in ("runout", "height", "duration_s"):
             kd, kc = (f"dem_{q}", f"continuum_{q}")
             row[f"{q.replace('_s', '')}_ratio"] = row[kc] / row[kd]
@@ -344,11 +355,15 @@ def _write_sweep(rows: list[dict]) -> None:
     new = pd.DataFrame(rows)
     if out.is_file():
         old = pd.read_csv(out)
-        key = ["aspect_ratio", "cells_across_length"]
+        if "pressure_coupling" not in old:                # the rows before the projection: PISO
+            old["pressure_coupling"] = "piso"
+        old["pressure_coupling"] = old["pressure_coupling"].fillna("piso")
+        key = ["aspect_ratio", "cells_across_length", "pressure_coupling"]
         same = old.set_index(key).index.isin(new.set_index(key).index)
         new = pd.concat([old[~same], new], ignore_index=True)
     DOCS_DATA.mkdir(parents=True, exist_ok=True)
-    new.sort_values(["cells_across_length", "aspect_ratio"], ascending=[False, True]).to_csv(
+    new.sort_values(["pressure_coupling", "cells_across_length", "aspect_ratio"],
+                    ascending=[True, False, True]).to_csv(
         out, index=False, float_format="%.4g")
 
 
@@ -431,20 +446,21 @@ def figures(args: argparse.Namespace) -> None:
     sw = DOCS_DATA / "continuum_vs_dem_sweep.csv"
     if sw.is_file():
         d = pd.read_csv(sw)
+        if "pressure_coupling" not in d:
+            d["pressure_coupling"] = "piso"
+        d["pressure_coupling"] = d["pressure_coupling"].fillna("piso")
 
         def draw():
             fig, ax = plt.subplots(1, 3, figsize=(11, 3.4))
             for k, (q, lab) in enumerate((("runout", "(L∞ − L0) / L0"), ("height", "H∞ / L0"),
                                           ("duration_s", "duration [s]"))):
-                d20 = d[d.cells_across_length == 20]
-                ax[k].plot(d20["aspect_ratio"], d20[f"dem_{q}"], "s-", label="DEM, periodic 5 d slab")
-                ax[k].plot(d20["aspect_ratio"], d20[f"continuum_{q}"], "o-", label="continuum mu(I), 20 cells/L0")
-                d10 = d[d.cells_across_length == 10]
-                if len(d10):
-                    ax[k].plot(d10["aspect_ratio"], d10[f"dem_{q}"], "s", mfc="none", color="C0",
-                               label="DEM (a = 8: prepared loose, phi0 0.609)")
-                    ax[k].plot(d10["aspect_ratio"], d10[f"continuum_{q}"], "o", mfc="none",
-                               color="C1", label="continuum, 10 cells/L0")
+                dem = d.drop_duplicates("aspect_ratio").sort_values("aspect_ratio")
+                ax[k].plot(dem["aspect_ratio"], dem[f"dem_{q}"], "ks-", label="DEM, periodic 5 d slab")
+                for j, ((coupling, cells), g) in enumerate(d.groupby(["pressure_coupling", "cells_across_length"])):
+                    g = g.sort_values("aspect_ratio")
+                    ax[k].plot(g["aspect_ratio"], g[f"continuum_{q}"], "o-" if coupling != "piso" else "o:",
+                               mfc="none" if coupling == "piso" else None, color=f"C{j}",
+                               label=f"continuum mu(I), {coupling}, {cells:g} cells/L0")
                 ax[k].set_xscale("log"); ax[k].set_xlabel("a = H0 / L0"); ax[k].set_ylabel(lab)
                 ax[k].grid(alpha=0.3, which="both")
             ax[0].set_yscale("log"); ax[0].legend(fontsize=7)
@@ -472,7 +488,8 @@ def tables(args: argparse.Namespace) -> None:
               "| continuum | ratio | φ0 | grains | cells | DEM wall [s] | continuum wall [s] |")
         print("|---" * 15 + "|")
         for _, r in d.iterrows():
-            mesh = "" if r.cells_across_length == 20 else f" ({r.cells_across_length:g} cells/L0)"
+            coupling = r.get("pressure_coupling") if isinstance(r.get("pressure_coupling"), str) else "piso"
+            mesh = f" ({r.cells_across_length:g} cells/L0, {coupling})"
             print(f"| {r.aspect_ratio:g}{mesh} | {r.dem_runout:.2f} | {r.continuum_runout:.2f} | {r.runout_ratio:.2f} | "
                   f"{r.dem_height:.2f} | {r.continuum_height:.2f} | {r.height_ratio:.2f} | "
                   f"{r.dem_duration_s:.2f} | {r.continuum_duration_s:.2f} | {r.duration_ratio:.2f} | "
