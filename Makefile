@@ -105,7 +105,7 @@ continuum: solvers
 
 ## Continuum numerical knobs against wall time, and the cost against DEM; docs/data/continuum_numerics.csv
 continuum-numerics: solvers
-	$(PY) -m studies.continuum_numerics
+	$(PY) -m studies.continuum_numerics knobs projection cost figures tables
 
 ## Continuum study: Bagnold check vs mesh, a = 2 mesh convergence, continuum vs DEM; docs/figures/continuum_*
 continuum-study: solvers

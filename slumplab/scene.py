@@ -338,16 +338,26 @@ OPTIONAL = {"fidelity.allow_large": False, "continuum.inertial_density": "grain"
 #: phi rho_s d sqrt(g d) (Lagree et al. 2011), the Courant numbers (the granular cells; the
 #: interface cells and the ambient cells, null = the same), the largest time step (null = half
 #: the output interval), the PIMPLE outer and PISO pressure correctors, the momentum predictor
-#: and the final p_rgh tolerance.  The defaults are the cheapest setting within 2 % of the reference
-#: in runout and height (docs/accuracy-cost.md, ``make continuum-numerics``; the ambient Courant
-#: number and the step cap stay null, against the rule of its ``ambient`` stage, as said there).
+#: and the final p_rgh tolerance, the pressure coupling, the p_rgh solver and the ambient (void)
+#: density (null: the scene fluid's).  The defaults are the rule's pick of the projection stage of
+#: docs/accuracy-cost.md (``python -m studies.continuum_numerics projection``): the incremental
+#: projection, 1 outer x 1 projection at Co 1 on PCG and the air's density, the cheapest row within
+#: 2 % of the reference in runout and in the height at first rest whose half-Courant neighbour
+#: passes and whose cap x0.1, cap x10 and floor x0.1 rows finish (0.43 of the old default's CPU; the
+#: old default, PISO 3 x 6 at Co 0.5, is ``pressure_coupling: piso, outer_correctors: 3,
+#: pressure_correctors: 6, courant_number: 0.5``).  The ambient Courant number and the step cap stay
+#: null, against the rule of the ``ambient`` stage, as said there.
 CONTINUUM_FIDELITY: dict[str, Any] = {
-    "eta_min_factor": 1.0, "courant_number": 0.5, "interface_courant_number": None,
+    "eta_min_factor": 1.0, "courant_number": 1.0, "interface_courant_number": None,
     "ambient_courant_number": None, "max_time_step": None,
-    "outer_correctors": 3, "pressure_correctors": 6, "momentum_predictor": True,
-    "pressure_tolerance": 1e-8, "pressure_coupling": "piso", "pressure_solver": "pcg",
+    "outer_correctors": 1, "pressure_correctors": 1, "momentum_predictor": True,
+    "pressure_tolerance": 1e-8, "pressure_coupling": "projection", "pressure_solver": "pcg",
     "ambient_density": None,
 }
+#: the continuum's numerics before the projection stage (PISO 3 x 6 at Co 0.5): the scenes and
+#: studies whose committed numbers were measured on it pin these keys
+PISO_FIDELITY: dict[str, Any] = {"courant_number": 0.5, "outer_correctors": 3, "pressure_correctors": 6,
+                                 "pressure_coupling": "piso"}
 OPTIONAL.update({f"fidelity.{k}": v for k, v in CONTINUUM_FIDELITY.items()})
 #: the submerged continuum's defaults where they differ from the dry continuum's: 3 x 6 pressure
 #: correctors are not converged in a liquid pile's frictional cells (runout +0.8 cm and the front

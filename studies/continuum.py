@@ -117,13 +117,21 @@ def observed_order(f: list[float], r: float = 2.0) -> tuple[float, float]:
     return p, f3 + d2 / (r**p - 1.0)
 
 
+#: The numerics these stages' committed numbers were measured on (docs/validation-continuum.md
+#: sections 2-3: PISO, 3 outer x 6 pressure correctors, Co 0.2), pinned so that they regenerate
+#: whatever the engine's default (since the projection stage of docs/accuracy-cost.md: the
+#: projection at Co 1)
+STUDY_NUMERICS = {"courant_number": 0.2, "outer_correctors": 3, "pressure_correctors": 6,
+                  "pressure_coupling": "piso"}
+
+
 def convergence_scene(base: dict, reg: str, n: int) -> dict:
     """The default column in a domain cut to what it needs (runout ~ 0.17 m), until the front has
     reached 95 % of its runout (~0.3 s): the 40-cell mesh is affordable."""
     sc = dict(base, name=f"conv-{reg}-n{n}", domain=dict(base["domain"], length=0.22, height=0.085),
               run=dict(base["run"], end_time=0.45))
     sc["continuum"] = dict(base["continuum"], regularisation=reg)
-    sc["fidelity"] = dict(base.get("fidelity", {}), cells_across_length=n)
+    sc["fidelity"] = dict(base.get("fidelity", {}), cells_across_length=n, **STUDY_NUMERICS)
     return sc
 
 
@@ -167,7 +175,7 @@ def dem_scene(dem_scene_dict: dict, a: str, phi0: float, n: int) -> dict:
     sc = dict(dem_scene_dict)
     sc.update(name=f"continuum-a_{a}", engine="continuum",
               packing={"volume_fraction": round(float(phi0), 4)})
-    sc["fidelity"] = dict(sc.get("fidelity", {}), cells_across_length=n)
+    sc["fidelity"] = dict(sc.get("fidelity", {}), cells_across_length=n, **STUDY_NUMERICS)
     sc["run"] = dict(sc["run"], end_time=max(1.0, float(sc["run"]["end_time"])))
     sc["continuum"] = {"closure": CLOSURE}
     return sc
@@ -201,7 +209,8 @@ def hard_scene(reg: str) -> dict:
             "column": {"length": 0.02, "height": 0.2},
             "domain": {"length": 0.38, "height": 0.21, "thickness": 0.01},
             "grains": {"diameter": 0.001}, "packing": {"volume_fraction": 0.6}, "fluid": "air",
-            "run": {"end_time": 1.2, "output_interval": 0.02}, "fidelity": {"cells_across_length": 5},
+            "run": {"end_time": 1.2, "output_interval": 0.02},
+            "fidelity": {"cells_across_length": 5, **STUDY_NUMERICS},
             "continuum": {"closure": CLOSURE, "regularisation": reg}}
 
 

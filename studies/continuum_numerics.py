@@ -2,7 +2,8 @@
 
     python -m studies.continuum_numerics [knobs] [ambient] [cost] [figures] [tables]
 
-(default: knobs, cost, figures, tables; ``ambient`` and ``projection`` run only when named)
+(default: knobs, cost, figures, tables; ``ambient`` and ``projection`` run only when named;
+``make continuum-numerics`` runs knobs, projection, cost, figures, tables)
 
 * ``knobs``: the continuum default scene (continuum_reference/scenes/default.yaml, 1 rank) at the
   reference numerics (Co 0.2, 3 outer x 6 pressure correctors, momentum predictor, p_rgh to 1e-8;
@@ -492,6 +493,29 @@ def tables(a) -> None:
                   f"{r.p_iterations_per_step:.0f} | {r.alpha_min:.3f} / {r.alpha_max:.3f} | "
                   f"{r.granular_courant_max:.2f} / {r.ambient_courant_max:.2f} | "
                   f"{'yes' if r.passes else 'no'} |")
+    if PROJECTION_TABLE.is_file():
+        m = pd.read_csv(PROJECTION_TABLE)
+        print("\n| run | coupling | Co | p solver | ambient [kg/m³] | cells | runout | err | height at rest | err | "
+              "H∞/L0 at 1 s | first at rest [s] | KE end / peak | CPU [s] | CPU / old default | steps | "
+              "p its/step | ≤ 2 % both | neighbour | hard cases |")
+        print("|" + "---|" * 20)
+        for _, r in m.iterrows():
+            coupling = ("PISO" if r.pressure_coupling == "piso" else r.pressure_coupling) + \
+                f" {r.outer_correctors} × {r.pressure_correctors}"
+            amb = 1.204 if pd.isna(r.ambient_density) else r.ambient_density
+            if r.status == "finished":
+                res = (f"{r.runout:.4f} | {100 * r.runout_error:+.2f} % | {r.height_at_rest:.4f} | "
+                       f"{100 * r.height_at_rest_error:+.2f} % | {r.height:.4f} | "
+                       f"{'never' if pd.isna(r.time_at_rest_s) else f'{r.time_at_rest_s:.2f}'} | "
+                       f"{r.ke_final_over_peak:.1e}")
+            else:
+                status = "crashed (floating-point exception)" if "exit -8" in r.status else r.status
+                res = f"{status} | — | — | — | — | — | —"
+            flag = lambda v: "—" if pd.isna(v) else ("yes" if v else "no")
+            print(f"| {r.run} | {coupling} | {r.courant_number:g} | {r.pressure_solver} | {amb:g} | "
+                  f"{r.cells_across_length} | {res} | {r.solver_cpu_s:.1f} | {r.cpu_ratio_old_default:.2f} | "
+                  f"{r.time_steps:.0f} | {r.p_iterations_per_step:.0f} | {'yes' if r.passes else 'no'} | "
+                  f"{flag(r.neighbour_passes)} | {flag(r.hard_cases_finish)} |")
     if COST.is_file():
         c = pd.read_csv(COST)
         print("\n| engine | ranks | wall [s] | core-s | runout | H∞/L0 | DEM core-s / this |")

@@ -27,7 +27,7 @@ from slumpcore import G
 from slumplab.backends import openfoam
 from slumplab.engines import continuum as cont
 from slumplab.run import run_scene
-from slumplab.scene import scene_from_dict
+from slumplab.scene import PISO_FIDELITY, scene_from_dict
 
 REPO = Path(__file__).resolve().parents[2]
 MARKER = REPO / "build" / "openfoam-src" / ".slumplab-setup-done"
@@ -267,7 +267,9 @@ def test_projection_and_piso_converge_to_one_deposit(solver, tmp_path):
     History, stated: this test first asserted agreement within 1.5 cells on 8 cells; it failed at
     2.0 cells (PISO 8.70 cm, projection 9.21 cm; both time-step converged, Co 0.1-0.5), and at
     16 cells the gap was 2.7 mm against 5.1 mm."""
-    fid = {"piso": {}, "projection": {"pressure_coupling": "projection", "outer_correctors": 1,
+    fid = {"piso": {"pressure_coupling": "piso", "outer_correctors": 3, "pressure_correctors": 6,
+                    "courant_number": 0.5},
+           "projection": {"pressure_coupling": "projection", "outer_correctors": 1,
                                       "pressure_correctors": 1, "pressure_solver": "gamg",
                                       "ambient_density": 12.04}}
     out = {}
@@ -291,8 +293,8 @@ def test_ambient_courant_number_leaves_the_pile_alone(solver, tmp_path):
     """The air's own Courant limit (``fidelity.ambient_courant_number``).
 
     Null (the default), the step is OpenFOAM's: at every step the Courant number over all cells
-    is the larger of the granular cells' and the air's, as the solver prints them.  At 1 (twice
-    the scene's 0.5) the air no longer sets the step: the run takes fewer steps, and its runout
+    is the larger of the granular cells' and the air's, as the solver prints them.  On PISO at
+    Co 0.5 (slumplab.scene.PISO_FIDELITY, the numerics of that study), at 1 (twice 0.5) the air no longer sets the step: the run takes fewer steps, and its runout
     and height move by under 1 %.  Why 1 %: the air's inertia is 8e-4 of the grains' and the
     granular cells keep their limit; on the default scene the same change moved the runout by
     0.01 % and the height by 0.2 %, against a 0.4 % spread of the height from closure digits
@@ -301,7 +303,8 @@ def test_ambient_courant_number_leaves_the_pile_alone(solver, tmp_path):
     raw["run"] = {"end_time": 0.3, "output_interval": 0.02}
     runs = {}
     for name, fid in (("all", {}), ("air", {"ambient_courant_number": 1.0})):
-        raw["fidelity"] = {"cells_across_length": 8, **fid}
+        # at the PISO numerics of the study (Co 0.5): the default's Co 1 leaves no room above it
+        raw["fidelity"] = {"cells_across_length": 8, **PISO_FIDELITY, **fid}
         s = run_scene(scene_from_dict(raw), tmp_path / name, log=lambda *_: None)
         runs[name] = (s, (tmp_path / name / "case" / "log.slumpMuIFoam").read_text())
     log = runs["all"][1]

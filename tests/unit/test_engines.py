@@ -185,7 +185,7 @@ def test_projection_solver_and_ambient_density_reach_the_case(tmp_path):
 
 
 @pytest.mark.parametrize("change, key", [
-    ({"pressure_coupling": "projection"}, "pressure_correctors"),          # default 6 correctors
+    ({"pressure_coupling": "projection", "pressure_correctors": 6}, "pressure_correctors"),
     ({"pressure_coupling": "projection", "pressure_correctors": 1, "momentum_predictor": False},
      "momentum_predictor"),
     ({"pressure_solver": "amg"}, "pressure_solver"),
@@ -214,7 +214,7 @@ def test_ambient_density_is_refused_for_a_liquid(raw_scene):
 
 
 @pytest.mark.parametrize("key, value", [("courant_number", 1.5), ("courant_number", 0.0),
-                                        ("interface_courant_number", 0.9), ("outer_correctors", 0),
+                                        ("interface_courant_number", 1.2), ("outer_correctors", 0),
                                         ("pressure_correctors", 2.5), ("momentum_predictor", "yes"),
                                         ("pressure_tolerance", 0.1), ("eta_min_factor", -1.0),
                                         ("pressure_coupling", "simple"),
@@ -223,7 +223,7 @@ def test_ambient_density_is_refused_for_a_liquid(raw_scene):
                                         ("max_time_step", 2.0)])
 def test_continuum_solver_controls_are_checked(raw_scene, key, value):
     """Out of range: one SceneError naming the key (an interface Courant number above the
-    scene's courant_number 0.5 default is out of range too)."""
+    scene's courant_number default, 1, is out of range too)."""
     from slumplab.scene import SceneError, scene_from_dict
     raw_scene["fidelity"] = {**raw_scene.get("fidelity", {}), key: value}
     with pytest.raises(SceneError) as e:
