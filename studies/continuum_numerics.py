@@ -216,6 +216,23 @@ def _solver_counts(folder: Path) -> dict:
             "ambient_courant_mean": float(np.mean(amb)) if amb else np.nan}
 
 
+def _with_kept(d: pd.DataFrame, kept: list[dict]) -> pd.DataFrame:
+    """This study run's rows (errors against its own reference) and the committed rows kept from
+    another study run (their errors against theirs, unchanged).  Each row names its reference in
+    ``reference_run``; when both have one, this run's is ``reference_rerun``."""
+    d = d.copy()
+    d["reference_run"] = "reference"
+    if not kept:
+        return d
+    k = pd.DataFrame(kept)
+    if "reference_run" not in k:
+        k["reference_run"] = "reference"
+    if (k.run == "reference").any():
+        d.loc[d.run == "reference", "run"] = "reference_rerun"
+        d["reference_run"] = "reference_rerun"
+    return pd.concat([k, d], ignore_index=True)
+
+
 def _committed_rows(table: Path) -> dict[str, dict]:
     """The rows of a committed table by run name: ``--only`` keeps the rows whose run folders
     are not on this machine (they were run in another session)."""
@@ -254,15 +271,17 @@ def knobs(a) -> pd.DataFrame:
     """The ladder, run in order; the table is rewritten after every run (a killed study loses
     nothing that finished), ``--only`` runs a subset of the ladder's names (the other runs that
     have finished stay in the table)."""
-    rows = []
+    rows, kept = [], []
     committed = _committed_rows(TABLE)
     for name, knob, change in LADDER:
         folder = OUT / name
         finished = (folder / "DONE").is_file() or (folder / "FAILED").is_file()
         if a.only and name not in a.only and name != "reference" and not finished:
             if name in committed:          # run elsewhere: keep its committed row
-                rows.append(committed[name])
+                kept.append(committed[name])
             continue
+        if a.only and name == "reference" and name in committed:
+            kept.append(committed[name])   # the kept rows' reference; this run's is reference_rerun
         fid = {**REFERENCE, **change}
         s = run_one(scene_with(fid, name), folder, a.redo)
         status = s.get("failed", "finished")
@@ -275,7 +294,7 @@ def knobs(a) -> pd.DataFrame:
                      **_solver_counts(folder)})
         print(f"  {name:16s} {status}: runout {s['runout_normalized']:.4f} height "
               f"{s['final_height_normalized']:.4f} wall {s['wall_time_s']:.1f} s", flush=True)
-        d = _errors(pd.DataFrame(rows))
+        d = _with_kept(_errors(pd.DataFrame(rows)), kept)
         TABLE.parent.mkdir(parents=True, exist_ok=True)
         d.to_csv(TABLE, index=False)
     print(f"wrote {TABLE}")
