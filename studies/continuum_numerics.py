@@ -434,6 +434,40 @@ def cost(a) -> pd.DataFrame:
     return d
 
 
+#: the DEM default column's runout error at its default resolution, 20 grains across L0, against
+#: 28 across (docs/dem-resolution.md: 12 %; 21 % against the extrapolated limit): the accuracy the
+#: continuum must match for the cost comparison "at equal runout accuracy" (issue 16)
+DEM_RUNOUT_ERROR = 0.12
+COST_EQUAL = DOCS_DATA / "continuum_cost_equal_accuracy.csv"
+
+
+def cost_equal_accuracy(a) -> pd.DataFrame:
+    """The cost at equal runout accuracy (registered in docs/accuracy-cost.md before the run): the
+    continuum default scene on 10 and 20 cells across L0 and the DEM default scene, one after the
+    other in this study run, 1 rank each; each continuum run's runout error is against the 40-cell
+    projection run of the projection stage (``pj_co1_mesh40``)."""
+    fine = pd.read_csv(PROJECTION_TABLE).set_index("run").loc["pj_co1_mesh40", "runout"]
+    rows = []
+    for cells in (10, 20):
+        sc = parse_yaml(SCENE.read_text())
+        sc["name"] = f"continuum-numerics-equal-c{cells}"
+        sc["fidelity"] = {**sc.get("fidelity", {}), "cells_across_length": cells}
+        s = run_one(sc, OUT / f"cost-equal-continuum-c{cells}", a.redo)
+        rows.append({"engine": "continuum", "cells_across_length": cells, "core_s": s["wall_time_s"],
+                     "solver_cpu_s": s["solver_time_s"], "runout": s["runout_normalized"],
+                     "runout_error": s["runout_normalized"] / fine - 1.0})
+    s = run_one(parse_yaml(DEM_SCENE.read_text()), OUT / "cost-equal-dem", a.redo)
+    rows.append({"engine": "dem", "cells_across_length": np.nan, "core_s": s["wall_time_s"],
+                 "solver_cpu_s": np.nan, "runout": s["runout_normalized"], "runout_error": -DEM_RUNOUT_ERROR})
+    d = pd.DataFrame(rows)
+    d["dem_core_s_over_this"] = d.loc[d.engine == "dem", "core_s"].iloc[0] / d["core_s"]
+    d["at_least_dem_accuracy"] = d["runout_error"].abs() <= DEM_RUNOUT_ERROR
+    d.to_csv(COST_EQUAL, index=False)
+    print(d.to_string())
+    print(f"wrote {COST_EQUAL}")
+    return d
+
+
 def figures(a) -> None:
     from analysis._figures import save_figure
     import matplotlib.pyplot as plt
@@ -545,6 +579,7 @@ def tables(a) -> None:
 
 
 STAGES = {"knobs": knobs, "ambient": ambient, "projection": projection, "cost": cost,
+          "cost_equal_accuracy": cost_equal_accuracy,
           "figures": figures, "tables": tables}
 
 
