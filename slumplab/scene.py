@@ -731,9 +731,14 @@ def _check_engine_fidelity(d: dict) -> None:
     _check_cfddem_fidelity(d)
     _num(d, "fidelity.cells_across_length", 4, 400, lo_open=False, integer=True)
     _num(d, "fidelity.eta_max_factor", 10.0, 1e7, lo_open=False)
-    # the defaults a continuum run of this scene would take (a liquid scene's are the submerged solver's)
-    base = {**CONTINUUM_FIDELITY, **(IMMERSED_CONTINUUM_FIDELITY if is_liquid(d["fluid"]) else {})}
-    f = {"fidelity": {**base, **d["fidelity"]}}
+    if is_liquid(d["fluid"]):
+        # the submerged solver has PISO and PCG only: say so before the projection's own checks
+        for key in ("pressure_coupling", "pressure_solver"):
+            if key in d["fidelity"] and d["fidelity"][key] != IMMERSED_CONTINUUM_FIDELITY[key]:
+                raise SceneError(f"fidelity.{key}", d["fidelity"][key],
+                                 f"{IMMERSED_CONTINUUM_FIDELITY[key]} for a liquid scene "
+                                 "(the submerged continuum, slumpMixtureFoam, has only that)")
+    f = {"fidelity": continuum_fidelity(d["fidelity"], liquid=is_liquid(d["fluid"]))}
     _num(f, "fidelity.eta_min_factor", 0.0, 100.0, lo_open=False)
     # the alpha advection (MULES) is explicit: Courant numbers above 1 are unstable
     co = _num(f, "fidelity.courant_number", 0.01, 1.0, lo_open=False)
@@ -765,6 +770,17 @@ def _check_engine_fidelity(d: dict) -> None:
         _num(d, "fidelity.surface_compression", 0.0, 4.0, lo_open=False)
 
 
+def continuum_fidelity(given: Mapping, liquid: bool = False) -> dict:
+    """The continuum controls a run takes: CONTINUUM_FIDELITY (a liquid scene: with
+    IMMERSED_CONTINUUM_FIDELITY), then, when a scene names the PISO or SIMPLEC coupling, that
+    coupling's tested controls (PISO_FIDELITY: 3 x 6 at Co 0.5) for the keys it does not give, then
+    the scene's own keys."""
+    base = {**CONTINUUM_FIDELITY, **(IMMERSED_CONTINUUM_FIDELITY if liquid else {})}
+    if not liquid and given.get("pressure_coupling") in ("piso", "simplec"):
+        base = {**base, **PISO_FIDELITY}
+    return {**base, **given}
+
+
 def _check_ambient_density(d: dict, value: Any) -> None:
     """``fidelity.ambient_density``: the void phase of a dry continuum, from the fluid's own density
     (air: 1.204 kg/m3; none: 0) up to AMBIENT_DENSITY_MAX_SHARE of phi rho_s."""
@@ -776,9 +792,9 @@ def _check_ambient_density(d: dict, value: Any) -> None:
                                          else float(fluid["density"]))
     phi = d["packing"].get("volume_fraction") or 0.60
     hi = AMBIENT_DENSITY_MAX_SHARE * float(phi) * float(d["grains"]["density"])
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not rho_f <= value <= hi:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not (0 < value and rho_f <= value <= hi):
         raise SceneError("fidelity.ambient_density", value,
-                         f"a density in [{rho_f:.4g}, {hi:.4g}] kg/m^3 (the fluid's own up to "
+                         f"a density in [{max(rho_f, 0):.4g}, {hi:.4g}] kg/m^3, above 0 (the fluid's own up to "
                          f"{AMBIENT_DENSITY_MAX_SHARE:g} of phi rho_s), or null for the fluid's")
 
 

@@ -176,8 +176,9 @@ PROJECTION_NEIGHBOUR = {"pj_co1": "pj_co0.5", "pj_co1_gamg": "pj_co0.5_gamg",
 PROJECTION_HARD = {"pj_co1_gamg_rhoa12": ("pj_co1_gamg_rhoa12_cap1e2", "pj_co1_gamg_rhoa12_cap1e4",
                                           "pj_co1_gamg_rhoa12_floor0.1"),
                    "pj_co1": ("pj_co1_cap1e2", "pj_co1_cap1e4", "pj_co1_floor0.1")}
-#: rows that inform but are not candidates (another mesh: their errors are not knob errors)
-PROJECTION_INFO = ("pj_co1_mesh40", "old_default_mesh40")
+#: rows that inform but are not candidates (another mesh: their errors are not knob errors; a
+#: round-off perturbation)
+PROJECTION_INFO = ("pj_co1_mesh40", "old_default_mesh40", "pj_co1_tol1e-9")
 PROJECTION_TABLE = DOCS_DATA / "continuum_projection.csv"
 
 
@@ -372,7 +373,13 @@ def projection(a) -> pd.DataFrame:
                      **_solver_counts(folder)})
         print(f"  {name:28s} {status}: runout {s['runout_normalized']:.4f} height at rest "
               f"{rows[-1]['height_at_rest']:.4f} CPU {rows[-1]['solver_cpu_s']:.1f} s", flush=True)
-        d = _projection_criteria(pd.DataFrame(rows))
+        # rows another process of this stage wrote meanwhile (two --only runs at once) stay
+        on_disk = _committed_rows(PROJECTION_TABLE)
+        names = {r["run"] for r in rows}
+        merged = rows + [r for n, r in on_disk.items() if n not in names]
+        order = {n: k for k, (n, _) in enumerate(PROJECTION_LADDER)}
+        merged.sort(key=lambda r: order.get(r["run"], len(order)))
+        d = _projection_criteria(pd.DataFrame(merged))
         PROJECTION_TABLE.parent.mkdir(parents=True, exist_ok=True)
         d.to_csv(PROJECTION_TABLE, index=False)
     print(f"wrote {PROJECTION_TABLE}")
@@ -394,6 +401,19 @@ def _projection_criteria(d: pd.DataFrame) -> pd.DataFrame:
                              for r in d.run]
     d["hard_cases_finish"] = [all(fin.get(h, False) for h in PROJECTION_HARD[r]) if r in PROJECTION_HARD
                               else np.nan for r in d.run]
+    # the rule: the cheapest candidate whose neighbour passes and whose hard-case rows finish;
+    # a candidate without registered neighbour or hard-case rows cannot be judged ("unjudged")
+    judged = d["passes"] & d["run"].isin(PROJECTION_NEIGHBOUR) & d["run"].isin(PROJECTION_HARD)
+    ok_rule = judged & (d["neighbour_passes"] == True) & (d["hard_cases_finish"] == True)  # noqa: E712
+    d["rule"] = np.where(~d["passes"], "fails", np.where(~judged, "unjudged",
+                                                         np.where(ok_rule, "qualifies", "fails rule")))
+    d["rule"] = d["rule"].where(~d["run"].isin(("reference", "old_default", "piso_co0.5_rhoa12")), "baseline")
+    hard = {h for hs in PROJECTION_HARD.values() for h in hs}
+    d["rule"] = d["rule"].where(~d["run"].isin(hard), "hard case")
+    d["rule"] = d["rule"].where(~d["run"].isin(PROJECTION_INFO), "information")
+    if ok_rule.any():
+        best = d.loc[ok_rule, "solver_cpu_s"].idxmin()
+        d.loc[best, "rule"] = "default"
     return d
 
 
@@ -550,8 +570,8 @@ def tables(a) -> None:
         m = pd.read_csv(PROJECTION_TABLE)
         print("\n| run | coupling | Co | p solver | ambient [kg/m³] | cells | runout | err | height at rest | err | "
               "H∞/L0 at 1 s | first at rest [s] | KE end / peak | CPU [s] | CPU / old default | steps | "
-              "p its/step | ≤ 2 % both | neighbour | hard cases |")
-        print("|" + "---|" * 20)
+              "p its/step | ≤ 2 % both | neighbour | hard cases | rule |")
+        print("|" + "---|" * 21)
         for _, r in m.iterrows():
             coupling = ("PISO" if r.pressure_coupling == "piso" else r.pressure_coupling) + \
                 f" {r.outer_correctors} × {r.pressure_correctors}"
@@ -563,12 +583,12 @@ def tables(a) -> None:
                        f"{r.ke_final_over_peak:.1e}")
             else:
                 status = "crashed (floating-point exception)" if "exit -8" in r.status else r.status
-                res = f"{status} | — | — | — | — | — | —"
+                res = f"{status.replace('|U|', 'U')} | — | — | — | — | — | —"
             flag = lambda v: "—" if pd.isna(v) else ("yes" if v else "no")
             print(f"| {r.run} | {coupling} | {r.courant_number:g} | {r.pressure_solver} | {amb:g} | "
                   f"{r.cells_across_length} | {res} | {r.solver_cpu_s:.1f} | {r.cpu_ratio_old_default:.2f} | "
                   f"{r.time_steps:.0f} | {r.p_iterations_per_step:.0f} | {'yes' if r.passes else 'no'} | "
-                  f"{flag(r.neighbour_passes)} | {flag(r.hard_cases_finish)} |")
+                  f"{flag(r.neighbour_passes)} | {flag(r.hard_cases_finish)} | {r.rule} |")
     if COST.is_file():
         c = pd.read_csv(COST)
         print("\n| engine | ranks | wall [s] | core-s | runout | H∞/L0 | DEM core-s / this |")

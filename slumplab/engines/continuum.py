@@ -23,7 +23,7 @@ from slumpcore import G
 
 from ..backends import openfoam as of
 from ..plan import Plan
-from ..scene import CONTINUUM_DEFAULTS, CONTINUUM_FIDELITY, OPTIONAL, Scene
+from ..scene import CONTINUUM_DEFAULTS, OPTIONAL, Scene, continuum_fidelity
 from . import EngineRecord, EngineRefused
 
 __all__ = ["NAME", "GEOMETRY", "EFFECTS", "Rheology", "Numerics", "REFERENCE_NUMERICS", "REGULARISATIONS", "ContinuumSetup", "setup", "estimate",
@@ -438,7 +438,7 @@ def setup(scene: Scene, plan: Plan) -> ContinuumSetup:
     rho_s = float(s["grains"]["density"])
     H0 = float(s["column"]["height"])
     eta_max = float(s["fidelity"]["eta_max_factor"]) * phi * rho_s * math.sqrt(G * H0) * H0
-    fid = {**CONTINUUM_FIDELITY, **s["fidelity"]}
+    fid = continuum_fidelity(s["fidelity"])
     rh = Rheology(mu_s=mu["mu_s"], mu_2=mu["mu_2"], I0=mu["I0"], d=scene.diameter, rho_s=rho_s,
                   phi=float(phi), regularisation=c["regularisation"], eta_max=eta_max,
                   eta_min_coeff=float(fid["eta_min_factor"]), source=mu["source"],

@@ -62,10 +62,8 @@ def test_the_submerged_continuum_refuses_the_dry_solver_controls_it_lacks(key, v
     """slumpMixtureFoam has PISO and PCG only: a liquid scene asking for more is refused with a
     line naming the key, not run with the option dropped."""
     raw = parse_yaml((REPO / "continuum_reference" / "scenes" / "rondon_dense.yaml").read_text())
-    raw["fidelity"] = {**raw["fidelity"], key: value}
-    if key == "pressure_coupling":
-        raw["fidelity"]["pressure_correctors"] = 1
     sc = scene_from_dict(raw)
+    sc.data["fidelity"] = {**sc.data["fidelity"], key: value}    # past the scene check, which refuses it too
     plan = plan_physics(sc)
     eng = engine_for(sc, plan)
     if not eng.solver_path().is_file():
@@ -202,6 +200,36 @@ def test_projection_and_ambient_density_are_checked(raw_scene, change, key):
         scene_from_dict(raw_scene)
     assert e.value.key == f"fidelity.{key}"
     assert "\n" not in str(e.value)
+
+
+def test_naming_piso_takes_its_tested_controls():
+    """A scene that names pressure_coupling: piso (or simplec) and nothing else runs that coupling's
+    tested controls (3 x 6 at Co 0.5), not the projection's 1 x 1 at Co 1; keys it gives win."""
+    from slumplab.scene import continuum_fidelity
+    f = continuum_fidelity({"pressure_coupling": "piso"})
+    assert (f["outer_correctors"], f["pressure_correctors"], f["courant_number"]) == (3, 6, 0.5)
+    f = continuum_fidelity({"pressure_coupling": "simplec", "pressure_correctors": 2})
+    assert (f["pressure_coupling"], f["outer_correctors"], f["pressure_correctors"]) == ("simplec", 3, 2)
+    f = continuum_fidelity({})
+    assert (f["pressure_coupling"], f["outer_correctors"], f["pressure_correctors"]) == ("projection", 1, 1)
+
+
+def test_a_liquid_scene_asking_for_the_projection_is_refused_on_that_key():
+    from slumplab.scene import SceneError, scene_from_dict
+    raw = parse_yaml((REPO / "continuum_reference" / "scenes" / "rondon_dense.yaml").read_text())
+    raw["fidelity"] = {**raw["fidelity"], "pressure_coupling": "projection"}
+    with pytest.raises(SceneError) as e:
+        scene_from_dict(raw)
+    assert e.value.key == "fidelity.pressure_coupling" and "liquid" in str(e.value)
+
+
+def test_a_zero_void_density_is_refused_in_vacuum(raw_scene):
+    from slumplab.scene import SceneError, scene_from_dict
+    raw_scene["fluid"] = "none"
+    raw_scene["fidelity"] = {**raw_scene.get("fidelity", {}), "ambient_density": 0}
+    with pytest.raises(SceneError) as e:
+        scene_from_dict(raw_scene)
+    assert e.value.key == "fidelity.ambient_density"
 
 
 def test_ambient_density_is_refused_for_a_liquid(raw_scene):
