@@ -27,8 +27,11 @@
       + fvc::interpolate(rhoBody)*(bodyAcceleration & mesh.Sf())
     );
 
-    // U* without the predictor's force (reconstructed from the faces, as the
-    // predictor had it); the new force is added back at the faces
+    // U* less (deltaT/rho) times the predictor's force (reconstructed from the
+    // faces, as the predictor had it); the new force is added back at the faces.
+    // The predictor answered that force through the viscous operator, not
+    // deltaT/rho: a splitting error that vanishes at steady state and grows
+    // with eta deltaT/(rho dx^2)
     volVectorField HbyA
     (
         constrainHbyA

@@ -72,6 +72,13 @@ int main(int argc, char *argv[])
             << "PIMPLE projection needs momentumPredictor yes: the projection "
             << "corrects the predictor's velocity" << exit(FatalError);
     }
+    if (projection && pimple.nCorrPISO() != 1)
+    {
+        FatalErrorInFunction
+            << "PIMPLE projection takes nCorrectors 1 (one projection per outer "
+            << "corrector; more repeat it), not " << pimple.nCorrPISO()
+            << exit(FatalError);
+    }
     if (projection && pimple.consistent())
     {
         FatalErrorInFunction

@@ -450,8 +450,9 @@ def setup(scene: Scene, plan: Plan) -> ContinuumSetup:
                           solver=str(solver_path()))
 
 
-#: rough cost per cell and time step of slumpMuIFoam [s] (PIMPLE, 3 outer and 6 pressure
-#: correctors; no benchmark yet)
+#: rough cost per cell and time step of slumpMuIFoam [s]: PISO 3 outer x 6 pressure correctors
+#: cost 1.8e-5 on the default scene, the projection 1 x 1 (the default) 3.6e-6, writes included
+#: (docs/accuracy-cost.md, projection stage); kept at PISO's as an upper bound
 CELL_STEP_S = 2e-5
 #: bytes per cell of one written time (alpha, U, p_rgh and the rheology fields, ASCII)
 WRITE_BYTES_PER_CELL = 200
