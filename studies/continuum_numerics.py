@@ -515,6 +515,17 @@ def figures(a) -> None:
                 for _, r in amb.iterrows():
                     ax.annotate(r["run"], (r["cpu_ratio"], 100 * max(abs(r[k]), 1e-4)),
                                 fontsize=6, xytext=(3, -7), textcoords="offset points")
+            if PROJECTION_TABLE.is_file():   # the projection stage: its own reference, same run
+                pj = pd.read_csv(PROJECTION_TABLE)
+                pj = pj[(pj.status == "finished") & (pj.run != "reference") & (pj.cells_across_length == 20)]
+                ref_cpu = pd.read_csv(PROJECTION_TABLE).set_index("run").loc["reference", "solver_cpu_s"]
+                kp = "runout_error" if k == "runout_error" else "height_at_rest_error"
+                x = pj["solver_cpu_s"] / ref_cpu
+                ax.plot(x, 100 * pj[kp].abs().clip(lower=1e-4), "D", mfc="none", color="C3",
+                        label="projection stage (2026-12-21; height: at first rest)")
+                for (_, r), xi in zip(pj.iterrows(), x):
+                    ax.annotate(r["run"], (xi, 100 * max(abs(r[kp]), 1e-4)), fontsize=5,
+                                color="C3", xytext=(3, 3), textcoords="offset points")
             ax.axhline(100 * TOLERANCE, color="k", ls="--", lw=0.8)
             ax.set_xscale("log")
             ax.set_yscale("log")
