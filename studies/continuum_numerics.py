@@ -234,6 +234,15 @@ def _with_kept(d: pd.DataFrame, kept: list[dict]) -> pd.DataFrame:
     return pd.concat([k, d], ignore_index=True)
 
 
+def _skipped(a, name: str, folder: Path, committed: dict, always: tuple) -> tuple[bool, dict | None]:
+    """``--only``: whether a ladder skips run ``name`` (not named, not one of the ``always``
+    baselines, not finished on this machine), and then its committed row (run elsewhere) or None."""
+    finished = (folder / "DONE").is_file() or (folder / "FAILED").is_file()
+    if a.only and name not in a.only and name not in always and not finished:
+        return True, committed.get(name)
+    return False, None
+
+
 def _committed_rows(table: Path) -> dict[str, dict]:
     """The rows of a committed table by run name: ``--only`` keeps the rows whose run folders
     are not on this machine (they were run in another session)."""
@@ -276,10 +285,9 @@ def knobs(a) -> pd.DataFrame:
     committed = _committed_rows(TABLE)
     for name, knob, change in LADDER:
         folder = OUT / name
-        finished = (folder / "DONE").is_file() or (folder / "FAILED").is_file()
-        if a.only and name not in a.only and name != "reference" and not finished:
-            if name in committed:          # run elsewhere: keep its committed row
-                kept.append(committed[name])
+        skip, row = _skipped(a, name, folder, committed, ("reference",))
+        if skip:
+            kept += [row] if row else []
             continue
         if a.only and name == "reference" and name in committed:
             kept.append(committed[name])   # the kept rows' reference; this run's is reference_rerun
@@ -309,10 +317,9 @@ def ambient(a) -> pd.DataFrame:
     committed = _committed_rows(AMBIENT_TABLE)
     for name, change in AMBIENT_LADDER:
         folder = OUT / "ambient" / name
-        finished = (folder / "DONE").is_file() or (folder / "FAILED").is_file()
-        if a.only and name not in a.only and name not in ("reference", "old_default") and not finished:
-            if name in committed:          # run elsewhere: keep its committed row
-                rows.append(committed[name])
+        skip, row = _skipped(a, name, folder, committed, ("reference", "old_default"))
+        if skip:
+            rows += [row] if row else []
             continue
         fid = {**REFERENCE, **change}
         s = {**_NAN_ROW, **run_one(scene_with(fid, f"ambient-{name}"), folder, a.redo)}
@@ -353,10 +360,9 @@ def projection(a) -> pd.DataFrame:
     committed = _committed_rows(PROJECTION_TABLE)
     for name, change in PROJECTION_LADDER:
         folder = OUT / "projection" / name
-        finished = (folder / "DONE").is_file() or (folder / "FAILED").is_file()
-        if a.only and name not in a.only and name not in ("reference", "old_default") and not finished:
-            if name in committed:          # run elsewhere: keep its committed row
-                rows.append(committed[name])
+        skip, row = _skipped(a, name, folder, committed, ("reference", "old_default"))
+        if skip:
+            rows += [row] if row else []
             continue
         fid = {**REFERENCE, **change}
         s = {**_NAN_ROW, **run_one(scene_with(fid, f"projection-{name}"), folder, a.redo)}

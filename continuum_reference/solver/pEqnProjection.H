@@ -78,14 +78,5 @@
 
     #include "continuityErrs.H"
 
-    p == p_rgh + rho*gh;
-
-    if (p_rgh.needReference())
-    {
-        p += dimensionedScalar
-        (
-            "p", p.dimensions(), pRefValue - getRefCellValue(p, pRefCell)
-        );
-        p_rgh = p - rho*gh;
-    }
+    #include "pRefCorrect.H"
 }
