@@ -368,8 +368,16 @@ OPTIONAL.update({f"fidelity.{k}": v for k, v in CONTINUUM_FIDELITY.items()})
 IMMERSED_CONTINUUM_FIDELITY: dict[str, Any] = {"courant_number": 0.5, "outer_correctors": 3,
                                                "pressure_correctors": 12, "pressure_coupling": "piso",
                                                "pressure_solver": "pcg"}
+#: the submerged continuum's controls when a liquid scene names ``pressure_coupling: projection``
+#: (the incremental projection, one per outer corrector; its Courant number stays the pinned 0.5,
+#: so that against PISO 3 x 12 only the coupling changes; docs/submerged-continuum.md, "The
+#: projection on the mixture")
+IMMERSED_PROJECTION_FIDELITY: dict[str, Any] = {"outer_correctors": 1, "pressure_correctors": 1,
+                                                "pressure_coupling": "projection"}
 #: ``fidelity.pressure_coupling``: the continuum's pressure-corrector forms
 PRESSURE_COUPLINGS = ("piso", "simplec", "projection")
+#: the forms the submerged continuum (slumpMixtureFoam) has
+IMMERSED_PRESSURE_COUPLINGS = ("piso", "projection")
 #: ``fidelity.pressure_solver``: the continuum's p_rgh solvers
 PRESSURE_SOLVERS = ("pcg", "gamg")
 #: ``fidelity.ambient_density``: at most this share of the bulk density phi rho_s, so that the
@@ -732,12 +740,17 @@ def _check_engine_fidelity(d: dict) -> None:
     _num(d, "fidelity.cells_across_length", 4, 400, lo_open=False, integer=True)
     _num(d, "fidelity.eta_max_factor", 10.0, 1e7, lo_open=False)
     if is_liquid(d["fluid"]):
-        # the submerged solver has PISO and PCG only: say so before the projection's own checks
-        for key in ("pressure_coupling", "pressure_solver"):
-            if key in d["fidelity"] and d["fidelity"][key] != IMMERSED_CONTINUUM_FIDELITY[key]:
-                raise SceneError(f"fidelity.{key}", d["fidelity"][key],
-                                 f"{IMMERSED_CONTINUUM_FIDELITY[key]} for a liquid scene "
-                                 "(the submerged continuum, slumpMixtureFoam, has only that)")
+        # the submerged solver has PISO, the projection and PCG only: say so before the
+        # couplings' own checks
+        given = d["fidelity"]
+        if "pressure_coupling" in given and given["pressure_coupling"] not in IMMERSED_PRESSURE_COUPLINGS:
+            raise SceneError("fidelity.pressure_coupling", given["pressure_coupling"],
+                             f"{' or '.join(IMMERSED_PRESSURE_COUPLINGS)} for a liquid scene (the "
+                             "submerged continuum, slumpMixtureFoam, has those)")
+        if "pressure_solver" in given and given["pressure_solver"] != IMMERSED_CONTINUUM_FIDELITY["pressure_solver"]:
+            raise SceneError("fidelity.pressure_solver", given["pressure_solver"],
+                             f"{IMMERSED_CONTINUUM_FIDELITY['pressure_solver']} for a liquid scene "
+                             "(the submerged continuum, slumpMixtureFoam, has only that)")
     f = {"fidelity": continuum_fidelity(d["fidelity"], liquid=is_liquid(d["fluid"]))}
     _num(f, "fidelity.eta_min_factor", 0.0, 100.0, lo_open=False)
     # the alpha advection (MULES) is explicit: Courant numbers above 1 are unstable
@@ -772,12 +785,15 @@ def _check_engine_fidelity(d: dict) -> None:
 
 def continuum_fidelity(given: Mapping, liquid: bool = False) -> dict:
     """The continuum controls a run takes: CONTINUUM_FIDELITY (a liquid scene: with
-    IMMERSED_CONTINUUM_FIDELITY), then, when a scene names the PISO or SIMPLEC coupling, that
-    coupling's tested controls (PISO_FIDELITY: 3 x 6 at Co 0.5) for the keys it does not give, then
-    the scene's own keys."""
+    IMMERSED_CONTINUUM_FIDELITY), then, when a scene names a coupling other than its engine's
+    default, that coupling's tested controls for the keys it does not give (dry, PISO or SIMPLEC:
+    PISO_FIDELITY, 3 x 6 at Co 0.5; liquid, the projection: IMMERSED_PROJECTION_FIDELITY, 1 x 1),
+    then the scene's own keys."""
     base = {**CONTINUUM_FIDELITY, **(IMMERSED_CONTINUUM_FIDELITY if liquid else {})}
     if not liquid and given.get("pressure_coupling") in ("piso", "simplec"):
         base = {**base, **PISO_FIDELITY}
+    if liquid and given.get("pressure_coupling") == "projection":
+        base = {**base, **IMMERSED_PROJECTION_FIDELITY}
     return {**base, **given}
 
 

@@ -271,6 +271,8 @@ if (p_rgh.needReference())
 mesh.setFluxRequired(p_rgh.name());
 mesh.setFluxRequired(alphaS.name());
 
+#include "hydrostaticStart.H"
+
 // The mixture's load above the liquid's hydrostatics, p - rhoF g h (the
 // liquid at p = 0 at hRef): the contact plus the excess pore pressure
 volScalarField sigmaBar

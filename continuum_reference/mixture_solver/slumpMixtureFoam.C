@@ -14,7 +14,8 @@ Description
     - Mixture: div(U) = 0 (both constituents incompressible) and
           d(rho U)/dt + div(rho U U) = -grad(p) + div(2 muEff D) + rho g,
       rho = rhoF + phi (rhoS - rhoF).  The PIMPLE loop is the dry solver's
-      (../solver/UEqn.H, pEqn.H).
+      (../solver/UEqn.H; pEqn.H, or pEqnProjection.H with PIMPLE
+      { projection yes; }).
     - Darcy: the liquid's slip relative to the grains is
           q = (1 - phi)(uf - us) = -(k/etaF) grad(pe),
       with the excess pore pressure pe = p - p_hydrostatic - ps.  The grains
@@ -60,6 +61,7 @@ int main(int argc, char *argv[])
     #include "createMesh.H"
     #include "createPimpleControl.H"
     #include "createTimeControls.H"
+    #include "projectionControl.H"
     #include "initContinuityErrs.H"
     #include "createFields.H"
     #include "CourantNo.H"
@@ -88,7 +90,7 @@ int main(int argc, char *argv[])
 
             while (pimple.correct())
             {
-                #include "pEqn.H"
+                #include "pressureCorrector.H"
             }
 
             #include "excessPressureEqn.H"

@@ -61,30 +61,7 @@ int main(int argc, char *argv[])
 
     // Interface Courant limit (interfaceCourantNo.H reads it each step)
     scalar maxAlphaCo = maxCo;
-    // The pressure-velocity coupling (pEqnProjection.H or pEqn.H)
-    const Switch projection
-    (
-        pimple.dict().lookupOrDefault<Switch>("projection", false)
-    );
-    if (projection && !pimple.momentumPredictor())
-    {
-        FatalErrorInFunction
-            << "PIMPLE projection needs momentumPredictor yes: the projection "
-            << "corrects the predictor's velocity" << exit(FatalError);
-    }
-    if (projection && pimple.nCorrPISO() != 1)
-    {
-        FatalErrorInFunction
-            << "PIMPLE projection takes nCorrectors 1 (one projection per outer "
-            << "corrector; more repeat it), not " << pimple.nCorrPISO()
-            << exit(FatalError);
-    }
-    if (projection && pimple.consistent())
-    {
-        FatalErrorInFunction
-            << "PIMPLE: projection and consistent (SIMPLEC) exclude each other"
-            << exit(FatalError);
-    }
+    #include "projectionControl.H"
     #include "initContinuityErrs.H"
     #include "createFields.H"
     #include "CourantNo.H"
@@ -112,19 +89,9 @@ int main(int argc, char *argv[])
             #include "updateViscosity.H"
             #include "UEqn.H"
 
-            // PIMPLE { projection yes; }: the incremental projection of
-            // pEqnProjection.H (one per corrector: nCorrectors 1 is the
-            // scheme); otherwise the PISO or SIMPLEC correctors of pEqn.H
             while (pimple.correct())
             {
-                if (projection)
-                {
-                    #include "pEqnProjection.H"
-                }
-                else
-                {
-                    #include "pEqn.H"
-                }
+                #include "pressureCorrector.H"
             }
         }
 

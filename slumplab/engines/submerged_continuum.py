@@ -30,8 +30,8 @@ from slumpcore import G, drag_blend_weight
 
 from ..backends import openfoam as of
 from ..plan import Plan
-from ..scene import (CONTINUUM_FIDELITY, IMMERSED_CONTINUUM_DEFAULTS, IMMERSED_CONTINUUM_FIDELITY,
-                     OPTIONAL, Scene)
+from ..scene import (IMMERSED_CONTINUUM_DEFAULTS, IMMERSED_CONTINUUM_FIDELITY, IMMERSED_PRESSURE_COUPLINGS,
+                     OPTIONAL, Scene, continuum_fidelity)
 from . import EngineRecord, EngineRefused
 from .continuum import (_block_mesh, _field, _gravity, _sig, collapse_mesh, collapse_steps_and_dumps,
                         continuum_options)
@@ -184,7 +184,16 @@ def _properties(case: Path, mp: MixtureProperties) -> None:
 
 
 def _system(case: Path, end_time: float, write_interval: float, max_dt: float, max_co: float,
-            outer: int = 3, correctors: int = 6, functions: dict | None = None) -> None:
+            outer: int = 3, correctors: int = 6, functions: dict | None = None,
+            pressure_coupling: str = "piso") -> None:
+    """controlDict, fvSchemes and fvSolution.  ``pressure_coupling``: ``piso`` (``outer`` x
+    ``correctors`` of ../solver/pEqn.H) or ``projection`` (the incremental projection of
+    ../solver/pEqnProjection.H, one per outer corrector: ``correctors`` must be 1, started from
+    the hydrostatic p_rgh of ../mixture_solver/hydrostaticStart.H)."""
+    if pressure_coupling not in ("piso", "projection"):
+        raise ValueError(f"pressure_coupling {pressure_coupling!r}: valid are piso, projection")
+    if pressure_coupling == "projection" and int(correctors) != 1:
+        raise ValueError(f"correctors {correctors}: the projection takes 1 (one per outer corrector)")
     of.write_foam_file(case / "system" / "controlDict", "dictionary", "controlDict", {
         **({"functions": functions} if functions else {}),
         "application": SOLVER, "startFrom": "startTime", "startTime": 0, "stopAt": "endTime",
@@ -212,6 +221,9 @@ def _system(case: Path, end_time: float, write_interval: float, max_dt: float, m
                                      "tolerance": 1e-10, "relTol": 0}},
         "PIMPLE": {"momentumPredictor": "yes", "nOuterCorrectors": int(outer),
                    "nCorrectors": int(correctors), "nNonOrthogonalCorrectors": 0,
+                   # the projection starts from the hydrostatic p_rgh (hydrostaticStart.H)
+                   **({"projection": "yes", "hydrostaticStart": "yes"} if pressure_coupling == "projection"
+                      else {}),
                    "pRefCell": 0, "pRefValue": 0},
         "relaxationFactors": {"equations": {of.Raw('".*"'): 1}}})
 
@@ -230,7 +242,8 @@ def _periodic_column(case: Path, height: float, n_cells: int) -> dict:
 
 def write_column_case(case: str | Path, mp: MixtureProperties, height: float, bed_height: float,
                       phi0: float, n_cells: int, end_time: float, write_interval: float,
-                      max_dt: float | None = None, max_co: float = 0.5) -> Path:
+                      max_dt: float | None = None, max_co: float = 0.5,
+                      pressure_coupling: str = "piso") -> Path:
     """A 1-D vertical column of liquid, ``height`` high, one cell wide (cyclic in x), holding a
     uniform layer of solid fraction ``phi0`` from the base to ``bed_height``.
 
@@ -265,7 +278,9 @@ def write_column_case(case: str | Path, mp: MixtureProperties, height: float, be
             "top": {"type": "inletOutlet", "inletValue": zero, "value": zero}})
     _gravity(case, (0.0, 0.0, -G), height)
     _properties(case, mp)
-    _system(case, end_time, write_interval, max_dt=max_dt or write_interval / 4, max_co=max_co)
+    _system(case, end_time, write_interval, max_dt=max_dt or write_interval / 4, max_co=max_co,
+            outer=1 if pressure_coupling == "projection" else 3,
+            correctors=1 if pressure_coupling == "projection" else 6, pressure_coupling=pressure_coupling)
     return case
 
 
@@ -273,7 +288,7 @@ def write_incline_case(case: str | Path, mp: MixtureProperties, angle_deg: float
                        phi0: float, n_cells: int, end_time: float, write_interval: float,
                        max_dt: float | None = None, max_co: float = 0.5,
                        liquid_above: float = 0.0, outer: int = 3, correctors: int = 6,
-                       probe_base: bool = False) -> Path:
+                       probe_base: bool = False, pressure_coupling: str = "piso") -> Path:
     """A periodic layer of solid fraction ``phi0`` and ``depth`` on a rough incline under
     ``liquid_above`` of clear liquid (``n_cells`` across the layer, square cells): x (down-slope)
     cyclic, the base no-slip and impermeable, the top stress-free and drained (p = 0, p_e = 0).
@@ -282,8 +297,9 @@ def write_incline_case(case: str | Path, mp: MixtureProperties, angle_deg: float
     g sin(theta) as the solver's bodyAcceleration, which acts on the excess density rho - rho_f
     only (the liquid's share is the mean pressure gradient of a closed tilted tank).  ``outer``
     x ``correctors``: the PIMPLE loop (fine meshes need more pressure correctors,
-    docs/submerged-continuum.md, "Stability on fine meshes").  ``probe_base``: sample p_excess in
-    the bottom cell at every time step (``postProcessing/probes/0/p_excess``)."""
+    docs/submerged-continuum.md, "Stability on fine meshes"); ``pressure_coupling: projection``
+    takes the incremental projection instead (``correctors`` 1).  ``probe_base``: sample
+    p_excess in the bottom cell at every time step (``postProcessing/probes/0/p_excess``)."""
     case = Path(case)
     if case.exists():
         shutil.rmtree(case)
@@ -315,7 +331,7 @@ def write_incline_case(case: str | Path, mp: MixtureProperties, angle_deg: float
             "writeInterval": 1, "fields": of.Raw("(p_excess)"),
             "probeLocations": of.Raw(f"(({_sig(0.5 * dz, 12)} {_sig(0.5 * dz, 12)} {_sig(0.5 * dz, 12)}))")}}
     _system(case, end_time, write_interval, max_dt=max_dt or write_interval / 4, max_co=max_co,
-            outer=outer, correctors=correctors, functions=functions)
+            outer=outer, correctors=correctors, functions=functions, pressure_coupling=pressure_coupling)
     return case
 
 
@@ -326,7 +342,8 @@ BASAL_PROBES_X = (0.01, 0.02, 0.03, 0.045)
 def write_collapse_case(case: str | Path, mp: MixtureProperties, L0: float, H0: float, phi0: float,
                         Lx: float, liquid_above: float, cells_across: int, end_time: float,
                         write_interval: float, probes_x=BASAL_PROBES_X, max_co: float = 0.5,
-                        outer: int = 3, correctors: int = 6, back_wall: str = "slip") -> Path:
+                        outer: int = 3, correctors: int = 6, back_wall: str = "slip",
+                        pressure_coupling: str = "piso") -> Path:
     """A 2-D collapse in a tank of liquid: a block [0, L0] x [0, H0] of solid fraction ``phi0``
     at rest (its buoyant weight on the contacts, p_e = 0), the gate removed at t = 0.
 
@@ -336,7 +353,8 @@ def write_collapse_case(case: str | Path, mp: MixtureProperties, L0: float, H0: 
     liquid is much deeper than the grains' reach; what this leaves out is in the doc).  The
     basal excess pore pressure is sampled at ``probes_x`` (half a cell above the base) by
     OpenFOAM's ``probes`` function object, every time step.  ``back_wall: noslip`` makes the
-    back wall no-slip.
+    back wall no-slip.  ``outer`` x ``correctors``: the PIMPLE loop of ``pressure_coupling``
+    (``piso``, or ``projection`` with ``correctors`` 1).
     """
     case = Path(case)
     if case.exists():
@@ -380,7 +398,7 @@ def write_collapse_case(case: str | Path, mp: MixtureProperties, L0: float, H0: 
     probes = of.Raw("(" + " ".join(f"({_sig(x, 12)} {_sig(0.5 * dx, 12)} {_sig(0.5 * dx, 12)})"
                                    for x in probes_x) + ")")
     _system(case, end_time, write_interval, max_dt=write_interval / 4, max_co=max_co,
-            outer=outer, correctors=correctors, functions={"probes": {
+            outer=outer, correctors=correctors, pressure_coupling=pressure_coupling, functions={"probes": {
                 "type": "probes", "libs": of.Raw('("libsampling.so")'), "writeControl": "timeStep",
                 "writeInterval": 1, "fields": of.Raw("(p_excess p_contact)"),
                 "probeLocations": probes}})
@@ -411,6 +429,7 @@ class SubmergedSetup:
     max_courant: float
     outer_correctors: int
     pressure_correctors: int
+    pressure_coupling: str
     closure_source: str
     solver: str
 
@@ -424,7 +443,9 @@ def setup(scene: Scene, plan: Plan) -> SubmergedSetup:
     The viscosity cap is ``fidelity.eta_max_factor`` times φ0 ρs sqrt(g H0) H0, as in the dry
     continuum; ``fidelity.surface_compression`` (default 1) is the solver's cAlpha.  The solver
     controls are the dry continuum's but for :data:`slumplab.scene.IMMERSED_CONTINUUM_FIDELITY`
-    (3 x 12 pressure correctors).
+    (PISO 3 x 12 at Co 0.5), or with ``fidelity.pressure_coupling: projection`` for
+    :data:`slumplab.scene.IMMERSED_PROJECTION_FIDELITY` (1 x 1); see
+    :func:`slumplab.scene.continuum_fidelity`.
     """
     if scene.geometry != GEOMETRY:
         raise EngineRefused("the submerged continuum runs collapse scenes (geometry: collapse)")
@@ -447,11 +468,13 @@ def setup(scene: Scene, plan: Plan) -> SubmergedSetup:
     phi0 = float(phi0)
     fluid = scene.fluid
     c = continuum_options(scene)
-    fid = {**CONTINUUM_FIDELITY, **IMMERSED_CONTINUUM_FIDELITY, **s["fidelity"]}
-    for key in ("pressure_coupling", "pressure_solver"):
-        if fid[key] != IMMERSED_CONTINUUM_FIDELITY[key]:
-            raise EngineRefused(f"fidelity.{key} = {fid[key]}: the submerged continuum (slumpMixtureFoam) "
-                                f"has only {IMMERSED_CONTINUUM_FIDELITY[key]}")
+    fid = continuum_fidelity(s["fidelity"], liquid=True)
+    if fid["pressure_coupling"] not in IMMERSED_PRESSURE_COUPLINGS:
+        raise EngineRefused(f"fidelity.pressure_coupling = {fid['pressure_coupling']}: the submerged "
+                            f"continuum (slumpMixtureFoam) has {', '.join(IMMERSED_PRESSURE_COUPLINGS)}")
+    if fid["pressure_solver"] != IMMERSED_CONTINUUM_FIDELITY["pressure_solver"]:
+        raise EngineRefused(f"fidelity.pressure_solver = {fid['pressure_solver']}: the submerged continuum "
+                            f"(slumpMixtureFoam) has only {IMMERSED_CONTINUUM_FIDELITY['pressure_solver']}")
     H0 = float(s["column"]["height"])
     liquid_above = float(s["domain"]["height"]) - H0
     if liquid_above <= 0:
@@ -473,6 +496,7 @@ def setup(scene: Scene, plan: Plan) -> SubmergedSetup:
                           back_wall=c["back_wall"], max_courant=float(fid["courant_number"]),
                           outer_correctors=int(fid["outer_correctors"]),
                           pressure_correctors=int(fid["pressure_correctors"]),
+                          pressure_coupling=str(fid["pressure_coupling"]),
                           closure_source=mu["source"], solver=str(solver_path()))
 
 
@@ -516,7 +540,8 @@ def run(folder: Path, scene: Scene, plan: Plan, setup: SubmergedSetup, nprocs: i
                                end_time=float(s["run"]["end_time"]),
                                write_interval=float(s["run"]["output_interval"]),
                                max_co=setup.max_courant, outer=setup.outer_correctors,
-                               correctors=setup.pressure_correctors, back_wall=setup.back_wall)
+                               correctors=setup.pressure_correctors, back_wall=setup.back_wall,
+                               pressure_coupling=setup.pressure_coupling)
     rc, text, solver_time = run_solver(case, timeout=None)
     if rc != 0:
         fatal = text[text.find("FOAM FATAL"):][:600] if "FOAM FATAL" in text else text[-600:]

@@ -63,10 +63,11 @@ def _fields(case: Path, t: float) -> dict:
     return out
 
 
-def test_hydrostatic_rest_puts_the_buoyant_weight_on_the_contacts(solver, tmp_path):
+@pytest.mark.parametrize("coupling", ["piso", "projection"])
+def test_hydrostatic_rest_puts_the_buoyant_weight_on_the_contacts(solver, tmp_path, coupling):
     mp = sub.MixtureProperties(compressibility=1e-6)
     case = sub.write_column_case(tmp_path / "rest", mp, COLUMN, BED, PHI0, CELLS,
-                                 end_time=0.2, write_interval=0.1)
+                                 end_time=0.2, write_interval=0.1, pressure_coupling=coupling)
     _run(case)
     f = _fields(case, 0.2)
     dz = COLUMN / CELLS
@@ -88,18 +89,20 @@ def _terzaghi_base(T: float, depth_fraction: float, terms: int = 200) -> float:
     return float(np.sum(2 * (-1.0) ** m * np.sin(M * depth_fraction) * np.exp(-M ** 2 * T) / M ** 2))
 
 
-@pytest.mark.parametrize("drag, phi0", [(None, PHI0), ("DiFeliceBeetstra", 0.52)])
-def test_self_weight_consolidation_follows_terzaghi(solver, tmp_path, drag, phi0):
+@pytest.mark.parametrize("drag, phi0, coupling", [(None, PHI0, "piso"), ("DiFeliceBeetstra", 0.52, "piso"),
+                                                  (None, PHI0, "projection")])
+def test_self_weight_consolidation_follows_terzaghi(solver, tmp_path, drag, phi0, coupling):
     """Terzaghi's time scale h^2 eta m_v / k uses the permeability's formula (Python); the
     solver's own k (C++) must give the same decay.  The second case is the CFD-DEM blend's
-    permeability inside its window (phi 0.52: Beetstra's weight 0.35), so both laws count."""
+    permeability inside its window (phi 0.52: Beetstra's weight 0.35), so both laws count.  The
+    third is the first on the incremental projection, with the same tolerance."""
     perm = {} if drag is None else {"permeability": dict(sub.PERMEABILITY_OF_DRAG[drag])}
     probe = sub.MixtureProperties(**perm)
     k_eta = probe.permeability_over_viscosity(phi0)
     t_c = 1.0                                  # h^2 eta m_v / k, the consolidation time
     mp = sub.MixtureProperties(compressibility=t_c * k_eta / BED ** 2, initial_excess="undrained", **perm)
     case = sub.write_column_case(tmp_path / "terzaghi", mp, COLUMN, BED, phi0, CELLS,
-                                 end_time=0.5, write_interval=0.05, max_dt=4e-3)
+                                 end_time=0.5, write_interval=0.05, max_dt=4e-3, pressure_coupling=coupling)
     _run(case)
     # the solver's own k/eta (its written kByEta) in the bed is the Python formula's at the written
     # phi: to 1e-4 (the fields carry 8 digits, and phi moves by less than that within the last
@@ -149,7 +152,9 @@ COUPLED_UNDER_LIQUID = pytest.mark.xfail(
                          [(CELLS, 0.0, "coupled", 6),
                           pytest.param(CELLS, 0.005, "coupled", 6, marks=COUPLED_UNDER_LIQUID),
                           (CELLS, 0.005, "uncoupled", 6),
-                          (2 * CELLS, 0.0, "uncoupled", 12), (2 * CELLS, 0.005, "uncoupled", 12)])
+                          (2 * CELLS, 0.0, "uncoupled", 12), (2 * CELLS, 0.005, "uncoupled", 12),
+                          (CELLS, 0.0, "coupled", "projection"),
+                          (2 * CELLS, 0.005, "uncoupled", "projection")])
 def test_steady_immersed_incline_has_the_viscous_mu_j_profile(solver, tmp_path, cells, liquid_above,
                                                               consolidation, correctors):
     """With or without a clear liquid layer above the grains (its shear on the layer is small:
@@ -158,13 +163,16 @@ def test_steady_immersed_incline_has_the_viscous_mu_j_profile(solver, tmp_path, 
     it): 3 x 12 (docs/submerged-continuum.md, "Stability on fine meshes").  The uncoupled
     consolidation is exact for this uniform layer.  The liquid above is spun up by the layer
     over 4 h_l^2/(pi^2 nu) = 0.85 s, and until then it holds the layer back (-4 % at 0.5 s, on
-    40 and 80 cells alike): with it the check is at 1.5 s."""
+    40 and 80 cells alike): with it the check is at 1.5 s.  ``correctors: projection`` is the
+    incremental projection (1 x 1), on the 80-cell case that PISO needs 3 x 12 for, with the
+    same tolerances."""
     theta, depth, phi0 = 25.0, 0.005, 0.58
     mp = sub.MixtureProperties(mu1=0.32, mu2=0.7, J0=0.005, K=0.0, consolidation=consolidation)
     end = 0.5 if liquid_above == 0 else 1.5
     case = sub.write_incline_case(tmp_path / "incline", mp, theta, depth, phi0, cells,
                                   end_time=end, write_interval=0.25, liquid_above=liquid_above,
-                                  correctors=correctors)
+                                  **({"outer": 1, "correctors": 1, "pressure_coupling": "projection"}
+                                     if correctors == "projection" else {"correctors": correctors}))
     _run(case)
     f = _fields(case, end)
     th = math.radians(theta)

@@ -57,10 +57,10 @@ def test_a_liquid_continuum_scene_without_its_phi0_is_refused_before_anything_is
     assert not (tmp_path / "run").exists()
 
 
-@pytest.mark.parametrize("key, value", [("pressure_coupling", "projection"), ("pressure_solver", "gamg")])
+@pytest.mark.parametrize("key, value", [("pressure_coupling", "simplec"), ("pressure_solver", "gamg")])
 def test_the_submerged_continuum_refuses_the_dry_solver_controls_it_lacks(key, value):
-    """slumpMixtureFoam has PISO and PCG only: a liquid scene asking for more is refused with a
-    line naming the key, not run with the option dropped."""
+    """slumpMixtureFoam has PISO, the projection and PCG only: a liquid scene asking for more is
+    refused with a line naming the key, not run with the option dropped."""
     raw = parse_yaml((REPO / "continuum_reference" / "scenes" / "rondon_dense.yaml").read_text())
     sc = scene_from_dict(raw)
     sc.data["fidelity"] = {**sc.data["fidelity"], key: value}    # past the scene check, which refuses it too
@@ -70,6 +70,29 @@ def test_the_submerged_continuum_refuses_the_dry_solver_controls_it_lacks(key, v
         pytest.skip("slumpMixtureFoam is not built")
     with pytest.raises(EngineRefused, match=rf"fidelity\.{key} = {value}"):
         eng.setup(sc, plan)
+
+
+def test_a_liquid_scene_on_the_projection_writes_it(tmp_path):
+    """pressure_coupling: projection on a liquid scene reaches slumpMixtureFoam as PIMPLE
+    { projection yes; } with 1 outer x 1 corrector, at the submerged solver's pinned Courant
+    number; without the key the scene keeps PISO 3 x 12."""
+    raw = parse_yaml((REPO / "continuum_reference" / "scenes" / "rondon_dense.yaml").read_text())
+    for given, want in (({}, ("piso", 3, 12)), ({"pressure_coupling": "projection"}, ("projection", 1, 1))):
+        raw["fidelity"] = {**{k: v for k, v in raw["fidelity"].items() if k != "pressure_coupling"}, **given}
+        sc = scene_from_dict(raw)
+        plan = plan_physics(sc)
+        eng = engine_for(sc, plan)
+        if not eng.solver_path().is_file():
+            pytest.skip("slumpMixtureFoam is not built")
+        st = eng.setup(sc, plan)
+        assert (st.pressure_coupling, st.outer_correctors, st.pressure_correctors) == want
+        assert st.max_courant == 0.5
+        case = eng.write_collapse_case(tmp_path / want[0], st.mixture, 0.06, 0.042, st.phi0, 0.3, 0.02, 10,
+                                       end_time=0.01, write_interval=0.01, outer=st.outer_correctors,
+                                       correctors=st.pressure_correctors, pressure_coupling=st.pressure_coupling)
+        sol = " ".join((case / "system" / "fvSolution").read_text().split())
+        assert ("projection yes;" in sol) == (want[0] == "projection")
+        assert f"nOuterCorrectors {want[1]};" in sol and f"nCorrectors {want[2]};" in sol
 
 
 def test_the_immersed_closure_keys_override_the_file():
@@ -214,13 +237,14 @@ def test_naming_piso_takes_its_tested_controls():
     assert (f["pressure_coupling"], f["outer_correctors"], f["pressure_correctors"]) == ("projection", 1, 1)
 
 
-def test_a_liquid_scene_asking_for_the_projection_is_refused_on_that_key():
+def test_a_liquid_scene_asking_for_simplec_or_gamg_is_refused_on_that_key():
     from slumplab.scene import SceneError, scene_from_dict
-    raw = parse_yaml((REPO / "continuum_reference" / "scenes" / "rondon_dense.yaml").read_text())
-    raw["fidelity"] = {**raw["fidelity"], "pressure_coupling": "projection"}
-    with pytest.raises(SceneError) as e:
-        scene_from_dict(raw)
-    assert e.value.key == "fidelity.pressure_coupling" and "liquid" in str(e.value)
+    for key, value in (("pressure_coupling", "simplec"), ("pressure_solver", "gamg")):
+        raw = parse_yaml((REPO / "continuum_reference" / "scenes" / "rondon_dense.yaml").read_text())
+        raw["fidelity"] = {**raw["fidelity"], key: value}
+        with pytest.raises(SceneError) as e:
+            scene_from_dict(raw)
+        assert e.value.key == f"fidelity.{key}" and "liquid" in str(e.value)
 
 
 def test_a_zero_void_density_is_refused_in_vacuum(raw_scene):
