@@ -64,7 +64,8 @@ CONSOLIDATION = {"A": (20, 30), "Au": (20, 30, 40)}
 VARIANTS = {"Au": ({"consolidation": "uncoupled"}, {}),
             "A12": ({}, {"pressure_correctors": 12}),
             "Au12": ({"consolidation": "uncoupled"}, {"pressure_correctors": 12}),
-            "A20": ({}, {"pressure_correctors": 20})}
+            "A20": ({}, {"pressure_correctors": 20}),
+            "Ap": ({}, {"pressure_coupling": "projection"})}
 #: the correctors stage (docs/submerged-continuum.md, "The pressure correctors"): 3 x 12 on the
 #: three meshes first registered
 CORRECTORS = {"A12": (20, 30, 40), "Au12": (20, 30, 40)}
@@ -72,7 +73,9 @@ CORRECTORS = {"A12": (20, 30, 40), "Au12": (20, 30, 40)}
 #: default (coupled, 3 x 12) dense pile on two meshes past 40 across, with 40 rerun as the same-run
 #: baseline; the loose pile reaches the tank's end on every mesh, so it is not refined.  A20 (3 x 20, the key's largest)
 #: was added after the 3 x 12 runs: 50 across was flagged and 60 diverged (the doc says so)
-CONVERGENCE = {"A12": (40, 50, 60), "A20": (40, 50, 60)}
+#: Ap (the incremental projection, 1 x 1) on 40-80 across was added after both, before its runs
+#: ("The projection on the mixture")
+CONVERGENCE = {"A12": (40, 50, 60), "A20": (40, 50, 60), "Ap": (40, 50, 60, 80)}
 #: flags of that stage, fixed before its runs: a run whose basal p_e extreme exceeds this multiple
 #: of the 40-across run's, or whose suspended share exceeds SUSPENDED_FLAG, is not converged in its
 #: pressure correctors (the 3 x 6 failure at 40 across reached 15 x and 0.14)
@@ -109,8 +112,10 @@ def _scene(state: str, closure: str, n: int) -> dict:
         raw["continuum"] = {"immersed": dict(keys)}
     raw["fidelity"].update(fid)
     # the runs of this study before 2026-12-21 were made at 3 x 6, the engine's default then
-    # (now 3 x 12); they keep it, so that the tables they fill regenerate as quoted
-    raw["fidelity"].setdefault("pressure_correctors", 6)
+    # (now 3 x 12); they keep it, so that the tables they fill regenerate as quoted (the
+    # projection has its own 1 x 1)
+    if raw["fidelity"].get("pressure_coupling") != "projection":
+        raw["fidelity"].setdefault("pressure_correctors", 6)
     raw["name"] = f"{raw['name']}-{closure}-n{n}"
     return raw
 
@@ -348,7 +353,7 @@ def stage_correctors(a) -> None:
 
 
 def stage_convergence(a) -> None:
-    """The default dense pile (coupled, 3 x 12) on 40, 50 and 60 across -> one row per run in
+    """The default dense pile (coupled, 3 x 12; 3 x 20; the projection, Ap) on 40-80 across -> one row per run in
     docs/data/submerged_continuum_convergence.csv, with the 20 and 30 across rows of the
     correctors stage where their folders exist, and the criteria fixed before the runs."""
     todo = sorted(((s, c, n) for c, ns in CONVERGENCE.items() for n in ns for s in ("dense",)),
@@ -358,7 +363,7 @@ def stage_convergence(a) -> None:
     data = _rondon("dense")
     rows = []
     for c in CONVERGENCE:
-        for n in (20, 30, 40, 50, 60):
+        for n in (20, 30, 40, 50, 60, 80):
             f = _folder("dense", c, n)
             if not ((f / "DONE").is_file() or (f / "FAILED").is_file()):
                 continue
@@ -399,20 +404,24 @@ def _convergence_criteria(by_n: dict) -> None:
             bad = ratio > CORRECTOR_FLAG or r.suspended_fraction_max > SUSPENDED_FLAG
             print(f"  {n} across: basal p_e extreme {ratio:.2f} x the 40-across run's, suspended "
                   f"{r.suspended_fraction_max:.3f}: {'NOT converged in its correctors' if bad else 'correctors ok'}")
-    if 50 in by_n and 60 in by_n:
-        r50, r60 = by_n[50], by_n[60]
-        checks = [("runout", r50.runout, r60.runout, 0.03)]
-        checks += [(f"front at {t} s", getattr(r50, f"front_disp_{t}s_cm"), getattr(r60, f"front_disp_{t}s_cm"), 0.05)
+    # criterion 1 on the two finest meshes (50 -> 60; 60 -> 80 where 80 ran, 50 -> 60 then reported)
+    pairs = [(m, n) for m, n in ((50, 60), (60, 80)) if m in by_n and n in by_n]
+    for m, n in pairs:
+        rm, rn = by_n[m], by_n[n]
+        checks = [("runout", rm.runout, rn.runout, 0.03)]
+        checks += [(f"front at {t} s", getattr(rm, f"front_disp_{t}s_cm"), getattr(rn, f"front_disp_{t}s_cm"), 0.05)
                    for t in (3, 6)]
         conv = True
-        for k, v50, v60, tol in checks:
-            ch = v60 / v50 - 1
+        for k, vm, vn, tol in checks:
+            ch = vn / vm - 1
             conv &= abs(ch) <= tol
-            # first order in the cell size, fitted on 50 and 60 across: f = f_inf + c / n
-            inf = (60 * v60 - 50 * v50) / 10
-            print(f"  {k}: 50 -> 60 across {v50:.4g} -> {v60:.4g} ({ch:+.1%}, bound {tol:.0%}); "
+            # first order in the cell size, fitted on the two meshes: f = f_inf + c / n
+            inf = (n * vn - m * vm) / (n - m)
+            print(f"  {k}: {m} -> {n} across {vm:.4g} -> {vn:.4g} ({ch:+.1%}, bound {tol:.0%}); "
                   f"first-order limit {inf:.4g}")
-        print(f"  mesh convergence (criterion 1): {'met' if conv else 'NOT met'}")
+        judged = (m, n) == pairs[-1]
+        print(f"  mesh convergence {m} -> {n} (criterion 1{'' if judged else ', reported'}): "
+              f"{'met' if conv else 'NOT met'}")
 
 
 def stage_runs(a) -> None:
