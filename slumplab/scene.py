@@ -369,9 +369,9 @@ IMMERSED_CONTINUUM_FIDELITY: dict[str, Any] = {"courant_number": 0.5, "outer_cor
                                                "pressure_correctors": 12, "pressure_coupling": "piso",
                                                "pressure_solver": "pcg"}
 #: the submerged continuum's controls when a liquid scene names ``pressure_coupling: projection``
-#: (the incremental projection, one per outer corrector; its Courant number stays the pinned 0.5,
-#: so that against PISO 3 x 12 only the coupling changes; docs/submerged-continuum.md, "The
-#: projection on the mixture")
+#: (the incremental projection, one per outer corrector, from the hydrostatic p_rgh; its Courant
+#: number stays the pinned 0.5, so that against PISO 3 x 12 the numerics differ only in the
+#: coupling and its start; docs/submerged-continuum.md, "The projection on the mixture")
 IMMERSED_PROJECTION_FIDELITY: dict[str, Any] = {"outer_correctors": 1, "pressure_correctors": 1,
                                                 "pressure_coupling": "projection"}
 #: ``fidelity.pressure_coupling``: the continuum's pressure-corrector forms

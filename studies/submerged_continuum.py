@@ -76,6 +76,9 @@ CORRECTORS = {"A12": (20, 30, 40), "Au12": (20, 30, 40)}
 #: Ap (the incremental projection, 1 x 1) on 40-80 across was added after both, before its runs
 #: ("The projection on the mixture")
 CONVERGENCE = {"A12": (40, 50, 60), "A20": (40, 50, 60), "Ap": (40, 50, 60, 80)}
+#: the mesh pair each variant's criterion 1 is judged on (fixed before the runs; the other pairs
+#: are reported)
+JUDGED_PAIR = {"A12": (50, 60), "A20": (50, 60), "Ap": (60, 80)}
 #: flags of that stage, fixed before its runs: a run whose basal p_e extreme exceeds this multiple
 #: of the 40-across run's, or whose suspended share exceeds SUSPENDED_FLAG, is not converged in its
 #: pressure correctors (the 3 x 6 failure at 40 across reached 15 x and 0.14)
@@ -389,11 +392,22 @@ def stage_convergence(a) -> None:
     for c in CONVERGENCE:
         ok = df[(df.variant == c) & (df["failed"] == "")] if "failed" in df else df.iloc[:0]
         print(f"  {c}:")
-        _convergence_criteria({int(r.cells_across_length): r for r in ok.itertuples()})
+        _convergence_criteria({int(r.cells_across_length): r for r in ok.itertuples()}, JUDGED_PAIR[c],
+                              coupling="projection" if c == "Ap" else "correctors")
+    # Q2 and Q4 of "The projection on the mixture": Ap against A20 on the meshes both ran
+    ok = df[df["failed"] == ""] if "failed" in df else df.iloc[:0]
+    for n in (40, 50, 60):
+        a, b = ok[(ok.variant == "Ap") & (ok.cells_across_length == n)], ok[(ok.variant == "A20") & (ok.cells_across_length == n)]
+        if len(a) and len(b):
+            a, b = a.iloc[0], b.iloc[0]
+            print(f"  Ap against A20 at {n} across: runout {a.runout / b.runout - 1:+.1%}, fronts at 3 / 6 s "
+                  f"{a.front_disp_3s_cm / b.front_disp_3s_cm - 1:+.1%} / {a.front_disp_6s_cm / b.front_disp_6s_cm - 1:+.1%}, "
+                  f"solver time {a.solver_time_s / b.solver_time_s:.2f} x")
 
 
-def _convergence_criteria(by_n: dict) -> None:
-    """Criteria 1 and 2 of "Mesh convergence of the dense pile" on one variant's runs."""
+def _convergence_criteria(by_n: dict, judged: tuple[int, int] = (50, 60), coupling: str = "correctors") -> None:
+    """Criteria 1 and 2 of "Mesh convergence of the dense pile" on one variant's runs; criterion 1
+    is judged on the ``judged`` mesh pair, the other pairs are reported."""
     if 40 in by_n:
         ref = by_n[40]
         for n, r in sorted(by_n.items()):
@@ -403,10 +417,12 @@ def _convergence_criteria(by_n: dict) -> None:
                 max(abs(ref.basal_pe_min_Pa), abs(ref.basal_pe_max_Pa))
             bad = ratio > CORRECTOR_FLAG or r.suspended_fraction_max > SUSPENDED_FLAG
             print(f"  {n} across: basal p_e extreme {ratio:.2f} x the 40-across run's, suspended "
-                  f"{r.suspended_fraction_max:.3f}: {'NOT converged in its correctors' if bad else 'correctors ok'}")
-    # criterion 1 on the two finest meshes (50 -> 60; 60 -> 80 where 80 ran, 50 -> 60 then reported)
-    pairs = [(m, n) for m, n in ((50, 60), (60, 80)) if m in by_n and n in by_n]
-    for m, n in pairs:
+                  f"{r.suspended_fraction_max:.3f}: {'flagged' if bad else 'not flagged'} ({coupling})")
+    for m, n in ((50, 60), (60, 80)):
+        if not (m in by_n and n in by_n):
+            if (m, n) == judged:
+                print(f"  mesh convergence {m} -> {n} (criterion 1): not judged, a run is missing or failed")
+            continue
         rm, rn = by_n[m], by_n[n]
         checks = [("runout", rm.runout, rn.runout, 0.03)]
         checks += [(f"front at {t} s", getattr(rm, f"front_disp_{t}s_cm"), getattr(rn, f"front_disp_{t}s_cm"), 0.05)
@@ -419,8 +435,7 @@ def _convergence_criteria(by_n: dict) -> None:
             inf = (n * vn - m * vm) / (n - m)
             print(f"  {k}: {m} -> {n} across {vm:.4g} -> {vn:.4g} ({ch:+.1%}, bound {tol:.0%}); "
                   f"first-order limit {inf:.4g}")
-        judged = (m, n) == pairs[-1]
-        print(f"  mesh convergence {m} -> {n} (criterion 1{'' if judged else ', reported'}): "
+        print(f"  mesh convergence {m} -> {n} (criterion 1{'' if (m, n) == judged else ', reported'}): "
               f"{'met' if conv else 'NOT met'}")
 
 

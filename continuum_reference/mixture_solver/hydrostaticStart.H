@@ -7,20 +7,27 @@
 // splitting error (the predictor met it through the viscosity, the
 // projection through deltaT/rho) leaves a cell velocity that no later step
 // removes but viscous decay.  PISO's correctors converge within the first
-// step and do not need it.  The contact pressure below is then the buoyant
-// weight from the first step.
-if (pimple.dict().lookupOrDefault<Switch>("hydrostaticStart", false))
+// step and do not need it.  In a layer uniform sideways this is the
+// hydrostatic p_rgh, and the contact pressure below is the buoyant weight from
+// the first step; in a collapse it is the potential-flow pressure of the
+// column at rest.
+//
+// Only from a mixture at rest (a restart with U != 0 keeps its own p_rgh).  The
+// meshes are orthogonal blocks: one solve, no non-orthogonal correctors.
+if
+(
+    pimple.dict().lookupOrDefault<Switch>("hydrostaticStart", false)
+ && gMax(mag(U)().primitiveField()) > 0
+)
+{
+    Info<< "slumpMixtureFoam hydrostaticStart: skipped, U is not at rest at t = "
+        << runTime.timeName() << endl;
+}
+else if (pimple.dict().lookupOrDefault<Switch>("hydrostaticStart", false))
 {
     const surfaceScalarField rAUf("rAUf", fvc::interpolate(1.0/rho));
-    const surfaceScalarField phig
-    (
-        "phig",
-        rAUf
-       *(
-          - ghf*fvc::snGrad(rho)*mesh.magSf()
-          + fvc::interpolate(rhoBody)*(bodyAcceleration & mesh.Sf())
-        )
-    );
+    #include "gravityForceFlux.H"
+    const surfaceScalarField phig("phig", rAUf*gravityForcef);
     constrainPressure(p_rgh, U, phig, rAUf);
 
     fvScalarMatrix p_rghEqn

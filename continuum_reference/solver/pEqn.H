@@ -31,13 +31,8 @@
     }
 
     // Gravity through the density gradient, plus the explicit body force
-    const surfaceScalarField phig
-    (
-        (
-          - ghf*fvc::snGrad(rho)*mesh.magSf()
-          + fvc::interpolate(rhoBody)*(bodyAcceleration & mesh.Sf())
-        )*rAUf
-    );
+    #include "gravityForceFlux.H"
+    const surfaceScalarField phig(gravityForcef*rAUf);
 
     phiHbyA += phig;
 

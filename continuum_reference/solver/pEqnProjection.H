@@ -1,4 +1,4 @@
-// slumpMuIFoam: incremental pressure-correction projection (PIMPLE
+// slumpMuIFoam, slumpMixtureFoam: incremental pressure-correction projection (PIMPLE
 // { projection yes; nCorrectors 1; }), after the momentum predictor.
 //
 // Why: in the granular phase the momentum matrix is dominated by the mu(I)
@@ -21,11 +21,8 @@
 
     // Gravity and the body force at the faces; with the predictor's pressure
     // p_rgh* they are the force the predictor was solved with
-    const surfaceScalarField phig
-    (
-        - ghf*fvc::snGrad(rho)*mesh.magSf()
-      + fvc::interpolate(rhoBody)*(bodyAcceleration & mesh.Sf())
-    );
+    #include "gravityForceFlux.H"
+    const surfaceScalarField& phig = gravityForcef;
 
     // U* less (deltaT/rho) times the predictor's force (reconstructed from the
     // faces, as the predictor had it); the new force is added back at the faces.

@@ -1,4 +1,4 @@
-// slumpMuIFoam: p from p_rgh after a pressure solve (pEqn.H, pEqnProjection.H),
+// slumpMuIFoam, slumpMixtureFoam: p from p_rgh after a pressure solve (pEqn.H, pEqnProjection.H),
 // pinned to pRefValue where the pressure has no fixed-value boundary
 p == p_rgh + rho*gh;
 

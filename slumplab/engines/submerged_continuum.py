@@ -190,8 +190,8 @@ def _system(case: Path, end_time: float, write_interval: float, max_dt: float, m
     ``correctors`` of ../solver/pEqn.H) or ``projection`` (the incremental projection of
     ../solver/pEqnProjection.H, one per outer corrector: ``correctors`` must be 1, started from
     the hydrostatic p_rgh of ../mixture_solver/hydrostaticStart.H)."""
-    if pressure_coupling not in ("piso", "projection"):
-        raise ValueError(f"pressure_coupling {pressure_coupling!r}: valid are piso, projection")
+    if pressure_coupling not in IMMERSED_PRESSURE_COUPLINGS:
+        raise ValueError(f"pressure_coupling {pressure_coupling!r}: valid are {', '.join(IMMERSED_PRESSURE_COUPLINGS)}")
     if pressure_coupling == "projection" and int(correctors) != 1:
         raise ValueError(f"correctors {correctors}: the projection takes 1 (one per outer corrector)")
     of.write_foam_file(case / "system" / "controlDict", "dictionary", "controlDict", {
@@ -226,6 +226,14 @@ def _system(case: Path, end_time: float, write_interval: float, max_dt: float, m
                       else {}),
                    "pRefCell": 0, "pRefValue": 0},
         "relaxationFactors": {"equations": {of.Raw('".*"'): 1}}})
+
+
+def _loop(pressure_coupling: str, outer: int | None, correctors: int | None) -> tuple[int, int]:
+    """The PIMPLE loop of a case writer: the given counts, else the coupling's (PISO 3 x 6, the
+    writers' long-standing default; the projection 1 x 1)."""
+    if pressure_coupling == "projection":
+        return (1 if outer is None else outer), (1 if correctors is None else correctors)
+    return (3 if outer is None else outer), (6 if correctors is None else correctors)
 
 
 def _periodic_column(case: Path, height: float, n_cells: int) -> dict:
@@ -278,16 +286,16 @@ def write_column_case(case: str | Path, mp: MixtureProperties, height: float, be
             "top": {"type": "inletOutlet", "inletValue": zero, "value": zero}})
     _gravity(case, (0.0, 0.0, -G), height)
     _properties(case, mp)
+    outer, correctors = _loop(pressure_coupling, None, None)
     _system(case, end_time, write_interval, max_dt=max_dt or write_interval / 4, max_co=max_co,
-            outer=1 if pressure_coupling == "projection" else 3,
-            correctors=1 if pressure_coupling == "projection" else 6, pressure_coupling=pressure_coupling)
+            outer=outer, correctors=correctors, pressure_coupling=pressure_coupling)
     return case
 
 
 def write_incline_case(case: str | Path, mp: MixtureProperties, angle_deg: float, depth: float,
                        phi0: float, n_cells: int, end_time: float, write_interval: float,
                        max_dt: float | None = None, max_co: float = 0.5,
-                       liquid_above: float = 0.0, outer: int = 3, correctors: int = 6,
+                       liquid_above: float = 0.0, outer: int | None = None, correctors: int | None = None,
                        probe_base: bool = False, pressure_coupling: str = "piso") -> Path:
     """A periodic layer of solid fraction ``phi0`` and ``depth`` on a rough incline under
     ``liquid_above`` of clear liquid (``n_cells`` across the layer, square cells): x (down-slope)
@@ -296,9 +304,9 @@ def write_incline_case(case: str | Path, mp: MixtureProperties, angle_deg: float
     dilates or compacts needs liquid above it.  Gravity is split as in the dry incline: g cos(theta) through p_rgh, and
     g sin(theta) as the solver's bodyAcceleration, which acts on the excess density rho - rho_f
     only (the liquid's share is the mean pressure gradient of a closed tilted tank).  ``outer``
-    x ``correctors``: the PIMPLE loop (fine meshes need more pressure correctors,
+    x ``correctors``: the PIMPLE loop (default 3 x 6; fine meshes need more pressure correctors,
     docs/submerged-continuum.md, "Stability on fine meshes"); ``pressure_coupling: projection``
-    takes the incremental projection instead (``correctors`` 1).  ``probe_base``: sample
+    takes the incremental projection instead (default and only ``correctors``: 1).  ``probe_base``: sample
     p_excess in the bottom cell at every time step (``postProcessing/probes/0/p_excess``)."""
     case = Path(case)
     if case.exists():
@@ -331,7 +339,8 @@ def write_incline_case(case: str | Path, mp: MixtureProperties, angle_deg: float
             "writeInterval": 1, "fields": of.Raw("(p_excess)"),
             "probeLocations": of.Raw(f"(({_sig(0.5 * dz, 12)} {_sig(0.5 * dz, 12)} {_sig(0.5 * dz, 12)}))")}}
     _system(case, end_time, write_interval, max_dt=max_dt or write_interval / 4, max_co=max_co,
-            outer=outer, correctors=correctors, functions=functions, pressure_coupling=pressure_coupling)
+            **dict(zip(("outer", "correctors"), _loop(pressure_coupling, outer, correctors))),
+            functions=functions, pressure_coupling=pressure_coupling)
     return case
 
 
@@ -342,7 +351,7 @@ BASAL_PROBES_X = (0.01, 0.02, 0.03, 0.045)
 def write_collapse_case(case: str | Path, mp: MixtureProperties, L0: float, H0: float, phi0: float,
                         Lx: float, liquid_above: float, cells_across: int, end_time: float,
                         write_interval: float, probes_x=BASAL_PROBES_X, max_co: float = 0.5,
-                        outer: int = 3, correctors: int = 6, back_wall: str = "slip",
+                        outer: int | None = None, correctors: int | None = None, back_wall: str = "slip",
                         pressure_coupling: str = "piso") -> Path:
     """A 2-D collapse in a tank of liquid: a block [0, L0] x [0, H0] of solid fraction ``phi0``
     at rest (its buoyant weight on the contacts, p_e = 0), the gate removed at t = 0.
@@ -354,7 +363,7 @@ def write_collapse_case(case: str | Path, mp: MixtureProperties, L0: float, H0: 
     basal excess pore pressure is sampled at ``probes_x`` (half a cell above the base) by
     OpenFOAM's ``probes`` function object, every time step.  ``back_wall: noslip`` makes the
     back wall no-slip.  ``outer`` x ``correctors``: the PIMPLE loop of ``pressure_coupling``
-    (``piso``, or ``projection`` with ``correctors`` 1).
+    (``piso``, default 3 x 6, or ``projection``, 1 x 1).
     """
     case = Path(case)
     if case.exists():
@@ -398,7 +407,8 @@ def write_collapse_case(case: str | Path, mp: MixtureProperties, L0: float, H0: 
     probes = of.Raw("(" + " ".join(f"({_sig(x, 12)} {_sig(0.5 * dx, 12)} {_sig(0.5 * dx, 12)})"
                                    for x in probes_x) + ")")
     _system(case, end_time, write_interval, max_dt=write_interval / 4, max_co=max_co,
-            outer=outer, correctors=correctors, pressure_coupling=pressure_coupling, functions={"probes": {
+            **dict(zip(("outer", "correctors"), _loop(pressure_coupling, outer, correctors))),
+            pressure_coupling=pressure_coupling, functions={"probes": {
                 "type": "probes", "libs": of.Raw('("libsampling.so")'), "writeControl": "timeStep",
                 "writeInterval": 1, "fields": of.Raw("(p_excess p_contact)"),
                 "probeLocations": probes}})
@@ -472,6 +482,9 @@ def setup(scene: Scene, plan: Plan) -> SubmergedSetup:
     if fid["pressure_coupling"] not in IMMERSED_PRESSURE_COUPLINGS:
         raise EngineRefused(f"fidelity.pressure_coupling = {fid['pressure_coupling']}: the submerged "
                             f"continuum (slumpMixtureFoam) has {', '.join(IMMERSED_PRESSURE_COUPLINGS)}")
+    if fid["pressure_coupling"] == "projection" and int(fid["pressure_correctors"]) != 1:
+        raise EngineRefused(f"fidelity.pressure_correctors = {fid['pressure_correctors']}: the projection "
+                            "takes 1 (one projection per outer corrector)")
     if fid["pressure_solver"] != IMMERSED_CONTINUUM_FIDELITY["pressure_solver"]:
         raise EngineRefused(f"fidelity.pressure_solver = {fid['pressure_solver']}: the submerged continuum "
                             f"(slumpMixtureFoam) has only {IMMERSED_CONTINUUM_FIDELITY['pressure_solver']}")

@@ -81,6 +81,25 @@ def test_hydrostatic_rest_puts_the_buoyant_weight_on_the_contacts(solver, tmp_pa
     assert np.all(f["p_contact"][f["z"] > BED + dz] == 0)
 
 
+def test_the_projection_starts_from_the_buoyant_weight(solver, tmp_path):
+    """hydrostaticStart.H (written with the projection): after the first step of 10^-4 s the
+    contacts already carry the buoyant weight, within the rest test's 2 % below the top two cells,
+    and the excess pore pressure is below 1 % of the basal contact pressure.  From p_rgh = 0 the
+    first step's splitting error left the liquid moving for seconds (docs/submerged-continuum.md,
+    "The projection on the mixture")."""
+    mp = sub.MixtureProperties(compressibility=1e-6)
+    case = sub.write_column_case(tmp_path / "start", mp, COLUMN, BED, PHI0, CELLS, end_time=1e-4,
+                                 write_interval=1e-4, pressure_coupling="projection")
+    _run(case)
+    f = _fields(case, 1e-4)
+    dz = COLUMN / CELLS
+    inside = f["z"] < BED - 2 * dz
+    expected = PHI0 * (mp.rho_s - mp.rho_f) * G * (BED - f["z"])
+    rel = np.abs(f["p_contact"][inside] / expected[inside] - 1)
+    assert rel.max() < 0.02, f"p_s off the buoyant weight by {rel.max():.3%} after one step"
+    assert np.abs(f["p_excess"]).max() < 0.01 * expected[0]
+
+
 def _terzaghi_base(T: float, depth_fraction: float, terms: int = 200) -> float:
     """Excess pore pressure over γ' h at the depth fraction Z (from the drained top) of a layer
     loaded by its own weight, impermeable base: 2 Σ (−1)^m sin(M Z) exp(−M² T)/M²."""
@@ -154,6 +173,7 @@ COUPLED_UNDER_LIQUID = pytest.mark.xfail(
                           (CELLS, 0.005, "uncoupled", 6),
                           (2 * CELLS, 0.0, "uncoupled", 12), (2 * CELLS, 0.005, "uncoupled", 12),
                           (CELLS, 0.0, "coupled", "projection"),
+                          (CELLS, 0.005, "coupled", "projection"),
                           (2 * CELLS, 0.005, "uncoupled", "projection")])
 def test_steady_immersed_incline_has_the_viscous_mu_j_profile(solver, tmp_path, cells, liquid_above,
                                                               consolidation, correctors):

@@ -72,10 +72,12 @@ def test_the_submerged_continuum_refuses_the_dry_solver_controls_it_lacks(key, v
         eng.setup(sc, plan)
 
 
-def test_a_liquid_scene_on_the_projection_writes_it(tmp_path):
+def test_a_liquid_scene_on_the_projection_writes_it(tmp_path, monkeypatch):
     """pressure_coupling: projection on a liquid scene reaches slumpMixtureFoam as PIMPLE
-    { projection yes; } with 1 outer x 1 corrector, at the submerged solver's pinned Courant
-    number; without the key the scene keeps PISO 3 x 12."""
+    { projection yes; hydrostaticStart yes; } with 1 outer x 1 corrector, at the submerged
+    solver's pinned Courant number; without the key the scene keeps PISO 3 x 12.  The case is the
+    one the engine's run() writes (the solver itself is stubbed out)."""
+    from slumplab.backends.openfoam import FoamError
     raw = parse_yaml((REPO / "continuum_reference" / "scenes" / "rondon_dense.yaml").read_text())
     for given, want in (({}, ("piso", 3, 12)), ({"pressure_coupling": "projection"}, ("projection", 1, 1))):
         raw["fidelity"] = {**{k: v for k, v in raw["fidelity"].items() if k != "pressure_coupling"}, **given}
@@ -87,11 +89,13 @@ def test_a_liquid_scene_on_the_projection_writes_it(tmp_path):
         st = eng.setup(sc, plan)
         assert (st.pressure_coupling, st.outer_correctors, st.pressure_correctors) == want
         assert st.max_courant == 0.5
-        case = eng.write_collapse_case(tmp_path / want[0], st.mixture, 0.06, 0.042, st.phi0, 0.3, 0.02, 10,
-                                       end_time=0.01, write_interval=0.01, outer=st.outer_correctors,
-                                       correctors=st.pressure_correctors, pressure_coupling=st.pressure_coupling)
+        monkeypatch.setattr(eng, "run_solver", lambda case, timeout=None: (1, "stub: not run", 0.0))
+        with pytest.raises(FoamError, match="stub"):
+            eng.run(tmp_path / want[0], sc, plan, st, 1, log=lambda m: None)
+        case = tmp_path / want[0] / "case"
         sol = " ".join((case / "system" / "fvSolution").read_text().split())
         assert ("projection yes;" in sol) == (want[0] == "projection")
+        assert ("hydrostaticStart yes;" in sol) == (want[0] == "projection")
         assert f"nOuterCorrectors {want[1]};" in sol and f"nCorrectors {want[2]};" in sol
 
 
@@ -245,6 +249,12 @@ def test_a_liquid_scene_asking_for_simplec_or_gamg_is_refused_on_that_key():
         with pytest.raises(SceneError) as e:
             scene_from_dict(raw)
         assert e.value.key == f"fidelity.{key}" and "liquid" in str(e.value)
+    # the projection with PISO's corrector count: refused on that key, in one line
+    raw = parse_yaml((REPO / "continuum_reference" / "scenes" / "rondon_dense.yaml").read_text())
+    raw["fidelity"] = {**raw["fidelity"], "pressure_coupling": "projection", "pressure_correctors": 12}
+    with pytest.raises(SceneError) as e:
+        scene_from_dict(raw)
+    assert e.value.key == "fidelity.pressure_correctors" and "\n" not in str(e.value)
 
 
 def test_a_zero_void_density_is_refused_in_vacuum(raw_scene):
