@@ -1,9 +1,9 @@
 """Rondon et al. 2011's loose and dense collapses at full scale on the submerged continuum
 (``make submerged-continuum``; docs/submerged-continuum.md, issue 13).
 
-    python -m studies.submerged_continuum [runs] [tables] [sensitivity] [cfddem_scale] [figures] [consolidation] [correctors] [convergence] [--jobs N] [--meshes 20 25 30]
+    python -m studies.submerged_continuum [runs] [tables] [sensitivity] [cfddem_scale] [figures] [consolidation] [correctors] [convergence] [time_step] [--jobs N] [--meshes 20 25 30]
 
-(default: all but consolidation and correctors, in that order; those two have their own target,
+(default: all but consolidation, correctors, convergence and time_step, in that order; the first two have their own target,
 ``make submerged-consolidation``, about 1.5 h on 2 cores)
 
 * ``runs``: the scenes continuum_reference/scenes/rondon_{loose,dense}.yaml for each closure of
@@ -65,7 +65,13 @@ VARIANTS = {"Au": ({"consolidation": "uncoupled"}, {}),
             "A12": ({}, {"pressure_correctors": 12}),
             "Au12": ({"consolidation": "uncoupled"}, {"pressure_correctors": 12}),
             "A20": ({}, {"pressure_correctors": 20}),
-            "Ap": ({}, {"pressure_coupling": "projection"})}
+            "Ap": ({}, {"pressure_coupling": "projection"}),
+            "Ap_co0.25": ({}, {"pressure_coupling": "projection", "courant_number": 0.25}),
+            "Ap_co0.125": ({}, {"pressure_coupling": "projection", "courant_number": 0.125}),
+            "A20_co0.25": ({}, {"pressure_correctors": 20, "courant_number": 0.25})}
+#: the time-step check of the two couplings at 40 across (added after Ap's first two runs were
+#: 50 % longer in runout than A20's, before its own runs; docs/submerged-continuum.md)
+TIME_STEP = {"Ap": (0.5, 0.25, 0.125), "A20": (0.5, 0.25)}
 #: the correctors stage (docs/submerged-continuum.md, "The pressure correctors"): 3 x 12 on the
 #: three meshes first registered
 CORRECTORS = {"A12": (20, 30, 40), "Au12": (20, 30, 40)}
@@ -405,6 +411,34 @@ def stage_convergence(a) -> None:
                   f"solver time {a.solver_time_s / b.solver_time_s:.2f} x")
 
 
+def stage_time_step(a) -> None:
+    """The dense pile at 40 across on each coupling at smaller Courant numbers ->
+    docs/data/submerged_continuum_time_step.csv (runout, fronts, basal p_e, solver time)."""
+    name = lambda c, co: c if co == 0.5 else f"{c}_co{co:g}"
+    todo = [("dense", name(c, co), 40) for c, cos in TIME_STEP.items() for co in cos]
+    with ThreadPoolExecutor(max(1, a.jobs)) as ex:
+        list(ex.map(lambda t: run_one(*t), todo))
+    data = _rondon("dense")
+    rows = []
+    for c, cos in TIME_STEP.items():
+        for co in cos:
+            r = run_one("dense", name(c, co), 40)
+            row = {"coupling": "projection" if c.startswith("Ap") else "piso 3 x 20", "courant_number": co}
+            if "failed" in r:
+                rows.append({**row, "failed": r["failed"]})
+                continue
+            row.update({"runout": r["runout_normalized"], "duration_s": r["duration_s"],
+                        "basal_pe_min_Pa": min(r["basal_pressure"]["min_Pa"][:3]),
+                        "basal_pe_max_Pa": max(r["basal_pressure"]["max_Pa"][:3]),
+                        "solver_time_s": r["solver_time_s"], "failed": ""})
+            row.update(_front_displacements(_series("dense", name(c, co), 40), data))
+            rows.append(row)
+    df = pd.DataFrame(rows)
+    df.to_csv(DOCS_DATA / "submerged_continuum_time_step.csv", index=False, float_format="%.5g")
+    with pd.option_context("display.width", 250, "display.max_columns", 30):
+        print(df.to_string(index=False))
+
+
 def _convergence_criteria(by_n: dict, judged: tuple[int, int] = (50, 60), coupling: str = "correctors") -> None:
     """Criteria 1 and 2 of "Mesh convergence of the dense pile" on one variant's runs; criterion 1
     is judged on the ``judged`` mesh pair, the other pairs are reported."""
@@ -640,7 +674,7 @@ def main(argv=None) -> int:
     return run_stages(__doc__, {"runs": stage_runs, "tables": stage_tables, "sensitivity": stage_sensitivity,
                                 "cfddem_scale": stage_cfddem_scale, "figures": stage_figures,
                                 "consolidation": stage_consolidation, "correctors": stage_correctors,
-                                "convergence": stage_convergence}, argv, add_arguments=_args,
+                                "convergence": stage_convergence, "time_step": stage_time_step}, argv, add_arguments=_args,
                       default=("runs", "tables", "sensitivity", "cfddem_scale", "figures"))
 
 
