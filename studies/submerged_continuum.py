@@ -80,8 +80,9 @@ CORRECTORS = {"A12": (20, 30, 40), "Au12": (20, 30, 40)}
 #: baseline; the loose pile reaches the tank's end on every mesh, so it is not refined.  A20 (3 x 20, the key's largest)
 #: was added after the 3 x 12 runs: 50 across was flagged and 60 diverged (the doc says so)
 #: Ap (the incremental projection, 1 x 1) on 40-80 across was added after both, before its runs
-#: ("The projection on the mixture")
-CONVERGENCE = {"A12": (40, 50, 60), "A20": (40, 50, 60), "Ap": (40, 50, 60, 80)}
+#: ("The projection on the mixture"); its 80-across run was stopped after the time-step check
+#: showed the coupling unconverged in its step (the doc says so), so Ap's judged pair is missing
+CONVERGENCE = {"A12": (40, 50, 60), "A20": (40, 50, 60), "Ap": (40, 50, 60)}
 #: the mesh pair each variant's criterion 1 is judged on (fixed before the runs; the other pairs
 #: are reported)
 JUDGED_PAIR = {"A12": (50, 60), "A20": (50, 60), "Ap": (60, 80)}
