@@ -140,6 +140,8 @@ if (p_rgh.needReference())
 mesh.setFluxRequired(p_rgh.name());
 mesh.setFluxRequired(alpha1.name());
 
+#include "hydrostaticStart.H"
+
 // Granular pressure (see the Description of slumpMuIFoam.C)
 volScalarField pGranular
 (

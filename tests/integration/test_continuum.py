@@ -135,6 +135,38 @@ def test_projection_keeps_a_layer_under_air_calmer_than_piso(solver, tmp_path):
     assert fastest["projection"] <= 0.1 * fastest["piso"], fastest
 
 
+def test_the_hydrostatic_start_calms_a_flat_layer_under_air(solver, tmp_path):
+    """PIMPLE { hydrostaticStart yes; } (continuum_reference/solver/hydrostaticStart.H, shared with
+    the submerged solver; the dry engine does not write it): the flat layer of the test above on
+    the projection, started from the p_rgh that balances gravity at the faces with U = 0.  The
+    fastest grain cell (alpha > 0.5) over 0.2 s must be at most a quarter of the run from
+    p_rgh = 0.  Stated: the bound was set after the one measurement, 1.9e-4 against 1.5e-3 m/s
+    (0.12), at twice that ratio; the air's fastest cell fell alike, 0.12 against 1.1 m/s."""
+    rh = _closure_rheology("lagree")
+    L, h, n = 0.02, 0.01, 10
+    air = {"density": 1.204, "viscosity": 1.81e-5}
+    num = cont.Numerics(max_courant=1.0, outer_correctors=1, pressure_correctors=1,
+                        pressure_coupling="projection")
+    fastest = {}
+    for start in (False, True):
+        case = cont.write_collapse_case(tmp_path / str(start), rh, L, h, L, 2 * h, n, air, end_time=0.2,
+                                        write_interval=0.02, numerics=num)
+        if start:
+            sol = case / "system" / "fvSolution"
+            text = sol.read_text()
+            assert "projection" in text
+            sol.write_text(re.sub(r"(projection\s+yes;)", r"\1 hydrostaticStart yes;", text))
+        rc, log, _ = cont.run_solver(case, pre=("blockMesh", "setFields"), timeout=120)
+        assert rc == 0, log[-3000:]
+        assert ("hydrostaticStart: p_rgh from" in log) == start
+        fastest[start] = 0.0
+        for _, folder in foam.time_dirs(case)[1:]:
+            U = np.linalg.norm(foam.read_field(folder / "U"), axis=1)
+            grains = foam.read_field(folder / "alpha.granular") > 0.5
+            fastest[start] = max(fastest[start], float(np.max(U[grains])))
+    assert fastest[True] <= 0.25 * fastest[False], fastest
+
+
 # ---- well-posedness ---------------------------------------------------------------------------
 @pytest.mark.parametrize("mu, window", [
     # validation-targets.md section 3: windows from the Barker et al. 2015 criterion

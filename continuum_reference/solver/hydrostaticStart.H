@@ -1,4 +1,4 @@
-// slumpMixtureFoam: PIMPLE { hydrostaticStart yes; }: p_rgh at the start from
+// slumpMuIFoam, slumpMixtureFoam: PIMPLE { hydrostaticStart yes; }: p_rgh at the start from
 // the balance of pressure and gravity at the faces with the mixture at rest,
 //     div((1/rho)_f (grad(p_rgh) + ghf grad(rho) - rhoBody_f a)) = 0,
 // the projection's equation with U = 0.  Why: the incremental projection
@@ -20,7 +20,7 @@ if
  && gMax(mag(U)().primitiveField()) > 0
 )
 {
-    Info<< "slumpMixtureFoam hydrostaticStart: skipped, U is not at rest at t = "
+    Info<< "hydrostaticStart: skipped, U is not at rest at t = "
         << runTime.timeName() << endl;
 }
 else if (pimple.dict().lookupOrDefault<Switch>("hydrostaticStart", false))
@@ -39,7 +39,7 @@ else if (pimple.dict().lookupOrDefault<Switch>("hydrostaticStart", false))
 
     #include "pRefCorrect.H"
 
-    Info<< "slumpMixtureFoam hydrostaticStart: p_rgh from "
+    Info<< "hydrostaticStart: p_rgh from "
         << gMin(p_rgh.primitiveField()) << " to "
         << gMax(p_rgh.primitiveField()) << " Pa" << endl;
 }
