@@ -31,9 +31,12 @@
 * ``correctors``: closure A, coupled and uncoupled, at 3 x 12 pressure correctors on 20, 30 and
   40 across -> docs/data/submerged_continuum_correctors.csv, and the pre-registered default rule
   ("The pressure correctors").
-* ``convergence``: the default dense pile (coupled, 3 x 12) on 40, 50 and 60 across ->
-  docs/data/submerged_continuum_convergence.csv, and the criteria of "Mesh convergence of the dense
-  pile" in docs/submerged-continuum.md (about 1 h on one core).
+* ``convergence``: the dense pile (coupled) on 40, 50 and 60 across at PISO 3 x 12 and 3 x 20 and
+  on the projection (``Ap``) -> docs/data/submerged_continuum_convergence.csv, and the criteria of
+  "Mesh convergence of the dense pile" and "The projection on the mixture" in
+  docs/submerged-continuum.md (about 1.5 h on one core).
+* ``time_step``: the dense pile at 40 across on the projection at Co 0.5, 0.25, 0.125 and on PISO
+  3 x 20 at Co 0.5, 0.25 -> docs/data/submerged_continuum_time_step.csv (about 40 min on one core).
 * ``figures``: docs/figures/submerged_continuum_fronts.png (front against time on every mesh,
   with Rondon's data) and submerged_continuum_maps.png (φ and p_e of the pair at equal times).
 """
@@ -82,7 +85,9 @@ CORRECTORS = {"A12": (20, 30, 40), "Au12": (20, 30, 40)}
 #: Ap (the incremental projection, 1 x 1) on 40-80 across was added after both, before its runs
 #: ("The projection on the mixture"); its 80-across run was stopped after the time-step check
 #: showed the coupling unconverged in its step (the doc says so), so Ap's judged pair is missing
-CONVERGENCE = {"A12": (40, 50, 60), "A20": (40, 50, 60), "Ap": (40, 50, 60)}
+#: A12's 60-across run diverged with shrinking steps and was stopped by hand (its FAILED row is
+#: kept where its folder is); it is not rerun, since nothing would stop it
+CONVERGENCE = {"A12": (40, 50), "A20": (40, 50, 60), "Ap": (40, 50, 60)}
 #: the mesh pair each variant's criterion 1 is judged on (fixed before the runs; the other pairs
 #: are reported)
 JUDGED_PAIR = {"A12": (50, 60), "A20": (50, 60), "Ap": (60, 80)}

@@ -1,7 +1,7 @@
 // slumplab: gravity through the density gradient plus the explicit body force,
 // at the faces (a force per face, [N]) - the force the pressure correctors
 // (pEqn.H, pEqnProjection.H) and the hydrostatic start
-// (../mixture_solver/hydrostaticStart.H) balance p_rgh against
+// (hydrostaticStart.H) balance p_rgh against
 const surfaceScalarField gravityForcef
 (
     "gravityForcef",

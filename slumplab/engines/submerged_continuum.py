@@ -189,7 +189,7 @@ def _system(case: Path, end_time: float, write_interval: float, max_dt: float, m
     """controlDict, fvSchemes and fvSolution.  ``pressure_coupling``: ``piso`` (``outer`` x
     ``correctors`` of ../solver/pEqn.H) or ``projection`` (the incremental projection of
     ../solver/pEqnProjection.H, one per outer corrector: ``correctors`` must be 1, started from
-    the hydrostatic p_rgh of ../mixture_solver/hydrostaticStart.H)."""
+    the hydrostatic p_rgh of ../solver/hydrostaticStart.H)."""
     if pressure_coupling not in IMMERSED_PRESSURE_COUPLINGS:
         raise ValueError(f"pressure_coupling {pressure_coupling!r}: valid are {', '.join(IMMERSED_PRESSURE_COUPLINGS)}")
     if pressure_coupling == "projection" and int(correctors) != 1:

@@ -153,9 +153,9 @@ def test_the_hydrostatic_start_calms_a_flat_layer_under_air(solver, tmp_path):
                                         write_interval=0.02, numerics=num)
         if start:
             sol = case / "system" / "fvSolution"
-            text = sol.read_text()
-            assert "projection" in text
-            sol.write_text(re.sub(r"(projection\s+yes;)", r"\1 hydrostaticStart yes;", text))
+            text, count = re.subn(r"(projection\s+yes;)", r"\1 hydrostaticStart yes;", sol.read_text())
+            assert count == 1
+            sol.write_text(text)
         rc, log, _ = cont.run_solver(case, pre=("blockMesh", "setFields"), timeout=120)
         assert rc == 0, log[-3000:]
         assert ("hydrostaticStart: p_rgh from" in log) == start
