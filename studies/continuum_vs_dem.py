@@ -462,6 +462,10 @@ def figures(args: argparse.Namespace) -> None:
                                mfc="none" if coupling == "piso" else None, color=f"C{j}",
                                label=f"continuum mu(I), {coupling}, {cells:g} cells/L0")
                 ax[k].set_xscale("log"); ax[k].set_xlabel("a = H0 / L0"); ax[k].set_ylabel(lab)
+                # the aspect ratios themselves as ticks (log minor labels overlap)
+                ax[k].set_xticks(sorted(d["aspect_ratio"].unique()))
+                ax[k].xaxis.set_major_formatter(plt.FormatStrFormatter("%g"))
+                ax[k].xaxis.set_minor_formatter(plt.NullFormatter())
                 ax[k].grid(alpha=0.3, which="both")
             ax[0].set_yscale("log"); ax[0].legend(fontsize=7)
             fig.suptitle("like for like: same grains (rolling friction 0), column, slab and phi0", fontsize=9)
