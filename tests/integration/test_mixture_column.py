@@ -63,6 +63,16 @@ def _fields(case: Path, t: float) -> dict:
     return out
 
 
+def _assert_buoyant_weight(f: dict, mp: sub.MixtureProperties, when: str) -> None:
+    """Hydrostatic rest: p_s = phi0 (rho_s - rho_f) g (h - z) within 2 % below the bed's top two
+    cells, and |p_e| below 1 % of the basal p_s."""
+    inside = f["z"] < BED - 2 * COLUMN / CELLS
+    expected = PHI0 * (mp.rho_s - mp.rho_f) * G * (BED - f["z"])
+    rel = np.abs(f["p_contact"][inside] / expected[inside] - 1)
+    assert rel.max() < 0.02, f"p_s off the buoyant weight by {rel.max():.3%} {when}"
+    assert np.abs(f["p_excess"]).max() < 0.01 * expected[0]
+
+
 @pytest.mark.parametrize("coupling", ["piso", "projection"])
 def test_hydrostatic_rest_puts_the_buoyant_weight_on_the_contacts(solver, tmp_path, coupling):
     mp = sub.MixtureProperties(compressibility=1e-6)
@@ -71,11 +81,7 @@ def test_hydrostatic_rest_puts_the_buoyant_weight_on_the_contacts(solver, tmp_pa
     _run(case)
     f = _fields(case, 0.2)
     dz = COLUMN / CELLS
-    inside = f["z"] < BED - 2 * dz
-    expected = PHI0 * (mp.rho_s - mp.rho_f) * G * (BED - f["z"])
-    rel = np.abs(f["p_contact"][inside] / expected[inside] - 1)
-    assert rel.max() < 0.02, f"p_s off the buoyant weight by {rel.max():.3%}"
-    assert np.abs(f["p_excess"]).max() < 0.01 * expected[0]
+    _assert_buoyant_weight(f, mp, "at 0.2 s")
     assert np.abs(f["U"]).max() < 1e-6
     # no contacts in the clear liquid
     assert np.all(f["p_contact"][f["z"] > BED + dz] == 0)
@@ -91,13 +97,7 @@ def test_the_projection_starts_from_the_buoyant_weight(solver, tmp_path):
     case = sub.write_column_case(tmp_path / "start", mp, COLUMN, BED, PHI0, CELLS, end_time=1e-4,
                                  write_interval=1e-4, pressure_coupling="projection")
     _run(case)
-    f = _fields(case, 1e-4)
-    dz = COLUMN / CELLS
-    inside = f["z"] < BED - 2 * dz
-    expected = PHI0 * (mp.rho_s - mp.rho_f) * G * (BED - f["z"])
-    rel = np.abs(f["p_contact"][inside] / expected[inside] - 1)
-    assert rel.max() < 0.02, f"p_s off the buoyant weight by {rel.max():.3%} after one step"
-    assert np.abs(f["p_excess"]).max() < 0.01 * expected[0]
+    _assert_buoyant_weight(_fields(case, 1e-4), mp, "after one step")
 
 
 def _terzaghi_base(T: float, depth_fraction: float, terms: int = 200) -> float:
