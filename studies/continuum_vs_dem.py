@@ -1,8 +1,8 @@
 """The dry continuum against its grains, like for like and field by field (``make continuum-vs-dem``).
 
-    python -m studies.continuum_vs_dem [maps] [sweep] [scatter] [figures] [tables] [--aspects A ...]
+    python -m studies.continuum_vs_dem [maps] [sweep] [scatter] [figures] [tables] [front_depth] [--aspects A ...]
 
-(default: all, in that order)
+(default: all but front_depth, in that order)
 
 Like for like: the same grains (the default scene's 2 mm beads, friction 0.5, rolling friction 0,
 as in the incline calibration that gave mu(I), docs/data/closure_incline.yaml), the same column
@@ -35,6 +35,9 @@ whatever they are when the study runs; nothing numerical is set here.
 * ``figures``: docs/figures/continuum_vs_dem_maps_kinematics.png (|u|, gamma_dot),
   continuum_vs_dem_maps_stress.png (p, I), continuum_vs_dem_sweep.png; ``tables``: the markdown of
   docs/validation-continuum.md section 4.
+* ``front_depth``: the final front of the finished DEM and projection-continuum runs read at a
+  quarter grain, and at about one and two grains of deposit (solid depths FRONT_DEPTHS_D) ->
+  docs/data/continuum_vs_dem_front_depth.csv (seconds; it runs nothing).
 """
 from __future__ import annotations
 
@@ -508,7 +511,58 @@ def _ranks(r: pd.Series, key: str) -> str:
     return f" ({int(n)} ranks)" if n is not None and not pd.isna(n) and n > 1 else ""
 
 
-STAGES = {"maps": maps, "sweep": sweep, "scatter": scatter, "figures": figures, "tables": tables}
+#: solid-equivalent depths [d] at which the front is read by the ``front_depth`` stage: the
+#: quarter grain of both engines' runout, and a deposit about one and two grains thick at phi 0.6
+FRONT_DEPTHS_D = (0.25, 0.6, 1.2)
+
+
+def front_depth(args: argparse.Namespace) -> None:
+    """The final front of every finished DEM and projection-continuum run of ``--aspects`` read at
+    the solid depths FRONT_DEPTHS_D (both engines' rule: a d-wide bin of the DEM, a cell column of
+    the continuum, belongs to the deposit when its solid depth reaches the depth) ->
+    docs/data/continuum_vs_dem_front_depth.csv (a diagnostic added after the converged-mesh stage,
+    docs/validation-continuum.md 4.2)."""
+    from analysis.collapse import dump_files, iter_frames
+    from analysis.profile import front_position
+    rows = []
+    for a in args.aspects:
+        dem_scene, dem_folder = dem_runs()[a]
+        L0 = float(dem_scene["column"]["length"])
+        s_dem = _finished(dem_folder)
+        if s_dem:
+            d = float(s_dem["grain_diameter_m"])
+            last = None
+            for path in dump_files(dem_folder / "post"):
+                for fr in iter_frames(path):
+                    last = fr
+            g = last.data[last.data["type"] == 1]
+            x, r = g["x"].to_numpy(), g["radius"].to_numpy()
+            W = float(dem_scene["domain"]["thickness"])
+            for m in FRONT_DEPTHS_D:
+                rows.append({"aspect_ratio": float(a), "engine": "dem", "cells_across_length": np.nan,
+                             "solid_depth_d": m,
+                             "runout": (front_position(x, r, W, d, min_depth=m) - L0) / L0})
+        for cells in (10, 20, 40, 80):
+            tag = "" if cells == 20 else f"_c{cells}"
+            folder = OUT / f"continuum-a_{a}{tag}_projection"
+            s_con = _finished(folder)
+            if not s_con:
+                continue
+            d, phi = float(s_con["grain_diameter_m"]), float(s_con["initial_volume_fraction"])
+            for m in FRONT_DEPTHS_D:
+                h = foam.collapse_history(folder / "case", 1.0, 1.0, front_threshold=m * d / phi, every=10 ** 6)
+                rows.append({"aspect_ratio": float(a), "engine": "continuum", "cells_across_length": cells,
+                             "solid_depth_d": m, "runout": (float(h.series["front"].iloc[-1]) - L0) / L0})
+    df = pd.DataFrame(rows)
+    DOCS_DATA.mkdir(parents=True, exist_ok=True)
+    df.to_csv(DOCS_DATA / "continuum_vs_dem_front_depth.csv", index=False, float_format="%.4g")
+    with pd.option_context("display.width", 200):
+        print(df.pivot_table(index=["aspect_ratio", "engine", "cells_across_length"], columns="solid_depth_d",
+                             values="runout", dropna=False).dropna(how="all").to_string())
+
+
+STAGES = {"maps": maps, "sweep": sweep, "scatter": scatter, "figures": figures, "tables": tables,
+          "front_depth": front_depth}
 
 
 def _options(p: argparse.ArgumentParser) -> None:
@@ -523,7 +577,8 @@ def _options(p: argparse.ArgumentParser) -> None:
 
 
 def main(argv=None) -> int:
-    return run_stages(__doc__, STAGES, argv, add_arguments=_options)
+    return run_stages(__doc__, STAGES, argv, add_arguments=_options,
+                      default=("maps", "sweep", "scatter", "figures", "tables"))
 
 
 if __name__ == "__main__":
