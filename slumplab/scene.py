@@ -739,19 +739,12 @@ def _check_engine_fidelity(d: dict) -> None:
     _check_cfddem_fidelity(d)
     _num(d, "fidelity.cells_across_length", 4, 400, lo_open=False, integer=True)
     _num(d, "fidelity.eta_max_factor", 10.0, 1e7, lo_open=False)
-    if is_liquid(d["fluid"]):
-        # the submerged solver has PISO, the projection and PCG only: say so before the
-        # couplings' own checks
-        given = d["fidelity"]
-        if "pressure_coupling" in given and given["pressure_coupling"] not in IMMERSED_PRESSURE_COUPLINGS:
-            raise SceneError("fidelity.pressure_coupling", given["pressure_coupling"],
-                             f"{' or '.join(IMMERSED_PRESSURE_COUPLINGS)} for a liquid scene (the "
-                             "submerged continuum, slumpMixtureFoam, has those)")
-        if "pressure_solver" in given and given["pressure_solver"] != IMMERSED_CONTINUUM_FIDELITY["pressure_solver"]:
-            raise SceneError("fidelity.pressure_solver", given["pressure_solver"],
-                             f"{IMMERSED_CONTINUUM_FIDELITY['pressure_solver']} for a liquid scene "
-                             "(the submerged continuum, slumpMixtureFoam, has only that)")
     f = {"fidelity": continuum_fidelity(d["fidelity"], liquid=is_liquid(d["fluid"]))}
+    if is_liquid(d["fluid"]):
+        # the submerged solver's own limits, before the couplings' general checks
+        refused = immersed_control_refused(f["fidelity"])
+        if refused:
+            raise SceneError(*refused)
     _num(f, "fidelity.eta_min_factor", 0.0, 100.0, lo_open=False)
     # the alpha advection (MULES) is explicit: Courant numbers above 1 are unstable
     co = _num(f, "fidelity.courant_number", 0.01, 1.0, lo_open=False)
@@ -795,6 +788,24 @@ def continuum_fidelity(given: Mapping, liquid: bool = False) -> dict:
     if liquid and given.get("pressure_coupling") == "projection":
         base = {**base, **IMMERSED_PROJECTION_FIDELITY}
     return {**base, **given}
+
+
+def immersed_control_refused(fid: Mapping) -> tuple[str, Any, str] | None:
+    """The first control of a liquid scene's resolved fidelity (:func:`continuum_fidelity`) that
+    the submerged continuum, slumpMixtureFoam, does not have, as (key, value, what is valid); None
+    when it has them all.  Shared by the scene check and the engine's setup."""
+    if fid["pressure_coupling"] not in IMMERSED_PRESSURE_COUPLINGS:
+        return ("fidelity.pressure_coupling", fid["pressure_coupling"],
+                f"{' or '.join(IMMERSED_PRESSURE_COUPLINGS)} for a liquid scene (the submerged continuum, "
+                "slumpMixtureFoam, has those)")
+    if fid["pressure_solver"] != IMMERSED_CONTINUUM_FIDELITY["pressure_solver"]:
+        return ("fidelity.pressure_solver", fid["pressure_solver"],
+                f"{IMMERSED_CONTINUUM_FIDELITY['pressure_solver']} for a liquid scene (the submerged "
+                "continuum, slumpMixtureFoam, has only that)")
+    if fid["pressure_coupling"] == "projection" and int(fid["pressure_correctors"]) != 1:
+        return ("fidelity.pressure_correctors", fid["pressure_correctors"],
+                "1 with fidelity.pressure_coupling: projection (one projection per outer corrector)")
+    return None
 
 
 def _check_ambient_density(d: dict, value: Any) -> None:

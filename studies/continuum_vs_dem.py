@@ -143,13 +143,19 @@ def pair(a: str, continuum_ranks: int = 1, cells: int | None = None,
     dem_scene, dem_folder = dem_runs()[a]
     s_dem = (_finished(dem_folder) or (_dem_from_table(a) if dem_from_table else None)
              or _run(dem_scene, dem_folder))
-    tag = "" if cells is None else f"_c{int(cells)}"      # another mesh than the scene's
-    if _coupling() != "piso":                             # the PISO runs keep their folders
-        tag += f"_{_coupling()}"
-    folder = OUT / f"continuum-a_{a}{tag}"
-    s_con = _run(continuum_like(dem_scene, s_dem, f"continuum-vs-dem-a_{a}{tag}", cells), folder,
-                 nprocs=continuum_ranks)
+    folder = continuum_folder(a, cells)
+    s_con = _run(continuum_like(dem_scene, s_dem, f"continuum-vs-dem-{folder.name[len('continuum-'):]}", cells),
+                 folder, nprocs=continuum_ranks)
     return s_dem, s_con, dem_folder, folder
+
+
+def continuum_folder(a: str, cells: int | None = None) -> Path:
+    """The continuum run folder of aspect ratio ``a`` on ``cells`` across L0 (None: the scene's
+    mesh), on the current coupling (the PISO runs keep their untagged folders)."""
+    tag = "" if cells is None else f"_c{int(cells)}"      # another mesh than the scene's
+    if _coupling() != "piso":
+        tag += f"_{_coupling()}"
+    return OUT / f"continuum-a_{a}{tag}"
 
 
 # ---- fields -------------------------------------------------------------------------------------
@@ -517,7 +523,7 @@ FRONT_DEPTHS_D = (0.25, 0.6, 1.2)
 
 
 def front_depth(args: argparse.Namespace) -> None:
-    """The final front of every finished DEM and projection-continuum run of ``--aspects`` read at
+    """The final front of every finished DEM and continuum run (the current coupling's folders) of ``--aspects`` read at
     the solid depths FRONT_DEPTHS_D (both engines' rule: a d-wide bin of the DEM, a cell column of
     the continuum, belongs to the deposit when its solid depth reaches the depth) ->
     docs/data/continuum_vs_dem_front_depth.csv (a diagnostic added after the converged-mesh stage,
@@ -532,9 +538,8 @@ def front_depth(args: argparse.Namespace) -> None:
         if s_dem:
             d = float(s_dem["grain_diameter_m"])
             last = None
-            for path in dump_files(dem_folder / "post"):
-                for fr in iter_frames(path):
-                    last = fr
+            for fr in iter_frames(dump_files(dem_folder / "post")[-1]):     # the final frame
+                last = fr
             g = last.data[last.data["type"] == 1]
             x, r = g["x"].to_numpy(), g["radius"].to_numpy()
             W = float(dem_scene["domain"]["thickness"])
@@ -543,8 +548,8 @@ def front_depth(args: argparse.Namespace) -> None:
                              "solid_depth_d": m,
                              "runout": (front_position(x, r, W, d, min_depth=m) - L0) / L0})
         for cells in (10, 20, 40, 80):
-            tag = "" if cells == 20 else f"_c{cells}"
-            folder = OUT / f"continuum-a_{a}{tag}_projection"
+            # the projection runs of the sweep (20 cells: the scene's mesh, an untagged folder)
+            folder = continuum_folder(a, None if cells == 20 else cells)
             s_con = _finished(folder)
             if not s_con:
                 continue

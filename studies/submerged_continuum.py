@@ -68,13 +68,19 @@ VARIANTS = {"Au": ({"consolidation": "uncoupled"}, {}),
             "A12": ({}, {"pressure_correctors": 12}),
             "Au12": ({"consolidation": "uncoupled"}, {"pressure_correctors": 12}),
             "A20": ({}, {"pressure_correctors": 20}),
-            "Ap": ({}, {"pressure_coupling": "projection"}),
-            "Ap_co0.25": ({}, {"pressure_coupling": "projection", "courant_number": 0.25}),
-            "Ap_co0.125": ({}, {"pressure_coupling": "projection", "courant_number": 0.125}),
-            "A20_co0.25": ({}, {"pressure_correctors": 20, "courant_number": 0.25})}
+            "Ap": ({}, {"pressure_coupling": "projection"})}
 #: the time-step check of the two couplings at 40 across (added after Ap's first two runs were
-#: 50 % longer in runout than A20's, before its own runs; docs/submerged-continuum.md)
+#: 50 % longer in runout than A20's, before its own runs; docs/submerged-continuum.md): variant ->
+#: Courant numbers (0.5 is the variant itself, the others are variants "<name>_co<Co>")
 TIME_STEP = {"Ap": (0.5, 0.25, 0.125), "A20": (0.5, 0.25)}
+
+
+def _time_step_variant(variant: str, co: float) -> str:
+    return variant if co == 0.5 else f"{variant}_co{co:g}"
+
+
+VARIANTS.update({_time_step_variant(c, co): (VARIANTS[c][0], {**VARIANTS[c][1], "courant_number": co})
+                 for c, cos in TIME_STEP.items() for co in cos if co != 0.5})
 #: the correctors stage (docs/submerged-continuum.md, "The pressure correctors"): 3 x 12 on the
 #: three meshes first registered
 CORRECTORS = {"A12": (20, 30, 40), "Au12": (20, 30, 40)}
@@ -387,17 +393,16 @@ def stage_convergence(a) -> None:
             if "failed" in r:
                 rows.append({**row, "failed": r["failed"]})
                 continue
-            ser = _series("dense", c, n)
-            row.update({"cell_size_cm": 100 * r["cell_size_m"], "runout": r["runout_normalized"],
-                        "runout_rondon": RONDON_RUNOUT["dense"], "duration_s": r["duration_s"],
-                        "basal_pe_max_Pa": max(r["basal_pressure"]["max_Pa"][:3]),
-                        "basal_pe_min_Pa": min(r["basal_pressure"]["min_Pa"][:3]),
+            row.update({"cell_size_cm": 100 * r["cell_size_m"], **_pile_row(r, c, n, data),
+                        "runout_rondon": RONDON_RUNOUT["dense"],
                         "sign_share": _sign_ok("dense", c, n, r["duration_s"])[1],
-                        "suspended_fraction_max": r["suspended_fraction_max"],
-                        "solver_time_s": r["solver_time_s"], "failed": ""})
-            row.update(_front_displacements(ser, data))
+                        "suspended_fraction_max": r["suspended_fraction_max"]})
             rows.append(row)
     df = pd.DataFrame(rows)
+    cols = ["variant", "state", "cells_across_length", "cell_size_cm", "runout", "runout_rondon", "duration_s",
+            "basal_pe_max_Pa", "basal_pe_min_Pa", "sign_share", "suspended_fraction_max", "solver_time_s",
+            "failed"]
+    df = df[cols + [k for k in df.columns if k not in cols]]
     df.to_csv(DOCS_DATA / "submerged_continuum_convergence.csv", index=False, float_format="%.5g")
     with pd.option_context("display.width", 250, "display.max_columns", 30):
         print(df.to_string(index=False))
@@ -417,29 +422,35 @@ def stage_convergence(a) -> None:
                   f"solver time {a.solver_time_s / b.solver_time_s:.2f} x")
 
 
+def _pile_row(r: dict, variant: str, n: int, data: pd.DataFrame) -> dict:
+    """The dense pile's figures of one finished run: runout, duration, basal p_e extremes (the
+    three probes under the column), solver time and the front displacements against Rondon's."""
+    return {"runout": r["runout_normalized"], "duration_s": r["duration_s"],
+            "basal_pe_max_Pa": max(r["basal_pressure"]["max_Pa"][:3]),
+            "basal_pe_min_Pa": min(r["basal_pressure"]["min_Pa"][:3]),
+            "solver_time_s": r["solver_time_s"], "failed": "",
+            **_front_displacements(_series("dense", variant, n), data)}
+
+
 def stage_time_step(a) -> None:
     """The dense pile at 40 across on each coupling at smaller Courant numbers ->
     docs/data/submerged_continuum_time_step.csv (runout, fronts, basal p_e, solver time)."""
-    name = lambda c, co: c if co == 0.5 else f"{c}_co{co:g}"
-    todo = [("dense", name(c, co), 40) for c, cos in TIME_STEP.items() for co in cos]
+    todo = [("dense", _time_step_variant(c, co), 40) for c, cos in TIME_STEP.items() for co in cos]
     with ThreadPoolExecutor(max(1, a.jobs)) as ex:
         list(ex.map(lambda t: run_one(*t), todo))
     data = _rondon("dense")
     rows = []
     for c, cos in TIME_STEP.items():
         for co in cos:
-            r = run_one("dense", name(c, co), 40)
+            v = _time_step_variant(c, co)
+            r = run_one("dense", v, 40)
             row = {"coupling": "projection" if c.startswith("Ap") else "piso 3 x 20", "courant_number": co}
-            if "failed" in r:
-                rows.append({**row, "failed": r["failed"]})
-                continue
-            row.update({"runout": r["runout_normalized"], "duration_s": r["duration_s"],
-                        "basal_pe_min_Pa": min(r["basal_pressure"]["min_Pa"][:3]),
-                        "basal_pe_max_Pa": max(r["basal_pressure"]["max_Pa"][:3]),
-                        "solver_time_s": r["solver_time_s"], "failed": ""})
-            row.update(_front_displacements(_series("dense", name(c, co), 40), data))
-            rows.append(row)
+            rows.append({**row, "failed": r["failed"]} if "failed" in r else {**row, **_pile_row(r, v, 40, data)})
+    # the columns in the committed order
+    cols = ["coupling", "courant_number", "runout", "duration_s", "basal_pe_min_Pa", "basal_pe_max_Pa",
+            "solver_time_s", "failed"]
     df = pd.DataFrame(rows)
+    df = df[cols + [k for k in df.columns if k not in cols]]
     df.to_csv(DOCS_DATA / "submerged_continuum_time_step.csv", index=False, float_format="%.5g")
     with pd.option_context("display.width", 250, "display.max_columns", 30):
         print(df.to_string(index=False))

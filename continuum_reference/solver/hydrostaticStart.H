@@ -1,5 +1,5 @@
-// slumpMuIFoam, slumpMixtureFoam: PIMPLE { hydrostaticStart yes; }: p_rgh at the start from
-// the balance of pressure and gravity at the faces with the mixture at rest,
+// slumpMuIFoam, slumpMixtureFoam: PIMPLE { hydrostaticStart yes; }: p_rgh at
+// the start from the balance of pressure and gravity at the faces at rest,
 //     div((1/rho)_f (grad(p_rgh) + ghf grad(rho) - rhoBody_f a)) = 0,
 // the projection's equation with U = 0.  Why: the incremental projection
 // (pEqnProjection.H) corrects the predictor by the pressure's increment over
@@ -14,16 +14,16 @@
 //
 // Only from a mixture at rest (a restart with U != 0 keeps its own p_rgh).  The
 // meshes are orthogonal blocks: one solve, no non-orthogonal correctors.
-if
+const bool hydrostaticStart
 (
     pimple.dict().lookupOrDefault<Switch>("hydrostaticStart", false)
- && gMax(mag(U)().primitiveField()) > 0
-)
+);
+if (hydrostaticStart && gMax(mag(U)().primitiveField()) > 0)
 {
     Info<< "hydrostaticStart: skipped, U is not at rest at t = "
         << runTime.timeName() << endl;
 }
-else if (pimple.dict().lookupOrDefault<Switch>("hydrostaticStart", false))
+else if (hydrostaticStart)
 {
     const surfaceScalarField rAUf("rAUf", fvc::interpolate(1.0/rho));
     #include "gravityForceFlux.H"

@@ -30,8 +30,8 @@ from slumpcore import G, drag_blend_weight
 
 from ..backends import openfoam as of
 from ..plan import Plan
-from ..scene import (IMMERSED_CONTINUUM_DEFAULTS, IMMERSED_CONTINUUM_FIDELITY, IMMERSED_PRESSURE_COUPLINGS,
-                     OPTIONAL, Scene, continuum_fidelity)
+from ..scene import (IMMERSED_CONTINUUM_DEFAULTS, IMMERSED_PRESSURE_COUPLINGS, OPTIONAL, Scene,
+                     continuum_fidelity, immersed_control_refused)
 from . import EngineRecord, EngineRefused
 from .continuum import (_block_mesh, _field, _gravity, _sig, collapse_mesh, collapse_steps_and_dumps,
                         continuum_options)
@@ -479,15 +479,10 @@ def setup(scene: Scene, plan: Plan) -> SubmergedSetup:
     fluid = scene.fluid
     c = continuum_options(scene)
     fid = continuum_fidelity(s["fidelity"], liquid=True)
-    if fid["pressure_coupling"] not in IMMERSED_PRESSURE_COUPLINGS:
-        raise EngineRefused(f"fidelity.pressure_coupling = {fid['pressure_coupling']}: the submerged "
-                            f"continuum (slumpMixtureFoam) has {', '.join(IMMERSED_PRESSURE_COUPLINGS)}")
-    if fid["pressure_coupling"] == "projection" and int(fid["pressure_correctors"]) != 1:
-        raise EngineRefused(f"fidelity.pressure_correctors = {fid['pressure_correctors']}: the projection "
-                            "takes 1 (one projection per outer corrector)")
-    if fid["pressure_solver"] != IMMERSED_CONTINUUM_FIDELITY["pressure_solver"]:
-        raise EngineRefused(f"fidelity.pressure_solver = {fid['pressure_solver']}: the submerged continuum "
-                            f"(slumpMixtureFoam) has only {IMMERSED_CONTINUUM_FIDELITY['pressure_solver']}")
+    refused = immersed_control_refused(fid)     # a scene edited past the scene check
+    if refused:
+        key, value, valid = refused
+        raise EngineRefused(f"{key} = {value}: valid is {valid}")
     H0 = float(s["column"]["height"])
     liquid_above = float(s["domain"]["height"]) - H0
     if liquid_above <= 0:
