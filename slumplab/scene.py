@@ -413,6 +413,11 @@ OPTIONAL["fidelity.release_stages"] = 6
 #: protocol before this key).  Capping the landing speed is air pluviation's controlled drop
 #: height; it loosens a short column, not a tall one (docs/dry-packing.md, predictions 8-9)
 OPTIONAL["fidelity.rain_speed"] = None
+#: the Stokes settling speed [m/s] of the mean grain in the ``sediment`` protocol (absent: the
+#: scene's own liquid's, (rho_s - rho_f) g d^2 / (18 eta)).  A ladder that changes the grain size
+#: in the experiment's liquid settles its loose piles at the speed that keeps the experiment's
+#: gentle landing, V^2 / (2 g' d) (docs/submerged.md, the real-liquid ladder)
+OPTIONAL["fidelity.settling_speed"] = None
 
 
 def _merge(defaults: Mapping, user: Mapping, prefix: str) -> dict:
@@ -553,6 +558,11 @@ def scene_from_dict(raw: Mapping) -> Scene:
         if p.get("protocol") == "sediment":
             raise SceneError("fidelity.rain_speed", d["fidelity"]["rain_speed"],
                              "only for the rain protocol: sediment settles at its liquid's own speed")
+    if d["fidelity"].get("settling_speed") is not None:
+        _num(d, "fidelity.settling_speed", 1e-4, 1.0)
+        if p.get("protocol") != "sediment":
+            raise SceneError("fidelity.settling_speed", d["fidelity"]["settling_speed"],
+                             "only for packing.protocol: sediment (the rain's is fidelity.rain_speed)")
     if d["fidelity"]["grains_across_length"] is not None:
         n = _num(d, "fidelity.grains_across_length", 5, 1000, lo_open=False, integer=True)
         dg = L0 / n

@@ -1,6 +1,6 @@
 """The submerged Rondon collapse (issue 5): ``make submerged`` and ``make submerged-study``.
 
-    python -m studies.submerged [pair] [figures] [closure] [coupling] [sensitivity] [tables] [--jobs 2]
+    python -m studies.submerged [pair] [figures] [closure] [coupling] [sensitivity] [tables] [ladder] [--jobs 2]
 
 (default: ``pair figures closure``; ``make submerged-study`` adds ``coupling sensitivity``)
 
@@ -19,6 +19,8 @@
   phi0 = 0.585 (the dense pile's geometry), each with the contrast observables and the wall time
   -> docs/data/submerged_sensitivity.csv
 * ``tables``: the markdown tables of docs/submerged.md from the files above
+* ``ladder``: the piles in the experiment's liquid with 2, 1.5 and 1 mm grains (issue 14) ->
+  runs/submerged/ladder, docs/data/submerged_ladder.{csv,json}, docs/figures/submerged_ladder.png
 
 Every run is a run folder (a finished one is reused, never overwritten); the tables are written
 atomically.  A study stage needs the runs of ``pair``.  ``--jobs``: runs at once (1 rank each).
@@ -428,9 +430,196 @@ def tables() -> None:
     print("\n".join(lines))
 
 
+# ---- the real-liquid ladder (issue 14, items 1 and 4; docs/submerged.md, section 11) ----------
+#: grain sizes of the ladder [m], the largest (cheapest) first
+LADDER_D = (2.0e-3, 1.5e-3, 1.0e-3)
+#: simulated time after the gate [s]: the data's loose front is at 96 % of its final value by
+#: 1.9 s and its dense one at 95 % by 5 s (../shared/reference/validation-targets.md)
+LADDER_END = {"loose": 4.0, "dense": 6.0}
+#: the ladder's criteria, written before its runs (docs/submerged.md, section 11): runouts
+#: within 20 % of the data at the run's end, the loose/dense runout ratio 2.5 +- 0.4, the dense
+#: pile at least twice as slow to 95 % of its runout, and the basal excess pressure under the
+#: column over the first 20 % of each run's collapse positive (loose) and negative (dense)
+LADDER_CRITERIA = {"runout_rel_tol": 0.20, "ratio": 2.5, "ratio_tol": 0.4, "t95_ratio_min": 2.0,
+                   "pressure_fraction": 0.2}
+
+
+def _ladder_label(d: float, case: str) -> str:
+    return f"d{1e3 * d:g}mm-{case}"
+
+
+def ladder_jobs() -> list[tuple[Path, Path]]:
+    """The ladder's (scene, folder) pairs: ``studies.submerged_scaling.scaled_scene(case, d,
+    keep="liquid")`` written to runs/submerged/scenes/ladder-LABEL.yaml, run in
+    runs/submerged/ladder/LABEL."""
+    from studies.submerged_scaling import scaled_scene
+    jobs = []
+    for d in LADDER_D:
+        for case in ("loose", "dense"):
+            label = _ladder_label(d, case)
+            raw = scaled_scene(case, d, keep="liquid", end_time=LADDER_END[case])
+            raw["name"] = f"ladder-{label}"
+            path = OUT / "scenes" / f"ladder-{label}.yaml"
+            path.parent.mkdir(parents=True, exist_ok=True)
+            atomic_write_text(path, yaml.safe_dump(raw, sort_keys=False))
+            jobs.append((path, OUT / "ladder" / label))
+    return jobs
+
+
+def _ladder_row(folder: Path, case: str) -> dict:
+    """One ladder run's row: its numbers, observables at its end and cost."""
+    from analysis.submerged import RONDON_CASES, rondon_front, time_scales, time_to_fraction
+    obs = run_observables_window(folder)
+    summ = json.loads((folder / "summary.json").read_text())
+    sc = yaml.safe_load((folder / "scene.yaml").read_text())
+    d, eta, H0 = obs["d"], obs["eta_f"], obs["H0"]
+    ts = time_scales(H0, obs["rho_s"], obs["rho_f"], eta, d, RONDON_CASES[case]["phi0"])
+    f = obs["front"]
+    t, x = f["t"].to_numpy(), f["front_m"].to_numpy()
+    data = rondon_front(case)
+    t_end = float(t[-1])
+    x_data = float(np.interp(t_end, data["t"], data["front_m"]))
+    setup = json.loads((folder / "setup.json").read_text())
+    wall = summ.get("wall_time_s", np.nan)
+    return {"case": case, "d_m": d, "eta_Pa_s": eta, "H0_over_d": H0 / d, "stokes": ts["stokes"],
+            "J_fall": eta / (obs["weight_Pa"] * ts["T_fall"]), "drain_to_fall": ts["drain_to_fall"],
+            "grains": summ.get("grains"), "phi0": obs["phi0"], "t_end_s": t_end,
+            "runout": (x[-1] - obs["L0"]) / obs["L0"], "data_runout": (x_data - obs["L0"]) / obs["L0"],
+            "t95_runout_s": obs["t95_runout_s"], "still_creeping": obs["still_creeping"],
+            "p_start_over_weight": obs.get("start_mean_under_column_Pa", np.nan) / obs["weight_Pa"],
+            "p_start_window_s": obs.get("start_window_s", [np.nan, np.nan])[1],
+            "coupling_interval": setup.get("coupling_interval"), "bed_stabilisation": setup.get("bed_stabilisation"),
+            "grains_lost": summ.get("grains_lost"), "non_finite": summ.get("non_finite"),
+            "wall_s": wall, "wall_per_simulated_s": wall / t_end if t_end > 0 else np.nan,
+            "settling_speed_m_s": sc["fidelity"].get("settling_speed")}
+
+
+def run_observables_window(folder: Path) -> dict:
+    """``analysis.submerged.run_observables`` with the ladder's pressure window (the first
+    ``LADDER_CRITERIA["pressure_fraction"]`` of the run's collapse)."""
+    from analysis.submerged import run_observables
+    return run_observables(folder, start_fraction=LADDER_CRITERIA["pressure_fraction"])
+
+
+def ladder_table(rows: list[dict]) -> tuple[pd.DataFrame, dict]:
+    """The ladder's runs as a table (one row per run) and its criteria per grain size and at the
+    experiment's 225 um by a straight line in d (module constants; docs/submerged.md, section 11)."""
+    t = pd.DataFrame(rows).sort_values(["d_m", "case"], ascending=[False, True]).reset_index(drop=True)
+    c = LADDER_CRITERIA
+    verdict = {}
+    for d, g in t.groupby("d_m", sort=False):
+        if set(g["case"]) != {"loose", "dense"}:
+            continue
+        lo, de = (g[g["case"] == k].iloc[0] for k in ("loose", "dense"))
+        verdict[f"{1e3 * d:g} mm"] = _ladder_checks(lo["runout"], de["runout"], lo["data_runout"], de["data_runout"],
+                                                    de["t95_runout_s"] / lo["t95_runout_s"],
+                                                    lo["p_start_over_weight"], de["p_start_over_weight"])
+    pairs = t.pivot_table(index="d_m", columns="case", values=["runout", "t95_runout_s"]).dropna()
+    if len(pairs) >= 2:
+        from analysis.submerged import RONDON
+        ex = {}
+        for name, y in (("loose", pairs[("runout", "loose")]), ("dense", pairs[("runout", "dense")]),
+                        ("t95_ratio", pairs[("t95_runout_s", "dense")] / pairs[("t95_runout_s", "loose")])):
+            ex[name] = _extrapolate(pairs.index.to_numpy(), y.to_numpy(), RONDON["d"])
+        lo_d = t[t["case"] == "loose"]["data_runout"].iloc[0]
+        de_d = t[t["case"] == "dense"]["data_runout"].iloc[0]
+        verdict["225 um (straight line in d)"] = {
+            **_ladder_checks(ex["loose"][0], ex["dense"][0], lo_d, de_d, ex["t95_ratio"][0], np.nan, np.nan),
+            "loose_uncertainty": ex["loose"][1], "dense_uncertainty": ex["dense"][1],
+            "t95_ratio_uncertainty": ex["t95_ratio"][1]}
+    return t, verdict
+
+
+def _ladder_checks(lo: float, de: float, lo_data: float, de_data: float, t95_ratio: float,
+                   p_lo: float, p_de: float) -> dict:
+    c = LADDER_CRITERIA
+    ratio = lo / de
+    out = {"loose_runout": lo, "dense_runout": de, "loose_over_data": lo / lo_data, "dense_over_data": de / de_data,
+           "ratio": ratio, "t95_ratio": t95_ratio,
+           "C1_loose": bool(abs(lo / lo_data - 1) <= c["runout_rel_tol"]),
+           "C1_dense": bool(abs(de / de_data - 1) <= c["runout_rel_tol"]),
+           "C2_ratio": bool(abs(ratio - c["ratio"]) <= c["ratio_tol"]),
+           "C3_t95": bool(t95_ratio >= c["t95_ratio_min"])}
+    if np.isfinite(p_lo) and np.isfinite(p_de):
+        out.update({"p_loose_over_weight": p_lo, "p_dense_over_weight": p_de, "C4_signs": bool(p_lo > 0 > p_de)})
+    return out
+
+
+def _extrapolate(d: np.ndarray, y: np.ndarray, d_target: float) -> tuple[float, float]:
+    """A straight line in d through the rungs, at ``d_target``, and its uncertainty: the fit's
+    standard error there (three rungs or more) plus the change when the largest rung is dropped
+    (the line through the two smallest), the pre-registered measure of how far a line holds."""
+    order = np.argsort(d)
+    d, y = d[order], y[order]
+    p = np.polyfit(d, y, 1)
+    val = float(np.polyval(p, d_target))
+    unc = 0.0
+    if len(d) >= 3:
+        res = y - np.polyval(p, d)
+        s2 = float(res @ res) / (len(d) - 2)
+        x = np.column_stack([d, np.ones_like(d)])
+        cov = s2 * np.linalg.inv(x.T @ x)
+        v = np.array([d_target, 1.0])
+        unc += float(np.sqrt(v @ cov @ v))
+        unc += abs(float(np.polyval(np.polyfit(d[:2], y[:2], 1), d_target)) - val)
+    return val, unc
+
+
+def ladder(jobs: int) -> None:
+    """Run the ladder (finished runs reused) and write docs/data/submerged_ladder.csv and
+    submerged_ladder.json (the criteria per rung and extrapolated), and the figure."""
+    recs = run_all(ladder_jobs(), jobs)
+    rows = []
+    for (scene, folder), rec in zip(ladder_jobs(), recs):
+        case = folder.name.rsplit("-", 1)[1]
+        if (folder / "DONE").is_file():
+            rows.append(_ladder_row(folder, case))
+        else:
+            print(f"submerged: ladder {folder.name}: {rec['status']}", flush=True)
+    if not rows:
+        raise SystemExit("submerged: no ladder run finished")
+    table, verdict = ladder_table(rows)
+    atomic_write_text(DATA / "submerged_ladder.csv", table.to_csv(index=False, float_format="%.5g"))
+    text = json.dumps({"criteria": LADDER_CRITERIA, "verdict": verdict}, indent=1, default=float) + "\n"
+    atomic_write_text(DATA / "submerged_ladder.json", text)
+    _ladder_figure(table, verdict)
+    print(table.to_string())
+    print(json.dumps(verdict, indent=1, default=float))
+
+
+def _ladder_figure(table: pd.DataFrame, verdict: dict) -> None:
+    """Runout against d for both piles, the data at the experiment's d, the straight-line
+    extrapolation with its uncertainty -> docs/figures/submerged_ladder.png."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from analysis.submerged import RONDON
+    fig, ax = plt.subplots(figsize=(6.0, 3.8))
+    ex = verdict.get("225 um (straight line in d)")
+    for case, colour in (("loose", "tab:orange"), ("dense", "tab:blue")):
+        g = table[table["case"] == case]
+        ax.plot(1e3 * g["d_m"], g["runout"], "o-", color=colour, label=f"CFD-DEM {case}, real liquid")
+        ax.plot([1e3 * RONDON["d"]], [g["data_runout"].iloc[0]], "*", ms=12, color=colour,
+                label=f"Rondon et al. 2011, {case}")
+        if ex is not None:
+            ax.errorbar([1e3 * RONDON["d"]], [ex[f"{case}_runout"]], yerr=[ex[f"{case}_uncertainty"]],
+                        fmt="s", mfc="none", color=colour, capsize=3)
+            ax.plot([1e3 * RONDON["d"], 1e3 * g["d_m"].min()], [ex[f"{case}_runout"], g["runout"].iloc[-1]],
+                    ":", color=colour, lw=0.8)
+    ax.set_xlabel("grain diameter d [mm]")
+    ax.set_ylabel("runout (L - L0)/L0 at the run's end")
+    ax.set_xlim(0, 2.2)
+    ax.legend(fontsize=7)
+    ax.set_title("Rondon's collapse in the experiment's liquid: runout against grain size", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(FIG / "submerged_ladder.png", dpi=130)
+    plt.close(fig)
+
+
 STAGES = {"pair": lambda a: pair(a.jobs), "figures": lambda a: figures(),
           "closure": lambda a: closure(), "coupling": lambda a: coupling(a.jobs),
-          "sensitivity": lambda a: sensitivity(a.jobs), "tables": lambda a: tables()}
+          "sensitivity": lambda a: sensitivity(a.jobs), "tables": lambda a: tables(),
+          "ladder": lambda a: ladder(a.jobs)}
 
 
 def main(argv: list[str] | None = None) -> int:

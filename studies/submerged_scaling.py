@@ -22,6 +22,7 @@ from typing import Sequence
 import pandas as pd
 
 from analysis.submerged import RONDON, RONDON_CASES, time_scales
+from slumpcore.formulas import stokes_settling_speed
 from slumpcore import atomic_write_text
 from slumplab.engines import column
 from slumplab.scene import scene_from_dict
@@ -74,9 +75,16 @@ def scaled_scene(case: str, d: float, keep: str = "stokes", geometry: float = 1.
     case : {"loose", "dense"}
     d : float
         Mean grain diameter [m].
-    keep : {"stokes", "drainage"}
+    keep : {"stokes", "drainage", "liquid"}
         ``stokes``: eta = eta_exp (d/d_exp)^(3/2) keeps St (and r); ``drainage``: eta = eta_exp
-        (d/d_exp)^2 (geometry 1) keeps T_drain / T_fall instead (St falls as (d/d_exp)^(-1/2)).
+        (d/d_exp)^2 (geometry 1) keeps T_drain / T_fall instead (St falls as (d/d_exp)^(-1/2));
+        ``liquid``: the experiment's liquid, which keeps the viscous number at the fall rate
+        J_fall = eta / (P T_fall) (issue 14's ladder).  There the loose pile settles at the
+        Stokes speed of the St-kept liquid (``fidelity.settling_speed``), which keeps the
+        experiment's landing energy V^2 / (2 g' d); the collapse has no bed stabilisation (the
+        fluid step at the bed limit, no added inertia), the scene's default drag law on the
+        debiased slip with 3 passes (no kernel viscosity); at
+        St > 1 the added mass, which no engine models, is forced out (``physics``) and so said.
     geometry : float
         Factor on L0, H0 and the domain (1: the experiment's tank).
     thickness_d : float
@@ -96,12 +104,12 @@ def scaled_scene(case: str, d: float, keep: str = "stokes", geometry: float = 1.
     """
     if case not in RONDON_CASES:
         raise ValueError(f"case must be one of {sorted(RONDON_CASES)}")
-    if keep not in ("stokes", "drainage"):
-        raise ValueError("keep must be 'stokes' or 'drainage'")
+    if keep not in ("stokes", "drainage", "liquid"):
+        raise ValueError("keep must be 'stokes', 'drainage' or 'liquid'")
     s = d / RONDON["d"]
     lam = geometry
     # keeping T_drain / T_fall ~ eta sqrt(H0) / d^2 (k ~ d^2, T_drain ~ H0, T_fall ~ sqrt(H0))
-    eta = _eta_exp() * (s**1.5 if keep == "stokes" else s**2 / math.sqrt(lam))
+    eta = _eta_exp() * {"stokes": s**1.5, "drainage": s**2 / math.sqrt(lam), "liquid": 1.0}[keep]
     H0 = {"loose": 0.048, "dense": 0.042}[case] * lam
     ts_ref = time_scales({"loose": 0.048, "dense": 0.042}[case] * 1.0, RONDON["rho_s"], RONDON["rho_f"],
                          _eta_exp() * (1e-3 / RONDON["d"]) ** 1.5, 1e-3, RONDON_CASES[case]["phi0"])
@@ -109,6 +117,20 @@ def scaled_scene(case: str, d: float, keep: str = "stokes", geometry: float = 1.
     end = _END_1MM[case] * (ts["T_fall"] / ts_ref["T_fall"] if case == "loose" else ts["T_drain"] / ts_ref["T_drain"])
     end = float(f"{end:.3g}") if end_time is None else float(end_time)
     protocol = protocol or ("sediment" if case == "loose" else "rain")
+    fidelity = {"cell_size": 3.0, "smoothing_length": 2.5, "drag_law": "DiFelice", "bed_stabilisation_reaction": "none"}
+    extra = {}
+    if keep == "liquid":
+        # the drag on the debiased slip (3 passes): the grain slip's kernel viscosity, about 450 eta
+        # in a sheared bed, would multiply the very viscous number this ladder keeps
+        # (docs/immersed-closures.md, findings 10-11; docs/submerged.md, section 11)
+        fidelity = {"cell_size": 3.0, "smoothing_length": 2.5, "bed_stabilisation": 0.0,
+                    "drag_slip": "debiased", "debias_passes": 3}
+        if protocol == "sediment":
+            fidelity["settling_speed"] = float(f"{stokes_settling_speed(d, RONDON['rho_s'], RONDON['rho_f'], _eta_exp() * s**1.5):.4g}")
+        if ts["stokes"] > 1.0:
+            extra["physics"] = {"added_mass": False}
+    if coupling_interval is not None:
+        fidelity["coupling_interval"] = int(coupling_interval)
     return {
         "name": f"rondon-{case}", "engine": "auto",
         "column": {"length": round(0.06 * lam, 9), "height": round(H0, 9)},
@@ -117,10 +139,10 @@ def scaled_scene(case: str, d: float, keep: str = "stokes", geometry: float = 1.
         "base": {"friction": 0.5, "rough": True},
         "grains": {"diameter": d, "size_spread": 0.1, "density": RONDON["rho_s"]},
         "packing": {**scaled_packing(case), "protocol": protocol},
-        "fluid": {"density": RONDON["rho_f"], "viscosity": float(f"{eta:.4g}"), "name": "rondon-liquid-scaled"},
+        "fluid": {"density": RONDON["rho_f"], "viscosity": float(f"{eta:.4g}"),
+                  "name": "rondon-liquid" if keep == "liquid" else "rondon-liquid-scaled"},
         "run": {"end_time": end, "output_interval": _OUTPUT[case] * (2 if end > 6 else 1), "stop_at_rest": False},
-        "fidelity": {"cell_size": 3.0, "smoothing_length": 2.5, "drag_law": "DiFelice", "bed_stabilisation_reaction": "none",
-                     **({} if coupling_interval is None else {"coupling_interval": int(coupling_interval)})},
+        "fidelity": fidelity, **extra,
     }
 
 

@@ -387,12 +387,14 @@ def sedimentation(scene: Scene, setup: DemSetup) -> dict:
     grain: a grain lands with the kinetic energy m V_St^2 / 2, a few thousandths of m g' d for
     the scaled Rondon liquids (no rebound; a grain rained through air lands with about
     H0/d m g d), which is what makes the deposit loose.  Hindered settling (the cloud is
-    dilute) and the pore pressure of the forming deposit are left out.
+    dilute) and the pore pressure of the forming deposit are left out.  ``fidelity.settling_speed``
+    replaces V_St (a liquid other than the one the deposit was made in).
     """
     fl = scene.fluid
     rho_s, rho_f, eta = scene.data["grains"]["density"], fl["density"], fl["viscosity"]
     g_b = G * (1.0 - rho_f / rho_s)
-    v = stokes_settling_speed(setup.d_mean, rho_s, rho_f, eta)
+    v = scene.data["fidelity"].get("settling_speed")
+    v = stokes_settling_speed(setup.d_mean, rho_s, rho_f, eta) if v is None else float(v)
     return {"g_buoyant": g_b, "speed": v, "gamma": setup.m_mean * g_b / v}
 
 

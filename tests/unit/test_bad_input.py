@@ -111,6 +111,7 @@ SCENES = [
     ("release-stages-fraction", tiny(fidelity__release_stages=2.5), "fidelity.release_stages"),
     ("rain-speed-zero", tiny(fidelity__rain_speed=0), "fidelity.rain_speed"),
     ("rain-speed-text", tiny(fidelity__rain_speed="slow"), "fidelity.rain_speed"),
+    ("settling-speed-on-a-rain", tiny(fidelity__settling_speed=0.01), "fidelity.settling_speed"),
     ("drag-law-unknown", tiny(fidelity__drag_law="Stokes"), "fidelity.drag_law"),
     ("stabilisation-reaction-unknown", tiny(fidelity__bed_stabilisation_reaction="walls"),
      "fidelity.bed_stabilisation_reaction"),

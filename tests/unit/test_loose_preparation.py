@@ -7,7 +7,7 @@ from conftest import with_changes
 from slumplab.engines.column import (RELEASE_STAGES, dem_setup, packing_range, release_materials,
                                      run_materials)
 from slumplab.plan import plan_physics
-from slumplab.scene import parse_yaml, scene_from_dict
+from slumplab.scene import SceneError, parse_yaml, scene_from_dict
 
 DATA = Path(__file__).resolve().parents[1] / "data"
 
@@ -98,6 +98,26 @@ def test_rain_speed_is_a_terminal_speed_of_the_mean_grain(tmp_path, monkeypatch)
     params = _preparation_params(tmp_path, monkeypatch, sc)
     gamma = float(params["gamma_rain"])
     assert setup.m_mean * 9.81 / gamma == pytest.approx(0.5, rel=1e-6)
+
+
+def test_settling_speed_is_the_sediment_grains_terminal_speed():
+    # the sediment protocol's drag gamma = m g' / v makes v the mean grain's terminal speed in the
+    # buoyant gravity g' = g (1 - rho_f / rho_s); a slower settling gets its steps to land
+    from slumplab.engines.column import preparation_max_steps, sedimentation
+    rondon = parse_yaml((Path(__file__).resolve().parents[2] / "cfddem_cases" / "scenes"
+                         / "rondon_loose.yaml").read_text())
+    own = scene_from_dict(rondon)
+    slow = scene_from_dict(with_changes(rondon, fidelity__settling_speed=0.002))
+    setup = dem_setup(slow)
+    sed = sedimentation(slow, setup)
+    assert setup.m_mean * 9.81 * (1 - 1010 / 2500) / sed["gamma"] == pytest.approx(0.002, rel=1e-3)
+    # absent, the liquid's Stokes speed (rho_s - rho_f) g d^2 / (18 eta): 10 mm/s for 2 mm grains
+    # in 0.3212 Pa s (docs/submerged.md, section 3)
+    d = dem_setup(own).d_mean
+    assert sedimentation(own, dem_setup(own))["speed"] == pytest.approx(1490 * 9.81 * d**2 / (18 * 0.3212), rel=1e-6)
+    assert preparation_max_steps(slow, setup) > preparation_max_steps(own, dem_setup(own))
+    with pytest.raises(SceneError, match="fidelity.settling_speed"):
+        scene_from_dict(with_changes(rondon, fidelity__settling_speed=5.0))
 
 
 def test_free_fall_rain_has_no_drag(tmp_path, monkeypatch):
