@@ -334,3 +334,59 @@ def test_contrast_of_two_runs(tmp_path):
     de2 = fake_run(tmp_path / "dense2", "dense", 0.12, 3.0, 20.0, p0=40.0, tau_p=2.0)
     assert main([str(lo), str(de2)]) == 1
     assert main([str(lo), str(tmp_path / "missing")]) == 2
+
+
+# ---- the real-liquid ladder (issue 14; docs/submerged.md, section 11) ----------------------------
+@pytest.mark.parametrize("d", [2e-3, 1.5e-3, 1e-3])
+def test_the_real_liquid_ladder_keeps_the_viscous_number_and_the_landing(d):
+    from slumplab.plan import plan_physics
+    from slumplab.scene import scene_from_dict
+    from slumpcore import G, stokes_settling_speed
+    from studies.submerged_scaling import scaled_scene
+
+    for case in ("loose", "dense"):
+        sc = scene_from_dict(scaled_scene(case, d, keep="liquid", end_time=1.0))
+        plan = plan_physics(sc)
+        assert sc.data["fluid"]["viscosity"] == pytest.approx(RONDON["eta_f"], rel=1e-3)
+        phi0, H0 = RONDON_CASES[case]["phi0"], sc.data["column"]["height"]
+        ts = time_scales(H0, RONDON["rho_s"], RONDON["rho_f"], RONDON["eta_f"], d, phi0)
+        exp = time_scales(H0, RONDON["rho_s"], RONDON["rho_f"], RONDON["eta_f"], RONDON["d"], phi0)
+        # J_fall = eta / (P T_fall) depends on the liquid and the tank only: kept; St grows as d^1.5
+        assert ts["T_fall"] == pytest.approx(exp["T_fall"])
+        assert plan.numbers["stokes"] == pytest.approx(exp["stokes"] * (d / RONDON["d"]) ** 1.5, rel=0.005)
+        # added mass is out either way, and forced out (so said in the plan) only where St > 1
+        assert not plan.includes("added_mass")
+        assert ("physics" in sc.data and sc.data["physics"].get("added_mass") is False) == (plan.numbers["stokes"] > 1)
+        f = sc.data["fidelity"]
+        assert f["bed_stabilisation"] == 0.0 and f["drag_slip"] == "debiased" and f["debias_passes"] == 3
+        if case == "loose":
+            # the experiment's landing energy V^2 / (2 g' d), its beads settling in its liquid
+            gp = G * (1 - RONDON["rho_f"] / RONDON["rho_s"])
+            v_exp = stokes_settling_speed(RONDON["d"], RONDON["rho_s"], RONDON["rho_f"], RONDON["eta_f"])
+            assert f["settling_speed"] ** 2 / (2 * gp * d) == pytest.approx(v_exp**2 / (2 * gp * RONDON["d"]), rel=2e-3)
+        else:
+            assert "settling_speed" not in f
+
+
+def test_the_ladder_extrapolation_recovers_a_line_and_grows_its_error_with_curvature():
+    from studies.submerged import _extrapolate
+
+    d = np.array([2e-3, 1.5e-3, 1e-3])
+    val, unc = _extrapolate(d, 3.0 - 500.0 * d, 0.225e-3)
+    assert val == pytest.approx(3.0 - 500.0 * 0.225e-3) and unc == pytest.approx(0.0, abs=1e-9)
+    # a curved trend: the line's error bar covers the change from dropping the 2 mm rung
+    y = 3.0 - 2e5 * d**2
+    val, unc = _extrapolate(d, y, 0.225e-3)
+    two = np.polyval(np.polyfit(d[1:], y[1:], 1), 0.225e-3)
+    assert unc >= abs(two - val) > 0
+
+
+def test_the_ladder_criteria_are_the_registered_ones():
+    from studies.submerged import LADDER_CRITERIA, _ladder_checks
+
+    assert LADDER_CRITERIA == {"runout_rel_tol": 0.20, "ratio": 2.5, "ratio_tol": 0.4, "t95_ratio_min": 2.0,
+                               "pressure_fraction": 0.2}
+    ok = _ladder_checks(2.4, 1.05, 2.53, 1.00, 2.5, 0.3, -0.2)
+    assert all(ok[k] for k in ("C1_loose", "C1_dense", "C2_ratio", "C3_t95", "C4_signs"))
+    bad = _ladder_checks(1.9, 1.21, 2.53, 1.00, 1.9, -0.1, -0.2)
+    assert not any(bad[k] for k in ("C1_loose", "C1_dense", "C2_ratio", "C3_t95", "C4_signs"))
