@@ -10,7 +10,7 @@ It holds what both need and neither owns, each defined once:
 It imports nothing else of the project: ``slumplab`` and ``analysis`` import it, never the
 other way round (``tests/unit/test_boundaries.py``).
 """
-from .constants import FLUIDS, G
+from .constants import BASAL_PROBES_OVER_L0, FLUIDS, G
 from .files import atomic_write_json, atomic_write_text, current_umask
 from .formulas import (beetstra_drag_coefficient, carman_kozeny_permeability, di_felice_drag_coefficient,
                        drag_blend_weight,
@@ -18,6 +18,6 @@ from .formulas import (beetstra_drag_coefficient, carman_kozeny_permeability, di
                        rayleigh_time, schiller_naumann_drag, stokes_number,
                        stokes_settling_speed, terminal_velocity)
 
-__all__ = ["FLUIDS", "G", "atomic_write_json", "atomic_write_text", "current_umask", "beetstra_drag_coefficient", "carman_kozeny_permeability", "di_felice_drag_coefficient", "drag_blend_weight", "di_felice_voidage_exponent",
+__all__ = ["BASAL_PROBES_OVER_L0", "FLUIDS", "G", "atomic_write_json", "atomic_write_text", "current_umask", "beetstra_drag_coefficient", "carman_kozeny_permeability", "di_felice_drag_coefficient", "drag_blend_weight", "di_felice_voidage_exponent",
            "drain_time", "ergun_gradient", "fall_time", "rayleigh_time", "schiller_naumann_drag", "stokes_number",
            "stokes_settling_speed", "terminal_velocity"]

@@ -1,7 +1,7 @@
 """Physical constants and named fluids (SI units), defined once for the whole project."""
 from __future__ import annotations
 
-__all__ = ["G", "FLUIDS"]
+__all__ = ["G", "FLUIDS", "BASAL_PROBES_OVER_L0"]
 
 #: Gravitational acceleration [m/s^2].
 G = 9.81
@@ -11,3 +11,8 @@ FLUIDS: dict[str, dict[str, float]] = {
     "air": {"density": 1.204, "viscosity": 1.81e-5},
     "water": {"density": 998.2, "viscosity": 1.002e-3},
 }
+
+#: The basal pore-pressure probes of Rondon et al. 2011, 1, 2, 3 and 4.5 cm from the back wall of
+#: their L0 = 6 cm column, as fractions of L0: every engine of a submerged collapse samples there
+#: (issue 14, item 3; issue 13)
+BASAL_PROBES_OVER_L0 = (1 / 6, 2 / 6, 3 / 6, 4.5 / 6)

@@ -184,6 +184,19 @@ def _end_drift(ser) -> dict:
     return out
 
 
+def _write_pore_pressure(run: Path, t: np.ndarray, xs, p: np.ndarray) -> None:
+    """``pore_pressure.csv`` (t_s, x_m, p_excess_Pa), long format: one row per time and probe."""
+    rows = np.column_stack([np.repeat(t, len(xs)), np.tile(xs, len(t)), p.reshape(-1)])
+    np.savetxt(run / "pore_pressure.csv", rows, delimiter=",", header="t_s,x_m,p_excess_Pa",
+               comments="", fmt="%.9g")
+
+
+def _write_profiles(run: Path, hist) -> None:
+    """``profiles.csv`` (t_s, x_m, h_m): the deposit's height profile at every written frame."""
+    from analysis.collapse import profiles_table
+    profiles_table(hist).to_csv(run / "profiles.csv", index=False, float_format="%.6g")
+
+
 def _analyse_grains(run: Path, scene: Scene, plan: Plan, record: EngineRecord, log) -> dict:
     """A LIGGGHTS collapse (dry or coupled): front, height and energy from the grain dumps."""
     from analysis.collapse import collapse_history, final_observables
@@ -196,6 +209,7 @@ def _analyse_grains(run: Path, scene: Scene, plan: Plan, record: EngineRecord, l
                             first_step=v["first_step"] or 0)
     obs = final_observables(hist, L0)
     hist.series.to_csv(run / "timeseries.csv", index=False)
+    _write_profiles(run, hist)
     save_collapse_figures(hist, L0, H0, run, title=scene.name)
     ser = hist.series
     n0 = int(ser["n"].iloc[0])
@@ -227,9 +241,14 @@ def _analyse_coupling(run: Path, scene: Scene, record: EngineRecord, prep: dict)
     pr = read_probes(v["case"])
     if pr is not None:
         weight = (s["grains"]["density"] - v["rho_f"]) * G * s["column"]["height"] * prep["volume_fraction"]
-        basal, table = basal_pressure_summary(pr[0], pr[1], v["rho_f"], v["probes_x"], v["hold_time"], weight)
+        p = pr[1]
+        if v.get("probe_groups"):
+            # each probe is the mean over its area's cells (slumplab.engines.cfddem.basal_probe_area)
+            p = np.column_stack([p[:, list(g)].mean(axis=1) for g in v["probe_groups"]])
+        basal, table = basal_pressure_summary(pr[0], p, v["rho_f"], v["probes_x"], v["hold_time"], weight)
         np.savetxt(run / "basal_pressure.csv", table, delimiter=",",
                    header="t_s," + ",".join(f"p_excess_Pa_x{x:.4g}" for x in v["probes_x"]), comments="")
+        _write_pore_pressure(run, table[:, 0], v["probes_x"], table[:, 1:])
     return {"basal_pressure": basal, **coupling_balance(read_coupling_log(v["case"]))}
 
 
@@ -245,6 +264,7 @@ def _analyse_foam(run: Path, scene: Scene, plan: Plan, record: EngineRecord, log
     hist = foam.collapse_history(record.raw, v["rho_bulk"], W, front_threshold=v["front_threshold"])
     obs = foam.final_observables(hist, L0)
     hist.series.to_csv(run / "timeseries.csv", index=False)
+    _write_profiles(run, hist)
     save_collapse_figures(hist, L0, H0, run, title=scene.name + " (continuum)")
     window = vals.get("wellPosedModel", [float("nan"), float("nan")])
     rh = v["rheology"]
@@ -290,6 +310,7 @@ def _analyse_mixture(run: Path, scene: Scene, plan: Plan, record: EngineRecord, 
     ser["front_with_suspension"] = every.series["front"].to_numpy()
     ser["suspended_fraction"] = 1.0 - ser["mass"].to_numpy() / every.series["mass"].to_numpy()
     ser.to_csv(run / "timeseries.csv", index=False)
+    _write_profiles(run, hist)
     save_collapse_figures(hist, L0, H0, run, title=scene.name + " (submerged continuum)")
     basal = _basal_pore_pressure(run, read_probes(record.raw, "p_excess"), v, H0, phi0, log)
     checks = _collapse_checks(scene, hist, obs, record, log)
@@ -318,9 +339,7 @@ def _basal_pore_pressure(run: Path, probes, v: dict, H0: float, phi0: float, log
         log("  WARNING: no basal pore-pressure probes were written (postProcessing/probes)")
         return {"x_m": xs}
     t, p = probes
-    rows = np.column_stack([np.repeat(t, len(xs)), np.tile(xs, len(t)), p.reshape(-1)])
-    np.savetxt(run / "pore_pressure.csv", rows, delimiter=",", header="t_s,x_m,p_excess_Pa",
-               comments="", fmt="%.9g")
+    _write_pore_pressure(run, t, xs, p)
     weight = phi0 * (v["rho_s"] - v["rho_f"]) * G * H0
     return {"x_m": xs, "buoyant_weight_Pa": weight,
             "max_Pa": [float(c) for c in p.max(axis=0)], "min_Pa": [float(c) for c in p.min(axis=0)],

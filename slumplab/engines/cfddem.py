@@ -17,7 +17,7 @@ from typing import Callable
 
 import numpy as np
 
-from slumpcore import G
+from slumpcore import BASAL_PROBES_OVER_L0, G
 
 from ..backends.cfddem_case import CaseSpec, Patch, run_case, write_case
 from ..plan import Plan
@@ -87,6 +87,30 @@ def choose_coupling_interval(f: dict, dt: float, d: float, rho_s: float, fluid: 
     return int(n), n_max, stab
 
 
+def basal_probe_area(probes_x, L0: float, box, cells) -> tuple[tuple, tuple]:
+    """The cell centres of the first cell row that each basal probe averages, and their grouping.
+
+    A probe at x is the mean over the cells whose centres lie within L0/12 of x (half the 1 cm
+    spacing of Rondon et al.'s probes at L0 = 6 cm, so that neighbouring areas do not overlap;
+    at least the nearest cell), across the whole slab: one cell's pressure carries the
+    grain-scale rearrangements (docs/submerged.md, section 5).
+    """
+    (Lx, W, Lz), (nx, ny, nz) = box, cells
+    dx, dy, dz = Lx / nx, W / ny, Lz / nz
+    xc = (np.arange(nx) + 0.5) * dx
+    points, groups = [], []
+    for x in probes_x:
+        near = np.flatnonzero(np.abs(xc - x) <= L0 / 12) if np.any(np.abs(xc - x) <= L0 / 12) \
+            else np.array([int(np.argmin(np.abs(xc - x)))])
+        group = []
+        for i in near:
+            for j in range(ny):
+                group.append(len(points))
+                points.append((round(float(xc[i]), 12), round((j + 0.5) * dy, 12), round(0.5 * dz, 12)))
+        groups.append(tuple(group))
+    return tuple(points), tuple(groups)
+
+
 def solver_force_models(plan: Plan, stabilisation: float) -> tuple:
     """The plan's fluid forces as the solver's ``forceModels``: buoyancy once, through the
     pressure gradient when that is in the plan; the bed stabilisation when c > 0."""
@@ -112,6 +136,8 @@ class CollapseSetup:
     drag: str
     force_models: tuple       # the solver's fluid forces besides the drag (forceModels)
     probes_x: tuple           # basal probe positions [m]
+    probe_points: tuple       # the sampled cell centres (x, y, z) of the first cell row [m]
+    probe_groups: tuple       # per probe, the indices of its points (its area's mean)
     hold_time: float          # the column stands in the fluid behind the gate this long [s]
     end_time: float           # fluid end time: hold_time + run.end_time [s]
 
@@ -140,7 +166,8 @@ def setup(scene: Scene, plan: Plan) -> CollapseSetup:
     Lx, W, Lz = s["domain"]["length"], s["domain"]["thickness"], s["domain"]["height"]
     cells = tuple(max(1, int(round(L / c))) for L in (Lx, W, Lz))
     L0 = s["column"]["length"]
-    probes = tuple(x for x in (0.25 * L0, 0.5 * L0, 0.75 * L0, 1.5 * L0, 2.5 * L0) if x < Lx)
+    probes = tuple(round(x, 12) for x in (*(f * L0 for f in BASAL_PROBES_OVER_L0), 1.5 * L0, 2.5 * L0) if x < Lx)
+    points, groups = basal_probe_area(probes, L0, (Lx, W, Lz), cells)
     force_models = solver_force_models(plan, stab)
     # behind the gate the fluid settles around the column (the contacts were relaxed to the
     # buoyant load beforehand: in.collapse_coupled) for twice the grain-scale time sqrt(d/g), at
@@ -150,7 +177,7 @@ def setup(scene: Scene, plan: Plan) -> CollapseSetup:
     return CollapseSetup(dem=ds, cell_size=c, cells=cells,
                          smoothing_length=f["smoothing_length"] * d, coupling_interval=int(n),
                          max_coupling_interval=n_max, bed_stabilisation=stab, fluid_dt=dt_f,
-                         drag=f["drag_law"], force_models=force_models, probes_x=probes, hold_time=hold,
+                         drag=f["drag_law"], force_models=force_models, probes_x=probes, probe_points=points, probe_groups=groups, hold_time=hold,
                          end_time=hold + s["run"]["end_time"])
 
 
@@ -206,7 +233,7 @@ def case_spec(scene: Scene, plan: Plan, setup: CollapseSetup, nprocs: int) -> Ca
     side = "cyclic" if s["domain"]["sidewalls"] == "periodic" else "wall"
     patches = {"xmin": Patch("wall"), "xmax": Patch("wall"), "zmin": Patch("wall"),
                "zmax": Patch("outlet"), "ymin": Patch(side), "ymax": Patch(side)}
-    probes = [(x, W / 2, 0.5 * Lz / setup.cells[2]) for x in setup.probes_x]
+    probes = [tuple(q) for q in setup.probe_points]
     buoyant = {"pressureGradient", "buoyancy"} & set(setup.force_models)
     g_hold = G * (1 - fl["density"] / s["grains"]["density"]) if buoyant else G
     params = column_params(scene, plan, ds, {"hold_steps": ds.nout, "nprocs": nprocs,
@@ -245,7 +272,7 @@ def run(folder: Path, scene: Scene, plan: Plan, setup: CollapseSetup, nprocs: in
                 "solver_time_s": prep["wall_time_s"] + wall},
         values={"dt": ds.dt, "d": ds.d_mean, "first_step": 0, "ke_rest_J": ds.ke_rest,
                 "front_margin_m": 2 * ds.d_mean, "preparation": prep, "case": case,
-                "hold_time": setup.hold_time, "probes_x": setup.probes_x, "rho_f": fl["density"]},
+                "hold_time": setup.hold_time, "probes_x": setup.probes_x, "probe_groups": setup.probe_groups, "rho_f": fl["density"]},
         summary={
             "force_terms": {"drag": setup.drag if plan.includes("fluid_drag") else None,
                             "pressure_gradient_with_buoyancy": "pressureGradient" in setup.force_models,

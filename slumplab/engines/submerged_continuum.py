@@ -26,7 +26,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Callable
 
-from slumpcore import G, drag_blend_weight
+from slumpcore import BASAL_PROBES_OVER_L0, G, drag_blend_weight
 
 from ..backends import openfoam as of
 from ..plan import Plan
@@ -344,8 +344,9 @@ def write_incline_case(case: str | Path, mp: MixtureProperties, angle_deg: float
     return case
 
 
-#: Rondon et al. 2011's basal pore-pressure probes, distance from the back wall [m] (issue 13)
-BASAL_PROBES_X = (0.01, 0.02, 0.03, 0.045)
+#: Rondon et al. 2011's basal pore-pressure probes, distance from the back wall [m] (issue 13):
+#: slumpcore.BASAL_PROBES_OVER_L0 of their L0 = 6 cm
+BASAL_PROBES_X = tuple(round(f * 0.06, 12) for f in BASAL_PROBES_OVER_L0)
 
 
 def write_collapse_case(case: str | Path, mp: MixtureProperties, L0: float, H0: float, phi0: float,

@@ -217,6 +217,13 @@ def test_engine_runs_a_submerged_collapse(solver, tmp_path):
     basal = summary["basal_pressure"]
     assert bp.shape[1] == 1 + len(basal["x_m"]) and np.all(np.isfinite(bp))
     assert np.max(np.abs(basal["at_gate_removal_Pa"])) < 0.01 * basal["buoyant_column_weight_Pa"]
+    # the same series in the long format every submerged engine writes, and the deposit profiles
+    pp = np.loadtxt(out / "pore_pressure.csv", delimiter=",", skiprows=1)
+    assert pp.shape == (bp.shape[0] * len(basal["x_m"]), 3)
+    assert np.allclose(pp[:, 2].reshape(bp.shape[0], -1), bp[:, 1:])
+    prof = np.loadtxt(out / "profiles.csv", delimiter=",", skiprows=1)
+    last = prof[prof[:, 0] == prof[:, 0].max()]
+    assert np.max(last[:, 2]) == pytest.approx(summary["final_height_m"])
     # the column spreads: the front moves beyond the gate
     assert summary["runout_m"] > scene.data["column"]["length"]
 

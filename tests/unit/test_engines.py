@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import importlib
 
+import numpy as np
 import pytest
 
 from slumplab.engines import ENGINES, EngineRefused, check_effects, engine_for
@@ -291,3 +292,27 @@ def test_continuum_solver_controls_are_checked(raw_scene, key, value):
     with pytest.raises(SceneError) as e:
         scene_from_dict(raw_scene)
     assert e.value.key == f"fidelity.{key}"
+
+
+def test_basal_probes_average_disjoint_areas_of_the_first_cell_row():
+    """Each probe of a submerged collapse is the mean over the first-row cells within L0/12 of
+    its x (Rondon's 1, 2, 3 and 4.5 cm at L0 = 6 cm): the areas do not overlap, each holds its
+    nearest cell, and on a pressure linear in x a symmetric area's mean is the value at x."""
+    from slumplab.engines.cfddem import basal_probe_area
+
+    L0, box, cells = 0.06, (0.3, 0.004, 0.08), (100, 2, 27)
+    xs = (0.01, 0.02, 0.03, 0.045)
+    points, groups = basal_probe_area(xs, L0, box, cells)
+    pts = np.array(points)
+    assert np.allclose(pts[:, 2], 0.5 * 0.08 / 27)            # the first cell row
+    seen = set()
+    for x, g in zip(xs, groups):
+        px = pts[list(g), 0]
+        assert np.all(np.abs(px - x) <= L0 / 12 + 1e-12) and not seen & set(g)
+        seen |= set(g)
+        assert len(g) % 2 == 0 and set(pts[list(g), 1]) == {0.001, 0.003}   # the whole slab across
+        if np.isclose(np.mean(px), x):
+            assert np.mean(3.0 * px) == pytest.approx(3.0 * x)
+    # a coarse mesh: the nearest cell at least
+    _, g1 = basal_probe_area((0.01,), L0, (0.3, 0.008, 0.08), (10, 1, 3))
+    assert len(g1[0]) == 1
