@@ -21,6 +21,9 @@
 * ``tables``: the markdown tables of docs/submerged.md from the files above
 * ``ladder``: the piles in the experiment's liquid with 2, 1.5 and 1 mm grains (issue 14) ->
   runs/submerged/ladder, docs/data/submerged_ladder.{csv,json}, docs/figures/submerged_ladder.png
+* ``realisations``: ``--realisations N`` seeds of both piles on the rung ``--realisation-d`` ->
+  docs/data/submerged_{loose,dense}_pore_pressure.csv (means and spread over the realisations),
+  docs/data/submerged_realisations.csv
 
 Every run is a run folder (a finished one is reused, never overwritten); the tables are written
 atomically.  A study stage needs the runs of ``pair``.  ``--jobs``: runs at once (1 rank each).
@@ -448,17 +451,22 @@ def _ladder_label(d: float, case: str) -> str:
     return f"d{1e3 * d:g}mm-{case}"
 
 
-def ladder_jobs() -> list[tuple[Path, Path]]:
+def ladder_jobs(sizes=LADDER_D, realisation: int = 0) -> list[tuple[Path, Path]]:
     """The ladder's (scene, folder) pairs: ``studies.submerged_scaling.scaled_scene(case, d,
     keep="liquid")`` written to runs/submerged/scenes/ladder-LABEL.yaml, run in
-    runs/submerged/ladder/LABEL."""
+    runs/submerged/ladder/LABEL; ``realisation`` k > 0: the same scenes with another seed (other
+    insertions, deposits and base), LABEL-sk."""
+    from slumplab.engines.column import primes_from
     from studies.submerged_scaling import scaled_scene
     jobs = []
-    for d in LADDER_D:
+    for d in sizes:
         for case in ("loose", "dense"):
-            label = _ladder_label(d, case)
+            label = _ladder_label(d, case) + (f"-s{realisation}" if realisation else "")
             raw = scaled_scene(case, d, keep="liquid", end_time=LADDER_END[case])
             raw["name"] = f"ladder-{label}"
+            if realisation:
+                # LIGGGHTS' random fixes want a prime seed
+                raw["seed"] = primes_from(15485863 + 1000 * realisation, 1)[0]
             path = OUT / "scenes" / f"ladder-{label}.yaml"
             path.parent.mkdir(parents=True, exist_ok=True)
             atomic_write_text(path, yaml.safe_dump(raw, sort_keys=False))
@@ -568,10 +576,11 @@ def _extrapolate(d: np.ndarray, y: np.ndarray, d_target: float) -> tuple[float, 
 def ladder(jobs: int) -> None:
     """Run the ladder (finished runs reused) and write docs/data/submerged_ladder.csv and
     submerged_ladder.json (the criteria per rung and extrapolated), and the figure."""
-    recs = run_all(ladder_jobs(), jobs)
+    todo = ladder_jobs()
+    recs = run_all(todo, jobs)
     rows = []
-    for (scene, folder), rec in zip(ladder_jobs(), recs):
-        case = folder.name.rsplit("-", 1)[1]
+    for (scene, folder), rec in zip(todo, recs):
+        case = folder.name.split("-")[1]
         if (folder / "DONE").is_file():
             rows.append(_ladder_row(folder, case))
         else:
@@ -583,8 +592,74 @@ def ladder(jobs: int) -> None:
     text = json.dumps({"criteria": LADDER_CRITERIA, "verdict": verdict}, indent=1, default=float) + "\n"
     atomic_write_text(DATA / "submerged_ladder.json", text)
     _ladder_figure(table, verdict)
-    print(table.to_string())
-    print(json.dumps(verdict, indent=1, default=float))
+    print(ladder_markdown(table, verdict))
+
+
+def ladder_markdown(table: pd.DataFrame, verdict: dict) -> str:
+    """The ladder's tables for docs/submerged.md, section 11: one row per run, then the criteria
+    per rung and at 225 um."""
+    head = ["d [mm]", "pile", "St", "T_drain/T_fall", "H0/d", "grains", "φ0", "DEM steps per fluid step",
+            "runout at the end", "data at the same time", "t95 of the runout [s]", "p_e/W, first 20 %",
+            "grains lost", "wall [s]", "wall per simulated s"]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for _, r in table.iterrows():
+        lines.append(f"| {1e3 * r['d_m']:g} | {r['case']} | {r['stokes']:.2f} | {r['drain_to_fall']:.0f} | "
+                     f"{r['H0_over_d']:.0f} | {r['grains']} | {r['phi0']:.3f} | {r['coupling_interval']} | "
+                     f"{r['runout']:.3f}{' (creeping)' if r['still_creeping'] else ''} | {r['data_runout']:.2f} | "
+                     f"{r['t95_runout_s']:.2f} | {r['p_start_over_weight']:+.3f} | {r['grains_lost']} | "
+                     f"{r['wall_s']:.0f} | {r['wall_per_simulated_s']:.0f} |")
+    yes = {True: "**yes**", False: "no"}
+    lines += ["", "| rung | loose / data | dense / data | loose/dense | t95 dense/loose | C1 loose | C1 dense "
+              "| C2 | C3 | C4 |", "|---|---|---|---|---|---|---|---|---|---|"]
+    for rung, v in verdict.items():
+        unc = (lambda k: f" ± {v[k]:.2f}" if k in v else "")
+        lines.append(f"| {rung} | {v['loose_over_data']:.2f} ({v['loose_runout']:.2f}{unc('loose_uncertainty')}) | "
+                     f"{v['dense_over_data']:.2f} ({v['dense_runout']:.2f}{unc('dense_uncertainty')}) | "
+                     f"{v['ratio']:.2f} | {v['t95_ratio']:.2f}{unc('t95_ratio_uncertainty')} | "
+                     f"{yes[v['C1_loose']]} | {yes[v['C1_dense']]} | {yes[v['C2_ratio']]} | {yes[v['C3_t95']]} | "
+                     f"{yes[v['C4_signs']] if 'C4_signs' in v else '–'} |")
+    return "\n".join(lines)
+
+
+def realisations(jobs: int, n: int, d: float) -> None:
+    """``n`` realisations of both piles on the ladder's rung ``d`` (the ladder's own run is the
+    first): the basal excess pore pressure averaged over them, with its spread, ->
+    docs/data/submerged_{loose,dense}_pore_pressure.csv (t_s, x_m, p_excess_Pa, p_excess_std_Pa,
+    n_realisations) and the runout's spread -> docs/data/submerged_realisations.csv."""
+    todo = ladder_jobs((d,)) + [j for k in range(1, n) for j in ladder_jobs((d,), k)]
+    run_all(todo, jobs)
+    rows, series = [], {"loose": [], "dense": []}
+    for scene, folder in todo:
+        if not (folder / "DONE").is_file():
+            print(f"submerged: {folder.name} did not finish; left out", flush=True)
+            continue
+        case = folder.name.split("-")[1]
+        r = _ladder_row(folder, case)
+        rows.append({"run": folder.name, **r})
+        series[case].append(pd.read_csv(folder / "pore_pressure.csv"))
+    atomic_write_text(DATA / "submerged_realisations.csv", pd.DataFrame(rows).to_csv(index=False, float_format="%.5g"))
+    for case, frames in series.items():
+        if frames:
+            atomic_write_text(DATA / f"submerged_{case}_pore_pressure.csv",
+                              realisation_mean(frames).to_csv(index=False, float_format="%.6g"))
+    t = pd.DataFrame(rows)
+    print(t.groupby("case")[["runout", "t95_runout_s", "p_start_over_weight"]].agg(["mean", "std", "count"]))
+
+
+def realisation_mean(frames: list[pd.DataFrame], dt: float = 0.01) -> pd.DataFrame:
+    """The mean and standard deviation over realisations of ``pore_pressure.csv`` tables (t_s,
+    x_m, p_excess_Pa), each first averaged over windows of ``dt`` s from the gate (the probes'
+    step-to-step noise is grain-scale; docs/submerged.md, section 5) and cut to the shortest."""
+    binned = []
+    for f in frames:
+        f = f[f["t_s"] >= 0].copy()
+        f["t_s"] = (np.floor(f["t_s"] / dt) + 0.5) * dt
+        binned.append(f.groupby(["t_s", "x_m"], as_index=False)["p_excess_Pa"].mean())
+    t_end = min(b["t_s"].max() for b in binned)
+    allr = pd.concat([b[b["t_s"] <= t_end + 1e-12].assign(r=i) for i, b in enumerate(binned)])
+    g = allr.groupby(["t_s", "x_m"])["p_excess_Pa"]
+    out = pd.DataFrame({"p_excess_Pa": g.mean(), "p_excess_std_Pa": g.std(ddof=1), "n_realisations": g.count()})
+    return out.reset_index()
 
 
 def _ladder_figure(table: pd.DataFrame, verdict: dict) -> None:
@@ -619,11 +694,19 @@ def _ladder_figure(table: pd.DataFrame, verdict: dict) -> None:
 STAGES = {"pair": lambda a: pair(a.jobs), "figures": lambda a: figures(),
           "closure": lambda a: closure(), "coupling": lambda a: coupling(a.jobs),
           "sensitivity": lambda a: sensitivity(a.jobs), "tables": lambda a: tables(),
-          "ladder": lambda a: ladder(a.jobs)}
+          "ladder": lambda a: ladder(a.jobs),
+          "realisations": lambda a: realisations(a.jobs, a.realisations, a.realisation_d)}
 
 
 def main(argv: list[str] | None = None) -> int:
-    return run_stages(__doc__, STAGES, argv, default=["pair", "figures", "closure"])
+    return run_stages(__doc__, STAGES, argv, default=["pair", "figures", "closure"], add_arguments=_options)
+
+
+def _options(p) -> None:
+    p.add_argument("--realisations", type=int, default=3,
+                   help="realisations: runs of each pile, the ladder's own included (default 3)")
+    p.add_argument("--realisation-d", type=float, default=min(LADDER_D),
+                   help=f"realisations: the rung's grain diameter [m] (default {min(LADDER_D):g})")
 
 
 if __name__ == "__main__":

@@ -390,3 +390,20 @@ def test_the_ladder_criteria_are_the_registered_ones():
     assert all(ok[k] for k in ("C1_loose", "C1_dense", "C2_ratio", "C3_t95", "C4_signs"))
     bad = _ladder_checks(1.9, 1.21, 2.53, 1.00, 1.9, -0.1, -0.2)
     assert not any(bad[k] for k in ("C1_loose", "C1_dense", "C2_ratio", "C3_t95", "C4_signs"))
+
+
+def test_realisation_mean_of_the_pore_pressure():
+    from studies.submerged import realisation_mean
+
+    frames = []
+    for k, t_end in enumerate((1.0, 0.8, 1.2)):
+        t = np.arange(-0.05, t_end, 0.001)
+        # a common signal, a realisation offset k and grain-scale noise of zero mean in a window
+        p = np.sin(t)[:, None] + k + 0.5 * (-1) ** np.arange(len(t))[:, None] * np.ones((1, 2))
+        frames.append(pd.DataFrame({"t_s": np.repeat(t, 2), "x_m": np.tile([0.01, 0.02], len(t)),
+                                    "p_excess_Pa": p.reshape(-1)}))
+    m = realisation_mean(frames, dt=0.01)
+    assert m["t_s"].min() > 0 and m["t_s"].max() <= 0.8 + 0.01          # from the gate, to the shortest
+    assert set(m["n_realisations"]) == {3}
+    assert np.allclose(m["p_excess_std_Pa"], 1.0, atol=0.02)             # offsets 0, 1, 2
+    assert np.allclose(m["p_excess_Pa"], np.sin(m["t_s"]) + 1.0, atol=0.02)
