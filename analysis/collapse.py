@@ -14,7 +14,7 @@ from .fronts import time_to_fraction
 from .io import dump_files, iter_frames
 from .profile import front_position, height_profile, wall_height
 
-__all__ = ["CollapseHistory", "collapse_history", "final_observables"]
+__all__ = ["CollapseHistory", "collapse_history", "final_observables", "profiles_table"]
 
 
 @dataclass
@@ -80,6 +80,15 @@ def collapse_history(post: str | Path, dt: float, d: float, thickness: float,
     if not rows:
         raise ValueError(f"no grain dumps in {post}")
     return CollapseHistory(pd.DataFrame(rows).sort_values("t", ignore_index=True), profiles)
+
+
+def profiles_table(hist: CollapseHistory) -> pd.DataFrame:
+    """The height profiles of every frame as one long table: ``t_s``, ``x_m`` (bin centre) and
+    ``h_m`` (the top of the deposit there; 0 where it is bare): the deposit profiles a run folder
+    keeps as ``profiles.csv``, the last time being the final deposit."""
+    parts = [pd.DataFrame({"t_s": t, "x_m": np.asarray(x, float), "h_m": np.asarray(h, float)})
+             for t, (x, h) in sorted(hist.profiles.items())]
+    return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame(columns=["t_s", "x_m", "h_m"])
 
 
 def final_observables(hist: CollapseHistory, L0: float) -> dict:

@@ -652,7 +652,8 @@ def realisation_mean(frames: list[pd.DataFrame], dt: float = 0.01) -> pd.DataFra
     step-to-step noise is grain-scale; docs/submerged.md, section 5) and cut to the shortest."""
     binned = []
     for f in frames:
-        f = f[f["t_s"] >= 0].copy()
+        # complete windows only: a run's last, partial one would carry its noise unaveraged
+        f = f[(f["t_s"] >= 0) & (f["t_s"] < np.floor(f["t_s"].max() / dt) * dt)].copy()
         f["t_s"] = (np.floor(f["t_s"] / dt) + 0.5) * dt
         binned.append(f.groupby(["t_s", "x_m"], as_index=False)["p_excess_Pa"].mean())
     t_end = min(b["t_s"].max() for b in binned)
