@@ -418,6 +418,10 @@ OPTIONAL["fidelity.rain_speed"] = None
 #: in the experiment's liquid settles its loose piles at the speed that keeps the experiment's
 #: gentle landing, V^2 / (2 g' d) (docs/submerged.md, the real-liquid ladder)
 OPTIONAL["fidelity.settling_speed"] = None
+#: the first preparation friction the packing search tries for a packing.volume_fraction (absent:
+#: the bracket's end, 1 below phi 0.62, else 0): the q found for a similar column saves tries;
+#: packing_tolerance still decides (slumplab.engines.column._search_packing)
+OPTIONAL["fidelity.preparation_friction_start"] = None
 
 
 def _merge(defaults: Mapping, user: Mapping, prefix: str) -> dict:
@@ -558,6 +562,11 @@ def scene_from_dict(raw: Mapping) -> Scene:
         if p.get("protocol") == "sediment":
             raise SceneError("fidelity.rain_speed", d["fidelity"]["rain_speed"],
                              "only for the rain protocol: sediment settles at its liquid's own speed")
+    if d["fidelity"].get("preparation_friction_start") is not None:
+        _num(d, "fidelity.preparation_friction_start", 0.0, 1.0, lo_open=False)
+        if "volume_fraction" not in p:
+            raise SceneError("fidelity.preparation_friction_start", d["fidelity"]["preparation_friction_start"],
+                             "only with packing.volume_fraction (a state: loose|dense is not searched)")
     if d["fidelity"].get("settling_speed") is not None:
         _num(d, "fidelity.settling_speed", 1e-4, 1.0)
         if p.get("protocol") != "sediment":

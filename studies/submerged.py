@@ -439,6 +439,10 @@ LADDER_D = (2.0e-3, 1.5e-3, 1.0e-3)
 #: simulated time after the gate [s]: the data's loose front is at 96 % of its final value by
 #: 1.9 s and its dense one at 95 % by 5 s (../shared/reference/validation-targets.md)
 LADDER_END = {"loose": 4.0, "dense": 6.0}
+#: the dense piles below 2 mm start their packing search at the preparation friction the 2 mm
+#: rung's search found (runs/submerged/ladder/d2mm-dense/prep: q = 0.198 for phi0 0.610); a try
+#: at 1 mm costs about 9 minutes, and the tolerance still decides
+LADDER_DENSE_Q_START = 0.198
 #: the ladder's criteria, written before its runs (docs/submerged.md, section 11): runouts
 #: within 20 % of the data at the run's end, the loose/dense runout ratio 2.5 +- 0.4, the dense
 #: pile at least twice as slow to 95 % of its runout, and the basal excess pressure under the
@@ -464,6 +468,8 @@ def ladder_jobs(sizes=LADDER_D, realisation: int = 0) -> list[tuple[Path, Path]]
             label = _ladder_label(d, case) + (f"-s{realisation}" if realisation else "")
             raw = scaled_scene(case, d, keep="liquid", end_time=LADDER_END[case])
             raw["name"] = f"ladder-{label}"
+            if case == "dense" and d < max(LADDER_D):
+                raw["fidelity"]["preparation_friction_start"] = LADDER_DENSE_Q_START
             if realisation:
                 # LIGGGHTS' random fixes want a prime seed
                 raw["seed"] = primes_from(15485863 + 1000 * realisation, 1)[0]

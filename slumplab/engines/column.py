@@ -487,7 +487,8 @@ def prepare_column(run: Path, scene: Scene, plan: Plan, setup: DemSetup, nprocs:
     if "state" in p:
         best = attempt(0.0 if p["state"] == "dense" else 1.0)
     else:
-        best = _search_packing(attempt, p["volume_fraction"], tol)
+        best = _search_packing(attempt, p["volume_fraction"], tol,
+                               scene.data["fidelity"].get("preparation_friction_start"))
     src = prep / best["folder"]
     for name in ("prepared.restart", "prepared.dump"):
         shutil.copyfile(src / name, run / name)
@@ -496,16 +497,18 @@ def prepare_column(run: Path, scene: Scene, plan: Plan, setup: DemSetup, nprocs:
     return result
 
 
-def _search_packing(attempt: Callable[[float], dict], target: float, tol: float) -> dict:
+def _search_packing(attempt: Callable[[float], dict], target: float, tol: float,
+                    q_start: float | None = None) -> dict:
     """Find the preparation friction q whose packing is within ``tol`` of ``target``.
 
     phi(q) decreases with q.  Regula falsi on the bracket [q_dense, q_loose]; the ends start as the
     prior (q=0: 0.65, q=1: 0.59, measured for the default slab) and are replaced by measurements,
     and an end that is still a prior after two misses is measured, so an unreachable target is
-    reported with the measured limit of the protocol.
+    reported with the measured limit of the protocol.  ``q_start`` (``fidelity.
+    preparation_friction_start``) is the first try instead of the bracket's end.
     """
     dense, loose = (0.0, 0.65, False), (1.0, 0.59, False)        # (q, phi, measured)
-    q = 1.0 if target < 0.62 else 0.0
+    q = (1.0 if target < 0.62 else 0.0) if q_start is None else float(q_start)
     tries: list[dict] = []
     for _ in range(7):
         m = attempt(q)

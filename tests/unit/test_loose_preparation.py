@@ -162,3 +162,31 @@ def test_the_overlap_scale_is_hertz_under_the_column_weight():
                 fidelity__stiffness_factor=1.0)
     from slumplab.engines.column import base_overlap
     assert base_overlap(sc, 0.56) == pytest.approx(_OVERLAP_MEASURED, rel=1e-9)
+
+
+def test_the_packing_search_starts_where_it_is_told_and_still_hits_the_tolerance():
+    # a model protocol phi(q) = 0.645 - 0.06 q^0.5 (falling with q, as the rain's): from the
+    # bracket's end the regula falsi needs several tries; started at a q carried from a similar
+    # column it needs one, and a poor start still converges within the tolerance
+    from slumplab.engines.column import _search_packing
+
+    def run(q_start):
+        tried = []
+
+        def attempt(q):
+            tried.append(q)
+            return {"volume_fraction": 0.645 - 0.06 * q**0.5}
+        m = _search_packing(attempt, 0.61, 0.002, q_start)
+        return m["volume_fraction"], tried
+
+    phi, tried = run(None)
+    assert abs(phi - 0.61) <= 0.002 and tried[0] == 1.0 and len(tried) >= 3
+    q_true = ((0.645 - 0.61) / 0.06) ** 2
+    phi, tried = run(q_true)
+    assert tried == [q_true]
+    phi, tried = run(0.9)
+    assert abs(phi - 0.61) <= 0.002
+    with pytest.raises(SceneError, match="preparation_friction_start"):
+        _scene(fidelity__preparation_friction_start=0.2, packing={"state": "loose"})
+    with pytest.raises(SceneError, match="preparation_friction_start"):
+        _scene(fidelity__preparation_friction_start=1.5)
