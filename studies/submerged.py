@@ -455,19 +455,34 @@ def _ladder_label(d: float, case: str) -> str:
     return f"d{1e3 * d:g}mm-{case}"
 
 
-def ladder_jobs(sizes=LADDER_D, realisation: int = 0) -> list[tuple[Path, Path]]:
+#: variants of one rung: label -> (d, fidelity changes; None removes a key).  ``grainslip``: the
+#: drag on each grain's own slip (the scene default elsewhere), whose kernel viscosity the ladder
+#: avoids (section 11): the size of that choice
+LADDER_VARIANTS = {"grainslip": (2.0e-3, {"drag_slip": None, "debias_passes": None})}
+
+
+def ladder_jobs(sizes=LADDER_D, realisation: int = 0, variant: str | None = None) -> list[tuple[Path, Path]]:
     """The ladder's (scene, folder) pairs: ``studies.submerged_scaling.scaled_scene(case, d,
     keep="liquid")`` written to runs/submerged/scenes/ladder-LABEL.yaml, run in
     runs/submerged/ladder/LABEL; ``realisation`` k > 0: the same scenes with another seed (other
-    insertions, deposits and base), LABEL-sk."""
+    insertions, deposits and base), LABEL-sk; ``variant``: a LADDER_VARIANTS entry on its rung,
+    LABEL-VARIANT."""
+    if variant is not None:
+        sizes = (LADDER_VARIANTS[variant][0],)
     from slumplab.engines.column import primes_from
     from studies.submerged_scaling import scaled_scene
     jobs = []
     for d in sizes:
         for case in ("loose", "dense"):
-            label = _ladder_label(d, case) + (f"-s{realisation}" if realisation else "")
+            label = (_ladder_label(d, case) + (f"-s{realisation}" if realisation else "")
+                     + (f"-{variant}" if variant else ""))
             raw = scaled_scene(case, d, keep="liquid", end_time=LADDER_END[case])
             raw["name"] = f"ladder-{label}"
+            for k, v in (LADDER_VARIANTS[variant][1] if variant else {}).items():
+                if v is None:
+                    raw["fidelity"].pop(k, None)
+                else:
+                    raw["fidelity"][k] = v
             if case == "dense" and d < max(LADDER_D):
                 raw["fidelity"]["preparation_friction_start"] = LADDER_DENSE_Q_START
             if realisation:
@@ -518,25 +533,29 @@ def run_observables_window(folder: Path) -> dict:
 def ladder_table(rows: list[dict]) -> tuple[pd.DataFrame, dict]:
     """The ladder's runs as a table (one row per run) and its criteria per grain size and at the
     experiment's 225 um by a straight line in d (module constants; docs/submerged.md, section 11)."""
-    t = pd.DataFrame(rows).sort_values(["d_m", "case"], ascending=[False, True]).reset_index(drop=True)
-    c = LADDER_CRITERIA
+    t = pd.DataFrame(rows)
+    if "variant" not in t:
+        t["variant"] = ""
+    t["variant"] = t["variant"].fillna("")
+    t = t.sort_values(["variant", "d_m", "case"], ascending=[True, False, True]).reset_index(drop=True)
     verdict = {}
-    for d, g in t.groupby("d_m", sort=False):
+    for (variant, d), g in t.groupby(["variant", "d_m"], sort=False):
         if set(g["case"]) != {"loose", "dense"}:
             continue
         lo, de = (g[g["case"] == k].iloc[0] for k in ("loose", "dense"))
-        verdict[f"{1e3 * d:g} mm"] = _ladder_checks(lo["runout"], de["runout"], lo["data_runout"], de["data_runout"],
+        verdict[f"{1e3 * d:.3g} mm" + (f", {variant}" if variant else "")] = _ladder_checks(lo["runout"], de["runout"], lo["data_runout"], de["data_runout"],
                                                     de["t95_runout_s"] / lo["t95_runout_s"],
                                                     lo["p_start_over_weight"], de["p_start_over_weight"])
-    pairs = t.pivot_table(index="d_m", columns="case", values=["runout", "t95_runout_s"]).dropna()
+    main = t[t["variant"] == ""]
+    pairs = main.pivot_table(index="d_m", columns="case", values=["runout", "t95_runout_s"]).dropna()
     if len(pairs) >= 2:
         from analysis.submerged import RONDON
         ex = {}
         for name, y in (("loose", pairs[("runout", "loose")]), ("dense", pairs[("runout", "dense")]),
                         ("t95_ratio", pairs[("t95_runout_s", "dense")] / pairs[("t95_runout_s", "loose")])):
             ex[name] = _extrapolate(pairs.index.to_numpy(), y.to_numpy(), RONDON["d"])
-        lo_d = t[t["case"] == "loose"]["data_runout"].iloc[0]
-        de_d = t[t["case"] == "dense"]["data_runout"].iloc[0]
+        lo_d = main[main["case"] == "loose"]["data_runout"].iloc[0]
+        de_d = main[main["case"] == "dense"]["data_runout"].iloc[0]
         verdict["225 um (straight line in d)"] = {
             **_ladder_checks(ex["loose"][0], ex["dense"][0], lo_d, de_d, ex["t95_ratio"][0], np.nan, np.nan),
             "loose_uncertainty": ex["loose"][1], "dense_uncertainty": ex["dense"][1],
@@ -583,12 +602,17 @@ def ladder(jobs: int) -> None:
     """Run the ladder (finished runs reused) and write docs/data/submerged_ladder.csv and
     submerged_ladder.json (the criteria per rung and extrapolated), and the figure."""
     todo = ladder_jobs()
+    variant_of = {}
+    for v in LADDER_VARIANTS:
+        for job in ladder_jobs(variant=v):
+            todo.append(job)
+            variant_of[job[1]] = v
     recs = run_all(todo, jobs)
     rows = []
     for (scene, folder), rec in zip(todo, recs):
         case = folder.name.split("-")[1]
         if (folder / "DONE").is_file():
-            rows.append(_ladder_row(folder, case))
+            rows.append({**_ladder_row(folder, case), "variant": variant_of.get(folder, "")})
         else:
             print(f"submerged: ladder {folder.name}: {rec['status']}", flush=True)
     if not rows:
@@ -609,7 +633,7 @@ def ladder_markdown(table: pd.DataFrame, verdict: dict) -> str:
             "grains lost", "wall [s]", "wall per simulated s"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for _, r in table.iterrows():
-        lines.append(f"| {1e3 * r['d_m']:g} | {r['case']} | {r['stokes']:.2f} | {r['drain_to_fall']:.0f} | "
+        lines.append(f"| {1e3 * r['d_m']:.3g} | {r['case']}{', ' + r['variant'] if r['variant'] else ''} | {r['stokes']:.2f} | {r['drain_to_fall']:.0f} | "
                      f"{r['H0_over_d']:.0f} | {r['grains']} | {r['phi0']:.3f} | {r['coupling_interval']} | "
                      f"{r['runout']:.3f}{' (creeping)' if r['still_creeping'] else ''} | {r['data_runout']:.2f} | "
                      f"{r['t95_runout_s']:.2f} | {r['p_start_over_weight']:+.3f} | {r['grains_lost']} | "
@@ -679,7 +703,7 @@ def _ladder_figure(table: pd.DataFrame, verdict: dict) -> None:
     fig, ax = plt.subplots(figsize=(6.0, 3.8))
     ex = verdict.get("225 um (straight line in d)")
     for case, colour in (("loose", "tab:orange"), ("dense", "tab:blue")):
-        g = table[table["case"] == case]
+        g = table[(table["case"] == case) & (table["variant"] == "")]
         ax.plot(1e3 * g["d_m"], g["runout"], "o-", color=colour, label=f"CFD-DEM {case}, real liquid")
         ax.plot([1e3 * RONDON["d"]], [g["data_runout"].iloc[0]], "*", ms=12, color=colour,
                 label=f"Rondon et al. 2011, {case}")
