@@ -134,9 +134,13 @@ cg-study: setup
 cg-wall-stress: setup
 	$(PY) -m studies.cg_wall_stress
 
-.PHONY: submerged submerged-study
-## Submerged Rondon collapse: loose (sedimented) and dense piles side by side, contrast, maps, immersed closure fit
+.PHONY: submerged submerged-pair submerged-study
+## Submerged Rondon collapse in the experiment's liquid: the grain-size ladder (2, 1.5, 1 mm; loose and dense) against the pre-registered criteria, and 3 realisations of both piles on one rung
 submerged: solvers
+	$(PY) -m studies.submerged ladder realisations --jobs $(JOBS)
+
+## The St-kept pair (2 mm grains in a 0.32 Pa s liquid): contrast, maps, immersed closure fit
+submerged-pair: solvers
 	$(PY) -m studies.submerged pair figures closure --jobs $(JOBS)
 
 ## Submerged continuum: Rondon 2011 loose and dense at full scale, 3 meshes, 2 closures; docs/data/submerged_continuum_*
@@ -160,7 +164,7 @@ pailha2008: solvers
 	$(PY) -m studies.pailha2008 --jobs $(JOBS)
 
 ## Submerged sensitivity (phi0, grain size, Stokes number, drag law) and the coupling-interval checks of the bed stabilisation
-submerged-study: submerged
+submerged-study: submerged-pair
 	$(PY) -m studies.submerged coupling sensitivity --jobs $(JOBS)
 
 ## Remove all run output (runs/)
