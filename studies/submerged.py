@@ -433,7 +433,7 @@ def tables() -> None:
     print("\n".join(lines))
 
 
-# ---- the real-liquid ladder (issue 14, items 1 and 4; docs/submerged.md, section 11) ----------
+# ---- the real-liquid ladder (issue 14, items 1 and 4; docs/submerged.md, section 3) ----------
 #: grain sizes of the ladder [m], the largest (cheapest) first
 LADDER_D = (2.0e-3, 1.5e-3, 1.0e-3)
 #: simulated time after the gate [s]: the data's loose front is at 96 % of its final value by
@@ -443,7 +443,7 @@ LADDER_END = {"loose": 4.0, "dense": 6.0}
 #: rung's search found (runs/submerged/ladder/d2mm-dense/prep: q = 0.198 for phi0 0.610); a try
 #: at 1 mm costs about 9 minutes, and the tolerance still decides
 LADDER_DENSE_Q_START = 0.198
-#: the ladder's criteria, written before its runs (docs/submerged.md, section 11): runouts
+#: the ladder's criteria, written before its runs (docs/submerged.md, section 3): runouts
 #: within 20 % of the data at the run's end, the loose/dense runout ratio 2.5 +- 0.4, the dense
 #: pile at least twice as slow to 95 % of its runout, and the basal excess pressure under the
 #: column over the first 20 % of each run's collapse positive (loose) and negative (dense)
@@ -532,7 +532,7 @@ def run_observables_window(folder: Path) -> dict:
 
 def ladder_table(rows: list[dict]) -> tuple[pd.DataFrame, dict]:
     """The ladder's runs as a table (one row per run) and its criteria per grain size and at the
-    experiment's 225 um by a straight line in d (module constants; docs/submerged.md, section 11)."""
+    experiment's 225 um by a straight line in d (module constants; docs/submerged.md, section 3)."""
     t = pd.DataFrame(rows)
     if "variant" not in t:
         t["variant"] = ""
@@ -626,7 +626,7 @@ def ladder(jobs: int) -> None:
 
 
 def ladder_markdown(table: pd.DataFrame, verdict: dict) -> str:
-    """The ladder's tables for docs/submerged.md, section 11: one row per run, then the criteria
+    """The ladder's tables for docs/submerged.md, section 3: one row per run, then the criteria
     per rung and at 225 um."""
     head = ["d [mm]", "pile", "St", "T_drain/T_fall", "H0/d", "grains", "φ0", "DEM steps per fluid step",
             "runout at the end", "data at the same time", "t95 of the runout [s]", "p_e/W, first 20 %",
@@ -679,7 +679,7 @@ def realisations(jobs: int, n: int, d: float) -> None:
 def realisation_mean(frames: list[pd.DataFrame], dt: float = 0.01) -> pd.DataFrame:
     """The mean and standard deviation over realisations of ``pore_pressure.csv`` tables (t_s,
     x_m, p_excess_Pa), each first averaged over windows of ``dt`` s from the gate (the probes'
-    step-to-step noise is grain-scale; docs/submerged.md, section 5) and cut to the shortest."""
+    step-to-step noise is grain-scale; docs/submerged.md, section 6.3) and cut to the shortest."""
     binned = []
     for f in frames:
         # complete windows only: a run's last, partial one would carry its noise unaveraged

@@ -122,7 +122,7 @@ def scaled_scene(case: str, d: float, keep: str = "stokes", geometry: float = 1.
     if keep == "liquid":
         # the drag on the debiased slip (3 passes): the grain slip's kernel viscosity, about 450 eta
         # in a sheared bed, would multiply the very viscous number this ladder keeps
-        # (docs/immersed-closures.md, findings 10-11; docs/submerged.md, section 11)
+        # (docs/immersed-closures.md, findings 10-11; docs/submerged.md, section 3)
         fidelity = {"cell_size": 3.0, "smoothing_length": 2.5, "bed_stabilisation": 0.0,
                     "drag_slip": "debiased", "debias_passes": 3}
         if protocol == "sediment":

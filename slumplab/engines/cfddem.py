@@ -93,7 +93,7 @@ def basal_probe_area(probes_x, L0: float, box, cells) -> tuple[tuple, tuple]:
     A probe at x is the mean over the cells whose centres lie within L0/12 of x (half the 1 cm
     spacing of Rondon et al.'s probes at L0 = 6 cm, so that neighbouring areas do not overlap;
     at least the nearest cell), across the whole slab: one cell's pressure carries the
-    grain-scale rearrangements (docs/submerged.md, section 5).
+    grain-scale rearrangements (docs/submerged.md, section 6.3).
     """
     (Lx, W, Lz), (nx, ny, nz) = box, cells
     dx, dy, dz = Lx / nx, W / ny, Lz / nz

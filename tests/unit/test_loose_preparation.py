@@ -112,7 +112,7 @@ def test_settling_speed_is_the_sediment_grains_terminal_speed():
     sed = sedimentation(slow, setup)
     assert setup.m_mean * 9.81 * (1 - 1010 / 2500) / sed["gamma"] == pytest.approx(0.002, rel=1e-3)
     # absent, the liquid's Stokes speed (rho_s - rho_f) g d^2 / (18 eta): 10 mm/s for 2 mm grains
-    # in 0.3212 Pa s (docs/submerged.md, section 3)
+    # in 0.3212 Pa s (docs/submerged.md, section 6.1)
     d = dem_setup(own).d_mean
     assert sedimentation(own, dem_setup(own))["speed"] == pytest.approx(1490 * 9.81 * d**2 / (18 * 0.3212), rel=1e-6)
     assert preparation_max_steps(slow, setup) > preparation_max_steps(own, dem_setup(own))

@@ -259,7 +259,7 @@ def test_scene_files_are_the_scaled_scenes_of_the_doc():
             want = scene_from_dict(scaled_scene(case, d, end_time=end, coupling_interval=n)).data
             for key in ("column", "domain", "grains", "packing", "fluid", "run", "fidelity", "base"):
                 assert got[key] == want[key], (case, d, key)
-            # loose by sedimentation, dense by the dry rain (docs/submerged.md, section 4)
+            # loose by sedimentation, dense by the dry rain (docs/submerged.md, section 6.1)
             assert got["packing"]["protocol"] == {"loose": "sediment", "dense": "rain"}[case]
 
 
@@ -336,7 +336,7 @@ def test_contrast_of_two_runs(tmp_path):
     assert main([str(lo), str(tmp_path / "missing")]) == 2
 
 
-# ---- the real-liquid ladder (issue 14; docs/submerged.md, section 11) ----------------------------
+# ---- the real-liquid ladder (issue 14; docs/submerged.md, section 3) ----------------------------
 @pytest.mark.parametrize("d", [2e-3, 1.5e-3, 1e-3])
 def test_the_real_liquid_ladder_keeps_the_viscous_number_and_the_landing(d):
     from slumplab.plan import plan_physics
