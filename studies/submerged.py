@@ -512,14 +512,17 @@ def _ladder_row(folder: Path, case: str) -> dict:
     wall = summ.get("wall_time_s", np.nan)
     return {"case": case, "d_m": d, "eta_Pa_s": eta, "H0_over_d": H0 / d, "stokes": ts["stokes"],
             "J_fall": eta / (obs["weight_Pa"] * ts["T_fall"]), "drain_to_fall": ts["drain_to_fall"],
-            "grains": summ.get("grains"), "phi0": obs["phi0"], "t_end_s": t_end,
+            "grains": summ.get("n_particles"), "phi0": obs["phi0"], "t_end_s": t_end,
             "runout": (x[-1] - obs["L0"]) / obs["L0"], "data_runout": (x_data - obs["L0"]) / obs["L0"],
             "t95_runout_s": obs["t95_runout_s"], "still_creeping": obs["still_creeping"],
             "p_start_over_weight": obs.get("start_mean_under_column_Pa", np.nan) / obs["weight_Pa"],
             "p_start_window_s": obs.get("start_window_s", [np.nan, np.nan])[1],
             "coupling_interval": setup.get("coupling_interval"), "bed_stabilisation": setup.get("bed_stabilisation"),
             "grains_lost": summ.get("grains_lost"), "non_finite": summ.get("non_finite"),
-            "wall_s": wall, "wall_per_simulated_s": wall / t_end if t_end > 0 else np.nan,
+            "wall_s": wall, "preparation_s": summ.get("preparation_time_s", np.nan),
+            # the coupled collapse's cost per simulated second (the packing is paid once)
+            "coupled_per_simulated_s": (summ.get("coupled_time_s", np.nan) / summ.get("simulated_time_s", t_end)
+                                        if t_end > 0 else np.nan),
             "settling_speed_m_s": sc["fidelity"].get("settling_speed")}
 
 
@@ -630,14 +633,14 @@ def ladder_markdown(table: pd.DataFrame, verdict: dict) -> str:
     per rung and at 225 um."""
     head = ["d [mm]", "pile", "St", "T_drain/T_fall", "H0/d", "grains", "φ0", "DEM steps per fluid step",
             "runout at the end", "data at the same time", "t95 of the runout [s]", "p_e/W, first 20 %",
-            "grains lost", "wall [s]", "wall per simulated s"]
+            "grains lost", "wall [s] (packing)", "coupled wall per simulated s"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for _, r in table.iterrows():
         lines.append(f"| {1e3 * r['d_m']:.3g} | {r['case']}{', ' + r['variant'] if r['variant'] else ''} | {r['stokes']:.2f} | {r['drain_to_fall']:.0f} | "
                      f"{r['H0_over_d']:.0f} | {r['grains']} | {r['phi0']:.3f} | {r['coupling_interval']} | "
                      f"{r['runout']:.3f}{' (creeping)' if r['still_creeping'] else ''} | {r['data_runout']:.2f} | "
                      f"{r['t95_runout_s']:.2f} | {r['p_start_over_weight']:+.3f} | {r['grains_lost']} | "
-                     f"{r['wall_s']:.0f} | {r['wall_per_simulated_s']:.0f} |")
+                     f"{r['wall_s']:.0f} ({r['preparation_s']:.0f}) | {r['coupled_per_simulated_s']:.0f} |")
     yes = {True: "**yes**", False: "no"}
     lines += ["", "| rung | loose / data | dense / data | loose/dense | t95 dense/loose | C1 loose | C1 dense "
               "| C2 | C3 | C4 |", "|---|---|---|---|---|---|---|---|---|---|"]
@@ -694,17 +697,22 @@ def realisation_mean(frames: list[pd.DataFrame], dt: float = 0.01) -> pd.DataFra
 
 
 def _ladder_figure(table: pd.DataFrame, verdict: dict) -> None:
-    """Runout against d for both piles, the data at the experiment's d, the straight-line
-    extrapolation with its uncertainty -> docs/figures/submerged_ladder.png."""
-    import matplotlib
-    matplotlib.use("Agg")
+    """docs/figures/submerged_ladder.png: the runout against d for both piles, the data at the
+    experiment's d, the straight-line extrapolation with its uncertainty and the St-kept pair's
+    final runouts (docs/data/submerged_contrast.json); the basal excess pressure of the first 20 %
+    against d.  docs/figures/submerged_ladder_fronts.png: the fronts and the basal pressure under
+    the column against time, every rung beside the data."""
     import matplotlib.pyplot as plt
-    from analysis.submerged import RONDON
-    fig, ax = plt.subplots(figsize=(6.0, 3.8))
+    from analysis.submerged import RONDON, read_basal_pressure, rondon_front
+    main = table[table["variant"] == ""]
     ex = verdict.get("225 um (straight line in d)")
-    for case, colour in (("loose", "tab:orange"), ("dense", "tab:blue")):
-        g = table[(table["case"] == case) & (table["variant"] == "")]
-        ax.plot(1e3 * g["d_m"], g["runout"], "o-", color=colour, label=f"CFD-DEM {case}, real liquid")
+    colours = {"loose": "tab:orange", "dense": "tab:blue"}
+    pair = DATA / "submerged_contrast.json"
+    pair = json.loads(pair.read_text()) if pair.is_file() else None
+    fig, (ax, axp) = plt.subplots(1, 2, figsize=(10.0, 3.8))
+    for case, colour in colours.items():
+        g = main[main["case"] == case]
+        ax.plot(1e3 * g["d_m"], g["runout"], "o-", color=colour, label=f"CFD-DEM {case}, the experiment's liquid")
         ax.plot([1e3 * RONDON["d"]], [g["data_runout"].iloc[0]], "*", ms=12, color=colour,
                 label=f"Rondon et al. 2011, {case}")
         if ex is not None:
@@ -712,13 +720,54 @@ def _ladder_figure(table: pd.DataFrame, verdict: dict) -> None:
                         fmt="s", mfc="none", color=colour, capsize=3)
             ax.plot([1e3 * RONDON["d"], 1e3 * g["d_m"].min()], [ex[f"{case}_runout"], g["runout"].iloc[-1]],
                     ":", color=colour, lw=0.8)
+        if pair is not None:
+            ax.plot([2.0], [pair[case]["runout_normalized"]], "x", ms=8, color=colour,
+                    label=f"St-kept pair {case} (η 0.32 Pa s), final")
+        axp.plot(1e3 * g["d_m"], g["p_start_over_weight"], "o-", color=colour, label=case)
     ax.set_xlabel("grain diameter d [mm]")
     ax.set_ylabel("runout (L - L0)/L0 at the run's end")
     ax.set_xlim(0, 2.2)
-    ax.legend(fontsize=7)
-    ax.set_title("Rondon's collapse in the experiment's liquid: runout against grain size", fontsize=9)
+    ax.legend(fontsize=6.5)
+    ax.set_title("runout against grain size (squares: a line in d to 225 µm)", fontsize=9)
+    axp.axhline(0, color="k", lw=0.6)
+    axp.set_xlabel("grain diameter d [mm]")
+    axp.set_ylabel("basal excess pressure / buoyant weight")
+    axp.set_title("under the column, first 20 % of each collapse", fontsize=9)
+    axp.set_xlim(0, 2.2)
+    axp.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(FIG / "submerged_ladder.png", dpi=130)
+    plt.close(fig)
+
+    fig, axes = plt.subplots(2, 2, figsize=(10.0, 6.4), sharex="col")
+    sizes = sorted(main["d_m"].unique(), reverse=True)
+    shades = {d: plt.cm.viridis(0.15 + 0.7 * k / max(1, len(sizes) - 1)) for k, d in enumerate(sizes)}
+    for col, case in enumerate(("loose", "dense")):
+        axf, axq = axes[0, col], axes[1, col]
+        df = rondon_front(case)
+        L0 = df.attrs["L0"]
+        axf.plot(df["t"], (df["front_m"] - L0) / L0, "k*", ms=6, label="Rondon et al. 2011")
+        for _, r in main[main["case"] == case].iterrows():
+            run = OUT / "ladder" / _ladder_label(r["d_m"], case)
+            ts = pd.read_csv(run / "timeseries.csv")
+            axf.plot(ts["t"], (ts["front"] - L0) / L0, color=shades[r["d_m"]], label=f"d = {1e3 * r['d_m']:.3g} mm")
+            t, p, xs = read_basal_pressure(run / "basal_pressure.csv")
+            keep = t >= 0
+            under = np.asarray(xs) < L0
+            w = json.loads((run / "summary.json").read_text())["basal_pressure"]["buoyant_column_weight_Pa"]
+            n = max(1, int(round(0.05 / max(np.median(np.diff(t[keep])), 1e-12))))
+            y = pd.Series(p[keep][:, under].mean(axis=1) / w).rolling(n, center=True, min_periods=1).mean()
+            axq.plot(t[keep], y, color=shades[r["d_m"]], label=f"d = {1e3 * r['d_m']:.3g} mm")
+        axf.set_title(f"{case}: front", fontsize=9)
+        axf.set_ylabel("(L - L0)/L0")
+        axf.legend(fontsize=7)
+        axq.axhline(0, color="k", lw=0.6)
+        axq.set_title(f"{case}: basal excess pressure under the column (0.05 s running mean)", fontsize=9)
+        axq.set_ylabel("p_e / buoyant weight")
+        axq.set_xlabel("t after the gate [s]")
+        axq.set_xscale("symlog", linthresh=0.5)
+    fig.tight_layout()
+    fig.savefig(FIG / "submerged_ladder_fronts.png", dpi=120)
     plt.close(fig)
 
 
