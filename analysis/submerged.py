@@ -50,7 +50,7 @@ Run folders
 ``summary.json``, ``timeseries.csv``, ``basal_pressure.csv``) and :func:`contrast` puts a loose
 and a dense run side by side against the data: ``python -m analysis.submerged LOOSE_RUN DENSE_RUN
 [--out DIR]`` writes ``contrast.json`` and ``fronts_fall.png``, ``fronts_drain.png``,
-``basal_pressure.png`` (the core of ``make submerged``).
+``basal_pressure.png`` (the core of ``make submerged-pair``).
 
 The scaled scenes and the scaling table of ``docs/submerged.md`` are study code:
 ``studies.submerged_scaling``.

@@ -131,7 +131,7 @@ def save_maps_figure(fields: Sequence[dict], path: str | Path, x_max: float | No
 
 
 def maps_pair(loose: str | Path, dense: str | Path, out: str | Path, times: Sequence[float] | None = None):
-    """The loose and the dense run's maps on one figure saved to ``out`` (``make submerged``);
+    """The loose and the dense run's maps on one figure saved to ``out`` (``make submerged-pair``);
     returns their :func:`run_fields`."""
     f = [run_fields(loose, times), run_fields(dense, times)]
     save_maps_figure(f, out, x_max=max(g["x"][-1] for g in f) * 0.75)

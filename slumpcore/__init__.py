@@ -12,12 +12,12 @@ other way round (``tests/unit/test_boundaries.py``).
 """
 from .constants import BASAL_PROBES_OVER_L0, FLUIDS, G
 from .files import atomic_write_json, atomic_write_text, current_umask
-from .formulas import (beetstra_drag_coefficient, carman_kozeny_permeability, di_felice_drag_coefficient,
+from .formulas import (basal_probes_x, beetstra_drag_coefficient, carman_kozeny_permeability, di_felice_drag_coefficient,
                        drag_blend_weight,
                        di_felice_voidage_exponent, drain_time, ergun_gradient, fall_time,
                        rayleigh_time, schiller_naumann_drag, stokes_number,
                        stokes_settling_speed, terminal_velocity)
 
-__all__ = ["BASAL_PROBES_OVER_L0", "FLUIDS", "G", "atomic_write_json", "atomic_write_text", "current_umask", "beetstra_drag_coefficient", "carman_kozeny_permeability", "di_felice_drag_coefficient", "drag_blend_weight", "di_felice_voidage_exponent",
+__all__ = ["BASAL_PROBES_OVER_L0", "FLUIDS", "G", "basal_probes_x", "atomic_write_json", "atomic_write_text", "current_umask", "beetstra_drag_coefficient", "carman_kozeny_permeability", "di_felice_drag_coefficient", "drag_blend_weight", "di_felice_voidage_exponent",
            "drain_time", "ergun_gradient", "fall_time", "rayleigh_time", "schiller_naumann_drag", "stokes_number",
            "stokes_settling_speed", "terminal_velocity"]

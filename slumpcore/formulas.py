@@ -12,7 +12,7 @@ __all__ = ["schiller_naumann_drag", "terminal_velocity", "stokes_settling_speed"
            "carman_kozeny_permeability", "ergun_gradient", "di_felice_voidage_exponent",
            "di_felice_drag_coefficient", "beetstra_drag_coefficient", "drag_blend_weight",
            "stokes_number", "fall_time",
-           "drain_time", "rayleigh_time"]
+           "drain_time", "rayleigh_time", "basal_probes_x"]
 
 
 def schiller_naumann_drag(d: float, u: float, rho_f: float, eta: float) -> float:
@@ -132,3 +132,11 @@ def rayleigh_time(r: float, rho: float, E: float, nu: float) -> float:
     usual DEM time-step scale (Li, Xu & Thornton 2005).  Used by the engines' time step and by
     the scene's output-interval check."""
     return math.pi * r * math.sqrt(rho / (E / (2 * (1 + nu)))) / (0.1631 * nu + 0.8766)
+
+
+def basal_probes_x(L0: float) -> tuple:
+    """The basal pore-pressure probes of a column of length ``L0`` [m] from its back wall:
+    Rondon et al. 2011's 1, 2, 3 and 4.5 cm of their 6 cm column, scaled with L0
+    (``slumpcore.constants.BASAL_PROBES_OVER_L0``); every submerged engine samples there."""
+    from .constants import BASAL_PROBES_OVER_L0
+    return tuple(round(f * L0, 12) for f in BASAL_PROBES_OVER_L0)

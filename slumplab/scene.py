@@ -561,7 +561,7 @@ def scene_from_dict(raw: Mapping) -> Scene:
         _num(d, "fidelity.rain_speed", 0.01, 100.0)
         if p.get("protocol") == "sediment":
             raise SceneError("fidelity.rain_speed", d["fidelity"]["rain_speed"],
-                             "only for the rain protocol: sediment settles at its liquid's own speed")
+                             "only for the rain protocol (a sediment's is fidelity.settling_speed)")
     if d["fidelity"].get("preparation_friction_start") is not None:
         _num(d, "fidelity.preparation_friction_start", 0.0, 1.0, lo_open=False)
         if "volume_fraction" not in p:

@@ -726,9 +726,9 @@ def _stab_shear_run(name: str, n_bed: int | None, realisation: int = 0) -> dict:
     raw = parse_yaml(STAB_SHEAR_SCENE.read_text())
     raw["name"] = f"stab-shear-{name}"
     if realisation:
-        from slumplab.engines.column import primes_from
-        # LIGGGHTS' random fixes want a prime seed
-        raw["seed"] = primes_from(raw.get("seed", 15485863) + 1000 * realisation, 1)[0]
+        from slumplab.engines.column import realisation_seed
+        # the step of the committed T3 runs (docs/data/cfddem_stabilisation_shear_realisations.csv)
+        raw["seed"] = realisation_seed(raw.get("seed", 15485863), realisation, step=1000)
         raw["name"] += f"-s{realisation}"
         name = f"{name}_s{realisation}"
     fid = raw.setdefault("fidelity", {})

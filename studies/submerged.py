@@ -1,8 +1,11 @@
-"""The submerged Rondon collapse (issue 5): ``make submerged`` and ``make submerged-study``.
+"""The submerged Rondon collapse (issues 5 and 14): ``make submerged`` (``ladder realisations``),
+``make submerged-pair`` (``pair figures closure``) and ``make submerged-study`` (the pair's
+``coupling sensitivity``).
 
-    python -m studies.submerged [pair] [figures] [closure] [coupling] [sensitivity] [tables] [ladder] [--jobs 2]
+    python -m studies.submerged [pair] [figures] [closure] [coupling] [sensitivity] [tables] [ladder]
+                                [realisations] [--jobs 2] [--realisations 3] [--realisation-d 0.001]
 
-(default: ``pair figures closure``; ``make submerged-study`` adds ``coupling sensitivity``)
+(default: ``pair figures closure``)
 
 * ``pair``: the loose and the dense pile of ``cfddem_cases/scenes/rondon_{loose,dense}.yaml``
   (2 mm grains, St = 0.066), one rank each, side by side -> runs/submerged/{loose,dense}
@@ -21,12 +24,14 @@
 * ``tables``: the markdown tables of docs/submerged.md from the files above
 * ``ladder``: the piles in the experiment's liquid with 2, 1.5 and 1 mm grains (issue 14) ->
   runs/submerged/ladder, docs/data/submerged_ladder.{csv,json}, docs/figures/submerged_ladder.png
+  and submerged_ladder_fronts.png
 * ``realisations``: ``--realisations N`` seeds of both piles on the rung ``--realisation-d`` ->
   docs/data/submerged_{loose,dense}_pore_pressure.csv (means and spread over the realisations),
   docs/data/submerged_realisations.csv
 
 Every run is a run folder (a finished one is reused, never overwritten); the tables are written
-atomically.  A study stage needs the runs of ``pair``.  ``--jobs``: runs at once (1 rank each).
+atomically.  ``figures``, ``closure``, ``coupling``, ``sensitivity`` and ``tables`` need the runs of
+``pair``; ``ladder`` and ``realisations`` stand alone.  ``--jobs``: runs at once (1 rank each).
 """
 from __future__ import annotations
 
@@ -457,7 +462,8 @@ def _ladder_label(d: float, case: str) -> str:
 
 #: variants of one rung: label -> (d, fidelity changes; None removes a key).  ``grainslip``: the
 #: drag on each grain's own slip (the scene default elsewhere), whose kernel viscosity the ladder
-#: avoids (section 11): the size of that choice
+#: avoids (docs/submerged.md, section 3; docs/immersed-closures.md, findings 10-11): the size of
+#: that choice
 LADDER_VARIANTS = {"grainslip": (2.0e-3, {"drag_slip": None, "debias_passes": None})}
 
 
@@ -465,11 +471,12 @@ def ladder_jobs(sizes=LADDER_D, realisation: int = 0, variant: str | None = None
     """The ladder's (scene, folder) pairs: ``studies.submerged_scaling.scaled_scene(case, d,
     keep="liquid")`` written to runs/submerged/scenes/ladder-LABEL.yaml, run in
     runs/submerged/ladder/LABEL; ``realisation`` k > 0: the same scenes with another seed (other
-    insertions, deposits and base), LABEL-sk; ``variant``: a LADDER_VARIANTS entry on its rung,
+    insertions and deposits; the base lattice stays), LABEL-sk; ``variant``: a LADDER_VARIANTS entry on its rung,
     LABEL-VARIANT."""
     if variant is not None:
         sizes = (LADDER_VARIANTS[variant][0],)
-    from slumplab.engines.column import primes_from
+    from slumplab.engines.column import realisation_seed
+    from slumplab.scene import DEFAULTS
     from studies.submerged_scaling import scaled_scene
     jobs = []
     for d in sizes:
@@ -486,8 +493,7 @@ def ladder_jobs(sizes=LADDER_D, realisation: int = 0, variant: str | None = None
             if case == "dense" and d < max(LADDER_D):
                 raw["fidelity"]["preparation_friction_start"] = LADDER_DENSE_Q_START
             if realisation:
-                # LIGGGHTS' random fixes want a prime seed
-                raw["seed"] = primes_from(15485863 + 1000 * realisation, 1)[0]
+                raw["seed"] = realisation_seed(raw.get("seed", DEFAULTS["seed"]), realisation)
             path = OUT / "scenes" / f"ladder-{label}.yaml"
             path.parent.mkdir(parents=True, exist_ok=True)
             atomic_write_text(path, yaml.safe_dump(raw, sort_keys=False))
@@ -551,7 +557,7 @@ def ladder_table(rows: list[dict]) -> tuple[pd.DataFrame, dict]:
                                                     lo["p_start_over_weight"], de["p_start_over_weight"])
     main = t[t["variant"] == ""]
     pairs = main.pivot_table(index="d_m", columns="case", values=["runout", "t95_runout_s"]).dropna()
-    if len(pairs) >= 2:
+    if len(pairs) >= 3:            # the registered line runs through three rungs or more
         from analysis.submerged import RONDON
         ex = {}
         for name, y in (("loose", pairs[("runout", "loose")]), ("dense", pairs[("runout", "dense")]),
@@ -583,21 +589,21 @@ def _ladder_checks(lo: float, de: float, lo_data: float, de_data: float, t95_rat
 
 def _extrapolate(d: np.ndarray, y: np.ndarray, d_target: float) -> tuple[float, float]:
     """A straight line in d through the rungs, at ``d_target``, and its uncertainty: the fit's
-    standard error there (three rungs or more) plus the change when the largest rung is dropped
-    (the line through the two smallest), the pre-registered measure of how far a line holds."""
+    standard error there plus the change when the largest rung is dropped (the line through the
+    two smallest), the pre-registered measure of how far a line holds.  Needs three rungs."""
+    if len(d) < 3:
+        raise ValueError(f"the extrapolation needs three rungs or more (got {len(d)})")
     order = np.argsort(d)
     d, y = d[order], y[order]
     p = np.polyfit(d, y, 1)
     val = float(np.polyval(p, d_target))
-    unc = 0.0
-    if len(d) >= 3:
-        res = y - np.polyval(p, d)
-        s2 = float(res @ res) / (len(d) - 2)
-        x = np.column_stack([d, np.ones_like(d)])
-        cov = s2 * np.linalg.inv(x.T @ x)
-        v = np.array([d_target, 1.0])
-        unc += float(np.sqrt(v @ cov @ v))
-        unc += abs(float(np.polyval(np.polyfit(d[:2], y[:2], 1), d_target)) - val)
+    res = y - np.polyval(p, d)
+    s2 = float(res @ res) / (len(d) - 2)
+    x = np.column_stack([d, np.ones_like(d)])
+    cov = s2 * np.linalg.inv(x.T @ x)
+    v = np.array([d_target, 1.0])
+    unc = float(np.sqrt(v @ cov @ v))
+    unc += abs(float(np.polyval(np.polyfit(d[:2], y[:2], 1), d_target)) - val)
     return val, unc
 
 
@@ -670,6 +676,8 @@ def realisations(jobs: int, n: int, d: float) -> None:
         r = _ladder_row(folder, case)
         rows.append({"run": folder.name, **r})
         series[case].append(pd.read_csv(folder / "pore_pressure.csv"))
+    if not rows:
+        raise SystemExit("submerged: no realisation run finished")
     atomic_write_text(DATA / "submerged_realisations.csv", pd.DataFrame(rows).to_csv(index=False, float_format="%.5g"))
     for case, frames in series.items():
         if frames:
@@ -785,8 +793,8 @@ def main(argv: list[str] | None = None) -> int:
 def _options(p) -> None:
     p.add_argument("--realisations", type=int, default=3,
                    help="realisations: runs of each pile, the ladder's own included (default 3)")
-    p.add_argument("--realisation-d", type=float, default=min(LADDER_D),
-                   help=f"realisations: the rung's grain diameter [m] (default {min(LADDER_D):g})")
+    p.add_argument("--realisation-d", type=float, default=min(LADDER_D), choices=LADDER_D,
+                   help=f"realisations: the rung's grain diameter [m], one of {LADDER_D} (default {min(LADDER_D):g})")
 
 
 if __name__ == "__main__":

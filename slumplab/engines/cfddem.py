@@ -17,7 +17,7 @@ from typing import Callable
 
 import numpy as np
 
-from slumpcore import BASAL_PROBES_OVER_L0, G
+from slumpcore import G, basal_probes_x
 
 from ..backends.cfddem_case import CaseSpec, Patch, run_case, write_case
 from ..plan import Plan
@@ -90,18 +90,21 @@ def choose_coupling_interval(f: dict, dt: float, d: float, rho_s: float, fluid: 
 def basal_probe_area(probes_x, L0: float, box, cells) -> tuple[tuple, tuple]:
     """The cell centres of the first cell row that each basal probe averages, and their grouping.
 
-    A probe at x is the mean over the cells whose centres lie within L0/12 of x (half the 1 cm
-    spacing of Rondon et al.'s probes at L0 = 6 cm, so that neighbouring areas do not overlap;
-    at least the nearest cell), across the whole slab: one cell's pressure carries the
-    grain-scale rearrangements (docs/submerged.md, section 6.3).
+    A probe at x is the mean over the cells whose centres lie in [x - L0/12, x + L0/12) (half the
+    1 cm spacing of Rondon et al.'s probes at L0 = 6 cm: half-open, so that neighbouring areas
+    neither overlap nor leave a cell on their shared edge to round-off; at least the nearest
+    cell), across the whole slab: one cell's pressure carries the grain-scale rearrangements
+    (docs/submerged.md, section 6.3).
     """
     (Lx, W, Lz), (nx, ny, nz) = box, cells
     dx, dy, dz = Lx / nx, W / ny, Lz / nz
     xc = (np.arange(nx) + 0.5) * dx
+    h, eps = L0 / 12, 1e-9 * L0           # eps: a centre on an edge belongs to the upper area
     points, groups = [], []
     for x in probes_x:
-        near = np.flatnonzero(np.abs(xc - x) <= L0 / 12) if np.any(np.abs(xc - x) <= L0 / 12) \
-            else np.array([int(np.argmin(np.abs(xc - x)))])
+        near = np.flatnonzero((xc >= x - h - eps) & (xc < x + h - eps))
+        if near.size == 0:
+            near = np.array([int(np.argmin(np.abs(xc - x)))])
         group = []
         for i in near:
             for j in range(ny):
@@ -166,7 +169,8 @@ def setup(scene: Scene, plan: Plan) -> CollapseSetup:
     Lx, W, Lz = s["domain"]["length"], s["domain"]["thickness"], s["domain"]["height"]
     cells = tuple(max(1, int(round(L / c))) for L in (Lx, W, Lz))
     L0 = s["column"]["length"]
-    probes = tuple(round(x, 12) for x in (*(f * L0 for f in BASAL_PROBES_OVER_L0), 1.5 * L0, 2.5 * L0) if x < Lx)
+    # Rondon's probes, and two beyond the column where the flow arrives later
+    probes = tuple(x for x in (*basal_probes_x(L0), round(1.5 * L0, 12), round(2.5 * L0, 12)) if x < Lx)
     points, groups = basal_probe_area(probes, L0, (Lx, W, Lz), cells)
     force_models = solver_force_models(plan, stab)
     # behind the gate the fluid settles around the column (the contacts were relaxed to the

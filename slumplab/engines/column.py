@@ -38,7 +38,7 @@ from . import EngineRefused
 
 __all__ = ["GrainSetup", "DemSetup", "dem_setup", "prepare_column", "PackingError", "processor_grid",
            "column_params", "run_materials", "grain_file", "sedimentation", "TEMPLATES",
-           "Measure", "contact_times", "grain_classes", "primes_from", "REST", "collapse_estimate",
+           "Measure", "contact_times", "grain_classes", "primes_from", "realisation_seed", "REALISATION_SEED_STEP", "REST", "collapse_estimate",
            "liggghts_wall_time", "preparation_max_steps", "DUMP_BYTES_PER_ATOM", "packing_range",
            "RELEASE_STAGES"]
 
@@ -108,6 +108,19 @@ def primes_from(seed: int, count: int) -> list[int]:
             n += 1000
         n += 1
     return out
+
+
+#: the seed step between realisations: a prime, so that realisation k's seeds (primes_from spaces
+#: a run's own seeds by about 1000) do not fall on another realisation's
+REALISATION_SEED_STEP = 7919
+
+
+def realisation_seed(seed: int, k: int, step: int = REALISATION_SEED_STEP) -> int:
+    """The scene seed of realisation ``k`` (> 0) of a scene with ``seed``: a prime (LIGGGHTS'
+    random fixes want one) ``k * step`` above it."""
+    if k < 1:
+        raise ValueError(f"realisation k must be >= 1 (got {k})")
+    return primes_from(seed + step * k, 1)[0]
 
 
 def grain_classes(scene: Scene) -> tuple[tuple, float]:

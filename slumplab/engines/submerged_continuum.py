@@ -26,7 +26,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Callable
 
-from slumpcore import BASAL_PROBES_OVER_L0, G, drag_blend_weight
+from slumpcore import G, basal_probes_x, drag_blend_weight
 
 from ..backends import openfoam as of
 from ..plan import Plan
@@ -345,8 +345,9 @@ def write_incline_case(case: str | Path, mp: MixtureProperties, angle_deg: float
 
 
 #: Rondon et al. 2011's basal pore-pressure probes, distance from the back wall [m] (issue 13):
-#: slumpcore.BASAL_PROBES_OVER_L0 of their L0 = 6 cm
-BASAL_PROBES_X = tuple(round(f * 0.06, 12) for f in BASAL_PROBES_OVER_L0)
+#: slumpcore.BASAL_PROBES_OVER_L0 of their L0 = 6 cm; a scene's column scales them (basal_probes_x)
+BASAL_PROBES_X = basal_probes_x(0.06)
+
 
 
 def write_collapse_case(case: str | Path, mp: MixtureProperties, L0: float, H0: float, phi0: float,
@@ -543,6 +544,7 @@ def run(folder: Path, scene: Scene, plan: Plan, setup: SubmergedSetup, nprocs: i
     """Write ``case/`` and run ``slumpMixtureFoam`` (blockMesh, the solver), serial."""
     s = scene.data
     mp = setup.mixture
+    probes = basal_probes_x(float(s["column"]["length"]))
     case = write_collapse_case(folder / "case", mp, float(s["column"]["length"]),
                                float(s["column"]["height"]), setup.phi0, float(s["domain"]["length"]),
                                setup.liquid_above_m, setup.cells_across_length,
@@ -550,7 +552,7 @@ def run(folder: Path, scene: Scene, plan: Plan, setup: SubmergedSetup, nprocs: i
                                write_interval=float(s["run"]["output_interval"]),
                                max_co=setup.max_courant, outer=setup.outer_correctors,
                                correctors=setup.pressure_correctors, back_wall=setup.back_wall,
-                               pressure_coupling=setup.pressure_coupling)
+                               pressure_coupling=setup.pressure_coupling, probes_x=probes)
     rc, text, solver_time = run_solver(case, timeout=None)
     if rc != 0:
         fatal = text[text.find("FOAM FATAL"):][:600] if "FOAM FATAL" in text else text[-600:]
@@ -558,7 +560,7 @@ def run(folder: Path, scene: Scene, plan: Plan, setup: SubmergedSetup, nprocs: i
     return EngineRecord(
         output="mixture", raw=case, timing={"solver_time_s": solver_time},
         values={"d": mp.d, "phi0": setup.phi0, "rho_s": mp.rho_s, "rho_f": mp.rho_f,
-                "ke_rest_J": None, "probes_x": list(BASAL_PROBES_X), "mixture": asdict(mp),
+                "ke_rest_J": None, "probes_x": list(probes), "mixture": asdict(mp),
                 "front_margin_m": 2 * setup.cell_size_m, "front_threshold": mp.d / 4},
         summary={"n_cells": setup.n_cells, "cells_across_length": setup.cells_across_length,
                  "cell_size_m": setup.cell_size_m, "closure_source": setup.closure_source})

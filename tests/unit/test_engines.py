@@ -295,24 +295,43 @@ def test_continuum_solver_controls_are_checked(raw_scene, key, value):
 
 
 def test_basal_probes_average_disjoint_areas_of_the_first_cell_row():
-    """Each probe of a submerged collapse is the mean over the first-row cells within L0/12 of
-    its x (Rondon's 1, 2, 3 and 4.5 cm at L0 = 6 cm): the areas do not overlap, each holds its
-    nearest cell, and on a pressure linear in x a symmetric area's mean is the value at x."""
+    """Each probe of a submerged collapse is the mean over the first-row cells in [x - L0/12,
+    x + L0/12) (Rondon's 1, 2, 3 and 4.5 cm at L0 = 6 cm), across the slab: the areas do not
+    overlap, a centre on a shared edge goes to the upper area whatever the round-off, and a mesh
+    coarser than an area still gets its nearest cell."""
     from slumplab.engines.cfddem import basal_probe_area
 
-    L0, box, cells = 0.06, (0.3, 0.004, 0.08), (100, 2, 27)
-    xs = (0.01, 0.02, 0.03, 0.045)
-    points, groups = basal_probe_area(xs, L0, box, cells)
+    L0, xs = 0.06, (0.01, 0.02, 0.03, 0.045)
+    # the 1 mm ladder mesh: 3 mm cells, centres at 1.5 + 3k mm, none on an edge
+    points, groups = basal_probe_area(xs, L0, (0.3, 0.004, 0.08), (100, 2, 27))
     pts = np.array(points)
     assert np.allclose(pts[:, 2], 0.5 * 0.08 / 27)            # the first cell row
-    seen = set()
+    want = {0.01: [7.5, 10.5, 13.5], 0.02: [16.5, 19.5, 22.5], 0.03: [25.5, 28.5, 31.5, 34.5],
+            0.045: [40.5, 43.5, 46.5, 49.5]}
     for x, g in zip(xs, groups):
-        px = pts[list(g), 0]
-        assert np.all(np.abs(px - x) <= L0 / 12 + 1e-12) and not seen & set(g)
-        seen |= set(g)
-        assert len(g) % 2 == 0 and set(pts[list(g), 1]) == {0.001, 0.003}   # the whole slab across
-        if np.isclose(np.mean(px), x):
-            assert np.mean(3.0 * px) == pytest.approx(3.0 * x)
+        assert sorted(set(np.round(1e3 * pts[list(g), 0], 6))) == want[x]
+        assert set(pts[list(g), 1]) == {0.001, 0.003}            # the whole slab across
+    assert len(set().union(*map(set, groups))) == sum(map(len, groups))   # disjoint
+    # the 2 mm ladder mesh: 6 mm cells, the centre at 15 mm is on the edge of the 1 and 2 cm areas
+    points, groups = basal_probe_area(xs, L0, (0.3, 0.008, 0.08), (50, 1, 13))
+    got = [sorted(round(1e3 * points[k][0], 6) for k in g) for g in groups]
+    assert got == [[9.0], [15.0, 21.0], [27.0, 33.0], [45.0]]
     # a coarse mesh: the nearest cell at least
     _, g1 = basal_probe_area((0.01,), L0, (0.3, 0.008, 0.08), (10, 1, 3))
     assert len(g1[0]) == 1
+
+
+def test_realisations_draw_from_disjoint_seed_streams():
+    """A run takes its random streams as primes_from(seed, n) (insertion, size classes, ...):
+    realisations 1-3 must share none of them with the base run or with each other, which a step
+    of 1000 (primes_from's own spacing) does not guarantee."""
+    from slumplab.engines.column import primes_from, realisation_seed
+
+    base = 15485863
+    streams = [set(primes_from(base, 16))] + [set(primes_from(realisation_seed(base, k), 16)) for k in (1, 2, 3)]
+    for i in range(len(streams)):
+        for j in range(i + 1, len(streams)):
+            assert not streams[i] & streams[j], (i, j)
+    assert primes_from(base + 1000, 1)[0] in streams[0]      # the clash of a 1000 step
+    with pytest.raises(ValueError):
+        realisation_seed(base, 0)

@@ -382,6 +382,9 @@ def test_the_ladder_extrapolation_recovers_a_line_and_grows_its_error_with_curva
 
 
 def test_the_ladder_criteria_are_the_registered_ones():
+    """The values of docs/submerged.md, section 3 (pinned: a change must be a visible edit), and
+    their boundaries: within 20 % of the data, the ratio 2.5 +- 0.4, the dense pile at least
+    twice as slow, the signs + / -."""
     from studies.submerged import LADDER_CRITERIA, _ladder_checks
 
     assert LADDER_CRITERIA == {"runout_rel_tol": 0.20, "ratio": 2.5, "ratio_tol": 0.4, "t95_ratio_min": 2.0,
@@ -390,6 +393,37 @@ def test_the_ladder_criteria_are_the_registered_ones():
     assert all(ok[k] for k in ("C1_loose", "C1_dense", "C2_ratio", "C3_t95", "C4_signs"))
     bad = _ladder_checks(1.9, 1.21, 2.53, 1.00, 1.9, -0.1, -0.2)
     assert not any(bad[k] for k in ("C1_loose", "C1_dense", "C2_ratio", "C3_t95", "C4_signs"))
+    edge = _ladder_checks(2.0 * 1.199, 0.801, 2.0, 1.0, 2.0, 1e-3, -1e-3)      # just inside
+    assert edge["C1_loose"] and edge["C1_dense"] and edge["C3_t95"] and edge["C4_signs"]
+    assert _ladder_checks(2.9 * 0.999, 1.0, 2.53, 1.0, 2.0, 0.1, -0.1)["C2_ratio"]
+    assert not _ladder_checks(2.9 * 1.001, 1.0, 2.53, 1.0, 2.0, 0.1, -0.1)["C2_ratio"]
+    assert not _ladder_checks(2.1 * 0.999, 1.0, 2.53, 1.0, 1.999, 0.1, -0.1)["C2_ratio"]
+
+
+def _ladder_rows(sizes, loose, dense, variant=""):
+    return [{"variant": variant, "case": case, "d_m": d, "runout": r, "data_runout": 2.53 if case == "loose" else 0.99,
+             "t95_runout_s": 0.5 if case == "loose" else t, "p_start_over_weight": 0.2 if case == "loose" else -0.1}
+            for d, lo, de, t in zip(sizes, loose, dense, (1.2, 1.1, 1.0)) for case, r in (("loose", lo), ("dense", de))]
+
+
+def test_the_ladder_table_pairs_the_piles_and_extrapolates_only_through_three_rungs():
+    from studies.submerged import ladder_table
+
+    sizes = (2e-3, 1.5e-3, 1e-3)
+    # two rungs: per-rung verdicts only
+    _, v = ladder_table(_ladder_rows(sizes[:2], (1.0, 1.5), (0.8, 0.9)))
+    assert set(v) == {"2 mm", "1.5 mm"}
+    assert v["1.5 mm"]["ratio"] == pytest.approx(1.5 / 0.9) and v["1.5 mm"]["t95_ratio"] == pytest.approx(1.1 / 0.5)
+    # three rungs on a line in d, and a variant that is judged on its own and not extrapolated
+    rows = _ladder_rows(sizes, (1.0, 1.5, 2.0), (0.8, 0.9, 1.0)) + _ladder_rows(sizes[:1], (0.5,), (0.4,), "grainslip")
+    t, v = ladder_table(rows)
+    ex = v["225 um (straight line in d)"]
+    assert ex["loose_runout"] == pytest.approx(1.0 + (2e-3 - 0.225e-3) * 1000.0)
+    assert ex["dense_runout"] == pytest.approx(0.8 + (2e-3 - 0.225e-3) * 200.0)
+    assert ex["loose_uncertainty"] == pytest.approx(0.0, abs=1e-9)
+    assert v["2 mm, grainslip"]["ratio"] == pytest.approx(0.5 / 0.4)
+    assert "C4_signs" not in ex and v["1 mm"]["C4_signs"]
+    assert list(t[t["variant"] == ""]["d_m"]) == [2e-3, 2e-3, 1.5e-3, 1.5e-3, 1e-3, 1e-3]
 
 
 def test_realisation_mean_of_the_pore_pressure():
