@@ -444,6 +444,11 @@ LADDER_D = (2.0e-3, 1.5e-3, 1.0e-3)
 #: simulated time after the gate [s]: the data's loose front is at 96 % of its final value by
 #: 1.9 s and its dense one at 95 % by 5 s (../shared/reference/validation-targets.md)
 LADDER_END = {"loose": 4.0, "dense": 6.0}
+#: shorter runs of a rung (changed after the 2 and 1.5 mm runs, docs/submerged.md, section 3): the
+#: 1 mm piles run 2 and 2.5 s, since at the registered lengths they would not finish in the
+#: session (800 s of wall per simulated second); the larger rungs' piles were at rest within 1 s.
+#: Their runouts are still compared with the data at LADDER_END, and each must be at rest at its end
+LADDER_END_SHORT = {1.0e-3: {"loose": 2.0, "dense": 2.5}}
 #: the dense piles below 2 mm start their packing search at the preparation friction the 2 mm
 #: rung's search found (runs/submerged/ladder/d2mm-dense/prep: q = 0.198 for phi0 0.610); a try
 #: at 1 mm costs about 9 minutes, and the tolerance still decides
@@ -483,7 +488,7 @@ def ladder_jobs(sizes=LADDER_D, realisation: int = 0, variant: str | None = None
         for case in ("loose", "dense"):
             label = (_ladder_label(d, case) + (f"-s{realisation}" if realisation else "")
                      + (f"-{variant}" if variant else ""))
-            raw = scaled_scene(case, d, keep="liquid", end_time=LADDER_END[case])
+            raw = scaled_scene(case, d, keep="liquid", end_time=LADDER_END_SHORT.get(d, LADDER_END)[case])
             raw["name"] = f"ladder-{label}"
             for k, v in (LADDER_VARIANTS[variant][1] if variant else {}).items():
                 if v is None:
@@ -513,7 +518,8 @@ def _ladder_row(folder: Path, case: str) -> dict:
     t, x = f["t"].to_numpy(), f["front_m"].to_numpy()
     data = rondon_front(case)
     t_end = float(t[-1])
-    x_data = float(np.interp(t_end, data["t"], data["front_m"]))
+    # the data at the registered time (a shortened run must be at rest: ``at_rest``)
+    x_data = float(np.interp(LADDER_END[case], data["t"], data["front_m"]))
     setup = json.loads((folder / "setup.json").read_text())
     wall = summ.get("wall_time_s", np.nan)
     return {"case": case, "d_m": d, "eta_Pa_s": eta, "H0_over_d": H0 / d, "stokes": ts["stokes"],
@@ -521,6 +527,7 @@ def _ladder_row(folder: Path, case: str) -> dict:
             "grains": summ.get("n_particles"), "phi0": obs["phi0"], "t_end_s": t_end,
             "runout": (x[-1] - obs["L0"]) / obs["L0"], "data_runout": (x_data - obs["L0"]) / obs["L0"],
             "t95_runout_s": obs["t95_runout_s"], "still_creeping": obs["still_creeping"],
+            "at_rest": summ.get("at_rest"),
             "p_start_over_weight": obs.get("start_mean_under_column_Pa", np.nan) / obs["weight_Pa"],
             "p_start_window_s": obs.get("start_window_s", [np.nan, np.nan])[1],
             "coupling_interval": setup.get("coupling_interval"), "bed_stabilisation": setup.get("bed_stabilisation"),
@@ -638,13 +645,13 @@ def ladder_markdown(table: pd.DataFrame, verdict: dict) -> str:
     """The ladder's tables for docs/submerged.md, section 3: one row per run, then the criteria
     per rung and at 225 um."""
     head = ["d [mm]", "pile", "St", "T_drain/T_fall", "H0/d", "grains", "φ0", "DEM steps per fluid step",
-            "runout at the end", "data at the same time", "t95 of the runout [s]", "p_e/W, first 20 %",
+            "runout at the end (s)", "data at 4 s / 6 s", "t95 of the runout [s]", "p_e/W, first 20 %",
             "grains lost", "wall [s] (packing)", "coupled wall per simulated s"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for _, r in table.iterrows():
         lines.append(f"| {1e3 * r['d_m']:.3g} | {r['case']}{', ' + r['variant'] if r['variant'] else ''} | {r['stokes']:.2f} | {r['drain_to_fall']:.0f} | "
                      f"{r['H0_over_d']:.0f} | {r['grains']} | {r['phi0']:.3f} | {r['coupling_interval']} | "
-                     f"{r['runout']:.3f}{' (creeping)' if r['still_creeping'] else ''} | {r['data_runout']:.2f} | "
+                     f"{r['runout']:.3f} ({r['t_end_s']:.1f}{', at rest' if r['at_rest'] else ', NOT at rest'}) | {r['data_runout']:.2f} | "
                      f"{r['t95_runout_s']:.2f} | {r['p_start_over_weight']:+.3f} | {r['grains_lost']} | "
                      f"{r['wall_s']:.0f} ({r['preparation_s']:.0f}) | {r['coupled_per_simulated_s']:.0f} |")
     yes = {True: "**yes**", False: "no"}
