@@ -618,12 +618,18 @@ def ladder(jobs: int) -> None:
     """Run the ladder (finished runs reused) and write docs/data/submerged_ladder.csv and
     submerged_ladder.json (the criteria per rung and extrapolated), and the figure."""
     todo = ladder_jobs()
-    variant_of = {}
-    for v in LADDER_VARIANTS:
-        for job in ladder_jobs(variant=v):
-            todo.append(job)
-            variant_of[job[1]] = v
     recs = run_all(todo, jobs)
+    # the variants start from their rung's own packings: only the varied key differs
+    variant_of, extra = {}, []
+    for v in LADDER_VARIANTS:
+        for scene, folder in ladder_jobs(variant=v):
+            source = OUT / "ladder" / folder.name.rsplit("-", 1)[0]
+            if not (folder / "DONE").is_file() and (source / "prep" / "prep_done.json").is_file():
+                _reuse_preparation(source, scene, folder)
+            extra.append((scene, folder))
+            variant_of[folder] = v
+    todo += extra
+    recs += run_all(extra, jobs)
     rows = []
     for (scene, folder), rec in zip(todo, recs):
         case = folder.name.split("-")[1]
