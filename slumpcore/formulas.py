@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import math
 
-from .constants import G
+from .constants import BASAL_PROBES_OVER_L0, G
 
 __all__ = ["schiller_naumann_drag", "terminal_velocity", "stokes_settling_speed",
            "carman_kozeny_permeability", "ergun_gradient", "di_felice_voidage_exponent",
@@ -138,5 +138,4 @@ def basal_probes_x(L0: float) -> tuple:
     """The basal pore-pressure probes of a column of length ``L0`` [m] from its back wall:
     Rondon et al. 2011's 1, 2, 3 and 4.5 cm of their 6 cm column, scaled with L0
     (``slumpcore.constants.BASAL_PROBES_OVER_L0``); every submerged engine samples there."""
-    from .constants import BASAL_PROBES_OVER_L0
     return tuple(round(f * L0, 12) for f in BASAL_PROBES_OVER_L0)

@@ -454,7 +454,7 @@ LADDER_END_SHORT = {1.0e-3: {"loose": 2.0, "dense": 2.5}}
 #: at 1 mm costs about 9 minutes, and the tolerance still decides
 LADDER_DENSE_Q_START = 0.198
 #: the ladder's criteria, written before its runs (docs/submerged.md, section 3): runouts
-#: within 20 % of the data at the run's end, the loose/dense runout ratio 2.5 +- 0.4, the dense
+#: within 20 % of the data at LADDER_END, the loose/dense runout ratio 2.5 +- 0.4, the dense
 #: pile at least twice as slow to 95 % of its runout, and the basal excess pressure under the
 #: column over the first 20 % of each run's collapse positive (loose) and negative (dense)
 LADDER_CRITERIA = {"runout_rel_tol": 0.20, "ratio": 2.5, "ratio_tol": 0.4, "t95_ratio_min": 2.0,
@@ -508,8 +508,8 @@ def ladder_jobs(sizes=LADDER_D, realisation: int = 0, variant: str | None = None
 
 def _ladder_row(folder: Path, case: str) -> dict:
     """One ladder run's row: its numbers, observables at its end and cost."""
-    from analysis.submerged import RONDON_CASES, rondon_front, time_scales, time_to_fraction
-    obs = run_observables_window(folder)
+    from analysis.submerged import RONDON_CASES, rondon_front, run_observables, time_scales
+    obs = run_observables(folder, start_fraction=LADDER_CRITERIA["pressure_fraction"])
     summ = json.loads((folder / "summary.json").read_text())
     sc = yaml.safe_load((folder / "scene.yaml").read_text())
     d, eta, H0 = obs["d"], obs["eta_f"], obs["H0"]
@@ -539,13 +539,6 @@ def _ladder_row(folder: Path, case: str) -> dict:
             "settling_speed_m_s": sc["fidelity"].get("settling_speed")}
 
 
-def run_observables_window(folder: Path) -> dict:
-    """``analysis.submerged.run_observables`` with the ladder's pressure window (the first
-    ``LADDER_CRITERIA["pressure_fraction"]`` of the run's collapse)."""
-    from analysis.submerged import run_observables
-    return run_observables(folder, start_fraction=LADDER_CRITERIA["pressure_fraction"])
-
-
 def ladder_table(rows: list[dict]) -> tuple[pd.DataFrame, dict]:
     """The ladder's runs as a table (one row per run) and its criteria per grain size and at the
     experiment's 225 um by a straight line in d (module constants; docs/submerged.md, section 3)."""
@@ -559,9 +552,10 @@ def ladder_table(rows: list[dict]) -> tuple[pd.DataFrame, dict]:
         if set(g["case"]) != {"loose", "dense"}:
             continue
         lo, de = (g[g["case"] == k].iloc[0] for k in ("loose", "dense"))
-        verdict[f"{1e3 * d:.3g} mm" + (f", {variant}" if variant else "")] = _ladder_checks(lo["runout"], de["runout"], lo["data_runout"], de["data_runout"],
-                                                    de["t95_runout_s"] / lo["t95_runout_s"],
-                                                    lo["p_start_over_weight"], de["p_start_over_weight"])
+        rung = f"{1e3 * d:.3g} mm" + (f", {variant}" if variant else "")
+        verdict[rung] = _ladder_checks(lo["runout"], de["runout"], lo["data_runout"], de["data_runout"],
+                                       de["t95_runout_s"] / lo["t95_runout_s"],
+                                       lo["p_start_over_weight"], de["p_start_over_weight"])
     main = t[t["variant"] == ""]
     pairs = main.pivot_table(index="d_m", columns="case", values=["runout", "t95_runout_s"]).dropna()
     if len(pairs) >= 3:            # the registered line runs through three rungs or more

@@ -117,14 +117,14 @@ def scaled_scene(case: str, d: float, keep: str = "stokes", geometry: float = 1.
     end = _END_1MM[case] * (ts["T_fall"] / ts_ref["T_fall"] if case == "loose" else ts["T_drain"] / ts_ref["T_drain"])
     end = float(f"{end:.3g}") if end_time is None else float(end_time)
     protocol = protocol or ("sediment" if case == "loose" else "rain")
-    fidelity = {"cell_size": 3.0, "smoothing_length": 2.5, "drag_law": "DiFelice", "bed_stabilisation_reaction": "none"}
+    mesh = {"cell_size": 3.0, "smoothing_length": 2.5}
+    fidelity = {**mesh, "drag_law": "DiFelice", "bed_stabilisation_reaction": "none"}
     extra = {}
     if keep == "liquid":
         # the drag on the debiased slip (3 passes): the grain slip's kernel viscosity, about 450 eta
         # in a sheared bed, would multiply the very viscous number this ladder keeps
         # (docs/immersed-closures.md, findings 10-11; docs/submerged.md, section 3)
-        fidelity = {"cell_size": 3.0, "smoothing_length": 2.5, "bed_stabilisation": 0.0,
-                    "drag_slip": "debiased", "debias_passes": 3}
+        fidelity = {**mesh, "bed_stabilisation": 0.0, "drag_slip": "debiased", "debias_passes": 3}
         if protocol == "sediment":
             fidelity["settling_speed"] = float(f"{stokes_settling_speed(d, RONDON['rho_s'], RONDON['rho_f'], _eta_exp() * s**1.5):.4g}")
         if ts["stokes"] > 1.0:

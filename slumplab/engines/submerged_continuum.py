@@ -349,7 +349,6 @@ def write_incline_case(case: str | Path, mp: MixtureProperties, angle_deg: float
 BASAL_PROBES_X = basal_probes_x(0.06)
 
 
-
 def write_collapse_case(case: str | Path, mp: MixtureProperties, L0: float, H0: float, phi0: float,
                         Lx: float, liquid_above: float, cells_across: int, end_time: float,
                         write_interval: float, probes_x=BASAL_PROBES_X, max_co: float = 0.5,
