@@ -673,6 +673,9 @@ def realisations(jobs: int, n: int, d: float) -> None:
     docs/data/submerged_{loose,dense}_pore_pressure.csv (t_s, x_m, p_excess_Pa, p_excess_std_Pa,
     n_realisations) and the runout's spread -> docs/data/submerged_realisations.csv."""
     todo = ladder_jobs((d,)) + [j for k in range(1, n) for j in ladder_jobs((d,), k)]
+    # the loose piles first: they are the long runs (their sedimentation), so two cores stay
+    # busy to the end, and a session stopped early keeps whole loose sets, not halves of each
+    todo.sort(key=lambda job: "-dense" in job[1].name)
     run_all(todo, jobs)
     rows, series = [], {"loose": [], "dense": []}
     for scene, folder in todo:
