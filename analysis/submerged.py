@@ -88,6 +88,53 @@ RONDON_CASES = {
     "dense": {"file": "dense_L6_H4.2_front.tsv", "phi0": 0.60, "final_cm": 12.1, "check": (0.95, 5.0)},
 }
 
+#: The submerged criteria, written before the ladder's runs (docs/submerged.md, section 3; issue
+#: 14, item 4), and the one place every submerged comparison reads them: each runout within
+#: ``runout_rel_tol`` of the data's at ``data_time_s`` (C1), the loose/dense runout ratio
+#: ``ratio`` +- ``ratio_tol`` (C2), the dense pile at least ``t95_ratio_min`` times as slow to
+#: 95 % of its runout (C3), and the basal excess pressure under the column over the first
+#: ``pressure_fraction`` of each collapse positive for the loose pile and negative for the dense (C4)
+CRITERIA = {"runout_rel_tol": 0.20, "ratio": 2.5, "ratio_tol": 0.4, "t95_ratio_min": 2.0,
+            "pressure_fraction": 0.2, "data_time_s": {"loose": 4.0, "dense": 6.0}}
+
+
+def criteria_checks(loose: float, dense: float, loose_data: float, dense_data: float, t95_ratio: float,
+                    p_loose: float = np.nan, p_dense: float = np.nan) -> dict:
+    """The verdicts C1-C4 of :data:`CRITERIA` on one loose/dense pair.
+
+    Parameters
+    ----------
+    loose, dense : float
+        Runouts (L - L0)/L0 of the two piles.
+    loose_data, dense_data : float
+        The data's runouts at ``CRITERIA["data_time_s"]`` (:func:`data_runout`).
+    t95_ratio : float
+        Dense over loose time to 95 % of the runout.
+    p_loose, p_dense : float, optional
+        Basal excess pressure under the column over the first ``pressure_fraction`` of each
+        collapse, over the buoyant weight; NaN (not measured) leaves C4 out.
+
+    Returns
+    -------
+    dict
+        The ratios, booleans ``C1_loose``, ``C1_dense``, ``C2_ratio``, ``C3_t95``, ``C4_signs``
+        (if judged) and ``all`` (every judged criterion holds).
+    """
+    c = CRITERIA
+    ratio = loose / dense
+    out = {"loose_runout": loose, "dense_runout": dense, "loose_over_data": loose / loose_data,
+           "dense_over_data": dense / dense_data, "ratio": ratio, "t95_ratio": t95_ratio,
+           "C1_loose": bool(abs(loose / loose_data - 1) <= c["runout_rel_tol"]),
+           "C1_dense": bool(abs(dense / dense_data - 1) <= c["runout_rel_tol"]),
+           "C2_ratio": bool(abs(ratio - c["ratio"]) <= c["ratio_tol"]),
+           "C3_t95": bool(t95_ratio >= c["t95_ratio_min"])}
+    if np.isfinite(p_loose) and np.isfinite(p_dense):
+        out.update({"p_loose_over_weight": p_loose, "p_dense_over_weight": p_dense,
+                    "C4_signs": bool(p_loose > 0 > p_dense)})
+    out["all"] = all(v for k, v in out.items() if k[:2] in ("C1", "C2", "C3", "C4"))
+    return out
+
+
 _NAME_RE = re.compile(r"_L(?P<L>\d+(?:\.\d+)?)_H(?P<H>\d+(?:\.\d+)?)_")
 
 
@@ -152,6 +199,14 @@ def rondon_front(case: str, folder: str | Path | None = None) -> pd.DataFrame:
     df = read_front(Path(folder or reference_dir()) / RONDON_CASES[case]["file"])
     df.attrs.update({"phi0": RONDON_CASES[case]["phi0"], "case": case})
     return df
+
+
+def data_runout(case: str, t: float | None = None, folder: str | Path | None = None) -> float:
+    """The data's runout (L - L0)/L0 at ``t`` [s] (default: ``CRITERIA["data_time_s"][case]``,
+    where the criteria compare it)."""
+    df = rondon_front(case, folder)
+    t = CRITERIA["data_time_s"][case] if t is None else t
+    return float((np.interp(t, df["t"], df["front_m"]) - df.attrs["L0"]) / df.attrs["L0"])
 
 
 def time_scales(H0: float, rho_s: float, rho_f: float, eta_f: float | None = None,
@@ -477,7 +532,7 @@ def run_observables(run: str | Path, tol: float = 0.01, start_fraction: float = 
         under = np.array(xs) < L0
         m_under = float(res.start_mean[under].mean()) if under.any() else float("nan")
         thr = 0.01 * weight if noise is None else noise
-        out.update({"probe_x_m": xs, "start_window_s": list(res.start_window),
+        out.update({"probe_x_m": xs, "start_fraction": start_fraction, "start_window_s": list(res.start_window),
                     "start_mean_Pa": res.start_mean.tolist(), "start_extreme_Pa": res.start_extreme.tolist(),
                     "start_sign": res.start_sign.tolist(), "start_mean_under_column_Pa": m_under,
                     "start_sign_under_column": int(np.sign(m_under)) if abs(m_under) > thr else 0})
@@ -487,49 +542,54 @@ def run_observables(run: str | Path, tol: float = 0.01, start_fraction: float = 
 
 def contrast(loose_run: str | Path, dense_run: str | Path, out: str | Path | None = None,
              folder: str | Path | None = None) -> dict:
-    """The loose/dense contrast of two runs, beside the data (issue 5, item 3).
+    """The loose/dense contrast of two runs, judged by :data:`CRITERIA` (issue 14, item 4).
 
     Returns
     -------
     dict
-        ``loose``, ``dense`` (from :func:`run_observables`, without the front table), ``data`` (the
-        same observables of the digitised fronts), and ``checks``: ``runout_ratio`` (dense/loose
-        runout), ``t95_ratio``, ``stop_ratio``, booleans ``loose_runs_further``, ``loose_faster``,
-        ``dense_stops_later`` (stop_ratio > 2), ``signs`` (loose +, dense -) and ``all``.  With
-        ``out``, ``contrast.json``, ``fronts_fall.png`` and ``fronts_drain.png`` are written there.
+        ``loose``, ``dense`` (from :func:`run_observables` with the criteria's pressure window,
+        without the front table), ``data`` (the same observables of the digitised fronts, and
+        ``runout_at_criteria_time``), ``criteria`` and ``checks``: the verdicts of
+        :func:`criteria_checks` beside the information ratios ``runout_ratio`` (dense/loose),
+        ``t95_ratio``, ``stop_ratio``, ``stop_creep_ratio``, ``t95_runout_ratio`` and their data
+        values.  With ``out``, ``contrast.json``, ``fronts_fall.png`` and ``fronts_drain.png`` are
+        written there.
     """
     import json
 
-    obs = {"loose": run_observables(loose_run), "dense": run_observables(dense_run)}
+    frac = CRITERIA["pressure_fraction"]
+    obs = {"loose": run_observables(loose_run, start_fraction=frac),
+           "dense": run_observables(dense_run, start_fraction=frac)}
     data = {}
     for case in ("loose", "dense"):
         df = rondon_front(case, folder)
         t, f = df["t"].to_numpy(), df["front_m"].to_numpy()
         L0 = df.attrs["L0"]
         data[case] = {"runout_normalized": (final_front(f) - L0) / L0, "t95_s": time_to_fraction(t, f, 0.95),
-                      "t95_runout_s": time_to_fraction(t, f - L0, 0.95), "stop_s": stopping_time(t, f)}
+                      "t95_runout_s": time_to_fraction(t, f - L0, 0.95), "stop_s": stopping_time(t, f),
+                      "runout_at_criteria_time": data_runout(case, folder=folder)}
     lo, de = obs["loose"], obs["dense"]
+    # information beside the verdicts (the issue-5 checks on these moved after their results:
+    # docs/submerged.md, section 6.3); a creep ratio is a lower bound while the dense pile creeps
     checks = {"runout_ratio": de["runout_normalized"] / lo["runout_normalized"],
               "t95_ratio": de["t95_s"] / lo["t95_s"], "stop_ratio": de["stop_s"] / lo["stop_s"],
-              # creep criterion; a lower bound when the dense pile still creeps at its end
               "stop_creep_ratio": de["stop_creep_s"] / lo["stop_creep_s"],
               "stop_creep_ratio_is_lower_bound": bool(de["still_creeping"]),
+              "t95_runout_ratio": de["t95_runout_s"] / lo["t95_runout_s"],
               "data_runout_ratio": data["dense"]["runout_normalized"] / data["loose"]["runout_normalized"],
               "data_t95_ratio": data["dense"]["t95_s"] / data["loose"]["t95_s"],
               "data_stop_ratio": data["dense"]["stop_s"] / data["loose"]["stop_s"],
-              "t95_runout_ratio": de["t95_runout_s"] / lo["t95_runout_s"],
               "data_t95_runout_ratio": data["dense"]["t95_runout_s"] / data["loose"]["t95_runout_s"]}
-    checks["loose_runs_further"] = bool(checks["runout_ratio"] < 1)
-    checks["loose_faster"] = bool(checks["t95_ratio"] > 1)
-    # "several times longer to stop": the creep criterion (front speed below 1 % of L0 per
-    # second) more than doubles; a loose pile still creeping at its end cannot be judged. The 1 %
-    # band around the last front and the times to 95 % are reported beside it.
-    checks["dense_stops_later"] = bool(checks["stop_creep_ratio"] > 2 and not lo["still_creeping"])
-    signs = (lo.get("start_sign_under_column"), de.get("start_sign_under_column"))
-    checks["signs"] = bool(signs == (1, -1))
-    checks["all"] = all(checks[k] for k in ("loose_runs_further", "loose_faster", "dense_stops_later", "signs"))
+
+    def p_over_w(o):
+        return o.get("start_mean_under_column_Pa", np.nan) / o["weight_Pa"]
+
+    checks.update(criteria_checks(lo["runout_normalized"], de["runout_normalized"],
+                                  data["loose"]["runout_at_criteria_time"], data["dense"]["runout_at_criteria_time"],
+                                  checks["t95_runout_ratio"], p_over_w(lo), p_over_w(de)))
     res = {"loose": {k: v for k, v in lo.items() if k != "front"},
-           "dense": {k: v for k, v in de.items() if k != "front"}, "data": data, "checks": checks}
+           "dense": {k: v for k, v in de.items() if k != "front"}, "data": data,
+           "criteria": CRITERIA, "checks": checks}
     if out is not None:
         out = Path(out)
         out.mkdir(parents=True, exist_ok=True)
@@ -627,7 +687,7 @@ def plot_basal_pressure(runs: Mapping[str, str | Path], obs: Mapping[str, dict],
 
 def main(argv: Sequence[str] | None = None) -> int:
     """``python -m analysis.submerged LOOSE_RUN DENSE_RUN [--out DIR]``: the contrast (exit 0 if
-    all four parts of it hold, 1 if not, 2 on an error)."""
+    every criterion of :data:`CRITERIA` holds, 1 if not, 2 on an error)."""
     import argparse
     import sys
 
@@ -644,10 +704,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"python -m analysis.submerged: error: {exc}", file=sys.stderr)
         return 2
     c = res["checks"]
-    print(f"runout dense/loose {c['runout_ratio']:.3f} (data {c['data_runout_ratio']:.3f}); t95 ratio "
-          f"{c['t95_ratio']:.3g} (data {c['data_t95_ratio']:.3g}); stop ratio {c['stop_ratio']:.3g} "
-          f"(data {c['data_stop_ratio']:.3g}); start signs loose {res['loose'].get('start_sign_under_column')}"
-          f", dense {res['dense'].get('start_sign_under_column')}: contrast {'holds' if c['all'] else 'FAILS'}")
+    yes = {True: "holds", False: "FAILS"}
+    print(f"runout loose {c['loose_runout']:.3f} ({c['loose_over_data']:.2f} of the data), dense "
+          f"{c['dense_runout']:.3f} ({c['dense_over_data']:.2f}): C1 {yes[c['C1_loose'] and c['C1_dense']]}; "
+          f"loose/dense {c['ratio']:.2f}: C2 {yes[c['C2_ratio']]}; t95 dense/loose {c['t95_ratio']:.2f}: "
+          f"C3 {yes[c['C3_t95']]}; "
+          + (f"p_e/W {c['p_loose_over_weight']:+.3f} / {c['p_dense_over_weight']:+.3f}: C4 {yes[c['C4_signs']]}"
+             if "C4_signs" in c else "C4 not judged (no probes)")
+          + f": contrast {yes[c['all']]}")
     return 0 if c["all"] else 1
 
 

@@ -47,6 +47,7 @@ import numpy as np
 import pandas as pd
 import yaml
 
+from analysis.submerged import CRITERIA, criteria_checks
 from slumpcore import G, atomic_write_text
 from slumplab.batch import set_dotted
 from slumplab.rundir import OWNER, scene_hash
@@ -403,17 +404,17 @@ def tables() -> None:
              f"{'> ' if c['checks']['stop_creep_ratio_is_lower_bound'] else ''}{c['checks']['stop_creep_ratio']:.2f}",
              "dense data still creeping at 10 s"),
             ("front speed over the last 1 s [mm/s]", f"{speed('loose'):.2f}", f"{speed('dense'):.2f}", "", ""),
-            ("basal excess pressure, first 10 %, under the column / buoyant weight",
+            ("basal excess pressure, first %.0f %%, under the column / buoyant weight" % (100 * lo.get("start_fraction", 0.1)),
              f"{lo['start_mean_under_column_Pa'] / lo['weight_Pa']:+.3f}",
              f"{de['start_mean_under_column_Pa'] / de['weight_Pa']:+.3f}", "", "+ / − (abstract)")]
     out = ["| | loose | dense | dense / loose | data (loose / dense) |", "|---|---|---|---|---|"]
     out += [f"| {a} | {b} | {d} | {e} | {f} |" for a, b, d, e, f in rows]
     checks = c["checks"]
     out.append("")
-    out.append("Checks (`analysis.submerged.contrast`): loose runs further **%s**, loose faster **%s**, "
-               "dense stops more than twice later (creep criterion) **%s**, signs + / − **%s**." % tuple(
-                   "yes" if checks[k] else "no" for k in ("loose_runs_further", "loose_faster",
-                                                          "dense_stops_later", "signs")))
+    yes = {True: "**yes**", False: "no"}
+    out.append("Criteria (`analysis.submerged.CRITERIA`, section 3): C1 loose %s, C1 dense %s, C2 %s, C3 %s, C4 %s." % (
+        yes[checks["C1_loose"]], yes[checks["C1_dense"]], yes[checks["C2_ratio"]], yes[checks["C3_t95"]],
+        yes[checks["C4_signs"]] if "C4_signs" in checks else "–"))
     print("\n".join(out) + "\n")
     fit = json.loads((DATA / "submerged_immersed_fit.json").read_text())
     lines = ["| parameter | fit | bootstrap std | 68 % interval | Boyer et al. 2011 / Pailha et al. 2008 |",
@@ -441,9 +442,10 @@ def tables() -> None:
 # ---- the real-liquid ladder (issue 14, items 1 and 4; docs/submerged.md, section 3) ----------
 #: grain sizes of the ladder [m], the largest (cheapest) first
 LADDER_D = (2.0e-3, 1.5e-3, 1.0e-3)
-#: simulated time after the gate [s]: the data's loose front is at 96 % of its final value by
-#: 1.9 s and its dense one at 95 % by 5 s (../shared/reference/validation-targets.md)
-LADDER_END = {"loose": 4.0, "dense": 6.0}
+#: simulated time after the gate [s]: the times at which the criteria read the data (the data's
+#: loose front is at 96 % of its final value by 1.9 s and its dense one at 95 % by 5 s,
+#: ../shared/reference/validation-targets.md)
+LADDER_END = dict(CRITERIA["data_time_s"])
 #: shorter runs of a rung (changed after the 2 and 1.5 mm runs, docs/submerged.md, section 3): the
 #: 1 mm piles run 2 and 2.5 s, since at the registered lengths they would not finish in the
 #: session (800 s of wall per simulated second); the larger rungs' piles were at rest within 1 s.
@@ -453,14 +455,6 @@ LADDER_END_SHORT = {1.0e-3: {"loose": 2.0, "dense": 2.5}}
 #: rung's search found (runs/submerged/ladder/d2mm-dense/prep: q = 0.198 for phi0 0.610); a try
 #: at 1 mm costs about 9 minutes, and the tolerance still decides
 LADDER_DENSE_Q_START = 0.198
-#: the ladder's criteria, written before its runs (docs/submerged.md, section 3): runouts
-#: within 20 % of the data at LADDER_END, the loose/dense runout ratio 2.5 +- 0.4, the dense
-#: pile at least twice as slow to 95 % of its runout, and the basal excess pressure under the
-#: column over the first 20 % of each run's collapse positive (loose) and negative (dense)
-LADDER_CRITERIA = {"runout_rel_tol": 0.20, "ratio": 2.5, "ratio_tol": 0.4, "t95_ratio_min": 2.0,
-                   "pressure_fraction": 0.2}
-
-
 def _ladder_label(d: float, case: str) -> str:
     return f"d{1e3 * d:g}mm-{case}"
 
@@ -509,7 +503,7 @@ def ladder_jobs(sizes=LADDER_D, realisation: int = 0, variant: str | None = None
 def _ladder_row(folder: Path, case: str) -> dict:
     """One ladder run's row: its numbers, observables at its end and cost."""
     from analysis.submerged import RONDON_CASES, rondon_front, run_observables, time_scales
-    obs = run_observables(folder, start_fraction=LADDER_CRITERIA["pressure_fraction"])
+    obs = run_observables(folder, start_fraction=CRITERIA["pressure_fraction"])
     summ = json.loads((folder / "summary.json").read_text())
     sc = yaml.safe_load((folder / "scene.yaml").read_text())
     d, eta, H0 = obs["d"], obs["eta_f"], obs["H0"]
@@ -519,7 +513,7 @@ def _ladder_row(folder: Path, case: str) -> dict:
     data = rondon_front(case)
     t_end = float(t[-1])
     # the data at the registered time (a shortened run must be at rest: ``at_rest``)
-    x_data = float(np.interp(LADDER_END[case], data["t"], data["front_m"]))
+    x_data = float(np.interp(CRITERIA["data_time_s"][case], data["t"], data["front_m"]))
     setup = json.loads((folder / "setup.json").read_text())
     wall = summ.get("wall_time_s", np.nan)
     return {"case": case, "d_m": d, "eta_Pa_s": eta, "H0_over_d": H0 / d, "stokes": ts["stokes"],
@@ -539,6 +533,34 @@ def _ladder_row(folder: Path, case: str) -> dict:
             "settling_speed_m_s": sc["fidelity"].get("settling_speed")}
 
 
+#: the St-kept pair's label in the ladder's table (section 6 of docs/submerged.md)
+PAIR_VARIANT = "St-kept pair, η 0.32 Pa s"
+
+
+def pair_rows(contrast_json: Path = DATA / "submerged_contrast.json") -> list[dict]:
+    """The St-kept pair (``pair``) as two rows of the ladder's table, from its contrast file, so
+    that the criteria judge it as they judge a rung (issue 14, item 1). Its basal pressure is left
+    out (NaN) unless the file's pressure window is the criteria's (files before issue 14 used the
+    first 10 %); the columns the file does not hold are NaN. No file: no rows."""
+    if not contrast_json.is_file():
+        return []
+    from analysis.submerged import data_runout, time_scales
+    c = json.loads(contrast_json.read_text())
+    rows = []
+    for case in ("loose", "dense"):
+        o = c[case]
+        ts = time_scales(o["H0"], o["rho_s"], o["rho_f"], o["eta_f"], o["d"], o["phi0"])
+        same_window = o.get("start_fraction") == CRITERIA["pressure_fraction"]
+        rows.append({"variant": PAIR_VARIANT, "case": case, "d_m": o["d"], "eta_Pa_s": o["eta_f"],
+                     "H0_over_d": o["H0"] / o["d"], "stokes": ts["stokes"], "drain_to_fall": ts["drain_to_fall"],
+                     "J_fall": o["eta_f"] / (o["weight_Pa"] * ts["T_fall"]), "phi0": o["phi0"],
+                     "runout": o["runout_normalized"], "data_runout": data_runout(case),
+                     "t95_runout_s": o["t95_runout_s"], "still_creeping": o["still_creeping"],
+                     "p_start_over_weight": (o["start_mean_under_column_Pa"] / o["weight_Pa"]
+                                             if same_window and "start_mean_under_column_Pa" in o else np.nan)})
+    return rows
+
+
 def ladder_table(rows: list[dict]) -> tuple[pd.DataFrame, dict]:
     """The ladder's runs as a table (one row per run) and its criteria per grain size and at the
     experiment's 225 um by a straight line in d (module constants; docs/submerged.md, section 3)."""
@@ -553,7 +575,7 @@ def ladder_table(rows: list[dict]) -> tuple[pd.DataFrame, dict]:
             continue
         lo, de = (g[g["case"] == k].iloc[0] for k in ("loose", "dense"))
         rung = f"{1e3 * d:.3g} mm" + (f", {variant}" if variant else "")
-        verdict[rung] = _ladder_checks(lo["runout"], de["runout"], lo["data_runout"], de["data_runout"],
+        verdict[rung] = criteria_checks(lo["runout"], de["runout"], lo["data_runout"], de["data_runout"],
                                        de["t95_runout_s"] / lo["t95_runout_s"],
                                        lo["p_start_over_weight"], de["p_start_over_weight"])
     main = t[t["variant"] == ""]
@@ -567,25 +589,10 @@ def ladder_table(rows: list[dict]) -> tuple[pd.DataFrame, dict]:
         lo_d = main[main["case"] == "loose"]["data_runout"].iloc[0]
         de_d = main[main["case"] == "dense"]["data_runout"].iloc[0]
         verdict["225 um (straight line in d)"] = {
-            **_ladder_checks(ex["loose"][0], ex["dense"][0], lo_d, de_d, ex["t95_ratio"][0], np.nan, np.nan),
+            **criteria_checks(ex["loose"][0], ex["dense"][0], lo_d, de_d, ex["t95_ratio"][0], np.nan, np.nan),
             "loose_uncertainty": ex["loose"][1], "dense_uncertainty": ex["dense"][1],
             "t95_ratio_uncertainty": ex["t95_ratio"][1]}
     return t, verdict
-
-
-def _ladder_checks(lo: float, de: float, lo_data: float, de_data: float, t95_ratio: float,
-                   p_lo: float, p_de: float) -> dict:
-    c = LADDER_CRITERIA
-    ratio = lo / de
-    out = {"loose_runout": lo, "dense_runout": de, "loose_over_data": lo / lo_data, "dense_over_data": de / de_data,
-           "ratio": ratio, "t95_ratio": t95_ratio,
-           "C1_loose": bool(abs(lo / lo_data - 1) <= c["runout_rel_tol"]),
-           "C1_dense": bool(abs(de / de_data - 1) <= c["runout_rel_tol"]),
-           "C2_ratio": bool(abs(ratio - c["ratio"]) <= c["ratio_tol"]),
-           "C3_t95": bool(t95_ratio >= c["t95_ratio_min"])}
-    if np.isfinite(p_lo) and np.isfinite(p_de):
-        out.update({"p_loose_over_weight": p_lo, "p_dense_over_weight": p_de, "C4_signs": bool(p_lo > 0 > p_de)})
-    return out
 
 
 def _extrapolate(d: np.ndarray, y: np.ndarray, d_target: float) -> tuple[float, float]:
@@ -633,9 +640,9 @@ def ladder(jobs: int) -> None:
             print(f"submerged: ladder {folder.name}: {rec['status']}", flush=True)
     if not rows:
         raise SystemExit("submerged: no ladder run finished")
-    table, verdict = ladder_table(rows)
+    table, verdict = ladder_table(rows + pair_rows())
     atomic_write_text(DATA / "submerged_ladder.csv", table.to_csv(index=False, float_format="%.5g"))
-    text = json.dumps({"criteria": LADDER_CRITERIA, "verdict": verdict}, indent=1, default=float) + "\n"
+    text = json.dumps({"criteria": CRITERIA, "verdict": verdict}, indent=1, default=float) + "\n"
     atomic_write_text(DATA / "submerged_ladder.json", text)
     _ladder_figure(table, verdict)
     print(ladder_markdown(table, verdict))
@@ -648,12 +655,19 @@ def ladder_markdown(table: pd.DataFrame, verdict: dict) -> str:
             "runout at the end (s)", "data at 4 s / 6 s", "t95 of the runout [s]", "p_e/W, first 20 %",
             "grains lost", "wall [s] (packing)", "coupled wall per simulated s"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    def f(v, spec="{}"):
+        return "–" if v is None or (isinstance(v, float) and not np.isfinite(v)) else spec.format(v)
+
     for _, r in table.iterrows():
-        lines.append(f"| {1e3 * r['d_m']:.3g} | {r['case']}{', ' + r['variant'] if r['variant'] else ''} | {r['stokes']:.2f} | {r['drain_to_fall']:.0f} | "
-                     f"{r['H0_over_d']:.0f} | {r['grains']} | {r['phi0']:.3f} | {r['coupling_interval']} | "
-                     f"{r['runout']:.3f} ({r['t_end_s']:.1f}{', at rest' if r['at_rest'] else ', NOT at rest'}) | {r['data_runout']:.2f} | "
-                     f"{r['t95_runout_s']:.2f} | {r['p_start_over_weight']:+.3f} | {r['grains_lost']} | "
-                     f"{r['wall_s']:.0f} ({r['preparation_s']:.0f}) | {r['coupled_per_simulated_s']:.0f} |")
+        g = r.get
+        end = (f"{r['runout']:.3f}" + (f" ({r['t_end_s']:.1f}, {'at rest' if g('at_rest') else 'NOT at rest'})"
+                                       if np.isfinite(g("t_end_s", np.nan)) else ""))
+        lines.append(f"| {1e3 * r['d_m']:.3g} | {r['case']}{', ' + r['variant'] if r['variant'] else ''} | "
+                     f"{r['stokes']:.2f} | {r['drain_to_fall']:.0f} | {r['H0_over_d']:.0f} | {f(g('grains'), '{:.0f}')} | "
+                     f"{r['phi0']:.3f} | {f(g('coupling_interval'), '{:.0f}')} | {end} | {r['data_runout']:.2f} | "
+                     f"{r['t95_runout_s']:.2f} | {f(g('p_start_over_weight'), '{:+.3f}')} | "
+                     f"{f(g('grains_lost'), '{:.0f}')} | {f(g('wall_s'), '{:.0f}')} ({f(g('preparation_s'), '{:.0f}')}) | "
+                     f"{f(g('coupled_per_simulated_s'), '{:.0f}')} |")
     yes = {True: "**yes**", False: "no"}
     lines += ["", "| rung | loose / data | dense / data | loose/dense | t95 dense/loose | C1 loose | C1 dense "
               "| C2 | C3 | C4 |", "|---|---|---|---|---|---|---|---|---|---|"]

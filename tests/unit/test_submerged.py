@@ -325,7 +325,12 @@ def test_contrast_of_two_runs(tmp_path):
     assert o["T_fall"] == pytest.approx(time_scales(0.048, 2500, 1010)["T_fall"])
     res = contrast(lo, de, out=tmp_path / "out")
     c = res["checks"]
-    assert c["loose_runs_further"] and c["loose_faster"] and c["dense_stops_later"] and c["signs"] and c["all"]
+    # loose (0.20 - 0.06)/0.06 = 2.33 against the data's 2.53 at 4 s, dense 1.0 against 0.99 at
+    # 6 s, ratio 2.33, t95 of the runout 3 ln 20 / (0.5 ln 20) = 6, signs + / -: every criterion holds
+    assert c["loose_over_data"] == pytest.approx(2.333 / 2.53, rel=0.01)
+    assert c["ratio"] == pytest.approx(0.14 / 0.06, rel=1e-6) and c["t95_ratio"] == pytest.approx(6.0, rel=0.02)
+    assert all(c[k] for k in ("C1_loose", "C1_dense", "C2_ratio", "C3_t95", "C4_signs", "all"))
+    assert res["loose"]["start_fraction"] == 0.2 and res["criteria"]["pressure_fraction"] == 0.2
     assert c["data_runout_ratio"] == pytest.approx(1.018 / 2.533, rel=0.01)
     for name in ("contrast.json", "fronts_fall.png", "fronts_drain.png"):
         assert (tmp_path / "out" / name).is_file()
@@ -383,21 +388,26 @@ def test_the_ladder_extrapolation_recovers_a_line_and_grows_its_error_with_curva
 
 def test_the_ladder_criteria_are_the_registered_ones():
     """The values of docs/submerged.md, section 3 (pinned: a change must be a visible edit), and
-    their boundaries: within 20 % of the data, the ratio 2.5 +- 0.4, the dense pile at least
-    twice as slow, the signs + / -."""
-    from studies.submerged import LADDER_CRITERIA, _ladder_checks
+    their boundaries: within 20 % of the data at 4 and 6 s, the ratio 2.5 +- 0.4, the dense pile
+    at least twice as slow, the signs + / -; the ladder's runs end where the criteria read the data."""
+    from analysis.submerged import CRITERIA, criteria_checks
+    from studies.submerged import LADDER_END
 
-    assert LADDER_CRITERIA == {"runout_rel_tol": 0.20, "ratio": 2.5, "ratio_tol": 0.4, "t95_ratio_min": 2.0,
-                               "pressure_fraction": 0.2}
-    ok = _ladder_checks(2.4, 1.05, 2.53, 1.00, 2.5, 0.3, -0.2)
-    assert all(ok[k] for k in ("C1_loose", "C1_dense", "C2_ratio", "C3_t95", "C4_signs"))
-    bad = _ladder_checks(1.9, 1.21, 2.53, 1.00, 1.9, -0.1, -0.2)
-    assert not any(bad[k] for k in ("C1_loose", "C1_dense", "C2_ratio", "C3_t95", "C4_signs"))
-    edge = _ladder_checks(2.0 * 1.199, 0.801, 2.0, 1.0, 2.0, 1e-3, -1e-3)      # just inside
+    assert CRITERIA == {"runout_rel_tol": 0.20, "ratio": 2.5, "ratio_tol": 0.4, "t95_ratio_min": 2.0,
+                        "pressure_fraction": 0.2, "data_time_s": {"loose": 4.0, "dense": 6.0}}
+    assert LADDER_END == CRITERIA["data_time_s"]
+    ok = criteria_checks(2.4, 1.05, 2.53, 1.00, 2.5, 0.3, -0.2)
+    assert ok["all"] and all(ok[k] for k in ("C1_loose", "C1_dense", "C2_ratio", "C3_t95", "C4_signs"))
+    bad = criteria_checks(1.9, 1.21, 2.53, 1.00, 1.9, -0.1, -0.2)
+    assert not bad["all"] and not any(bad[k] for k in ("C1_loose", "C1_dense", "C2_ratio", "C3_t95", "C4_signs"))
+    edge = criteria_checks(2.0 * 1.199, 0.801, 2.0, 1.0, 2.0, 1e-3, -1e-3)      # just inside
     assert edge["C1_loose"] and edge["C1_dense"] and edge["C3_t95"] and edge["C4_signs"]
-    assert _ladder_checks(2.9 * 0.999, 1.0, 2.53, 1.0, 2.0, 0.1, -0.1)["C2_ratio"]
-    assert not _ladder_checks(2.9 * 1.001, 1.0, 2.53, 1.0, 2.0, 0.1, -0.1)["C2_ratio"]
-    assert not _ladder_checks(2.1 * 0.999, 1.0, 2.53, 1.0, 1.999, 0.1, -0.1)["C2_ratio"]
+    assert criteria_checks(2.9 * 0.999, 1.0, 2.53, 1.0, 2.0, 0.1, -0.1)["C2_ratio"]
+    assert not criteria_checks(2.9 * 1.001, 1.0, 2.53, 1.0, 2.0, 0.1, -0.1)["C2_ratio"]
+    assert not criteria_checks(2.1 * 0.999, 1.0, 2.53, 1.0, 1.999, 0.1, -0.1)["C2_ratio"]
+    # no pressure: C4 is not judged, and "all" is the other four
+    nop = criteria_checks(2.4, 1.05, 2.53, 1.00, 2.5)
+    assert "C4_signs" not in nop and nop["all"]
 
 
 def _ladder_rows(sizes, loose, dense, variant=""):
@@ -441,3 +451,31 @@ def test_realisation_mean_of_the_pore_pressure():
     assert set(m["n_realisations"]) == {3}
     assert np.allclose(m["p_excess_std_Pa"], 1.0, atol=0.02)             # offsets 0, 1, 2
     assert np.allclose(m["p_excess_Pa"], np.sin(m["t_s"]) + 1.0, atol=0.02)
+
+
+@have_data
+def test_the_st_kept_pair_is_judged_as_a_row_of_the_ladder(tmp_path):
+    """The pair's contrast file gives two rows of the ladder's table, judged by the same criteria;
+    its basal pressure counts only if its window is the criteria's."""
+    import json
+
+    from analysis.submerged import contrast
+    from studies.submerged import PAIR_VARIANT, ladder_table, pair_rows
+
+    lo = fake_run(tmp_path / "loose", "loose", 0.20, 0.5, 4.0, p0=60.0, tau_p=0.3)
+    de = fake_run(tmp_path / "dense", "dense", 0.12, 3.0, 20.0, p0=-40.0, tau_p=2.0)
+    contrast(lo, de, out=tmp_path / "out")
+    path = tmp_path / "out" / "contrast.json"
+    rows = pair_rows(path)
+    assert [r["case"] for r in rows] == ["loose", "dense"] and {r["variant"] for r in rows} == {PAIR_VARIANT}
+    _, v = ladder_table(rows)
+    (rung,) = v
+    assert PAIR_VARIANT in rung and v[rung]["C4_signs"] and v[rung]["ratio"] == pytest.approx(0.14 / 0.06)
+    # an older file, its pressure over the first 10 %: C4 is not judged
+    c = json.loads(path.read_text())
+    for case in ("loose", "dense"):
+        c[case]["start_fraction"] = 0.1
+    path.write_text(json.dumps(c))
+    _, v = ladder_table(pair_rows(path))
+    assert "C4_signs" not in v[rung] and v[rung]["C1_loose"]
+    assert pair_rows(tmp_path / "missing.json") == []
