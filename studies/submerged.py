@@ -474,30 +474,36 @@ def ladder_jobs(sizes=LADDER_D, realisation: int = 0, variant: str | None = None
     LABEL-VARIANT."""
     if variant is not None:
         sizes = (LADDER_VARIANTS[variant][0],)
-    from slumplab.engines.column import realisation_seed
-    from slumplab.scene import DEFAULTS
-    from studies.submerged_scaling import scaled_scene
     jobs = []
     for d in sizes:
         for case in ("loose", "dense"):
             label = (_ladder_label(d, case) + (f"-s{realisation}" if realisation else "")
                      + (f"-{variant}" if variant else ""))
-            raw = scaled_scene(case, d, keep="liquid", end_time=LADDER_END_SHORT.get(d, LADDER_END)[case])
+            raw = ladder_scene(d, case, realisation, variant)
             raw["name"] = f"ladder-{label}"
-            for k, v in (LADDER_VARIANTS[variant][1] if variant else {}).items():
-                if v is None:
-                    raw["fidelity"].pop(k, None)
-                else:
-                    raw["fidelity"][k] = v
-            if case == "dense" and d < max(LADDER_D):
-                raw["fidelity"]["preparation_friction_start"] = LADDER_DENSE_Q_START
-            if realisation:
-                raw["seed"] = realisation_seed(raw.get("seed", DEFAULTS["seed"]), realisation)
             path = OUT / "scenes" / f"ladder-{label}.yaml"
             path.parent.mkdir(parents=True, exist_ok=True)
             atomic_write_text(path, yaml.safe_dump(raw, sort_keys=False))
             jobs.append((path, OUT / "ladder" / label))
     return jobs
+
+
+def ladder_scene(d: float, case: str, realisation: int = 0, variant: str | None = None) -> dict:
+    """The raw scene of one ladder run (see :func:`ladder_jobs`), before its name."""
+    from slumplab.engines.column import realisation_seed
+    from slumplab.scene import DEFAULTS
+    from studies.submerged_scaling import scaled_scene
+    raw = scaled_scene(case, d, keep="liquid", end_time=LADDER_END_SHORT.get(d, LADDER_END)[case])
+    for k, v in (LADDER_VARIANTS[variant][1] if variant else {}).items():
+        if v is None:
+            raw["fidelity"].pop(k, None)
+        else:
+            raw["fidelity"][k] = v
+    if case == "dense" and d < max(LADDER_D):
+        raw["fidelity"]["preparation_friction_start"] = LADDER_DENSE_Q_START
+    if realisation:
+        raw["seed"] = realisation_seed(raw.get("seed", DEFAULTS["seed"]), realisation)
+    return raw
 
 
 def _ladder_row(folder: Path, case: str) -> dict:

@@ -10,6 +10,7 @@ removes it (``in.release``), and the solver runs ``run.end_time``.
 from __future__ import annotations
 
 import math
+import os
 import shutil
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -23,8 +24,8 @@ from ..backends.cfddem_case import CaseSpec, Patch, run_case, write_case
 from ..plan import Plan
 from ..scene import OPTIONAL, Scene
 from . import EngineRecord, EngineRefused
-from .column import (DUMP_BYTES_PER_ATOM, DemSetup, Measure, collapse_estimate, column_params, dem_setup,
-                     liggghts_wall_time, prepare_column, run_materials)
+from .column import (DUMP_BYTES_PER_ATOM, PARALLEL_EFFICIENCY, DemSetup, Measure, collapse_estimate,
+                     column_params, dem_setup, liggghts_wall_time, prepare_column, run_materials)
 
 __all__ = ["NAME", "GEOMETRY", "EFFECTS", "CollapseSetup", "setup", "describe", "estimate", "run", "drag_options",
            "bed_relaxation_time", "max_coupling_interval", "choose_coupling_interval", "solver_force_models"]
@@ -192,11 +193,31 @@ def describe(scene: Scene, setup: CollapseSetup, nprocs: int) -> str:
             f"{setup.max_coupling_interval}), cells {setup.cells}, drag {setup.drag}, {nprocs} rank(s)")
 
 
-#: rough cost of the fluid side per cell and fluid step [s] (PISO, two correctors; no benchmark
-#: yet: the coupled runs of docs/submerged.md took 24-228 s for 0.6 s of a ~2000-grain pile)
-FLUID_CELL_STEP_S = 2e-6
-#: the coupling (void fraction, drag, exchange) roughly doubles the DEM side's cost
-COUPLING_FACTOR = 2.0
+# The coupled solver's cost, measured on the real-liquid ladder's ten runs (docs/submerged.md,
+# section 3: 2, 1.5 and 1 mm, 25-50 DEM steps per fluid step, two runs sharing the 2-core VM) from
+# the solver's own split (``slumpCfdDem timing`` in cfd/log.solver):
+#: the DEM inside the coupled run, against liggghts_wall_time: 0.93-1.61 times (mean 1.18; the
+#: larger piles the slower per grain)
+DEM_IN_COUPLED_FACTOR = 1.2
+#: the coupling (void fraction, drag, exchange) per grain and fluid step [s]: 1.67-1.73e-6 on
+#: the grain slip; each pass of the debiased slip adds about 0.43e-6 (2.5-3.3e-6 at 3 passes)
+COUPLING_ATOM_STEP_S = 1.7e-6
+DEBIAS_PASS_ATOM_STEP_S = 0.43e-6
+#: the fluid (PISO, two correctors) per cell and fluid step [s]: 5.1-5.9e-6
+FLUID_CELL_STEP_S = 5.4e-6
+
+
+def coupled_wall_time(atoms: int, dem_steps: int, fluid_steps: int, cells: int, fidelity: dict,
+                      nprocs: int) -> float:
+    """Estimated wall time [s] of a coupled run on ``nprocs`` ranks (at most this machine's
+    cores, as :func:`liggghts_wall_time`): its DEM steps, the coupling once per fluid step for
+    every grain, and the fluid's cells."""
+    opts = drag_options(fidelity)
+    per_atom = COUPLING_ATOM_STEP_S + DEBIAS_PASS_ATOM_STEP_S * (opts["debias_passes"] or 0)
+    ranks = max(1, min(int(nprocs), os.cpu_count() or 1))
+    share = ranks * (PARALLEL_EFFICIENCY if ranks > 1 else 1.0)
+    return (DEM_IN_COUPLED_FACTOR * liggghts_wall_time(atoms, dem_steps, nprocs)
+            + fluid_steps * (atoms * per_atom + cells * FLUID_CELL_STEP_S) / share)
 
 
 def drag_options(fidelity: dict) -> dict:
@@ -220,8 +241,7 @@ def estimate(scene: Scene, setup: CollapseSetup, nprocs: int) -> dict:
     fluid_steps = int(math.ceil(setup.end_time / setup.fluid_dt))
     cells = int(np.prod(setup.cells))
     wall = (liggghts_wall_time(est["atoms"], est["preparation_steps"], nprocs)
-            + COUPLING_FACTOR * liggghts_wall_time(est["atoms"], run_steps, nprocs)
-            + cells * fluid_steps * FLUID_CELL_STEP_S / max(1, min(nprocs, 2)))
+            + coupled_wall_time(est["atoms"], run_steps, fluid_steps, cells, scene.data["fidelity"], nprocs))
     dumps = int(math.ceil(scene.data["run"]["end_time"] / scene.data["run"]["output_interval"])) + 1
     return {**est, "collapse_steps": run_steps, "steps": est["preparation_steps"] + run_steps,
             "cells": cells, "fluid_steps": fluid_steps, "dumps": dumps,

@@ -48,7 +48,7 @@ from ..backends.liggghts import hard_particles, index_variables, run_liggghts
 from ..plan import Plan
 from ..scene import Scene
 from . import EngineRecord, EngineRefused
-from .cfddem import (COUPLING_FACTOR, FLUID_CELL_STEP_S, choose_coupling_interval, drag_options,
+from .cfddem import (choose_coupling_interval, coupled_wall_time, drag_options,
                      solver_force_models)
 from .column import (DUMP_BYTES_PER_ATOM, TEMPLATES, grain_file, liggghts_wall_time, materials,
                      sedimentation)
@@ -164,8 +164,8 @@ def estimate(scene: Scene, setup: ImmersedInclineSetup, nprocs: int) -> dict:
     fluid_steps = int(math.ceil(setup.end_time / setup.fluid_dt))
     cells = int(np.prod(setup.cells))
     dumps = int(scene.data["run"]["sample_time"] / scene.data["run"]["output_interval"]) + 1
-    wall = (liggghts_wall_time(atoms, prep, nprocs) + COUPLING_FACTOR * liggghts_wall_time(atoms, coupled, nprocs)
-            + cells * fluid_steps * FLUID_CELL_STEP_S)
+    wall = (liggghts_wall_time(atoms, prep, nprocs)
+            + coupled_wall_time(atoms, coupled, fluid_steps, cells, scene.data["fidelity"], nprocs))
     return {"grains": inc.n_grains, "atoms": atoms, "steps": prep + coupled, "cells": cells,
             "fluid_steps": fluid_steps, "dumps": dumps, "disk_bytes": dumps * atoms * DUMP_BYTES_PER_ATOM,
             "wall_time_s": wall}

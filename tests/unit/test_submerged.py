@@ -4,6 +4,7 @@ time and the basal excess pore pressure on analytic inputs, and the comparison p
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -479,3 +480,51 @@ def test_the_st_kept_pair_is_judged_as_a_row_of_the_ladder(tmp_path):
     _, v = ladder_table(pair_rows(path))
     assert "C4_signs" not in v[rung] and v[rung]["C1_loose"]
     assert pair_rows(tmp_path / "missing.json") == []
+
+
+def test_the_coupled_estimate_is_the_ladders_measured_cost():
+    """The cfddem engine's estimate of a coupled collapse (its DEM steps, the coupling once per
+    fluid step per grain, the fluid's cells: slumplab.engines.cfddem.coupled_wall_time) against
+    the real-liquid ladder's measured coupled wall times (docs/data/submerged_ladder.csv, the
+    2-core VM, two runs at once): within 30 %, the scatter of this machine's timings, over a
+    factor 7 in cost and 2 in the coupling interval. The cluster job's core-hours rest on it."""
+    from slumplab.engines.column import liggghts_wall_time
+    from slumplab.run import check_run
+    from slumplab.scene import scene_from_dict
+    from studies.submerged import ladder_scene
+
+    t = pd.read_csv(Path(__file__).resolve().parents[2] / "docs" / "data" / "submerged_ladder.csv")
+    t = t[t["coupled_per_simulated_s"].notna()]
+    assert len(t) >= 8 and t["coupling_interval"].nunique() == 3
+    ratios = []
+    for _, r in t.iterrows():
+        raw = ladder_scene(r["d_m"], r["case"], variant=r["variant"] if isinstance(r["variant"], str) else None)
+        scene = scene_from_dict(raw)
+        engine, _, setup, _ = check_run(scene, 1)
+        assert setup.coupling_interval == r["coupling_interval"]
+        est = engine.estimate(scene, setup, 1)
+        coupled = est["wall_time_s"] - liggghts_wall_time(est["atoms"], est["preparation_steps"], 1)
+        ratios.append(coupled / (r["coupled_per_simulated_s"] * r["t_end_s"]))
+    assert 0.7 < min(ratios) and max(ratios) < 1.3, ratios
+
+
+def test_the_full_scale_cluster_pair_is_the_ladders_rung_at_the_experiments_grains():
+    """cfddem_cases/batches/rondon_full_scale.yaml (the Slurm job of docs/submerged.md, section 8)
+    is the ladder's scene at 225 um for both piles: the same grains, liquid, slab, drag and
+    coupling; only the name, a longer run and fidelity.allow_large differ."""
+    from slumplab.batch import expand_batch
+    from slumplab.scene import scene_from_dict
+    from studies.submerged import LADDER_END, ladder_scene
+
+    repo = Path(__file__).resolve().parents[2]
+    _, runs = expand_batch(repo / "cfddem_cases" / "batches" / "rondon_full_scale.yaml")
+    assert set(runs) == {"loose", "dense"}
+    for case, data in runs.items():
+        batch = scene_from_dict(data).data
+        ladder = scene_from_dict(ladder_scene(225e-6, case)).data
+        assert batch["run"]["end_time"] >= LADDER_END[case] and batch["fidelity"]["allow_large"]
+        for d in (batch, ladder):
+            d.pop("name")
+            d["run"].pop("end_time")
+            d["fidelity"].pop("allow_large", None)
+        assert batch == ladder
