@@ -657,7 +657,7 @@ def ladder(jobs: int) -> None:
 def ladder_markdown(table: pd.DataFrame, verdict: dict) -> str:
     """The ladder's tables for docs/submerged.md, section 3: one row per run, then the criteria
     per rung and at 225 um."""
-    head = ["d [mm]", "pile", "St", "T_drain/T_fall", "H0/d", "grains", "φ0", "DEM steps per fluid step",
+    head = ["d [mm]", "pile", "St", "J_fall", "T_drain/T_fall", "H0/d", "grains", "φ0", "DEM steps per fluid step",
             "runout at the end (s)", "data at 4 s / 6 s", "t95 of the runout [s]", "p_e/W, first 20 %",
             "grains lost", "wall [s] (packing)", "coupled wall per simulated s"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
@@ -669,7 +669,7 @@ def ladder_markdown(table: pd.DataFrame, verdict: dict) -> str:
         end = (f"{r['runout']:.3f}" + (f" ({r['t_end_s']:.1f}, {'at rest' if g('at_rest') else 'NOT at rest'})"
                                        if np.isfinite(g("t_end_s", np.nan)) else ""))
         lines.append(f"| {1e3 * r['d_m']:.3g} | {r['case']}{', ' + r['variant'] if r['variant'] else ''} | "
-                     f"{r['stokes']:.2f} | {r['drain_to_fall']:.0f} | {r['H0_over_d']:.0f} | {f(g('grains'), '{:.0f}')} | "
+                     f"{r['stokes']:.2f} | {r['J_fall']:.2g} | {r['drain_to_fall']:.0f} | {r['H0_over_d']:.0f} | {f(g('grains'), '{:.0f}')} | "
                      f"{r['phi0']:.3f} | {f(g('coupling_interval'), '{:.0f}')} | {end} | {r['data_runout']:.2f} | "
                      f"{r['t95_runout_s']:.2f} | {f(g('p_start_over_weight'), '{:+.3f}')} | "
                      f"{f(g('grains_lost'), '{:.0f}')} | {f(g('wall_s'), '{:.0f}')} ({f(g('preparation_s'), '{:.0f}')}) | "
