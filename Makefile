@@ -137,7 +137,7 @@ cg-wall-stress: setup
 .PHONY: submerged submerged-pair submerged-study
 ## Submerged Rondon collapse in the experiment's liquid: the grain-size ladder (2, 1.5, 1 mm; loose and dense) against the pre-registered criteria, and 3 realisations of both piles on one rung
 submerged: solvers
-	$(PY) -m studies.submerged ladder realisations --jobs $(JOBS)
+	$(PY) -m studies.submerged ladder realisations cost --jobs $(JOBS)
 
 ## The St-kept pair (2 mm grains in a 0.32 Pa s liquid): contrast, maps, immersed closure fit
 submerged-pair: solvers

@@ -3,7 +3,7 @@
 ``coupling sensitivity``).
 
     python -m studies.submerged [pair] [figures] [closure] [coupling] [sensitivity] [tables] [ladder]
-                                [realisations] [--jobs 2] [--realisations 3] [--realisation-d 0.001]
+                                [realisations] [cost] [--jobs 2] [--realisations 3] [--realisation-d 0.001]
 
 (default: ``pair figures closure``)
 
@@ -28,6 +28,8 @@
 * ``realisations``: ``--realisations N`` seeds of both piles on the rung ``--realisation-d`` ->
   docs/data/submerged_{loose,dense}_pore_pressure.csv (means and spread over the realisations),
   docs/data/submerged_realisations.csv
+* ``cost``: what ``make submerged`` costs from scratch, from its runs' measured times, scheduled as
+  the stages run them -> docs/data/submerged_make_time.json
 
 Every run is a run folder (a finished one is reused, never overwritten); the tables are written
 atomically.  ``figures``, ``closure``, ``coupling``, ``sensitivity`` and ``tables`` need the runs of
@@ -809,11 +811,53 @@ def _ladder_figure(table: pd.DataFrame, verdict: dict) -> None:
     plt.close(fig)
 
 
+def makespan(durations: list[float], workers: int) -> float:
+    """The wall time of jobs of these ``durations`` run in this order on ``workers`` workers, each
+    job going to the first worker free (as :func:`run_all`'s pool hands them out)."""
+    free = [0.0] * max(1, workers)
+    for d in durations:
+        k = min(range(len(free)), key=free.__getitem__)
+        free[k] += d
+    return max(free)
+
+
+def make_time(jobs: int, realisations_n: int = 3, realisation_d: float = min(LADDER_D)) -> dict:
+    """What ``make submerged`` costs from scratch, composed from its runs' own measured times
+    (each folder's solver and analysis time in summary.json), scheduled as the stages run them
+    (the ladder, its variants, then the realisations with the loose piles first) on ``jobs``
+    workers -> docs/data/submerged_make_time.json.  The runs shared the cores two at a time,
+    as ``--jobs 2`` does."""
+    stages = [ladder_jobs(), [j for v in LADDER_VARIANTS for j in ladder_jobs(variant=v)],
+              sorted([j for k in range(1, realisations_n) for j in ladder_jobs((realisation_d,), k)],
+                     key=lambda job: "-dense" in job[1].name)]
+    runs, wall, missing = [], 0.0, []
+    for stage in stages:
+        costs = []
+        for _, folder in stage:
+            summary = folder / "summary.json"
+            if not (folder / "DONE").is_file() or not summary.is_file():
+                missing.append(folder.name)
+                continue
+            sm = json.loads(summary.read_text())
+            c = float(sm["solver_time_s"]) + float(sm.get("analysis_time_s", 0.0))
+            costs.append(c)
+            runs.append({"run": folder.name, "solver_s": sm["solver_time_s"],
+                         "preparation_s": sm.get("preparation_time_s"), "cost_s": c})
+        wall += makespan(costs, jobs)
+    out = {"jobs": jobs, "runs": runs, "missing": missing, "core_hours": sum(r["cost_s"] for r in runs) / 3600,
+           "wall_hours": wall / 3600}
+    atomic_write_text(DATA / "submerged_make_time.json", json.dumps(out, indent=1) + "\n")
+    print(f"make submerged from scratch: {out['wall_hours']:.2f} h on {jobs} workers, "
+          f"{out['core_hours']:.2f} core-hours, {len(runs)} runs" + (f"; not finished: {missing}" if missing else ""))
+    return out
+
+
 STAGES = {"pair": lambda a: pair(a.jobs), "figures": lambda a: figures(),
           "closure": lambda a: closure(), "coupling": lambda a: coupling(a.jobs),
           "sensitivity": lambda a: sensitivity(a.jobs), "tables": lambda a: tables(),
           "ladder": lambda a: ladder(a.jobs),
-          "realisations": lambda a: realisations(a.jobs, a.realisations, a.realisation_d)}
+          "realisations": lambda a: realisations(a.jobs, a.realisations, a.realisation_d),
+          "cost": lambda a: make_time(a.jobs, a.realisations, a.realisation_d)}
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -528,3 +528,13 @@ def test_the_full_scale_cluster_pair_is_the_ladders_rung_at_the_experiments_grai
             d["run"].pop("end_time")
             d["fidelity"].pop("allow_large", None)
         assert batch == ladder
+
+
+def test_the_make_time_schedules_jobs_as_the_pool_hands_them_out():
+    """Jobs go in order to the first free worker: the long job last costs its whole length after
+    the others; first, it overlaps them. One worker: the sum."""
+    from studies.submerged import makespan
+
+    assert makespan([3.0, 1.0, 1.0, 1.0], 2) == 3.0
+    assert makespan([1.0, 1.0, 1.0, 3.0], 2) == 4.0
+    assert makespan([1.0, 2.0, 3.0], 1) == 6.0 and makespan([], 2) == 0.0
