@@ -538,7 +538,27 @@ def _ladder_row(folder: Path, case: str) -> dict:
             # the coupled collapse's cost per simulated second (the packing is paid once)
             "coupled_per_simulated_s": (summ.get("coupled_time_s", np.nan) / summ.get("simulated_time_s", t_end)
                                         if t_end > 0 else np.nan),
-            "settling_speed_m_s": sc["fidelity"].get("settling_speed")}
+            "settling_speed_m_s": sc["fidelity"].get("settling_speed"),
+            **pressure_impulses(folder / "pore_pressure.csv", obs["L0"], obs["weight_Pa"])}
+
+
+def pressure_impulses(path: Path, L0: float, weight: float) -> dict:
+    """The basal excess pressure's time integrals from the gate to the run's end, over the
+    buoyant weight [s]: ``column_impulse_s`` (the mean of the probes under the initial column)
+    and ``front_impulse_s`` (the probe at 1.5 L0, which the front crosses). Signed, so that the
+    probes' step-to-step noise cancels instead of adding up. NaN without the file or the probe."""
+    nan = {"column_impulse_s": np.nan, "front_impulse_s": np.nan}
+    if not path.is_file():
+        return nan
+    p = pd.read_csv(path)
+    g = p[p["t_s"] >= 0].pivot_table(index="t_s", columns="x_m", values="p_excess_Pa") / weight
+    t = g.index.to_numpy()
+    under = [x for x in g.columns if x < L0]
+    front = [x for x in g.columns if abs(x - 1.5 * L0) < 1e-9]
+    if len(t) < 2 or not under:
+        return nan
+    return {"column_impulse_s": float(np.trapezoid(g[under].mean(axis=1).to_numpy(), t)),
+            "front_impulse_s": float(np.trapezoid(g[front[0]].to_numpy(), t)) if front else np.nan}
 
 
 #: the St-kept pair's label in the ladder's table (section 6 of docs/submerged.md)
@@ -749,7 +769,7 @@ def _ladder_figure(table: pd.DataFrame, verdict: dict) -> None:
     colours = {"loose": "tab:orange", "dense": "tab:blue"}
     pair = DATA / "submerged_contrast.json"
     pair = json.loads(pair.read_text()) if pair.is_file() else None
-    fig, (ax, axp) = plt.subplots(1, 2, figsize=(10.0, 3.8))
+    fig, (ax, axp, axi) = plt.subplots(1, 3, figsize=(14.0, 3.8))
     for case, colour in colours.items():
         g = main[main["case"] == case]
         ax.plot(1e3 * g["d_m"], g["runout"], "o-", color=colour, label=f"CFD-DEM {case}, the experiment's liquid")
@@ -764,6 +784,10 @@ def _ladder_figure(table: pd.DataFrame, verdict: dict) -> None:
             ax.plot([2.0], [pair[case]["runout_normalized"]], "x", ms=8, color=colour,
                     label=f"St-kept pair {case} (η 0.32 Pa s), final")
         axp.plot(1e3 * g["d_m"], g["p_start_over_weight"], "o-", color=colour, label=case)
+        if "column_impulse_s" in g:
+            axi.plot(1e3 * g["d_m"], g["column_impulse_s"], "o-", color=colour, label=f"{case}, under the column")
+            axi.plot(1e3 * g["d_m"], g["front_impulse_s"], "s--", color=colour, mfc="none",
+                     label=f"{case}, at 1.5 L0 (the front's path)")
     ax.set_xlabel("grain diameter d [mm]")
     ax.set_ylabel("runout (L - L0)/L0 at the run's end")
     ax.set_xlim(0, 2.2)
@@ -775,6 +799,12 @@ def _ladder_figure(table: pd.DataFrame, verdict: dict) -> None:
     axp.set_title("under the column, first 20 % of each collapse", fontsize=9)
     axp.set_xlim(0, 2.2)
     axp.legend(fontsize=7)
+    axi.axhline(0, color="k", lw=0.6)
+    axi.set_xlabel("grain diameter d [mm]")
+    axi.set_ylabel("∫ p_e / W dt over the run [s]")
+    axi.set_title("basal excess pressure's impulse", fontsize=9)
+    axi.set_xlim(0, 2.2)
+    axi.legend(fontsize=6.5)
     fig.tight_layout()
     fig.savefig(FIG / "submerged_ladder.png", dpi=130)
     plt.close(fig)

@@ -538,3 +538,29 @@ def test_the_make_time_schedules_jobs_as_the_pool_hands_them_out():
     assert makespan([3.0, 1.0, 1.0, 1.0], 2) == 3.0
     assert makespan([1.0, 1.0, 1.0, 3.0], 2) == 4.0
     assert makespan([1.0, 2.0, 3.0], 1) == 6.0 and makespan([], 2) == 0.0
+
+
+def test_the_pressure_impulses_integrate_the_signed_excess_over_the_weight(tmp_path):
+    """A suction of 0.1 W under the column for 1 s and +0.2 W at 1.5 L0 for 0.5 s give -0.1 s and
+    +0.1 s; a step-to-step noise of +-1 W (as at the probes) that alternates cancels."""
+    from studies.submerged import pressure_impulses
+
+    L0, W = 0.06, 400.0
+    t = np.round(np.arange(-0.1, 2.0 + 1e-9, 0.001), 6)
+    xs = [0.01, 0.02, 0.03, 0.045, 0.09, 0.15]
+    noise = np.where(np.arange(t.size) % 2 == 0, 1.0, -1.0) * W
+    rows = []
+    for x in xs:
+        if x < L0:
+            p = np.where((t >= 0) & (t < 1.0), -0.1 * W, 0.0)
+        elif x == 0.09:
+            p = np.where((t >= 0.5) & (t < 1.0), 0.2 * W, 0.0)
+        else:
+            p = np.zeros_like(t)
+        rows.append(pd.DataFrame({"t_s": t, "x_m": x, "p_excess_Pa": p + noise}))
+    path = tmp_path / "pore_pressure.csv"
+    pd.concat(rows).to_csv(path, index=False)
+    imp = pressure_impulses(path, L0, W)
+    assert imp["column_impulse_s"] == pytest.approx(-0.1, abs=2e-3)
+    assert imp["front_impulse_s"] == pytest.approx(0.1, abs=2e-3)
+    assert np.isnan(pressure_impulses(tmp_path / "missing.csv", L0, W)["front_impulse_s"])
