@@ -736,7 +736,49 @@ def realisations(jobs: int, n: int, d: float) -> None:
             atomic_write_text(DATA / f"submerged_{case}_pore_pressure.csv",
                               realisation_mean(frames).to_csv(index=False, float_format="%.6g"))
     t = pd.DataFrame(rows)
+    _realisations_figure(todo, d)
     print(t.groupby("case")[["runout", "t95_runout_s", "p_start_over_weight"]].agg(["mean", "std", "count"]))
+
+
+def _realisations_figure(todo: list[tuple[Path, Path]], d: float) -> None:
+    """docs/figures/submerged_realisations.png: each finished realisation's front beside the
+    data (above) and, below, the basal excess pressure over the buoyant weight at each probe:
+    the mean over the realisations (0.01 s windows, then a 0.05 s running mean) with +- one
+    standard deviation shaded."""
+    import matplotlib.pyplot as plt
+    from analysis.submerged import rondon_front
+    fig, axes = plt.subplots(2, 2, figsize=(10.0, 6.4), sharex="col")
+    for col, case in enumerate(("loose", "dense")):
+        done = [f for _, f in todo if f.name.split("-")[1] == case and (f / "DONE").is_file()]
+        axf, axq = axes[0, col], axes[1, col]
+        df = rondon_front(case)
+        L0 = df.attrs["L0"]
+        axf.plot(df["t"], (df["front_m"] - L0) / L0, "k*", ms=6, label="Rondon et al. 2011")
+        for f in done:
+            ts = pd.read_csv(f / "timeseries.csv")
+            axf.plot(ts["t"], (ts["front"] - L0) / L0, lw=1, label=f.name)
+        axf.set_title(f"{case}, d = {1e3 * d:g} mm: {len(done)} realisations", fontsize=9)
+        axf.set_ylabel("(L - L0)/L0")
+        axf.legend(fontsize=6.5)
+        if done:
+            w = json.loads((done[0] / "summary.json").read_text())["basal_pressure"]["buoyant_column_weight_Pa"]
+            m = realisation_mean([pd.read_csv(f / "pore_pressure.csv") for f in done])
+            for k, (x, g) in enumerate(m.groupby("x_m")):
+                mean = g["p_excess_Pa"].rolling(5, center=True, min_periods=1).mean() / w
+                std = g["p_excess_std_Pa"].fillna(0).rolling(5, center=True, min_periods=1).mean() / w
+                c = plt.cm.viridis(k / max(1, m["x_m"].nunique() - 1))
+                axq.plot(g["t_s"], mean, color=c, lw=1, label=f"x = {x / L0:.2f} L0")
+                axq.fill_between(g["t_s"], mean - std, mean + std, color=c, alpha=0.2, lw=0)
+        axq.axhline(0, color="k", lw=0.6)
+        axq.set_ylabel("p_e / buoyant weight")
+        axq.set_xlabel("t after the gate [s]")
+        axq.set_title("basal excess pressure: mean of the realisations, ± 1 std", fontsize=9)
+        axq.legend(fontsize=6.5, ncol=2)
+        axq.set_xscale("symlog", linthresh=1.0)      # the piles move within the first second
+        axq.set_xlim(left=0)
+    fig.tight_layout()
+    fig.savefig(FIG / "submerged_realisations.png", dpi=120)
+    plt.close(fig)
 
 
 def realisation_mean(frames: list[pd.DataFrame], dt: float = 0.01) -> pd.DataFrame:
