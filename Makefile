@@ -135,7 +135,7 @@ cg-wall-stress: setup
 	$(PY) -m studies.cg_wall_stress
 
 .PHONY: submerged submerged-pair submerged-study
-## Submerged Rondon collapse in the experiment's liquid: the grain-size ladder (2, 1.5, 1 mm; loose and dense) against the pre-registered criteria, and 3 realisations of both piles on one rung
+## Submerged Rondon collapse in the experiment's liquid: the grain-size ladder (2, 1.5, 1 mm; loose and dense) against the pre-registered criteria, 3 realisations of both piles on the 1 mm rung, and the target's own cost from scratch (docs/data/submerged_make_time.json)
 submerged: solvers
 	$(PY) -m studies.submerged ladder realisations cost --jobs $(JOBS)
 

@@ -548,12 +548,13 @@ def contrast(loose_run: str | Path, dense_run: str | Path, out: str | Path | Non
     -------
     dict
         ``loose``, ``dense`` (from :func:`run_observables` with the criteria's pressure window,
-        without the front table), ``data`` (the same observables of the digitised fronts, and
-        ``runout_at_criteria_time``), ``criteria`` and ``checks``: the verdicts of
-        :func:`criteria_checks` beside the information ratios ``runout_ratio`` (dense/loose),
-        ``t95_ratio``, ``stop_ratio``, ``stop_creep_ratio``, ``t95_runout_ratio`` and their data
-        values.  With ``out``, ``contrast.json``, ``fronts_fall.png`` and ``fronts_drain.png`` are
-        written there.
+        without the front table; plus ``runout_at_criteria_time``, the runout at
+        ``CRITERIA["data_time_s"]``, or at the run's end if it is shorter), ``data`` (the same
+        observables of the digitised fronts, and ``runout_at_criteria_time``), ``criteria``,
+        ``verdict`` (:func:`criteria_checks`: C1-C4) and ``checks``, the information ratios
+        ``runout_ratio`` (dense/loose), ``t95_ratio`` (of L), ``stop_ratio``,
+        ``stop_creep_ratio``, ``t95_runout_ratio`` (of L - L0) and their data values.  With
+        ``out``, ``contrast.json``, ``fronts_fall.png`` and ``fronts_drain.png`` are written there.
     """
     import json
 
@@ -584,12 +585,17 @@ def contrast(loose_run: str | Path, dense_run: str | Path, out: str | Path | Non
     def p_over_w(o):
         return o.get("start_mean_under_column_Pa", np.nan) / o["weight_Pa"]
 
-    checks.update(criteria_checks(lo["runout_normalized"], de["runout_normalized"],
-                                  data["loose"]["runout_at_criteria_time"], data["dense"]["runout_at_criteria_time"],
-                                  checks["t95_runout_ratio"], p_over_w(lo), p_over_w(de)))
+    for case, o in obs.items():
+        # C1 reads the run where it reads the data (a shorter run: at its end, where it must rest)
+        f = o["front"]
+        x = float(np.interp(CRITERIA["data_time_s"][case], f["t"], f["front_m"]))
+        o["runout_at_criteria_time"] = (x - o["L0"]) / o["L0"]
+    verdict = criteria_checks(lo["runout_at_criteria_time"], de["runout_at_criteria_time"],
+                              data["loose"]["runout_at_criteria_time"], data["dense"]["runout_at_criteria_time"],
+                              checks["t95_runout_ratio"], p_over_w(lo), p_over_w(de))
     res = {"loose": {k: v for k, v in lo.items() if k != "front"},
            "dense": {k: v for k, v in de.items() if k != "front"}, "data": data,
-           "criteria": CRITERIA, "checks": checks}
+           "criteria": CRITERIA, "verdict": verdict, "checks": checks}
     if out is not None:
         out = Path(out)
         out.mkdir(parents=True, exist_ok=True)
@@ -703,7 +709,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (ValueError, FileNotFoundError, KeyError) as exc:
         print(f"python -m analysis.submerged: error: {exc}", file=sys.stderr)
         return 2
-    c = res["checks"]
+    c = res["verdict"]
     yes = {True: "holds", False: "FAILS"}
     print(f"runout loose {c['loose_runout']:.3f} ({c['loose_over_data']:.2f} of the data), dense "
           f"{c['dense_runout']:.3f} ({c['dense_over_data']:.2f}): C1 {yes[c['C1_loose'] and c['C1_dense']]}; "

@@ -1,4 +1,4 @@
-"""The submerged Rondon collapse (issues 5 and 14): ``make submerged`` (``ladder realisations``),
+"""The submerged Rondon collapse (issues 5 and 14): ``make submerged`` (``ladder realisations cost``),
 ``make submerged-pair`` (``pair figures closure``) and ``make submerged-study`` (the pair's
 ``coupling sensitivity``).
 
@@ -411,12 +411,13 @@ def tables() -> None:
              f"{de['start_mean_under_column_Pa'] / de['weight_Pa']:+.3f}", "", "+ / − (abstract)")]
     out = ["| | loose | dense | dense / loose | data (loose / dense) |", "|---|---|---|---|---|"]
     out += [f"| {a} | {b} | {d} | {e} | {f} |" for a, b, d, e, f in rows]
-    checks = c["checks"]
     out.append("")
     yes = {True: "**yes**", False: "no"}
+    # a contrast file before issue 14 holds no verdict: judged from its numbers as the ladder's row
+    v = c.get("verdict") or next(iter(ladder_table(pair_rows())[1].values()))
     out.append("Criteria (`analysis.submerged.CRITERIA`, section 3): C1 loose %s, C1 dense %s, C2 %s, C3 %s, C4 %s." % (
-        yes[checks["C1_loose"]], yes[checks["C1_dense"]], yes[checks["C2_ratio"]], yes[checks["C3_t95"]],
-        yes[checks["C4_signs"]] if "C4_signs" in checks else "–"))
+        yes[v["C1_loose"]], yes[v["C1_dense"]], yes[v["C2_ratio"]], yes[v["C3_t95"]],
+        yes[v["C4_signs"]] if "C4_signs" in v else "–"))
     print("\n".join(out) + "\n")
     fit = json.loads((DATA / "submerged_immersed_fit.json").read_text())
     lines = ["| parameter | fit | bootstrap std | 68 % interval | Boyer et al. 2011 / Pailha et al. 2008 |",
@@ -447,7 +448,7 @@ LADDER_D = (2.0e-3, 1.5e-3, 1.0e-3)
 #: simulated time after the gate [s]: the times at which the criteria read the data (the data's
 #: loose front is at 96 % of its final value by 1.9 s and its dense one at 95 % by 5 s,
 #: ../shared/reference/validation-targets.md)
-LADDER_END = dict(CRITERIA["data_time_s"])
+LADDER_END = {"loose": 4.0, "dense": 6.0}      # a literal: the scenes' hashes must not follow an edit elsewhere
 #: shorter runs of a rung (changed after the 2 and 1.5 mm runs, docs/submerged.md, section 3): the
 #: 1 mm piles run 2 and 2.5 s, since at the registered lengths they would not finish in the
 #: session (800 s of wall per simulated second); the larger rungs' piles were at rest within 1 s.
@@ -569,7 +570,8 @@ def pair_rows(contrast_json: Path = DATA / "submerged_contrast.json") -> list[di
     """The St-kept pair (``pair``) as two rows of the ladder's table, from its contrast file, so
     that the criteria judge it as they judge a rung (issue 14, item 1). Its basal pressure is left
     out (NaN) unless the file's pressure window is the criteria's (files before issue 14 used the
-    first 10 %); the columns the file does not hold are NaN. No file: no rows."""
+    first 10 %); its runout is the one at the criteria's times, or, in files before issue 14, the
+    final one; the columns the file does not hold are NaN. No file: no rows."""
     if not contrast_json.is_file():
         return []
     from analysis.submerged import data_runout, time_scales
@@ -582,7 +584,9 @@ def pair_rows(contrast_json: Path = DATA / "submerged_contrast.json") -> list[di
         rows.append({"variant": PAIR_VARIANT, "case": case, "d_m": o["d"], "eta_Pa_s": o["eta_f"],
                      "H0_over_d": o["H0"] / o["d"], "stokes": ts["stokes"], "drain_to_fall": ts["drain_to_fall"],
                      "J_fall": o["eta_f"] / (o["weight_Pa"] * ts["T_fall"]), "phi0": o["phi0"],
-                     "runout": o["runout_normalized"], "data_runout": data_runout(case),
+                     # files before issue 14 hold the final front only (past 4 and 6 s)
+                     "runout": o.get("runout_at_criteria_time", o["runout_normalized"]),
+                     "data_runout": data_runout(case),
                      "t95_runout_s": o["t95_runout_s"], "still_creeping": o["still_creeping"],
                      "p_start_over_weight": (o["start_mean_under_column_Pa"] / o["weight_Pa"]
                                              if same_window and "start_mean_under_column_Pa" in o else np.nan)})
@@ -899,11 +903,12 @@ def make_time(jobs: int, realisations_n: int = 3, realisation_d: float = min(LAD
     (the ladder, its variants, then the realisations with the loose piles first) on ``jobs``
     workers -> docs/data/submerged_make_time.json.  The runs shared the cores two at a time,
     as ``--jobs 2`` does."""
-    stages = [ladder_jobs(), [j for v in LADDER_VARIANTS for j in ladder_jobs(variant=v)],
-              sorted([j for k in range(1, realisations_n) for j in ladder_jobs((realisation_d,), k)],
-                     key=lambda job: "-dense" in job[1].name)]
+    # (jobs, whether their packing is copied from their rung's run: the variants')
+    stages = [(ladder_jobs(), False), ([j for v in LADDER_VARIANTS for j in ladder_jobs(variant=v)], True),
+              (sorted([j for k in range(1, realisations_n) for j in ladder_jobs((realisation_d,), k)],
+                      key=lambda job: "-dense" in job[1].name), False)]
     runs, wall, missing = [], 0.0, []
-    for stage in stages:
+    for stage, copied_packing in stages:
         costs = []
         for _, folder in stage:
             summary = folder / "summary.json"
@@ -911,7 +916,9 @@ def make_time(jobs: int, realisations_n: int = 3, realisation_d: float = min(LAD
                 missing.append(folder.name)
                 continue
             sm = json.loads(summary.read_text())
-            c = float(sm["solver_time_s"]) + float(sm.get("analysis_time_s", 0.0))
+            # a copied packing keeps its source's preparation time in the summary: not paid again
+            c = (float(sm["coupled_time_s"]) if copied_packing else float(sm["solver_time_s"])) \
+                + float(sm.get("analysis_time_s", 0.0))
             costs.append(c)
             runs.append({"run": folder.name, "solver_s": sm["solver_time_s"],
                          "preparation_s": sm.get("preparation_time_s"), "cost_s": c})

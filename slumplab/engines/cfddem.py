@@ -199,8 +199,9 @@ def describe(scene: Scene, setup: CollapseSetup, nprocs: int) -> str:
 #: the DEM inside the coupled run, against liggghts_wall_time: 0.93-1.61 times (mean 1.18; the
 #: larger piles the slower per grain)
 DEM_IN_COUPLED_FACTOR = 1.2
-#: the coupling (void fraction, drag, exchange) per grain and fluid step [s]: 1.67-1.73e-6 on
-#: the grain slip; each pass of the debiased slip adds about 0.43e-6 (2.5-3.3e-6 at 3 passes)
+#: the coupling (void fraction, drag, exchange) per atom (grain or base grain) and fluid step
+#: [s]: 1.67-1.73e-6 on the grain slip; each pass of the debiased slip adds about 0.43e-6
+#: (2.5-3.3e-6 at 3 passes)
 COUPLING_ATOM_STEP_S = 1.7e-6
 DEBIAS_PASS_ATOM_STEP_S = 0.43e-6
 #: the fluid (PISO, two correctors) per cell and fluid step [s]: 5.1-5.9e-6

@@ -325,14 +325,20 @@ def test_contrast_of_two_runs(tmp_path):
     assert o["start_sign"] == [1] * 5 and o["start_sign_under_column"] == 1
     assert o["T_fall"] == pytest.approx(time_scales(0.048, 2500, 1010)["T_fall"])
     res = contrast(lo, de, out=tmp_path / "out")
-    c = res["checks"]
-    # loose (0.20 - 0.06)/0.06 = 2.33 against the data's 2.53 at 4 s, dense 1.0 against 0.99 at
-    # 6 s, ratio 2.33, t95 of the runout 3 ln 20 / (0.5 ln 20) = 6, signs + / -: every criterion holds
-    assert c["loose_over_data"] == pytest.approx(2.333 / 2.53, rel=0.01)
-    assert c["ratio"] == pytest.approx(0.14 / 0.06, rel=1e-6) and c["t95_ratio"] == pytest.approx(6.0, rel=0.02)
+    c = res["verdict"]
+    # at the criteria's 4 and 6 s: loose (0.20 - 0.14 e^-8 - 0.06)/0.06 = 2.333 against the data's
+    # 2.53, dense (0.12 - 0.06 e^-2 - 0.06)/0.06 = 0.865 against 0.99, ratio 2.70, t95 of the
+    # runout 3 ln 20 / (0.5 ln 20) = 6, signs + / -: every criterion holds
+    r_lo, r_de = (0.14 - 0.14 * math.exp(-8)) / 0.06, (0.06 - 0.06 * math.exp(-2)) / 0.06
+    assert res["dense"]["runout_at_criteria_time"] == pytest.approx(r_de, rel=1e-3)
+    assert c["loose_over_data"] == pytest.approx(r_lo / 2.528, rel=0.01)
+    assert c["ratio"] == pytest.approx(r_lo / r_de, rel=1e-3) and c["t95_ratio"] == pytest.approx(6.0, rel=0.02)
     assert all(c[k] for k in ("C1_loose", "C1_dense", "C2_ratio", "C3_t95", "C4_signs", "all"))
     assert res["loose"]["start_fraction"] == 0.2 and res["criteria"]["pressure_fraction"] == 0.2
-    assert c["data_runout_ratio"] == pytest.approx(1.018 / 2.533, rel=0.01)
+    # the information ratios stay the front's own: t95 of L (0.95 L_inf), not of L - L0
+    tl, td = (0.5 * math.log(0.14 / (0.05 * 0.20)), 3.0 * math.log(0.06 / (0.05 * 0.12)))
+    assert res["checks"]["t95_ratio"] == pytest.approx(td / tl, rel=0.02)
+    assert res["checks"]["data_runout_ratio"] == pytest.approx(1.018 / 2.533, rel=0.01)
     for name in ("contrast.json", "fronts_fall.png", "fronts_drain.png"):
         assert (tmp_path / "out" / name).is_file()
     assert main([str(lo), str(de)]) == 0
