@@ -477,7 +477,9 @@ def test_the_st_kept_pair_is_judged_as_a_row_of_the_ladder(tmp_path):
     assert [r["case"] for r in rows] == ["loose", "dense"] and {r["variant"] for r in rows} == {PAIR_VARIANT}
     _, v = ladder_table(rows)
     (rung,) = v
-    assert PAIR_VARIANT in rung and v[rung]["C4_signs"] and v[rung]["ratio"] == pytest.approx(0.14 / 0.06)
+    # the runouts at the criteria's 4 and 6 s (as the contrast file now holds them)
+    r_lo, r_de = (0.14 - 0.14 * math.exp(-8)) / 0.06, (0.06 - 0.06 * math.exp(-2)) / 0.06
+    assert PAIR_VARIANT in rung and v[rung]["C4_signs"] and v[rung]["ratio"] == pytest.approx(r_lo / r_de, rel=1e-3)
     # an older file, its pressure over the first 10 %: C4 is not judged
     c = json.loads(path.read_text())
     for case in ("loose", "dense"):
