@@ -465,8 +465,10 @@ def _ladder_label(d: float, case: str) -> str:
 #: variants of one rung: label -> (d, fidelity changes; None removes a key).  ``grainslip``: the
 #: drag on each grain's own slip (the scene default elsewhere), whose kernel viscosity the ladder
 #: avoids (docs/submerged.md, section 3; docs/immersed-closures.md, findings 10-11): the size of
-#: that choice
-LADDER_VARIANTS = {"grainslip": (2.0e-3, {"drag_slip": None, "debias_passes": None})}
+#: that choice; ``boyer``: Boyer's suspension viscosity in the liquid (finding 12), the
+#: hydrodynamic stress the debiased slip leaves out
+LADDER_VARIANTS = {"grainslip": (2.0e-3, {"drag_slip": None, "debias_passes": None}),
+                   "boyer": (2.0e-3, {"suspension_viscosity": "boyer"})}
 
 
 def ladder_jobs(sizes=LADDER_D, realisation: int = 0, variant: str | None = None) -> list[tuple[Path, Path]]:
