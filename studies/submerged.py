@@ -836,23 +836,18 @@ def _ladder_figure(table: pd.DataFrame, verdict: dict) -> None:
             axi.plot(1e3 * g["d_m"], g["column_impulse_s"], "o-", color=colour, label=f"{case}, under the column")
             axi.plot(1e3 * g["d_m"], g["front_impulse_s"], "s--", color=colour, mfc="none",
                      label=f"{case}, at 1.5 L0 (the front's path)")
-    ax.set_xlabel("grain diameter d [mm]")
-    ax.set_ylabel("runout (L - L0)/L0 at the run's end")
-    ax.set_xlim(0, 2.2)
-    ax.legend(fontsize=6.5)
-    ax.set_title("runout against grain size (squares: a line in d to 225 µm)", fontsize=9)
-    axp.axhline(0, color="k", lw=0.6)
-    axp.set_xlabel("grain diameter d [mm]")
-    axp.set_ylabel("basal excess pressure / buoyant weight")
-    axp.set_title("under the column, first 20 % of each collapse", fontsize=9)
-    axp.set_xlim(0, 2.2)
-    axp.legend(fontsize=7)
-    axi.axhline(0, color="k", lw=0.6)
-    axi.set_xlabel("grain diameter d [mm]")
-    axi.set_ylabel("∫ p_e / W dt over the run [s]")
-    axi.set_title("basal excess pressure's impulse", fontsize=9)
-    axi.set_xlim(0, 2.2)
-    axi.legend(fontsize=6.5)
+    for a, ylabel, title, zero in (
+            (ax, "runout (L - L0)/L0 at the run's end", "runout against grain size (squares: a line in d to 225 µm)",
+             False),
+            (axp, "basal excess pressure / buoyant weight", "under the column, first 20 % of each collapse", True),
+            (axi, "∫ p_e / W dt over the run [s]", "basal excess pressure's impulse", True)):
+        if zero:
+            a.axhline(0, color="k", lw=0.6)
+        a.set_xlabel("grain diameter d [mm]")
+        a.set_ylabel(ylabel)
+        a.set_title(title, fontsize=9)
+        a.set_xlim(0, 2.2)
+        a.legend(fontsize=6.5)
     fig.tight_layout()
     fig.savefig(FIG / "submerged_ladder.png", dpi=130)
     plt.close(fig)
