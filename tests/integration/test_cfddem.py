@@ -356,21 +356,39 @@ def _darcy_prediction(drag: str, eps: float, a: float, d: float, rho_f: float,
     raise ValueError(drag)
 
 
-@pytest.mark.parametrize("drag, spacing", [("DiFelice", 1.1), ("Gidaspow", 1.1),
-                                           ("DiFeliceBeetstra", 1.005)])
-def test_darcy_flow_through_a_static_bed_matches_the_drag_law(solver, tmp_path, drag, spacing):
-    """A fully periodic cell holding a frozen simple-cubic lattice (spacing 1.1 d, phi = 0.393;
-    1.005 d, phi = 0.516, inside the Di Felice-Beetstra blend's window, weight w = 0.245),
+def _fcc_lattice(phi: float, d: float, m: int) -> tuple[np.ndarray, float]:
+    """A face-centred cubic lattice of m^3 cubes (4 grains each) at volume fraction ``phi``, and
+    its box side: periodic in every direction, every cube alike."""
+    a = d * (4 * math.pi / 6 / phi) ** (1 / 3)
+    base = np.array([(0, 0, 0), (0.5, 0.5, 0), (0.5, 0, 0.5), (0, 0.5, 0.5)]) + 0.25
+    cubes = np.array([(i, j, k) for i in range(m) for j in range(m) for k in range(m)], float)
+    pts = (cubes[:, None, :] + base[None, :, :]).reshape(-1, 3) * a
+    return np.column_stack([pts, np.full(len(pts), d)]), m * a
+
+
+@pytest.mark.parametrize("drag, lattice", [("DiFelice", ("sc", 1.1)), ("Gidaspow", ("sc", 1.1)),
+                                           ("DiFeliceBeetstra", ("sc", 1.005)),
+                                           ("DiFeliceBeetstra", ("fcc", 0.60))])
+def test_darcy_flow_through_a_static_bed_matches_the_drag_law(solver, tmp_path, drag, lattice):
+    """A fully periodic cell holding a frozen lattice (simple cubic of spacing 1.1 d, phi = 0.393;
+    1.005 d, phi = 0.516, inside the Di Felice-Beetstra blend's window, weight w = 0.245; fcc at
+    phi = 0.60, a dense bed of the piles' packing, on the blend's Beetstra branch, w = 1),
     driven along x by the imposed mean gradient rho_f a (fluidAcceleration): at steady state the
     superficial velocity is the drag law's Darcy velocity, and the grains hold the whole imposed
     gradient, rho_f a per unit volume of the cell (the fluid's share eps rho_f a through the
-    drag, the grains' own (1 - eps) rho_f a through -V grad p_t)."""
+    drag, the grains' own (1 - eps) rho_f a through -V grad p_t). On the dense bed the
+    permeability is also Carman-Kozeny's within 3 % (the bed rung of docs/validation-cfddem.md,
+    criterion M1, which measured 0.05-0.5 % at phi 0.55-0.62)."""
     from analysis.foam import read_field, time_dirs
     from slumpcore import carman_kozeny_permeability, stokes_settling_speed
 
-    d, s, m = RONDON_D, spacing * RONDON_D, 6       # grain, lattice spacing, grains per side
-    L = m * s
-    grains = lattice_grains((0, 0, 0), (L, L, L), d, s)
+    d = RONDON_D
+    if lattice[0] == "sc":
+        s, m = lattice[1] * d, 6                    # lattice spacing, grains per side
+        L = m * s
+        grains = lattice_grains((0, 0, 0), (L, L, L), d, s)
+    else:
+        grains, L = _fcc_lattice(lattice[1], d, 3)  # one fcc cube per fluid cell
     phi = len(grains) * math.pi / 6 * d**3 / L**3
     eps_lattice = 1 - phi
     eta, rho_f = RONDON_ETA, RONDON_RHO_F
@@ -391,7 +409,7 @@ def test_darcy_flow_through_a_static_bed_matches_the_drag_law(solver, tmp_path, 
                     dt_dem=dt, coupling_interval=n_couple, end_time=n_steps * n_couple * dt,
                     integrate=False, smoothing_length=2.5 * d, drag=drag,
                     fluid_acceleration=(a, 0.0, 0.0))
-    case = write_case(tmp_path / f"darcy_{drag}", spec)
+    case = write_case(tmp_path / f"darcy_{drag}_{lattice[0]}", spec)
     assert "fluidAcceleration" in (case / "constant" / "couplingProperties").read_text()
     run_case(case, nprocs=1, timeout=120)
     log = read_coupling_log(case)
@@ -427,6 +445,8 @@ def test_darcy_flow_through_a_static_bed_matches_the_drag_law(solver, tmp_path, 
           f"{k_law / d**2:.4g} d^2, Carman-Kozeny {k_ck:.4g} m^2 = {k_ck / d**2:.4g} d^2 "
           f"(law / CK = {k_law / k_ck:.3f}); q / V_St = {q / v_st:.3g}")
     assert q == pytest.approx(q_pred, rel=1e-6)
+    if phi > 0.55:
+        assert k_law / k_ck == pytest.approx(1.0, abs=0.03)
 
     # The grains hold the whole imposed gradient: fluid force on them, per cell volume, is
     # rho_f a along x, plus their buoyancy -rho_f g V_p along z (gravity is along -z here).
