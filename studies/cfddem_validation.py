@@ -239,13 +239,15 @@ RZ_EXPONENT = 4.65
 
 
 def dense_settling(name: str, phi: float, drag: str, d: float = 1e-3, rho_s: float = 2500.0,
-                   rho_f: float = 1000.0, mu: float = 0.1, reuse: bool = False, log=print) -> dict:
+                   rho_f: float = 1000.0, mu: float = 0.1, reuse: bool = False, log=print,
+                   work: Path | None = None) -> dict:
     """A suspension on a jittered bcc lattice settling between a floor and a lid (periodic in x
     and y), cells of about 3 d, smoothing 2.5 d: the mean settling speed of the grains between
     0.3 and 0.6 of the height (as :func:`hindered_settling`), against Richardson-Zaki at the
     lattice's phi (the suspension there keeps its initial phi until the sediment or the clear
     layer arrives; a slab count of grain centres is biased by the lattice's layers by about
-    1 %).  ``reuse``: measure a finished case folder again instead of rerunning it."""
+    1 %).  ``reuse``: measure a finished case folder again instead of rerunning it; ``work``: the
+    folder of the case folders (default runs/cfddem_validation)."""
     rng = np.random.default_rng(int(phi * 1000) + 7)
     grains, L = bcc_suspension(phi, d, 12.0, 48.0, rng)
     phi_lattice = len(grains) * math.pi / 6 * d**3 / (L[0] * L[1] * L[2])
@@ -260,7 +262,7 @@ def dense_settling(name: str, phi: float, drag: str, d: float = 1e-3, rho_s: flo
                     nu_f=mu / rho_f, patches=dict(PERIODIC_XY), dt_dem=dt_dem,
                     coupling_interval=2, end_time=end_time, smoothing_length=2.5 * d, drag=drag,
                     young_modulus=5e5, dump_interval=0.01)
-    case = WORK / name
+    case = (WORK if work is None else Path(work)) / name
     last = dump_files(case / "post")[-1:] if (case / "post").is_dir() else []
     if reuse and last and round(read_frame(last[0]).step * dt_dem, 6) >= end_time:
         log_text = (case / "log.solver").read_text() if (case / "log.solver").is_file() else ""

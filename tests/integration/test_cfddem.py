@@ -552,3 +552,18 @@ def test_periodic_cell_momentum_rate_is_the_same_on_two_ranks(solver, tmp_path):
     a_g = RONDON_RHO_F * cell["a"] / (RONDON_RHO_F * eps + RONDON_RHO_S * (1 - eps))
     miss = cell["n"] * beta * a_g * cell["dt"] / (2 * RONDON_RHO_F * cell["a"] * cell["V"])
     assert abs(r2 - r1) < 0.1 * miss
+
+
+def test_a_suspension_at_phi_half_settles_at_the_richardson_zaki_speed(solver, tmp_path):
+    """The hindered-settling rung of docs/validation-cfddem.md at its densest: the study's jittered
+    bcc suspension (set phi 0.5, lattice 0.493, 12 x 12 x 48 d between a floor and a lid, cells
+    of 3 d), on the default drag (the Di Felice-Beetstra blend, Di Felice below its window),
+    settles within 10 % of Richardson-Zaki (criterion M2, fixed before the study's runs, which
+    measured 0.933). A smaller box settles 8 % slower (the doc), so this is the study's own box."""
+    from studies.cfddem_validation import dense_settling
+
+    r = dense_settling("phi0.50", 0.5, "DiFeliceBeetstra", work=tmp_path)
+    assert r["phi"] == pytest.approx(0.493, abs=0.002)
+    assert r["over_richardson_zaki"] == pytest.approx(1.0, abs=0.10)
+    # and slower than a lone grain by the suspension's hindrance (RZ: eps^4.65 = 0.042)
+    assert r["over_stokes"] < 0.06
