@@ -3,7 +3,13 @@
 # the acceptance criteria were written before the runs).  `make calibrate-immersed` runs it JOBS
 # at a time on one rank each and fits the closures with `python -m analysis fit`
 # -> docs/data/closure_immersed_incline.yaml and runs/immersed-incline-calibration/mu_phi_of_J.png.
+# The coupling is finding 12's (2026-12-22): the debiased slip with 3 passes, Boyer's hydrodynamic
+# viscosity in the bed's liquid, and the scene default's Di Felice-Beetstra blend; the base scene
+# keeps the grain slip and Di Felice of the 2026-12-17 runs quoted in the doc.
 name: immersed-incline-calibration
 base: ../scenes/immersed_incline_rondon.yaml
+overrides:
+  fidelity: {drag_law: DiFeliceBeetstra, drag_slip: debiased, debias_passes: 3,
+             suspension_viscosity: boyer}
 sweep:
   incline.angle_deg: [24, 27, 30, 33]
