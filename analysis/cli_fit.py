@@ -213,6 +213,10 @@ def immersed_points(prof: InclineProfiles, spacing_d: float, label0: int) -> pd.
 #: before the calibration runs): both momentum balances within 3 % of 1, the viscous regime.
 IMMERSED_BALANCE_BAND = 0.03
 IMMERSED_MAX_STOKES = 0.1
+#: criterion 5 (docs/immersed-closures.md, "The drained rerun"): the bulk's contacts carry the
+#: buoyant load, P / W_n within this band of 1.  A bed still compacting or dilating has its
+#: excess pore pressure carrying the rest, and its J and mu are those of a transient
+IMMERSED_DRAINED_BAND = 0.05
 
 
 def _immersed_rejection(summary: dict) -> str:
@@ -224,6 +228,10 @@ def _immersed_rejection(summary: dict) -> str:
     st = summary.get("stokes_bulk")
     if st is None or not float(st) < IMMERSED_MAX_STOKES:
         return f"stokes_bulk {st} not below {IMMERSED_MAX_STOKES:g} (not the viscous regime)"
+    r = summary.get("buoyant_load_ratio")
+    if r is None or not abs(float(r) - 1.0) <= IMMERSED_DRAINED_BAND:
+        return (f"buoyant_load_ratio {r} outside 1 +- {IMMERSED_DRAINED_BAND:g} (not drained: the pore "
+                "liquid carries part of the load)")
     return ""
 
 

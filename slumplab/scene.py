@@ -422,6 +422,10 @@ OPTIONAL["fidelity.settling_speed"] = None
 #: the bracket's end, 1 below phi 0.62, else 0): the q found for a similar column saves tries;
 #: packing_tolerance still decides (slumplab.engines.column._search_packing)
 OPTIONAL["fidelity.preparation_friction_start"] = None
+#: an immersed incline's deposition friction q (grains and base; rolling friction 0.3 q), released
+#: to the scene's before the tilt: 1 is the loosest bed (the column's q = 1, phi ~ 0.53 under
+#: Rondon's liquid), smaller q denser; the start of a dilatancy transient (docs/immersed-closures.md)
+OPTIONAL["incline.preparation_friction"] = 1.0
 
 
 def _merge(defaults: Mapping, user: Mapping, prefix: str) -> dict:
@@ -974,6 +978,12 @@ def _incline_scene(raw: Mapping) -> Scene:
     if immersed:
         _check_cfddem_fidelity(d)
         _choice(d["fidelity"]["drag_slip"], "fidelity.drag_slip", DRAG_SLIPS)
+    if "preparation_friction" in d["incline"]:
+        if not immersed:
+            raise SceneError("incline.preparation_friction", d["incline"]["preparation_friction"],
+                             "only for an immersed incline (a liquid fluid): a dry incline is "
+                             "deposited with the scene's friction")
+        _num(d, "incline.preparation_friction", 0.0, 1.0)
     _check_allow_large(d)
     _check_stiffness(d, depth, 0.58, "incline.depth")
     _check_output_interval(d, dg)

@@ -75,6 +75,12 @@ LIQUID_ABOVE_D = 6.0
 LOOSE_FRICTION, LOOSE_ROLLING = 1.0, 0.3
 
 
+def preparation_friction(scene: Scene) -> float:
+    """The deposition friction q of an immersed incline (``incline.preparation_friction``,
+    default :data:`LOOSE_FRICTION`, the loosest bed)."""
+    return float(scene.data["incline"].get("preparation_friction", LOOSE_FRICTION))
+
+
 @dataclass(frozen=True)
 class ImmersedInclineSetup:
     """The incline's DEM numbers (``incline``) and the coupled cell's (SI units)."""
@@ -180,10 +186,11 @@ def _prepare(folder: Path, scene: Scene, plan: Plan, setup: ImmersedInclineSetup
     if prep.exists():
         shutil.rmtree(prep)
     (prep / "post").mkdir(parents=True)
-    # the loosest deposition: friction 1 and rolling friction 0.3 while the grains settle (the
-    # column's loosest preparation, q = 1), released to the scene's friction before the tilt
+    # the deposition friction q (default the loosest, the column's q = 1) and rolling friction
+    # 0.3 q while the grains settle, released to the scene's friction before the tilt
+    q = preparation_friction(scene)
     atomic_write_text(prep / "materials_run.liggghts",
-                      materials(scene, inc, LOOSE_FRICTION, LOOSE_FRICTION, 0.0, LOOSE_ROLLING))
+                      materials(scene, inc, q, q, 0.0, LOOSE_ROLLING * q))
     atomic_write_text(prep / "grains.liggghts", grain_file(scene, inc))
     atomic_write_text(prep / "base.liggghts", _base_file(scene, inc))
     extra = index_variables({"prepare_only": 1, "g_settle": setup.g_settle,
@@ -195,7 +202,7 @@ def _prepare(folder: Path, scene: Scene, plan: Plan, setup: ImmersedInclineSetup
     atomic_write_text(prep / "params.liggghts", extra + _incline_params(scene, plan, inc, nprocs))
     shutil.copyfile(TEMPLATES / "in.incline", prep / "in.incline")
     log(f"  depositing {inc.n_grains} grains through the liquid (g = {setup.g_settle:.4g} m/s^2, Stokes "
-        f"drag {setup.gamma_settle:.3g} N s/m; at most {setup.settle_steps * inc.dt:.3g} s)")
+        f"drag {setup.gamma_settle:.3g} N s/m, friction {q:g}; at most {setup.settle_steps * inc.dt:.3g} s)")
     wall = run_liggghts(prep, "in.incline", nprocs, "log.incline")
     text = (prep / "log.incline.screen").read_text()
     if "SLUMPLAB: prepared" not in text or not (prep / "prepared.restart").is_file():

@@ -80,12 +80,28 @@ def test_dry_incline_scenes_keep_their_keys():
     ("fidelity.drag_slip", "fluid", "fidelity.drag_slip", "grain, mean, debiased"),
     ("fidelity.debias_passes", 0, "fidelity.debias_passes", "[1, 10]"),
     ("fidelity.suspension_viscosity", "einstein", "fidelity.suspension_viscosity", "none, boyer"),
+    ("incline.preparation_friction", 0, "incline.preparation_friction", "(0, 1]"),
+    ("incline.preparation_friction", 1.5, "incline.preparation_friction", "(0, 1]"),
 ])
 def test_bad_immersed_incline_keys_are_named(dotted, value, key, fragment):
     with pytest.raises(SceneError) as exc:
         scene_from_dict(_with(dotted, value))
     assert exc.value.key == key
     assert fragment in str(exc.value), str(exc.value)
+
+
+def test_the_deposition_friction_sets_the_preparation_tables(tmp_path):
+    """incline.preparation_friction q (grains and base at q, rolling 0.3 q while they settle):
+    absent, the loosest bed q = 1 and the scene keeps its YAML; a dry incline refuses it."""
+    from slumplab.engines import immersed_incline as ii
+    sc = scene_from_dict(tiny_raw())
+    assert "preparation_friction" not in sc.data["incline"] and ii.preparation_friction(sc) == 1.0
+    sq = scene_from_dict(_with("incline.preparation_friction", 0.3))
+    assert ii.preparation_friction(sq) == 0.3
+    dry = parse_yaml((DATA / "tiny_incline.yaml").read_text())
+    dry["incline"]["preparation_friction"] = 0.3
+    with pytest.raises(SceneError, match="only for an immersed incline"):
+        scene_from_dict(dry)
 
 
 def test_coupling_interval_above_the_bed_limit_is_refused():

@@ -174,3 +174,19 @@ def test_fit_cli_invariant_form(tmp_path):
         b = pd.read_csv(Path(f) / "incline_blocks.csv").drop(columns=["mu_inv"])
         b.to_csv(Path(f) / "incline_blocks.csv", index=False)
     assert main(["fit", *runs, "--invariant", "--out", str(tmp_path / "c.yaml")]) == 2
+
+
+def test_immersed_acceptance_names_the_failed_criterion():
+    """The acceptance of an immersed incline run (docs/immersed-closures.md, criteria 2, 3, 5):
+    a run passing all three is accepted; each failure is named with its key."""
+    from analysis.cli_fit import _immersed_rejection
+    ok = {"balance_ratio": 1.01, "normal_balance_ratio": 0.99, "stokes_bulk": 0.05,
+          "buoyant_load_ratio": 0.97}
+    assert _immersed_rejection(ok) == ""
+    assert "balance_ratio" in _immersed_rejection({**ok, "balance_ratio": 0.95})
+    assert "stokes_bulk" in _immersed_rejection({**ok, "stokes_bulk": 0.13})
+    # the 24 deg cell of 2026-12-22: contacts carried 53 % of the buoyant load while compacting
+    why = _immersed_rejection({**ok, "buoyant_load_ratio": 0.533})
+    assert why.startswith("buoyant_load_ratio") and "drained" in why
+    assert "buoyant_load_ratio" in _immersed_rejection({k: v for k, v in ok.items()
+                                                        if k != "buoyant_load_ratio"})
