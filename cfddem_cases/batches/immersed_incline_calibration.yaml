@@ -8,8 +8,14 @@
 # keeps the grain slip and Di Felice of the 2026-12-17 runs quoted in the doc.
 name: immersed-incline-calibration
 base: ../scenes/immersed_incline_rondon.yaml
+# The start and times are the drained rerun's (docs/immersed-closures.md): each layer deposited
+# near its steady phi (incline.preparation_friction), 2.5 s of flow before the 0.5 s window.
 overrides:
   fidelity: {drag_law: DiFeliceBeetstra, drag_slip: debiased, debias_passes: 3,
              suspension_viscosity: boyer}
-sweep:
-  incline.angle_deg: [24, 27, 30, 33]
+  run: {end_time: 2.5}
+cases:
+  angle_deg_20: {incline.angle_deg: 20, incline.preparation_friction: 0.3}
+  angle_deg_22: {incline.angle_deg: 22, incline.preparation_friction: 0.3}
+  angle_deg_24: {incline.angle_deg: 24, incline.preparation_friction: 0.5}
+  angle_deg_27: {incline.angle_deg: 27, incline.preparation_friction: 0.5}
