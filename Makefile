@@ -1,5 +1,5 @@
 # slumplab: granular column collapse in air and water.  `make` alone lists the targets.
-.PHONY: help setup solvers run test test-unit cg cg-study dem-batch accuracy-dem loose-packing dry-pair dem-resolution dem-walls benchmark-dem calibrate calibrate-immersed calibrate-small clean-runs continuum continuum-study continuum-numerics continuum-vs-dem submerged-continuum submerged-consolidation submerged-convergence cfddem-drag pailha2008
+.PHONY: help setup solvers run test test-unit cg cg-study dem-batch accuracy-dem loose-packing dry-pair dem-resolution dem-walls benchmark-dem calibrate calibrate-immersed dilatancy-immersed calibrate-small clean-runs continuum continuum-study continuum-numerics continuum-vs-dem submerged-continuum submerged-consolidation submerged-convergence cfddem-drag pailha2008
 .DEFAULT_GOAL := help
 
 # ---- GLOBALS ----
@@ -84,6 +84,11 @@ calibrate: setup
 calibrate-immersed: solvers
 	$(PY) -m slumplab batch cfddem_cases/batches/immersed_incline_calibration.yaml --jobs $(JOBS) --np 1
 	$(PY) -m analysis fit runs/immersed-incline-calibration/angle_deg_* --out docs/data/closure_immersed_incline.yaml --plots runs/immersed-incline-calibration
+
+## The dilatancy constant K from loose and dense immersed inclines tilted at once (issue 12, item 2)
+dilatancy-immersed: solvers
+	$(PY) -m slumplab batch cfddem_cases/batches/immersed_dilatancy.yaml --jobs $(JOBS) --np 1
+	$(PY) -m analysis.dilatancy runs/immersed-dilatancy/loose runs/immersed-dilatancy/dense --closure docs/data/closure_immersed_incline.yaml --out docs/data/dilatancy_immersed.json --figure docs/figures/dilatancy_immersed.png
 
 ## A quick, small version of calibrate (12 d deep, 10 d x 3 d cells; a smoke test of the chain)
 calibrate-small: setup

@@ -179,3 +179,100 @@ def fit_k(points: pd.DataFrame, phi_m: float, n_boot: int = 1000, seed: int = 0,
     return {"K": K, "K_std": float(boot.standard_error), "K_low": float(boot.confidence_interval.low),
             "K_high": float(boot.confidence_interval.high), "n_points": int(len(p)),
             "n_blocks": int(uniq.size), "r2": r2, "phi_m": phi_m}
+
+
+def fit_k_joint(points: pd.DataFrame) -> dict:
+    """K and phi_m of ``tan psi = K (phi - phi_m / (1 + J^(1/2)))`` fitted together (when no
+    steady phi(J) is at hand): :class:`analysis.viscous.DilatancyModel` with phi_m free."""
+    from .viscous import DilatancyModel
+    p = points.dropna(subset=["J", "phi", "tan_psi"])
+    m = DilatancyModel()
+    if not m.estimate(p["J"].to_numpy(), p["phi"].to_numpy(), p["tan_psi"].to_numpy()):
+        raise ValueError(f"the joint dilatancy fit failed on {len(p)} points")
+    K, phi_m = m.params
+    sd = np.sqrt(np.diag(m.covariance))
+    return {"K": float(K), "K_std": float(sd[0]), "phi_m": float(phi_m), "phi_m_std": float(sd[1]),
+            "n_points": int(len(p)), "std_from": "least-squares covariance (points taken as independent)"}
+
+
+def plot_dilatancy(points: pd.DataFrame, fit: dict, axes=None):
+    """tan psi against phi - phi_eq(J) for each run (colour) with the fitted line, and phi(t)."""
+    import matplotlib.pyplot as plt
+    if axes is None:
+        _, axes = plt.subplots(1, 2, figsize=(10, 4))
+    p = points.dropna(subset=["J", "phi", "tan_psi"])
+    runs = p["block"].str.rsplit(":", n=1).str[0]
+    for name in sorted(runs.unique()):
+        q = p[runs == name]
+        x = q["phi"] - phi_of_J(q["J"].to_numpy(), fit["phi_m"])
+        axes[0].plot(x, q["tan_psi"], "o", ms=4, label=name)
+        allq = points[points["block"].str.rsplit(":", n=1).str[0] == name]
+        for band, g in allq.groupby("band"):
+            axes[1].plot(g["t"], g["phi"], "-", lw=1, label=f"{name}, band {band}")
+    xs = np.linspace(*axes[0].get_xlim(), 2)
+    axes[0].plot(xs, fit["K"] * xs, "k-", label=f"K = {fit['K']:.3g} ± {fit['K_std']:.2g}")
+    axes[0].axhline(0, color="0.7", lw=0.5)
+    axes[0].axvline(0, color="0.7", lw=0.5)
+    axes[0].set(xlabel=r"$\phi - \phi_{eq}(J)$", ylabel=r"$\tan\psi$",
+                title=rf"Pailha & Pouliquen 2009, $\phi_m$ = {fit['phi_m']:.3f}")
+    axes[0].legend(fontsize=7)
+    axes[1].set(xlabel="t after the tilt [s]", ylabel=r"$\phi$ (material band)")
+    axes[1].legend(fontsize=6)
+    return axes[0].figure
+
+
+def main(argv=None) -> int:
+    """``python -m analysis.dilatancy RUN [RUN ...] --out FILE.json [--closure C.yaml]``: the
+    transient points of each run, K with phi_m from the closure file (its steady phi(J)) when given,
+    else K and phi_m fitted together; writes FILE.json, the points as FILE.csv and a figure."""
+    import argparse
+    import sys
+    from ._figures import save_figure
+    from .closures import read_closure
+    from slumpcore.files import atomic_write_text
+
+    ap = argparse.ArgumentParser(prog="python -m analysis.dilatancy", description=__doc__.split("\n")[0])
+    ap.add_argument("runs", nargs="+", help="immersed incline run folders whose window starts at the tilt")
+    ap.add_argument("--out", required=True, help="result JSON (the points go to the same name .csv, the "
+                                                 "figure to .png)")
+    ap.add_argument("--closure", help="immersed closure file whose phi_m fixes phi_eq(J)")
+    ap.add_argument("--frames-per-block", type=int, default=5)
+    ap.add_argument("--band", type=float, default=4.0, help="material band depth [d] (default 4)")
+    ap.add_argument("--n-boot", type=int, default=1000)
+    ap.add_argument("--figure", help="the figure's path (default: the result's name, .png)")
+    a = ap.parse_args(argv)
+    try:
+        pts = pd.concat([transient_points(r, frames_per_block=a.frames_per_block, band_d=a.band)
+                         for r in a.runs], ignore_index=True)
+        joint = fit_k_joint(pts)
+        fixed = None
+        if a.closure and Path(a.closure).is_file():
+            phi_m = float(read_closure(a.closure, require=("phi_m",), kind="immersed")["phi_m"])
+            fixed = fit_k(pts, phi_m, n_boot=a.n_boot)
+        best = fixed or {**joint, "K_low": float("nan"), "K_high": float("nan")}
+    except (ValueError, FileNotFoundError, KeyError) as exc:
+        print(f"python -m analysis.dilatancy: error: {exc}", file=sys.stderr)
+        return 2
+    out = Path(a.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    pts.to_csv(out.with_suffix(".csv"), index=False)
+    result = {"definition": "tan psi = K (phi - phi_m / (1 + J^(1/2))), D phi/D t = -phi gamma_dot tan psi "
+                            "(Pailha & Pouliquen 2009); J and mu from the contact stress",
+              "K": best["K"], "K_std": best["K_std"], "relative_uncertainty": best["K_std"] / abs(best["K"]),
+              "phi_eq_from": "closure " + a.closure if fixed else "joint fit",
+              "fixed_phi_m": fixed, "joint": joint, "runs": list(a.runs),
+              "J_range": [float(pts["J"].min()), float(pts["J"].max())],
+              "phi_range": [float(pts["phi"].min()), float(pts["phi"].max())]}
+    atomic_write_text(out, json.dumps(result, indent=2) + "\n")
+    fig = Path(a.figure) if a.figure else out.with_suffix(".png")
+    fig.parent.mkdir(parents=True, exist_ok=True)
+    save_figure(lambda: plot_dilatancy(pts, best if "phi_m" in best else joint), fig)
+    print(f"analysis.dilatancy: K = {best['K']:.3g} +- {best['K_std']:.2g} ({result['phi_eq_from']}); "
+          f"joint K = {joint['K']:.3g}, phi_m = {joint['phi_m']:.3f} -> {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    from analysis.__main__ import use_batch_backend
+    use_batch_backend()
+    raise SystemExit(main())

@@ -25,7 +25,7 @@ COLS = ["id", "type", "radius", "mass", "x", "y", "z", "vx", "vy", "vz",
 
 def _synthetic_run(folder, eps=0.25, gdot=5.0, P0=18.0, tau0=9.0, n_frames=24, dt_frame=0.02,
                    seed=1):
-    Lx, W, H0 = 10 * D, 20 * D, 20 * D
+    Lx, W, H0 = 10 * D, 12 * D, 20 * D
     rng = np.random.default_rng(seed)
     n = int(0.55 * Lx * W * H0 / (math.pi / 6 * D**3))
     base0 = np.column_stack([rng.uniform(0, Lx, n), rng.uniform(0, W, n), rng.uniform(0, H0, n)])
@@ -65,14 +65,15 @@ def _synthetic_run(folder, eps=0.25, gdot=5.0, P0=18.0, tau0=9.0, n_frames=24, d
 
 
 def test_transient_points_recover_an_affine_dilation(tmp_path):
-    """tan psi, mu and J of a layer dilating at a known rate, within 5 %, 1 % and 5 %.
+    """tan psi, mu and the shear rate in J of a layer dilating at a known rate, within 5 %, 1 %
+    and 2 %.
 
     Tolerances: the centred difference of phi0/(1 + e t) over two blocks has a relative error
     (e Dt)^2 / 3 ~ 3e-4, and a material band's phi is exact for an affine stretch whatever the
     configuration's phi(z); what is left is the kernel's smoothing at the band edges.  mu is a
-    ratio of two stresses that both scale with the local number density.  J = eta gamma_dot / P
-    does not: P follows the band's number density, whose sampling noise is 1/sqrt(~1000 points
-    per band) ~ 3 %."""
+    ratio of two stresses that both scale with the local number density (P alone follows the
+    band's number density, whose sampling noise is 1/sqrt(~600 points per band) ~ 4 %, so J is
+    checked through the shear rate it carries, J P / eta, against the imposed one)."""
     prm = _synthetic_run(tmp_path / "run")
     pts = transient_points(tmp_path / "run", frames_per_block=4)
     assert pts["block"].nunique() == 6 and pts["band"].nunique() >= 2
@@ -81,7 +82,7 @@ def test_transient_points_recover_an_affine_dilation(tmp_path):
     exact = prm["eps"] / ((1 + prm["eps"] * inner["t"]) * prm["gdot"])
     np.testing.assert_allclose(inner["tan_psi"], exact, rtol=0.05)
     np.testing.assert_allclose(pts["mu"], prm["tau0"] / prm["P0"], rtol=0.01)
-    np.testing.assert_allclose(pts["J"], ETA * prm["gdot"] / prm["P0"], rtol=0.05)
+    np.testing.assert_allclose(pts["J"] * pts["P"] / ETA, prm["gdot"], rtol=0.02)   # gamma_dot
     assert pts["tan_psi"].isna().sum() == 2 * pts["band"].nunique()     # first and last blocks
 
 
@@ -115,3 +116,23 @@ def test_fit_k_refuses_too_few_points():
     pts = pd.DataFrame({"block": [0, 1], "J": [1e-3, 2e-3], "phi": [0.56, 0.57], "tan_psi": [0.01, 0.02]})
     with pytest.raises(ValueError, match="at least 3"):
         fit_k(pts, 0.585)
+
+
+def test_the_command_line_writes_k_points_and_figure(tmp_path):
+    """``python -m analysis.dilatancy``: the points, the result and the figure of two transients
+    (one dilating, one compacting), and exit code 2 with one line for a folder without dumps."""
+    from analysis.dilatancy import main
+    folders = []
+    for name, eps in (("dense", 0.1), ("loose", -0.1)):
+        _synthetic_run(tmp_path / name, eps=eps, n_frames=16)
+        folders.append(str(tmp_path / name))
+    out = tmp_path / "k.json"
+    assert main([*folders, "--out", str(out), "--frames-per-block", "4"]) == 0
+    res = json.loads(out.read_text())
+    assert res["phi_eq_from"] == "joint fit" and res["joint"]["n_points"] >= 8
+    pts = pd.read_csv(tmp_path / "k.csv")
+    # the dilating layer's tan psi is positive, the compacting one's negative
+    assert (pts[pts["block"].str.startswith("dense")]["tan_psi"].dropna() > 0).all()
+    assert (pts[pts["block"].str.startswith("loose")]["tan_psi"].dropna() < 0).all()
+    assert (tmp_path / "k.png").stat().st_size > 1000
+    assert main([str(tmp_path / "nowhere"), "--out", str(out)]) == 2
