@@ -242,6 +242,33 @@ def _run_params(run: Path) -> dict:
             "dt": float(setup["dt"])}
 
 
+def coarse_grained_frames(gfiles, prm: dict, z_top: float, width_d: float = 1.0,
+                          dz_d: float = 0.25) -> tuple[np.ndarray, list[dict], float]:
+    """Coarse-grain the dump frames ``gfiles`` of an incline run (module docstring): returns the
+    grid heights, each frame's x-averaged additive fields (:data:`_ADDITIVE`) and the mean base
+    level z_b over the frames.  ``prm``: :func:`_run_params`; ``z_top``: the grid's top [m]."""
+    d, rho_s, Lx, W = prm["d"], prm["rho_s"], prm["length"], prm["width"]
+    w = width_d * d
+    nx = max(int(round(Lx / w)), 4)
+    gx = (np.arange(nx) + 0.5) * Lx / nx
+    gz = np.arange(0.0, z_top, dz_d * d)
+    cg = CoarseGrainer(gx, gz, w, kernel="gauss", thickness=W, diameter=d)
+    reach = cg.support + 1.5 * d
+    per_frame: list[dict] = []
+    z_base_vals = []
+    for gf in gfiles:
+        gdf = next(iter_frames(gf), None)
+        if gdf is None:
+            raise ValueError(f"{gf}: an empty dump file")
+        gdf = gdf.data
+        cfile = gf.parent / gf.name.replace("grains_", "contacts_")
+        cf = next(iter_contact_frames(cfile)) if cfile.is_file() else None
+        base = gdf[gdf["type"] == 2]
+        z_base_vals.append(float((base["z"] + base["radius"]).mean()))
+        per_frame.append(_frame_fields(cg, gdf, cf, Lx, reach, rho_s))
+    return gz, per_frame, float(np.mean(z_base_vals))
+
+
 def incline_profiles(run: str | Path, n_blocks: int = 5, width_d: float = 1.0, dz_d: float = 0.25,
                      margin_d: float = 4.0, max_frames: int | None = None,
                      rho_f: float = 0.0) -> InclineProfiles:
@@ -253,32 +280,16 @@ def incline_profiles(run: str | Path, n_blocks: int = 5, width_d: float = 1.0, d
     """
     run = Path(run)
     prm = _run_params(run)
-    d, rho_s, Lx, W = prm["d"], prm["rho_s"], prm["length"], prm["width"]
+    d, rho_s = prm["d"], prm["rho_s"]
     gfiles = dump_files(run / "post", "grains_")
     if max_frames:
         gfiles = gfiles[-max_frames:]
     if len(gfiles) < n_blocks:
         raise ValueError(f"{run}: {len(gfiles)} frames in post/, fewer than the {n_blocks} time blocks")
-    w = width_d * d
     first = next(iter_frames(gfiles[0])).data
-    z_top = float(first["z"].max()) + 4 * w
-    nx = max(int(round(Lx / w)), 4)
-    gx = (np.arange(nx) + 0.5) * Lx / nx
-    gz = np.arange(0.0, z_top, dz_d * d)
-    cg = CoarseGrainer(gx, gz, w, kernel="gauss", thickness=W, diameter=d)
-    reach = cg.support + 1.5 * d
-
-    per_frame: list[dict] = []
-    z_base_vals = []
     virial = all(c in first.columns for c in _VIRIAL)
-    for gf in gfiles:
-        gdf = next(iter_frames(gf)).data
-        cfile = gf.parent / gf.name.replace("grains_", "contacts_")
-        cf = next(iter_contact_frames(cfile)) if cfile.is_file() else None
-        base = gdf[gdf["type"] == 2]
-        z_base_vals.append(float((base["z"] + base["radius"]).mean()))
-        per_frame.append(_frame_fields(cg, gdf, cf, Lx, reach, rho_s))
-    z_base = float(np.mean(z_base_vals))
+    gz, per_frame, z_base = coarse_grained_frames(gfiles, prm, float(first["z"].max()) + 4 * width_d * d,
+                                                  width_d, dz_d)
 
     nf = len(per_frame)
     edges = np.linspace(0, nf, n_blocks + 1).round().astype(int)

@@ -423,9 +423,13 @@ OPTIONAL["fidelity.settling_speed"] = None
 #: packing_tolerance still decides (slumplab.engines.column._search_packing)
 OPTIONAL["fidelity.preparation_friction_start"] = None
 #: an immersed incline's deposition friction q (grains and base; rolling friction 0.3 q), released
-#: to the scene's before the tilt: 1 is the loosest bed (the column's q = 1, phi ~ 0.53 under
-#: Rondon's liquid), smaller q denser; the start of a dilatancy transient (docs/immersed-closures.md)
+#: to the scene's before the tilt: 1 is the loosest bed (the column's q = 1), smaller q denser
+#: (Rondon's grains and liquid in the calibration cell: phi0 0.540, 0.558, 0.573 and 0.605 at q = 1,
+#: 0.5, 0.3 and 0.1; docs/immersed-closures.md, "A dense start is a hard case")
 OPTIONAL["incline.preparation_friction"] = 1.0
+#: the densest deposit the calibration ran stably at the default DEM step (q = 0.3, phi0 0.573);
+#: denser starts need the smaller step (q = 0.1 blew up at timestep_factor 0.2, ran at 0.1)
+DENSE_START_FRICTION, DENSE_START_TIMESTEP_FACTOR = 0.3, 0.1
 
 
 def _merge(defaults: Mapping, user: Mapping, prefix: str) -> dict:
@@ -983,7 +987,14 @@ def _incline_scene(raw: Mapping) -> Scene:
             raise SceneError("incline.preparation_friction", d["incline"]["preparation_friction"],
                              "only for an immersed incline (a liquid fluid): a dry incline is "
                              "deposited with the scene's friction")
-        _num(d, "incline.preparation_friction", 0.0, 1.0)
+        q = _num(d, "incline.preparation_friction", 0.0, 1.0)
+        if q < DENSE_START_FRICTION and d["fidelity"]["timestep_factor"] > DENSE_START_TIMESTEP_FACTOR:
+            # the q = 0.1 bed (phi0 0.605) blew up within 1 ms at factor 0.2 and ran at 0.1
+            raise SceneError("incline.preparation_friction", q,
+                             f"below {DENSE_START_FRICTION:g} (a bed denser than phi ~ 0.57) needs "
+                             f"fidelity.timestep_factor <= {DENSE_START_TIMESTEP_FACTOR:g}: at 0.2 the "
+                             "coupled dense bed grew an oscillation and lost grains "
+                             "(docs/immersed-closures.md)")
     _check_allow_large(d)
     _check_stiffness(d, depth, 0.58, "incline.depth")
     _check_output_interval(d, dg)

@@ -90,7 +90,7 @@ def test_bad_immersed_incline_keys_are_named(dotted, value, key, fragment):
     assert fragment in str(exc.value), str(exc.value)
 
 
-def test_the_deposition_friction_sets_the_preparation_tables(tmp_path):
+def test_the_deposition_friction_key(tmp_path):
     """incline.preparation_friction q (grains and base at q, rolling 0.3 q while they settle):
     absent, the loosest bed q = 1 and the scene keeps its YAML; a dry incline refuses it."""
     from slumplab.engines import immersed_incline as ii
@@ -98,6 +98,12 @@ def test_the_deposition_friction_sets_the_preparation_tables(tmp_path):
     assert "preparation_friction" not in sc.data["incline"] and ii.preparation_friction(sc) == 1.0
     sq = scene_from_dict(_with("incline.preparation_friction", 0.3))
     assert ii.preparation_friction(sq) == 0.3
+    # a denser start needs the smaller DEM step (the q = 0.1 bed blew up at timestep_factor 0.2)
+    with pytest.raises(SceneError, match="timestep_factor <= 0.1") as exc:
+        scene_from_dict(with_changes(tiny_raw(), incline__preparation_friction=0.1,
+                                     fidelity__timestep_factor=0.2))
+    assert exc.value.key == "incline.preparation_friction"
+    scene_from_dict(with_changes(tiny_raw(), incline__preparation_friction=0.1, fidelity__timestep_factor=0.1))
     dry = parse_yaml((DATA / "tiny_incline.yaml").read_text())
     dry["incline"]["preparation_friction"] = 0.3
     with pytest.raises(SceneError, match="only for an immersed incline"):
