@@ -88,7 +88,7 @@ calibrate-immersed: solvers
 ## The dilatancy constant K from loose and dense immersed inclines tilted at once (issue 12, item 2)
 dilatancy-immersed: solvers
 	$(PY) -m slumplab batch cfddem_cases/batches/immersed_dilatancy.yaml --jobs $(JOBS) --np 1
-	$(PY) -m analysis.dilatancy runs/immersed-dilatancy/loose runs/immersed-dilatancy/dense --closure docs/data/closure_immersed_incline.yaml --out docs/data/dilatancy_immersed.json --figure docs/figures/dilatancy_immersed.png
+	$(PY) -m analysis.dilatancy runs/immersed-dilatancy/loose runs/immersed-dilatancy/dense $(if $(wildcard docs/data/closure_immersed_incline.yaml),--closure docs/data/closure_immersed_incline.yaml) --out docs/data/dilatancy_immersed.json --figure docs/figures/dilatancy_immersed.png
 
 ## A quick, small version of calibrate (12 d deep, 10 d x 3 d cells; a smoke test of the chain)
 calibrate-small: setup
