@@ -245,8 +245,8 @@ def _run_params(run: Path) -> dict:
 def coarse_grained_frames(gfiles, prm: dict, z_top: float, width_d: float = 1.0,
                           dz_d: float = 0.25) -> tuple[np.ndarray, list[dict], float]:
     """Coarse-grain the dump frames ``gfiles`` of an incline run (module docstring): returns the
-    grid heights, each frame's x-averaged additive fields (:data:`_ADDITIVE`) and the mean base
-    level z_b over the frames.  ``prm``: :func:`_run_params`; ``z_top``: the grid's top [m]."""
+    grid heights, each frame's x-averaged additive fields (:data:`_ADDITIVE`) with ``vz_flow``
+    (the flowing grains' mean normal velocity) and the mean base level z_b over the frames.  ``prm``: :func:`_run_params`; ``z_top``: the grid's top [m]."""
     d, rho_s, Lx, W = prm["d"], prm["rho_s"], prm["length"], prm["width"]
     w = width_d * d
     nx = max(int(round(Lx / w)), 4)
@@ -265,7 +265,10 @@ def coarse_grained_frames(gfiles, prm: dict, z_top: float, width_d: float = 1.0,
         cf = next(iter_contact_frames(cfile)) if cfile.is_file() else None
         base = gdf[gdf["type"] == 2]
         z_base_vals.append(float((base["z"] + base["radius"]).mean()))
-        per_frame.append(_frame_fields(cg, gdf, cf, Lx, reach, rho_s))
+        fields = _frame_fields(cg, gdf, cf, Lx, reach, rho_s)
+        # the flowing grains' mean velocity normal to the base, d(mean z)/dt of the layer
+        fields["vz_flow"] = float(gdf.loc[gdf["type"] == 1, "vz"].mean())
+        per_frame.append(fields)
     return gz, per_frame, float(np.mean(z_base_vals))
 
 
@@ -336,6 +339,7 @@ def incline_profiles(run: str | Path, n_blocks: int = 5, width_d: float = 1.0, d
         "phi_bulk": float(bulk["phi"].mean()),
         "u_surface": float(np.interp(surface, gz, prof["u"].to_numpy())),
         "weight_ratio": p_lo / weight if weight > 0 else float("nan"),
+        "normal_velocity_m_s": float(np.mean([f["vz_flow"] for f in per_frame])),
         "bagnold": bag,
     }
     return InclineProfiles(profile=prof, blocks=blocks_df, info=info)

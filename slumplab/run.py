@@ -381,9 +381,7 @@ def _analyse_incline(run: Path, scene: Scene, plan: Plan, record: EngineRecord, 
                                            "above, less buoyancy; mu_bulk is the contacts' alone")
         # the layer's compaction (< 0) or dilation over the window: the flowing grains' mean
         # velocity normal to the base, d(mean z)/dt; a drained steady layer has none
-        vz = [float(fr.data.loc[fr.data["type"] == 1, "vz"].mean())
-              for f in files for fr in [next(iter_frames(f))]]
-        extra["normal_velocity_m_s"] = float(np.mean(vz))
+        extra["normal_velocity_m_s"] = prof.info["normal_velocity_m_s"]
         if shares is not None and np.isfinite(extra.get("J_bulk", np.nan)):
             # what part of that share the coupling kernel's own viscosity explains (finding 10)
             from analysis.coupling_kernel import kernel_terms

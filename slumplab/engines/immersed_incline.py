@@ -46,7 +46,7 @@ from slumpcore import G, atomic_write_text
 from ..backends.cfddem_case import CaseSpec, Patch, run_case, write_case
 from ..backends.liggghts import hard_particles, index_variables, run_liggghts
 from ..plan import Plan
-from ..scene import Scene
+from ..scene import OPTIONAL, Scene
 from . import EngineRecord, EngineRefused
 from .cfddem import (choose_coupling_interval, coupled_wall_time, drag_options,
                      solver_force_models)
@@ -70,15 +70,15 @@ CFD_TEMPLATES = Path(__file__).resolve().parents[2] / "cfddem_cases" / "template
 #: beyond 2 sigma is below 5 %), so the lid sees liquid only
 LIQUID_ABOVE_D = 6.0
 
-#: friction and rolling friction of the grains while they are deposited (the loosest bed the
-#: column protocol makes, q = 1); the coupled flow uses the scene's
-LOOSE_FRICTION, LOOSE_ROLLING = 1.0, 0.3
+#: rolling friction per unit deposition friction q while the grains are deposited (the column
+#: protocol's 0.3 q); the coupled flow uses the scene's
+LOOSE_ROLLING = 0.3
 
 
 def preparation_friction(scene: Scene) -> float:
-    """The deposition friction q of an immersed incline (``incline.preparation_friction``,
-    default :data:`LOOSE_FRICTION`, the loosest bed)."""
-    return float(scene.data["incline"].get("preparation_friction", LOOSE_FRICTION))
+    """The deposition friction q of an immersed incline (``incline.preparation_friction``;
+    default 1, the loosest bed)."""
+    return float(scene.data["incline"].get("preparation_friction", OPTIONAL["incline.preparation_friction"]))
 
 
 @dataclass(frozen=True)
